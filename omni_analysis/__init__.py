@@ -1,0 +1,85 @@
+"""omni_analysis: models, simulation and stability analysis of switch-wheeled omnidirectional robots.
+
+The source is the dynamic model of a three-wheeled robot with MY wheel-II assemblies whose
+contact radius switches between ``D_in`` and ``D_out`` as each wheel shaft turns: a switched
+nonlinear system with ``2**N`` contact modes, and its average model. Everything is SI.
+
+Public surface (see each object's docstring):
+
+- parameters: :class:`RobotParameters`, :func:`speed_constant_to_back_emf`
+- contact law: :class:`ContactMode`, :func:`contact_modes`, :func:`contact_mode`,
+  :func:`contact_radius`, :func:`mode_index`, :func:`sector_index`, :func:`switching_angle`
+- matrices: :func:`wheel_jacobian`, :func:`rigid_body_matrices`, :func:`moving_frame_matrices`,
+  :func:`world_frame_matrices`, :func:`average_matrices`, :func:`velocity_derivative`,
+  :func:`rotation`, :func:`rotation_rate`
+- systems (``control.NonlinearIOSystem``): :func:`mode_system`, :func:`average_system`,
+  :func:`switched_system`, :func:`state_names`, :func:`input_names`, :func:`output_names`
+- references: :class:`CircleReference`, :class:`LineReference`, :func:`paper_case`,
+  :func:`inverse_dynamics_input`
+"""
+
+from .contact import ContactMode as ContactMode
+from .contact import contact_mode as contact_mode
+from .contact import contact_modes as contact_modes
+from .contact import contact_radius as contact_radius
+from .contact import mode_index as mode_index
+from .contact import sector_index as sector_index
+from .contact import switching_angle as switching_angle
+from .dynamics import ModelMatrices as ModelMatrices
+from .dynamics import average_matrices as average_matrices
+from .dynamics import moving_frame_matrices as moving_frame_matrices
+from .dynamics import rigid_body_matrices as rigid_body_matrices
+from .dynamics import rotation as rotation
+from .dynamics import rotation_rate as rotation_rate
+from .dynamics import velocity_derivative as velocity_derivative
+from .dynamics import wheel_jacobian as wheel_jacobian
+from .dynamics import world_frame_matrices as world_frame_matrices
+from .parameters import RobotParameters as RobotParameters
+from .parameters import speed_constant_to_back_emf as speed_constant_to_back_emf
+from .references import CircleReference as CircleReference
+from .references import InverseDynamicsInput as InverseDynamicsInput
+from .references import LineReference as LineReference
+from .references import Reference as Reference
+from .references import inverse_dynamics_input as inverse_dynamics_input
+from .references import paper_case as paper_case
+from .systems import average_system as average_system
+from .systems import input_names as input_names
+from .systems import mode_system as mode_system
+from .systems import output_names as output_names
+from .systems import state_names as state_names
+from .systems import switched_system as switched_system
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "CircleReference",
+    "ContactMode",
+    "InverseDynamicsInput",
+    "LineReference",
+    "ModelMatrices",
+    "Reference",
+    "RobotParameters",
+    "average_matrices",
+    "average_system",
+    "contact_mode",
+    "contact_modes",
+    "contact_radius",
+    "input_names",
+    "inverse_dynamics_input",
+    "mode_index",
+    "mode_system",
+    "moving_frame_matrices",
+    "output_names",
+    "paper_case",
+    "rigid_body_matrices",
+    "rotation",
+    "rotation_rate",
+    "sector_index",
+    "speed_constant_to_back_emf",
+    "state_names",
+    "switched_system",
+    "switching_angle",
+    "velocity_derivative",
+    "wheel_jacobian",
+    "world_frame_matrices",
+]

@@ -1,0 +1,204 @@
+"""Model matrices of the paper: eqs. (1), (5), (7), (9), (10) and (11), for N wheels.
+
+Row i of the kinematic matrix ``J_M`` (eq. 7) is ``[cos(psi_i), sin(psi_i), L_i]``
+(MODEL_NOTES §2); ``B1 = J_M^T`` (force and kinematics are power-conjugate). Eliminating the
+traction forces ``T`` between (5) and the motor model (6) with ``omega_motor = (n/R) J_M V_M``
+(eqs. 7-8) gives eq. (9)::
+
+    M2 = diag(m, m, Iv) + p0 J_M^T J_M
+    C2 = m*omega*S + p1 J_M^T J_M        (S = [[0, -1, 0], [1, 0, 0], [0, 0, 0]])
+    B2 = p2 J_M^T
+
+All quantities are SI: velocities ``V_M = (vx, vy, omega)`` [m/s, m/s, rad/s] in the moving
+frame, inputs ``u`` motor voltages [V].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import NamedTuple
+
+import numpy as np
+
+from .contact import ContactMode
+from .parameters import RobotParameters
+
+__all__ = [
+    "ModelMatrices",
+    "average_matrices",
+    "moving_frame_matrices",
+    "rigid_body_matrices",
+    "rotation",
+    "rotation_rate",
+    "velocity_derivative",
+    "wheel_jacobian",
+    "world_frame_matrices",
+]
+
+Radii = Sequence[float] | np.ndarray | ContactMode
+
+
+class ModelMatrices(NamedTuple):
+    """``M qdd + C qd = B u`` (or the moving-frame form) as three arrays."""
+
+    M: np.ndarray
+    C: np.ndarray
+    B: np.ndarray
+
+
+def _radii_array(radii: Radii, params: RobotParameters) -> np.ndarray:
+    if isinstance(radii, ContactMode):
+        radii = radii.radii
+    arr = np.asarray(radii, dtype=float)
+    if arr.shape != (params.n_wheels,):
+        raise ValueError(
+            f"contact radii have the wrong shape; expected ({params.n_wheels},) "
+            f"instead of {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
+        raise ValueError(f"contact radii must be finite and positive [m]; got {arr.tolist()}")
+    return arr
+
+
+def _finite_scalar(name: str, value: float) -> float:
+    out = float(value)
+    if not np.isfinite(out):
+        raise ValueError(f"{name} must be finite; got {value!r}")
+    return out
+
+
+def wheel_jacobian(radii: Radii, params: RobotParameters) -> np.ndarray:
+    """Kinematic matrix ``J_M`` of eq. (7), shape (N, 3): ``R*phi_dot = J_M V_M``.
+
+    Parameters
+    ----------
+    radii : sequence of float or ContactMode
+        Contact radius ``L_i`` of each wheel [m].
+    params : RobotParameters
+        Supplies the traction directions ``psi``.
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> np.round(wheel_jacobian((0.2, 0.2, 0.3), p), 4).tolist()
+    [[-0.5, 0.866, 0.2], [-0.5, -0.866, 0.2], [1.0, 0.0, 0.3]]
+    """
+    L = _radii_array(radii, params)
+    return np.column_stack([params.directions, L])
+
+
+def rigid_body_matrices(radii: Radii, omega: float, params: RobotParameters) -> ModelMatrices:
+    """Eq. (5): ``M1 Vdot + C1 V = B1 T`` with traction forces ``T`` [N].
+
+    ``M1 = diag(m, m, Iv)``, ``C1 = m*omega*S``, ``B1 = J_M^T``.
+    """
+    omega = _finite_scalar("omega", omega)
+    M1 = np.diag([params.m, params.m, params.Iv])
+    C1 = np.zeros((3, 3))
+    C1[0, 1] = -params.m * omega
+    C1[1, 0] = params.m * omega
+    return ModelMatrices(M1, C1, wheel_jacobian(radii, params).T)
+
+
+def moving_frame_matrices(radii: Radii, omega: float, params: RobotParameters) -> ModelMatrices:
+    """Eq. (9): ``M2 Vdot + C2 V = B2 u`` in the moving frame, for contact radii ``radii``.
+
+    Parameters
+    ----------
+    radii : sequence of float or ContactMode
+        Contact radius of each wheel [m] (a mode's radii, or ``L_a`` for the average model).
+    omega : float
+        Rotation rate ``theta_dot`` [rad/s] (enters the Coriolis block of ``C2``).
+    params : RobotParameters
+        Robot parameters.
+
+    Returns
+    -------
+    ModelMatrices
+        ``M2`` (3, 3) [kg, kg*m, kg*m^2], ``C2`` (3, 3), ``B2`` (3, N) [N/V, N*m/V].
+    """
+    J = wheel_jacobian(radii, params)
+    JtJ = J.T @ J
+    M1, C1, _ = rigid_body_matrices(radii, omega, params)
+    return ModelMatrices(M1 + params.p0 * JtJ, C1 + params.p1 * JtJ, params.p2 * J.T)
+
+
+def rotation(theta: float) -> np.ndarray:
+    """Eq. (1): rotation from the moving frame to the world frame."""
+    c, s = np.cos(theta), np.sin(theta)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def rotation_rate(theta: float, theta_dot: float) -> np.ndarray:
+    """Time derivative of :func:`rotation` along ``theta(t)``."""
+    c, s = np.cos(theta), np.sin(theta)
+    return theta_dot * np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]])
+
+
+def world_frame_matrices(
+    radii: Radii, theta: float, theta_dot: float, params: RobotParameters
+) -> ModelMatrices:
+    """Eq. (10): ``M qdd + C qd = B u`` in the world frame, ``q = (x, y, theta)``.
+
+    ``M = M2 R^T``, ``C = C2 R^T - M2 R^T Rdot R^T``, ``B = B2``, with ``R`` from eq. (1).
+    """
+    theta = _finite_scalar("theta", theta)
+    theta_dot = _finite_scalar("theta_dot", theta_dot)
+    M2, C2, B2 = moving_frame_matrices(radii, theta_dot, params)
+    Rt = rotation(theta).T
+    Rdot = rotation_rate(theta, theta_dot)
+    return ModelMatrices(M2 @ Rt, C2 @ Rt - M2 @ Rt @ Rdot @ Rt, B2)
+
+
+def average_matrices(
+    theta: float, theta_dot: float, params: RobotParameters, *, frame: str = "world"
+) -> ModelMatrices:
+    """Eq. (11): the average model, every ``L_i = L_a = (D_in + D_out)/2``.
+
+    Parameters
+    ----------
+    theta, theta_dot : float
+        Heading [rad] and rotation rate [rad/s] of the average model.
+    params : RobotParameters
+        Robot parameters.
+    frame : {"world", "moving"}
+        ``"world"`` gives ``(M_a, C_a, B_a)`` of eq. (11); ``"moving"`` gives
+        ``(M2a, C2a, B_a)``.
+    """
+    radii = np.full(params.n_wheels, params.L_average)
+    if frame == "world":
+        return world_frame_matrices(radii, theta, theta_dot, params)
+    if frame == "moving":
+        return moving_frame_matrices(radii, theta_dot, params)
+    raise ValueError(f"frame must be 'world' or 'moving'; got {frame!r}")
+
+
+def velocity_derivative(
+    radii: Radii, velocity: Sequence[float] | np.ndarray, u: Sequence[float] | np.ndarray,
+    params: RobotParameters,
+) -> np.ndarray:
+    """``Vdot = M2^-1 (B2 u - C2 V)`` [m/s^2, m/s^2, rad/s^2] of eq. (9).
+
+    Parameters
+    ----------
+    radii : sequence of float or ContactMode
+        Contact radii [m].
+    velocity : array_like, shape (3,)
+        ``V_M = (vx, vy, omega)`` [m/s, m/s, rad/s].
+    u : array_like, shape (N,)
+        Motor voltages [V].
+    params : RobotParameters
+        Robot parameters.
+    """
+    V = np.asarray(velocity, dtype=float)
+    if V.shape != (3,):
+        raise ValueError(f"velocity has the wrong shape; expected (3,) instead of {V.shape}")
+    u_arr = np.asarray(u, dtype=float)
+    if u_arr.shape != (params.n_wheels,):
+        raise ValueError(
+            f"input u has the wrong shape; expected ({params.n_wheels},) instead of {u_arr.shape}"
+        )
+    if not (np.all(np.isfinite(V)) and np.all(np.isfinite(u_arr))):
+        raise ValueError("velocity and input must be finite")
+    M2, C2, B2 = moving_frame_matrices(radii, V[2], params)
+    return np.linalg.solve(M2, B2 @ u_arr - C2 @ V)

@@ -1,0 +1,265 @@
+"""Physical parameters of a switch-wheeled omnidirectional robot (SI units).
+
+Everything inside the toolbox is SI. The paper (seed paper, Section IV) quotes the motor
+back-emf constant as a *speed* constant, ``k_b = 328 rpm/V``; :func:`speed_constant_to_back_emf`
+turns that into the SI back-emf constant in V*s/rad (MODEL_NOTES §1).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from functools import cached_property
+from typing import Any
+
+import numpy as np
+
+__all__ = ["RobotParameters", "speed_constant_to_back_emf"]
+
+#: Scalar fields of :class:`RobotParameters`, in the paper's order.
+SCALAR_FIELDS: tuple[str, ...] = (
+    "m", "Iv", "R", "D_in", "D_out", "I0", "kt", "kb", "n", "b0", "Ra",
+)
+
+
+def speed_constant_to_back_emf(rpm_per_volt: float) -> float:
+    """Convert a motor speed constant in rpm/V to the back-emf constant in V*s/rad.
+
+    Parameters
+    ----------
+    rpm_per_volt : float
+        Motor speed constant [rpm/V], as printed in data sheets (and in the paper).
+
+    Returns
+    -------
+    float
+        Back-emf constant ``k_b`` [V*s/rad] = ``60 / (2*pi*rpm_per_volt)``.
+
+    Examples
+    --------
+    >>> round(speed_constant_to_back_emf(328.0), 6)
+    0.029114
+    """
+    value = float(rpm_per_volt)
+    if not math.isfinite(value) or value <= 0.0:
+        raise ValueError(
+            f"speed constant must be a finite positive number in rpm/V; got {rpm_per_volt!r}"
+        )
+    return 60.0 / (2.0 * math.pi * value)
+
+
+def _as_float(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ValueError(f"parameter {name} must be a real number; got {value!r}")
+    out = float(value)
+    if not math.isfinite(out) or out <= 0.0:
+        raise ValueError(f"parameter {name} must be finite and positive; got {value!r}")
+    return out
+
+
+@dataclass(frozen=True)
+class RobotParameters:
+    """Parameters of an N-wheeled robot with switching wheel contact radius, all in SI units.
+
+    Field names follow the paper (eqs. (3)-(9)).
+
+    Parameters
+    ----------
+    m : float
+        Robot mass [kg].
+    Iv : float
+        Robot moment of inertia about the vertical axis through the centre of gravity [kg*m^2].
+    R : float
+        Wheel radius [m].
+    D_in : float
+        Inner contact radius: distance from the robot centre to the inner contact point [m].
+    D_out : float
+        Outer contact radius [m]; must exceed ``D_in``.
+    I0 : float
+        Moment of inertia of motor, gear train and wheel, referred to the motor shaft [kg*m^2].
+    kt : float
+        Motor torque constant [N*m/A].
+    kb : float
+        Motor back-emf constant [V*s/rad] (use :func:`speed_constant_to_back_emf` for rpm/V).
+    n : float
+        Gear reduction ratio [-].
+    b0 : float
+        Viscous friction of motor, gear and wheel shaft, referred to the motor shaft [N*m*s/rad].
+    Ra : float
+        Armature resistance [Ohm].
+    psi : tuple of float
+        Traction direction of each wheel in the moving frame [rad] (MODEL_NOTES §2); the number
+        of entries is the number of wheels N >= 3. Default: the paper's (120°, 240°, 0°).
+    switches_per_turn : int
+        Contact switches per shaft turn (even, >= 2): 8 for MY wheel-II (the paper); the sector
+        law of MODEL_NOTES §3 is generalised to sectors of width ``2*pi/switches_per_turn``.
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> round(p.p0, 3), round(p.p1, 1), round(p.p2, 2)
+    (2.425, 363.4, 23.93)
+    >>> p.n_wheels
+    3
+    """
+
+    m: float
+    Iv: float
+    R: float
+    D_in: float
+    D_out: float
+    I0: float
+    kt: float
+    kb: float
+    n: float
+    b0: float
+    Ra: float
+    psi: tuple[float, ...] = field(
+        default=(2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0, 0.0)
+    )
+    switches_per_turn: int = 8
+
+    def __post_init__(self) -> None:
+        for name in SCALAR_FIELDS:
+            object.__setattr__(self, name, _as_float(name, getattr(self, name)))
+        if self.D_in >= self.D_out:
+            raise ValueError(
+                f"parameter D_in must be smaller than D_out; got D_in={self.D_in!r} "
+                f">= D_out={self.D_out!r}"
+            )
+        try:
+            psi = tuple(float(a) for a in np.asarray(self.psi, dtype=float).reshape(-1))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(
+                f"parameter psi must be a sequence of wheel angles in rad; got {self.psi!r}"
+            ) from exc
+        if np.ndim(self.psi) != 1 or len(psi) < 3:
+            raise ValueError(
+                f"parameter psi must be a 1-D sequence of at least 3 wheel angles [rad]; "
+                f"got {self.psi!r}"
+            )
+        if not all(math.isfinite(a) for a in psi):
+            raise ValueError(f"parameter psi must hold finite angles [rad]; got {self.psi!r}")
+        object.__setattr__(self, "psi", psi)
+        J = np.column_stack(
+            [np.cos(psi), np.sin(psi), np.full(len(psi), 0.5 * (self.D_in + self.D_out))]
+        )
+        if np.linalg.matrix_rank(J) < 3:
+            raise ValueError(
+                "parameter psi: the wheels cannot drive all three velocity components "
+                f"(the kinematic matrix J_M has rank < 3); got psi={self.psi!r}"
+            )
+        spt = self.switches_per_turn
+        if isinstance(spt, bool) or not isinstance(spt, (int, np.integer)) or spt < 2 or spt % 2:
+            raise ValueError(
+                "parameter switches_per_turn must be an even integer >= 2 "
+                f"(alternating inner/outer sectors); got {spt!r}"
+            )
+        object.__setattr__(self, "switches_per_turn", int(spt))
+
+    # ------------------------------------------------------------------ constructors
+    @classmethod
+    def paper(cls, **changes: Any) -> RobotParameters:
+        """The paper's robot (Section IV), with ``k_b = 328 rpm/V`` converted to V*s/rad.
+
+        Parameters
+        ----------
+        **changes
+            Fields to override, by name (SI units).
+
+        Examples
+        --------
+        >>> RobotParameters.paper(m=40.0).m
+        40.0
+        """
+        values: dict[str, Any] = dict(
+            m=33.0,
+            Iv=1.35,
+            R=0.06,
+            D_in=0.2,
+            D_out=0.3,
+            I0=9.7e-6,
+            kt=0.0292,
+            kb=speed_constant_to_back_emf(328.0),
+            n=30.0,
+            b0=6e-5,
+            Ra=0.61,
+        )
+        unknown = set(changes) - {f.name for f in dataclasses.fields(cls)}
+        if unknown:
+            raise ValueError(
+                f"unknown parameter(s) {sorted(unknown)}; expected some of "
+                f"{[f.name for f in dataclasses.fields(cls)]}"
+            )
+        values.update(changes)
+        return cls(**values)
+
+    @classmethod
+    def from_dict(cls, data: Mapping[str, Any]) -> RobotParameters:
+        """Build parameters from a mapping (e.g. a JSON file's content), all SI.
+
+        Unknown keys raise ``ValueError``; missing ones are an error too, except ``psi`` and
+        ``switches_per_turn``, which default to the paper's robot.
+        """
+        if not isinstance(data, Mapping):
+            raise ValueError(f"robot parameters must be a mapping; got {type(data).__name__}")
+        names = [f.name for f in dataclasses.fields(cls)]
+        unknown = set(data) - set(names)
+        if unknown:
+            raise ValueError(f"unknown parameter(s) {sorted(unknown)}; expected some of {names}")
+        missing = [k for k in SCALAR_FIELDS if k not in data]
+        if missing:
+            raise ValueError(f"missing parameter(s) {missing}")
+        return cls(**dict(data))
+
+    def to_dict(self) -> dict[str, Any]:
+        """The parameters as a plain dict (JSON-serialisable), all SI."""
+        out: dict[str, Any] = {name: getattr(self, name) for name in SCALAR_FIELDS}
+        out["psi"] = list(self.psi)
+        out["switches_per_turn"] = self.switches_per_turn
+        return out
+
+    def replace(self, **changes: Any) -> RobotParameters:
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    # ------------------------------------------------------------------ derived
+    @property
+    def n_wheels(self) -> int:
+        """Number of wheels N."""
+        return len(self.psi)
+
+    @property
+    def p0(self) -> float:
+        """``n^2 I0 / R^2`` [kg]: motor-side inertia reflected to the contact (eq. 9)."""
+        return self.n**2 * self.I0 / self.R**2
+
+    @property
+    def p1(self) -> float:
+        """``(n^2/R^2)(b0 + kt*kb/Ra)`` [N*s/m]: friction plus back-emf damping (eq. 9)."""
+        return self.n**2 / self.R**2 * (self.b0 + self.kt * self.kb / self.Ra)
+
+    @property
+    def p2(self) -> float:
+        """``n*kt/(R*Ra)`` [N/V]: traction force per volt at stall (eq. 9)."""
+        return self.n * self.kt / (self.R * self.Ra)
+
+    @property
+    def L_average(self) -> float:
+        """Average contact radius ``L_a = (D_in + D_out)/2`` [m] (Section III)."""
+        return 0.5 * (self.D_in + self.D_out)
+
+    @cached_property
+    def directions(self) -> np.ndarray:
+        """Traction directions as an (N, 2) array of ``(cos psi_i, sin psi_i)``."""
+        psi = np.asarray(self.psi)
+        out = np.column_stack([np.cos(psi), np.sin(psi)])
+        out.setflags(write=False)
+        return out
+
+    @property
+    def sector_width(self) -> float:
+        """Angular width of one contact sector [rad]: ``2*pi/switches_per_turn``."""
+        return 2.0 * math.pi / self.switches_per_turn

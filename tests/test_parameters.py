@@ -1,0 +1,106 @@
+"""RobotParameters: the paper's values, derived constants, validation."""
+
+import dataclasses
+import math
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from omni_analysis import RobotParameters, speed_constant_to_back_emf
+from omni_analysis.parameters import SCALAR_FIELDS
+
+
+def test_paper_values_and_kb_conversion():
+    p = RobotParameters.paper()
+    assert (p.m, p.Iv, p.R, p.D_in, p.D_out) == (33.0, 1.35, 0.06, 0.2, 0.3)
+    assert (p.I0, p.kt, p.n, p.b0, p.Ra) == (9.7e-6, 0.0292, 30.0, 6e-5, 0.61)
+    # 328 rpm/V -> rad/s per volt = 328 * 2 pi / 60; kb is its reciprocal.
+    assert_allclose(p.kb, 1.0 / (328.0 * 2.0 * math.pi / 60.0), rtol=1e-15)
+    assert_allclose(p.kb, 0.02911, rtol=2e-4)
+    assert p.psi == pytest.approx((2 * math.pi / 3, 4 * math.pi / 3, 0.0))
+    assert p.n_wheels == 3 and p.switches_per_turn == 8
+    assert_allclose(p.L_average, 0.25)
+    assert_allclose(p.sector_width, math.pi / 4)
+
+
+def test_derived_constants_match_model_notes():
+    p = RobotParameters.paper()
+    # MODEL_NOTES §1, computed by hand from the formulas under eq. (9).
+    assert_allclose(p.p0, 30**2 * 9.7e-6 / 0.06**2, rtol=1e-14)
+    assert_allclose(p.p1, 30**2 / 0.06**2 * (6e-5 + 0.0292 * p.kb / 0.61), rtol=1e-14)
+    assert_allclose(p.p2, 30 * 0.0292 / (0.06 * 0.61), rtol=1e-14)
+    assert_allclose([p.p0, p.p1, p.p2], [2.425, 363.4, 23.93], rtol=2e-4)
+
+
+def test_frozen_and_replace():
+    p = RobotParameters.paper()
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        p.m = 1.0  # type: ignore[misc]
+    q = p.replace(m=40.0)
+    assert q.m == 40.0 and p.m == 33.0
+    assert RobotParameters.from_dict(p.to_dict()) == p
+
+
+@pytest.mark.parametrize("name", SCALAR_FIELDS)
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, math.inf, -math.inf])
+def test_bad_scalar_rejected(name, bad):
+    with pytest.raises(ValueError, match=rf"parameter {name} must be finite and positive"):
+        RobotParameters.paper(**{name: bad})
+
+
+@pytest.mark.parametrize("bad", ["33", None, True, [1.0]])
+def test_non_numeric_rejected(bad):
+    with pytest.raises(ValueError, match="parameter m must be a real number"):
+        RobotParameters.paper(m=bad)
+
+
+@pytest.mark.parametrize(("d_in", "d_out"), [(0.3, 0.3), (0.31, 0.3)])
+def test_din_not_below_dout_rejected(d_in, d_out):
+    with pytest.raises(ValueError, match=r"D_in must be smaller than D_out; got D_in=0\.3"):
+        RobotParameters.paper(D_in=d_in, D_out=d_out)
+
+
+@pytest.mark.parametrize(
+    ("psi", "match"),
+    [
+        ((0.0, 1.0), "at least 3 wheel angles"),
+        (((0.0, 1.0), (2.0, 3.0)), "1-D sequence"),
+        ((0.0, math.nan, 1.0), "finite angles"),
+        ((0.0, 0.0, 0.0), "rank < 3"),
+        ((0.0, math.pi, 0.0), "rank < 3"),
+        ("abc", "sequence of wheel angles"),
+    ],
+)
+def test_bad_geometry_rejected(psi, match):
+    with pytest.raises(ValueError, match=match):
+        RobotParameters.paper(psi=psi)
+
+
+@pytest.mark.parametrize("spt", [0, 3, 7, -8, 2.5, True])
+def test_bad_switches_per_turn(spt):
+    with pytest.raises(ValueError, match="switches_per_turn must be an even integer"):
+        RobotParameters.paper(switches_per_turn=spt)
+
+
+def test_unknown_and_missing_keys():
+    with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['mass'\]"):
+        RobotParameters.paper(mass=3.0)
+    d = RobotParameters.paper().to_dict()
+    d.pop("Ra")
+    with pytest.raises(ValueError, match=r"missing parameter\(s\) \['Ra'\]"):
+        RobotParameters.from_dict(d)
+    with pytest.raises(ValueError, match="must be a mapping"):
+        RobotParameters.from_dict([1, 2])  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("bad", [0.0, -5.0, math.nan, math.inf])
+def test_speed_constant_rejects_bad(bad):
+    with pytest.raises(ValueError, match="speed constant must be a finite positive number"):
+        speed_constant_to_back_emf(bad)
+
+
+def test_four_wheel_geometry_accepted():
+    p = RobotParameters.paper(psi=np.deg2rad([45, 135, 225, 315]))
+    assert p.n_wheels == 4
+    assert p.directions.shape == (4, 2)

@@ -1,4 +1,4 @@
-"""omni_analysis: models, simulation and stability analysis of switch-wheeled omnidirectional robots.
+"""omni_analysis: models, simulation and stability of switch-wheeled omnidirectional robots.
 
 The source is the dynamic model of a three-wheeled robot with MY wheel-II assemblies whose
 contact radius switches between ``D_in`` and ``D_out`` as each wheel shaft turns: a switched

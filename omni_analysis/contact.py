@@ -13,8 +13,8 @@ Sectors are numbered by the integer ``s = ceil(phi/w - 1/2)``: sector ``s`` is
 from __future__ import annotations
 
 import itertools
-from functools import lru_cache
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -29,6 +29,7 @@ __all__ = [
     "sector_index",
     "switching_angle",
 ]
+
 
 @dataclass(frozen=True)
 class ContactMode:
@@ -179,8 +180,7 @@ def contact_radius(phi: float | np.ndarray, params: RobotParameters) -> np.ndarr
 
 
 def switching_angle(sector: int | np.ndarray, side: int, params: RobotParameters) -> np.ndarray:
-    """The switching angle bounding sector ``sector`` above (``side=+1``) or below (``-1``) [rad]."""
+    """Switching angle bounding ``sector`` above (``side=+1``) or below (``-1``) [rad]."""
     if side not in (-1, 1):
         raise ValueError(f"side must be -1 or +1; got {side!r}")
     return (np.asarray(sector, dtype=float) + 0.5 * side) * params.sector_width
-

@@ -174,7 +174,9 @@ def average_matrices(
 
 
 def velocity_derivative(
-    radii: Radii, velocity: Sequence[float] | np.ndarray, u: Sequence[float] | np.ndarray,
+    radii: Radii,
+    velocity: Sequence[float] | np.ndarray,
+    u: Sequence[float] | np.ndarray,
     params: RobotParameters,
 ) -> np.ndarray:
     """``Vdot = M2^-1 (B2 u - C2 V)`` [m/s^2, m/s^2, rad/s^2] of eq. (9).

@@ -8,7 +8,9 @@ turns that into the SI back-emf constant in V*s/rad (MODEL_NOTES §1).
 from __future__ import annotations
 
 import dataclasses
+import json
 import math
+import os
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -20,7 +22,17 @@ __all__ = ["RobotParameters", "speed_constant_to_back_emf"]
 
 #: Scalar fields of :class:`RobotParameters`, in the paper's order.
 SCALAR_FIELDS: tuple[str, ...] = (
-    "m", "Iv", "R", "D_in", "D_out", "I0", "kt", "kb", "n", "b0", "Ra",
+    "m",
+    "Iv",
+    "R",
+    "D_in",
+    "D_out",
+    "I0",
+    "kt",
+    "kb",
+    "n",
+    "b0",
+    "Ra",
 )
 
 
@@ -116,9 +128,7 @@ class RobotParameters:
     n: float
     b0: float
     Ra: float
-    psi: tuple[float, ...] = field(
-        default=(2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0, 0.0)
-    )
+    psi: tuple[float, ...] = field(default=(2.0 * math.pi / 3.0, 4.0 * math.pi / 3.0, 0.0))
     switches_per_turn: int = 8
 
     def __post_init__(self) -> None:
@@ -213,6 +223,47 @@ class RobotParameters:
         if missing:
             raise ValueError(f"missing parameter(s) {missing}")
         return cls(**dict(data))
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike[str]) -> RobotParameters:
+        """Read parameters from a JSON object of SI values (see :meth:`from_dict`).
+
+        The back-emf constant may be given as the data-sheet speed constant instead:
+        ``"kb_rpm_per_volt": 328`` is converted with :func:`speed_constant_to_back_emf`.
+        Fields left out are taken from the paper's robot.
+
+        Raises ``ValueError`` naming the file for unreadable JSON, a non-object, unknown keys
+        or bad values.
+        """
+        try:
+            with open(path, encoding="utf-8") as fh:
+                data = json.load(fh)
+        except OSError as exc:
+            raise ValueError(f"cannot read parameter file {os.fspath(path)!r}: {exc}") from exc
+        except json.JSONDecodeError as exc:
+            raise ValueError(
+                f"parameter file {os.fspath(path)!r} is not valid JSON: {exc}"
+            ) from exc
+        if not isinstance(data, dict):
+            raise ValueError(f"parameter file {os.fspath(path)!r} must hold a JSON object")
+        if "kb_rpm_per_volt" in data:
+            if "kb" in data:
+                raise ValueError(
+                    f"parameter file {os.fspath(path)!r} gives both kb and kb_rpm_per_volt"
+                )
+            data["kb"] = speed_constant_to_back_emf(data.pop("kb_rpm_per_volt"))
+        base = cls.paper().to_dict()
+        unknown = set(data) - set(base)
+        if unknown:
+            raise ValueError(
+                f"parameter file {os.fspath(path)!r}: unknown parameter(s) {sorted(unknown)}; "
+                f"expected some of {sorted(base)} or kb_rpm_per_volt"
+            )
+        base.update(data)
+        try:
+            return cls.from_dict(base)
+        except ValueError as exc:
+            raise ValueError(f"parameter file {os.fspath(path)!r}: {exc}") from exc
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict (JSON-serialisable), all SI."""

@@ -277,8 +277,11 @@ class InverseDynamicsInput:
         Vd = self.reference.body_acceleration(t_arr)
         if t_arr.ndim == 0:
             return self._voltage(V, Vd)
-        return np.column_stack([self._voltage(V[:, k], Vd[:, k]) for k in range(t_arr.size)]) \
-            if t_arr.size else np.zeros((self.params.n_wheels, 0))
+        return (
+            np.column_stack([self._voltage(V[:, k], Vd[:, k]) for k in range(t_arr.size)])
+            if t_arr.size
+            else np.zeros((self.params.n_wheels, 0))
+        )
 
     def _voltage(self, V: np.ndarray, Vd: np.ndarray) -> np.ndarray:
         M2, C2, B2 = moving_frame_matrices(self.radii, V[2], self.params)

@@ -74,7 +74,9 @@ def robot_from_params(params: Mapping[str, Any]) -> RobotParameters:
     try:
         items = tuple((k, params[k]) for k in names)
     except KeyError as exc:
-        raise ValueError(f"system parameters lack {exc.args[0]!r}; expected all of {names}") from exc
+        raise ValueError(
+            f"system parameters lack {exc.args[0]!r}; expected all of {names}"
+        ) from exc
     items = tuple((k, tuple(v) if k == "psi" else v) for k, v in items)
     return _robot_cached(items)
 
@@ -250,7 +252,8 @@ def switched_system(
     >>> p = RobotParameters.paper()
     >>> sys = switched_system(p)
     >>> x = np.zeros(9)
-    >>> bool(np.allclose(sys.dynamics(0, x, [1, 2, 3]), mode_system(8, p).dynamics(0, x, [1, 2, 3])))
+    >>> dx_mode8 = mode_system(8, p).dynamics(0, x, [1, 2, 3])  # phi = 0: all outer
+    >>> bool(np.allclose(sys.dynamics(0, x, [1, 2, 3]), dx_mode8))
     True
     """
     _check_params(params)

@@ -21,8 +21,14 @@ IN, OUT = P.D_in, P.D_out
 
 # Table I of the paper, written out: (L1, L2, L3) for modes 1..8.
 TABLE_I = [
-    (IN, IN, IN), (IN, IN, OUT), (IN, OUT, IN), (IN, OUT, OUT),
-    (OUT, IN, IN), (OUT, IN, OUT), (OUT, OUT, IN), (OUT, OUT, OUT),
+    (IN, IN, IN),
+    (IN, IN, OUT),
+    (IN, OUT, IN),
+    (IN, OUT, OUT),
+    (OUT, IN, IN),
+    (OUT, IN, OUT),
+    (OUT, OUT, IN),
+    (OUT, OUT, OUT),
 ]
 
 
@@ -50,23 +56,23 @@ def test_four_wheels_sixteen_modes():
 # angles are the floats (k + 1/2) * (pi/4); 3*pi/8 and 13*pi/8 below are those same floats.
 BOUNDARY_CASES = [
     (0.0, OUT),
-    (math.pi / 8, OUT),                  # closed right end of (-pi/8, pi/8]
+    (math.pi / 8, OUT),  # closed right end of (-pi/8, pi/8]
     (math.nextafter(math.pi / 8, 4), IN),
-    (3 * math.pi / 8, IN),               # closed right end of (pi/8, 3pi/8]
+    (3 * math.pi / 8, IN),  # closed right end of (pi/8, 3pi/8]
     (math.nextafter(3 * math.pi / 8, 4), OUT),
     (math.pi / 4, IN),
     (math.pi / 2, OUT),
-    (-math.pi / 8, IN),                  # right end of (-3pi/8, -pi/8]: inner
+    (-math.pi / 8, IN),  # right end of (-3pi/8, -pi/8]: inner
     (math.nextafter(-math.pi / 8, 0), OUT),
-    (-3 * math.pi / 8, OUT),             # right end of (-5pi/8, -3pi/8]: outer
+    (-3 * math.pi / 8, OUT),  # right end of (-5pi/8, -3pi/8]: outer
     (-math.pi / 4, IN),
     (-math.pi / 2, OUT),
     (-3 * math.pi / 4, IN),
     (2 * math.pi + math.pi / 8, OUT),
     (2 * math.pi + math.pi / 8 + 1e-9, IN),
-    (-100.5 * (math.pi / 4), IN),        # bottom end of even sector -100 = top of sector -101
+    (-100.5 * (math.pi / 4), IN),  # bottom end of even sector -100 = top of sector -101
     (math.nextafter(-100.5 * (math.pi / 4), 0), OUT),
-    (13 * math.pi / 8, OUT),             # pi/8 + 3pi/2: right end of an outer sector
+    (13 * math.pi / 8, OUT),  # pi/8 + 3pi/2: right end of an outer sector
     (math.nextafter(13 * math.pi / 8, 9), IN),
 ]
 

@@ -104,3 +104,28 @@ def test_four_wheel_geometry_accepted():
     p = RobotParameters.paper(psi=np.deg2rad([45, 135, 225, 315]))
     assert p.n_wheels == 4
     assert p.directions.shape == (4, 2)
+
+
+def test_from_json(tmp_path):
+    f = tmp_path / "robot.json"
+    f.write_text('{"m": 40.0, "kb_rpm_per_volt": 300}')
+    p = RobotParameters.from_json(f)
+    assert p.m == 40.0 and p.Iv == 1.35
+    assert_allclose(p.kb, 60 / (2 * math.pi * 300))
+    f.write_text('{"m": -1}')
+    with pytest.raises(ValueError, match=r"robot\.json.*parameter m must be finite and positive"):
+        RobotParameters.from_json(f)
+    f.write_text('{"mass": 1}')
+    with pytest.raises(ValueError, match=r"unknown parameter\(s\) \['mass'\]"):
+        RobotParameters.from_json(f)
+    f.write_text("[1, 2]")
+    with pytest.raises(ValueError, match="must hold a JSON object"):
+        RobotParameters.from_json(f)
+    f.write_text("{not json")
+    with pytest.raises(ValueError, match="is not valid JSON"):
+        RobotParameters.from_json(f)
+    f.write_text('{"kb": 0.03, "kb_rpm_per_volt": 300}')
+    with pytest.raises(ValueError, match="both kb and kb_rpm_per_volt"):
+        RobotParameters.from_json(f)
+    with pytest.raises(ValueError, match="cannot read parameter file"):
+        RobotParameters.from_json(tmp_path / "missing.json")

@@ -16,6 +16,9 @@ Public surface (see each object's docstring):
   :func:`switched_system`, :func:`state_names`, :func:`input_names`, :func:`output_names`
 - references: :class:`CircleReference`, :class:`LineReference`, :func:`paper_case`,
   :func:`inverse_dynamics_input`
+- simulation: :func:`simulate` (event-accurate, with sliding), :class:`SimulationResult`,
+  :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
+  :class:`ZenoError`
 """
 
 from .contact import ContactMode as ContactMode
@@ -42,6 +45,13 @@ from .references import LineReference as LineReference
 from .references import Reference as Reference
 from .references import inverse_dynamics_input as inverse_dynamics_input
 from .references import paper_case as paper_case
+from .results import Event as Event
+from .results import EventKind as EventKind
+from .results import SimulationResult as SimulationResult
+from .results import SlidingInterval as SlidingInterval
+from .simulation import SimulationError as SimulationError
+from .simulation import ZenoError as ZenoError
+from .simulation import simulate as simulate
 from .systems import average_system as average_system
 from .systems import input_names as input_names
 from .systems import mode_system as mode_system
@@ -54,11 +64,17 @@ __version__ = "0.1.0"
 __all__ = [
     "CircleReference",
     "ContactMode",
+    "Event",
+    "EventKind",
     "InverseDynamicsInput",
     "LineReference",
     "ModelMatrices",
     "Reference",
     "RobotParameters",
+    "SimulationError",
+    "SimulationResult",
+    "SlidingInterval",
+    "ZenoError",
     "average_matrices",
     "average_system",
     "contact_mode",
@@ -75,6 +91,7 @@ __all__ = [
     "rotation",
     "rotation_rate",
     "sector_index",
+    "simulate",
     "speed_constant_to_back_emf",
     "state_names",
     "switched_system",

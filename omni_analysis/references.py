@@ -99,6 +99,10 @@ class Reference(abc.ABC):
             [c * qdd[0] + s * qdd[1] + w * vy, -s * qdd[0] + c * qdd[1] - w * vx, qdd[2]]
         )
 
+    def body_motion(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(V_M(t), d/dt V_M(t))`` together (what the inverse dynamics needs)."""
+        return self.body_velocity(t), self.body_acceleration(t)
+
     def initial_state(self, wheel_angles: Sequence[float] | np.ndarray) -> np.ndarray:
         """State ``(q(0), V_M(0), phi)`` of the systems at ``t = 0``, with given shaft angles."""
         phi = np.asarray(wheel_angles, dtype=float).reshape(-1)
@@ -181,6 +185,19 @@ class CircleReference(Reference):
         ra2 = self.radius * self.alpha**2
         return np.array([-ra2 * np.cos(a), -ra2 * np.sin(a), np.zeros_like(t)])
 
+    def body_motion(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Closed form: ``V_M`` has speed ``r*alpha`` and turns at ``alpha - beta`` in the
+        moving frame."""
+        t = _time(t)
+        # direction of travel in the moving frame: (alpha t + phase + pi/2) - theta(t)
+        chi = (self.alpha - self.beta) * t + (self.phase + 0.5 * math.pi - self.theta0)
+        c, s = np.cos(chi), np.sin(chi)
+        speed = self.radius * self.alpha
+        turn = speed * (self.alpha - self.beta)
+        V = np.array([speed * c, speed * s, np.full_like(t, self.beta)])
+        Vd = np.array([-turn * s, turn * c, np.zeros_like(t)])
+        return V, Vd
+
     @property
     def period(self) -> float:
         """Time for one circle ``2*pi/|alpha|`` [s] (``inf`` when ``alpha == 0``)."""
@@ -251,7 +268,9 @@ def paper_case(case: int) -> CircleReference:
 class InverseDynamicsInput:
     """Motor voltages that make ``model`` follow ``reference`` exactly: ``u(t)`` [V].
 
-    Call with a scalar time (returns shape (N,)) or a 1-D array (returns (N, len(t))).
+    Call with a scalar time (returns shape (N,)) or a 1-D array (returns (N, len(t))); the
+    array form is vectorised. With more than three wheels the voltages are the least-norm
+    solution ``B2^+ (...)`` (``B2`` has full row rank, so the motion is still exact).
     Built by :func:`inverse_dynamics_input`.
 
     Attributes
@@ -271,25 +290,18 @@ class InverseDynamicsInput:
     model: str
     radii: tuple[float, ...]
 
-    def __call__(self, t: float | np.ndarray) -> np.ndarray:
-        t_arr = _time(t)
-        V = self.reference.body_velocity(t_arr)
-        Vd = self.reference.body_acceleration(t_arr)
-        if t_arr.ndim == 0:
-            return self._voltage(V, Vd)
-        return (
-            np.column_stack([self._voltage(V[:, k], Vd[:, k]) for k in range(t_arr.size)])
-            if t_arr.size
-            else np.zeros((self.params.n_wheels, 0))
-        )
+    def __post_init__(self) -> None:
+        # u = B2^+ (M2 V_dot + p1 J^T J V + m omega S V): three constant gains (eq. 9).
+        M2, C2_0, B2 = moving_frame_matrices(self.radii, 0.0, self.params)
+        B2_pinv = np.linalg.inv(B2) if B2.shape[1] == 3 else np.linalg.pinv(B2)
+        S = np.zeros((3, 3))
+        S[0, 1], S[1, 0] = -self.params.m, self.params.m
+        object.__setattr__(self, "_gains", (B2_pinv @ M2, B2_pinv @ C2_0, B2_pinv @ S))
 
-    def _voltage(self, V: np.ndarray, Vd: np.ndarray) -> np.ndarray:
-        M2, C2, B2 = moving_frame_matrices(self.radii, V[2], self.params)
-        rhs = M2 @ Vd + C2 @ V
-        if B2.shape[1] == 3:
-            return np.linalg.solve(B2, rhs)
-        # More than three wheels: the least-norm voltages (B2 has full row rank, so exact).
-        return np.linalg.lstsq(B2, rhs, rcond=None)[0]
+    def __call__(self, t: float | np.ndarray) -> np.ndarray:
+        V, Vd = self.reference.body_motion(t)
+        K_acc, K_damp, K_cor = self._gains  # type: ignore[attr-defined]
+        return K_acc @ Vd + K_damp @ V + V[2] * (K_cor @ V)
 
 
 def inverse_dynamics_input(

@@ -1,0 +1,158 @@
+"""A lean Dormand–Prince 8(5,3) step with dense output, for the hybrid simulator's hot loop.
+
+The Butcher tableau, error estimators and dense-output coefficients are those of
+:class:`scipy.integrate.DOP853` (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.10), read from
+that class's public attributes. What is ours: the right-hand side gets the input at every
+stage time from one vectorised evaluation per step, there is no per-step object churn, and the
+dense output (three extra stages) is built only for steps in which an event may lie.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+from scipy.integrate import DOP853
+
+__all__ = [
+    "ORDER",
+    "STAGE_NODES",
+    "DenseStep",
+    "Workspace",
+    "dense_step",
+    "error_norm",
+    "rk_step",
+]
+
+_A = np.asarray(DOP853.A, dtype=float)
+_B = np.asarray(DOP853.B, dtype=float)
+_C = np.asarray(DOP853.C, dtype=float)
+_E3 = np.asarray(DOP853.E3, dtype=float)
+_E5 = np.asarray(DOP853.E5, dtype=float)
+_D = np.asarray(DOP853.D, dtype=float)
+_A_EXTRA = np.asarray(DOP853.A_EXTRA, dtype=float)
+_C_EXTRA = np.asarray(DOP853.C_EXTRA, dtype=float)
+_N_STAGES = 12
+ORDER = 8
+
+#: Fractions of a step at which the main stages and the end point evaluate the input.
+STAGE_NODES = np.concatenate([_C, [1.0]])
+_A_ROWS = [np.ascontiguousarray(_A[s, :s]) for s in range(_N_STAGES)]
+_A_EXTRA_ROWS = [np.ascontiguousarray(_A_EXTRA[k, : _N_STAGES + 1 + k]) for k in range(3)]
+
+Rhs = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
+
+
+_C_LIST = [float(c) for c in _C]
+
+
+class Workspace:
+    """Scratch for one integration: the stage array ``K`` (16, n) and views of its rows."""
+
+    __slots__ = ("K", "K_main", "K_rows")
+
+    def __init__(self, n: int) -> None:
+        self.K = np.empty((16, n))
+        self.K_rows = [self.K[:s] for s in range(16)]
+        self.K_main = self.K[: _N_STAGES + 1]
+
+
+def rk_step(
+    rhs: Rhs, t: float, y: np.ndarray, f: np.ndarray, h: float, U: np.ndarray, ws: Workspace
+) -> tuple[np.ndarray, np.ndarray]:
+    """One DOP853 step from ``(t, y)`` with ``f = rhs(t, y, U[:, 0])``.
+
+    ``U`` holds the input at ``t + STAGE_NODES * h`` (columns); the stages land in
+    ``ws.K`` (row 12 = ``f_new``). Returns ``(y_new, f_new)``.
+    """
+    K, rows = ws.K, ws.K_rows
+    hA = h * _A
+    K[0] = f
+    C = _C_LIST
+    for s in range(1, _N_STAGES):
+        K[s] = rhs(t + C[s] * h, y + hA[s, :s] @ rows[s], U[:, s])
+    y_new = y + h * (_B @ rows[_N_STAGES])
+    f_new = rhs(t + h, y_new, U[:, _N_STAGES])
+    K[_N_STAGES] = f_new
+    return y_new, f_new
+
+
+def error_norm(ws: Workspace, h: float, scale: np.ndarray) -> float:
+    """Hairer's combined 5th/3rd-order error estimate, RMS-scaled by ``scale``."""
+    err5 = (_E5 @ ws.K_main) / scale
+    err3 = (_E3 @ ws.K_main) / scale
+    e5 = float(err5 @ err5)
+    e3 = float(err3 @ err3)
+    if e5 == 0.0 and e3 == 0.0:
+        return 0.0
+    return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * scale.size)
+
+
+class DenseStep:
+    """The 7th-order continuous extension of one accepted step on ``[t0, t0 + h]``."""
+
+    __slots__ = ("F", "h", "t0", "y0")
+
+    def __init__(self, t0: float, h: float, y0: np.ndarray, F: np.ndarray) -> None:
+        self.t0, self.h, self.y0, self.F = t0, h, y0, F
+
+    def __call__(self, t: float) -> np.ndarray:
+        """State at time ``t`` (scalar) inside the step."""
+        x = (t - self.t0) / self.h
+        y = np.zeros_like(self.y0)
+        for i, row in enumerate(self.F[::-1]):
+            y += row
+            y *= x if i % 2 == 0 else 1.0 - x
+        return y + self.y0
+
+    def scalar(self, c: np.ndarray, c0: float) -> Callable[[float], float]:
+        """The linear functional ``c @ y(t) + c0`` of the extension, as a fast scalar function."""
+        coef = (self.F[::-1] @ c).tolist()
+        base = float(c @ self.y0 + c0)
+        t0, h = self.t0, self.h
+
+        def g(t: float) -> float:
+            x = (t - t0) / h
+            xm = 1.0 - x
+            acc = 0.0
+            for i, a in enumerate(coef):
+                acc = (acc + a) * (x if i % 2 == 0 else xm)
+            return acc + base
+
+        return g
+
+    def many(self, ts: np.ndarray) -> np.ndarray:
+        """States at the times ``ts`` (1-D), shape (n, len(ts))."""
+        x = ((np.asarray(ts, dtype=float) - self.t0) / self.h)[:, None]
+        y = np.zeros((x.shape[0], self.y0.size))
+        for i, row in enumerate(self.F[::-1]):
+            y += row
+            y *= x if i % 2 == 0 else 1.0 - x
+        return (y + self.y0).T
+
+
+def dense_step(
+    rhs: Rhs,
+    t0: float,
+    h: float,
+    y0: np.ndarray,
+    y1: np.ndarray,
+    f0: np.ndarray,
+    f1: np.ndarray,
+    ws: Workspace,
+    u_at: Callable[[np.ndarray], np.ndarray],
+) -> DenseStep:
+    """Build the continuous extension of the step whose stages are in ``ws`` (3 more stages)."""
+    K = ws.K
+    times = t0 + _C_EXTRA * h
+    U = u_at(times)
+    for k in range(3):
+        s = _N_STAGES + 1 + k
+        K[s] = rhs(float(times[k]), y0 + h * (_A_EXTRA_ROWS[k] @ K[:s]), U[:, k])
+    F = np.empty((7, y0.size))
+    dy = y1 - y0
+    F[0] = dy
+    F[1] = h * f0 - dy
+    F[2] = 2.0 * dy - h * (f1 + f0)
+    F[3:] = h * (_D @ K)
+    return DenseStep(t0, h, y0, F)

@@ -1,0 +1,180 @@
+"""Input signals for the simulator: one vectorised form for callables, references and arrays."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from .parameters import RobotParameters
+from .references import InverseDynamicsInput, Reference, inverse_dynamics_input
+
+__all__ = ["InputSignal", "as_input_signal"]
+
+
+@dataclass(frozen=True)
+class InputSignal:
+    """Motor voltages ``u(t)`` [V] in the form the simulator uses.
+
+    Attributes
+    ----------
+    at : callable
+        ``at(times) -> ndarray (N, len(times))`` for a 1-D array of times [s].
+    n_inputs : int
+        Number of inputs N.
+    breakpoints : ndarray
+        Times where the signal is not smooth (grid points of a sampled input); the integrator
+        steps onto each of them.
+    reference : Reference or None
+        The reference the input came from, if any (sets the default initial state).
+    description : str
+        What the signal is, for reports.
+    """
+
+    at: Callable[[np.ndarray], np.ndarray]
+    n_inputs: int
+    breakpoints: np.ndarray
+    reference: Reference | None
+    description: str
+
+    def __call__(self, t: float) -> np.ndarray:
+        """Input at one time, shape (N,)."""
+        return self.at(np.array([float(t)]))[:, 0]
+
+
+def _checked(fn: Callable[[np.ndarray], np.ndarray], n: int) -> Callable[[np.ndarray], np.ndarray]:
+    def at(times: np.ndarray) -> np.ndarray:
+        U = fn(times)
+        if not np.isfinite(U).all():
+            bad = times[~np.all(np.isfinite(U), axis=0)]
+            raise ValueError(
+                f"input u(t) is not finite at t = {float(bad[0]):.9g} s; expected finite "
+                "voltages [V]"
+            )
+        return U
+
+    return at
+
+
+def as_input_signal(
+    inputs: object,
+    params: RobotParameters,
+    t_final: float,
+    timepts: np.ndarray | None = None,
+) -> InputSignal:
+    """Normalise ``inputs`` (callable, reference, constant or sampled array) to an InputSignal.
+
+    Parameters
+    ----------
+    inputs : callable, Reference, or array_like
+        ``u(t) -> (N,)`` voltages [V]; a :class:`Reference` (its average-model inverse dynamics,
+        as in the paper); a constant ``(N,)`` array; or an ``(N, len(timepts))`` array sampled
+        on ``timepts`` and interpolated linearly between them (python-control's convention).
+    params : RobotParameters
+        Robot parameters (N wheels).
+    t_final : float
+        End of the simulation [s]; a sampled input must cover ``[0, t_final]``.
+    timepts : ndarray, optional
+        Sample times of an array input [s].
+    """
+    N = params.n_wheels
+    if isinstance(inputs, Reference):
+        inputs = inverse_dynamics_input(inputs, params)
+    if isinstance(inputs, InverseDynamicsInput):
+        if inputs.params != params:
+            raise ValueError(
+                "the input was built for other robot parameters than the ones simulated; "
+                "build it with inverse_dynamics_input(reference, params)"
+            )
+        return InputSignal(
+            _checked(inputs, N),
+            N,
+            np.empty(0),
+            inputs.reference,
+            f"inverse dynamics of the {inputs.model} model along {inputs.reference.name}",
+        )
+    if callable(inputs):
+        return _callable_signal(inputs, N)
+    try:
+        U = np.asarray(inputs, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            "inputs must be a callable u(t) -> (N,), a Reference, or an array of voltages; "
+            f"got {type(inputs).__name__}"
+        ) from exc
+    if not np.all(np.isfinite(U)):
+        raise ValueError("input values must be finite voltages [V]")
+    if U.shape == (N,):
+        const = U.copy()
+        return InputSignal(
+            lambda times: np.repeat(const[:, None], np.size(times), axis=1),
+            N,
+            np.empty(0),
+            None,
+            "constant voltages",
+        )
+    if U.ndim != 2 or U.shape[0] != N:
+        raise ValueError(
+            f"input array has the wrong shape; expected ({N},) or ({N}, len(timepts)) "
+            f"instead of {U.shape}"
+        )
+    if timepts is None:
+        raise ValueError("a sampled input array needs timepts, the times of its columns [s]")
+    T = np.asarray(timepts, dtype=float)
+    if T.shape != (U.shape[1],):
+        raise ValueError(
+            f"timepts has the wrong shape; expected ({U.shape[1]},) to match the input "
+            f"columns instead of {T.shape}"
+        )
+    if not np.all(np.isfinite(T)) or np.any(np.diff(T) <= 0):
+        raise ValueError("timepts must be finite and strictly increasing [s]")
+    if T[0] > 0.0 or T[-1] < t_final:
+        raise ValueError(
+            f"timepts must cover [0, t_final] = [0, {t_final:g}] s; got [{T[0]:g}, {T[-1]:g}]"
+        )
+
+    def interp(times: np.ndarray) -> np.ndarray:
+        return np.vstack([np.interp(times, T, row) for row in U])
+
+    inner = T[(T > 0.0) & (T < t_final)]
+    return InputSignal(interp, N, inner, None, "sampled voltages (linear interpolation)")
+
+
+def _callable_signal(fn: Callable[..., object], N: int) -> InputSignal:
+    try:
+        u0 = np.asarray(fn(0.0), dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"input u(t) failed at t = 0: {exc}") from exc
+    if u0.shape != (N,):
+        raise ValueError(f"input u(t) has the wrong shape; expected ({N},) instead of {u0.shape}")
+    # Use a vectorised call when the callable supports one and agrees with scalar calls.
+    probe = np.array([0.0, 0.5, 1.0])
+    vectorised = False
+    try:
+        Up = np.asarray(fn(probe), dtype=float)
+        if Up.shape == (N, probe.size):
+            scalar = np.column_stack([np.asarray(fn(t), dtype=float) for t in probe])
+            vectorised = bool(np.allclose(Up, scalar, rtol=1e-12, atol=1e-12, equal_nan=True))
+    except Exception:
+        vectorised = False
+
+    if vectorised:
+
+        def at(times: np.ndarray) -> np.ndarray:
+            return np.asarray(fn(times), dtype=float)
+    else:
+
+        def at(times: np.ndarray) -> np.ndarray:
+            out = np.empty((N, np.size(times)))
+            for k, t in enumerate(np.asarray(times).reshape(-1)):
+                uk = np.asarray(fn(float(t)), dtype=float)
+                if uk.shape != (N,):
+                    raise ValueError(
+                        f"input u(t) has the wrong shape at t = {t:g} s; expected ({N},) "
+                        f"instead of {uk.shape}"
+                    )
+                out[:, k] = uk
+            return out
+
+    return InputSignal(_checked(at, N), N, np.empty(0), None, "user-supplied u(t)")

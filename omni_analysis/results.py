@@ -1,0 +1,225 @@
+"""Result objects of the hybrid simulator: events, sliding intervals, the simulation result."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from enum import StrEnum
+from typing import Any
+
+import control
+import numpy as np
+
+from .parameters import RobotParameters
+from .systems import input_names, output_names, state_names
+
+__all__ = ["Event", "EventKind", "SimulationResult", "SlidingInterval"]
+
+
+class EventKind(StrEnum):
+    """What happened at an event."""
+
+    SWITCH = "switch"
+    """A wheel crossed a switching angle into the next contact sector."""
+    SLIDE_START = "slide_start"
+    """A wheel reached an attractive switching angle and began to slide on it."""
+    SLIDE_END = "slide_end"
+    """A sliding wheel's equivalent radius reached ``D_in`` or ``D_out`` and it left."""
+
+
+@dataclass(frozen=True)
+class Event:
+    """One discrete event of the detailed model.
+
+    Attributes
+    ----------
+    time : float
+        Event time [s].
+    wheel : int
+        Wheel number, 1-based.
+    kind : str
+        ``"switch"``, ``"slide_start"`` or ``"slide_end"`` (:class:`EventKind` values).
+    angle : float
+        The switching angle ``phi_i`` is on [rad].
+    radius_before, radius_after : float
+        Contact radius of the wheel just before and after [m] (the equivalent radius ``L*``
+        on the sliding side).
+    mode_before, mode_after : int
+        Table I mode before and after (0 while any wheel slides).
+    """
+
+    time: float
+    wheel: int
+    kind: str
+    angle: float
+    radius_before: float
+    radius_after: float
+    mode_before: int
+    mode_after: int
+
+
+@dataclass(frozen=True)
+class SlidingInterval:
+    """A wheel held on a switching angle with its equivalent radius (MODEL_NOTES §6).
+
+    Attributes
+    ----------
+    wheel : int
+        Wheel number, 1-based.
+    start, end : float
+        Start and end time [s] (``end`` is ``t_final`` if it was still sliding).
+    angle : float
+        The switching angle [rad].
+    """
+
+    wheel: int
+    start: float
+    end: float
+    angle: float
+
+    @property
+    def duration(self) -> float:
+        """Length of the interval [s]."""
+        return self.end - self.start
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """The response of one simulation (see :func:`omni_analysis.simulate`).
+
+    Attributes
+    ----------
+    time : ndarray, shape (M,)
+        Output times [s], non-decreasing. Every event time appears twice: the state and
+        signals just before the event, then just after, so discontinuous signals (contact
+        radius, mode, and the velocity under ``reset="impact"``) plot as steps. ``t_final``
+        is the last entry exactly.
+    states : ndarray, shape (6 + N, M)
+        ``x, y, theta, vx, vy, omega, phi1..phiN`` (SI).
+    inputs : ndarray, shape (N, M)
+        Motor voltages [V].
+    contact_radius : ndarray, shape (N, M)
+        Contact radius of each wheel [m]; the equivalent radius while it slides.
+    mode : ndarray, shape (M,)
+        Table I mode number; 0 while any wheel slides.
+    events : tuple of Event
+        Events in time order.
+    params : RobotParameters
+        The robot simulated.
+    model : str
+        ``"detailed"``, ``"average"`` or ``"mode:K"``.
+    reset : str
+        Velocity map at a switch: ``"continuous"`` or ``"impact"``.
+    t_final : float
+        End time [s].
+    stats : dict
+        Integrator statistics: ``n_steps``, ``n_rejected``, ``n_rhs``, ``n_events``.
+    """
+
+    time: np.ndarray
+    states: np.ndarray
+    inputs: np.ndarray
+    contact_radius: np.ndarray
+    mode: np.ndarray
+    events: tuple[Event, ...]
+    params: RobotParameters
+    model: str
+    reset: str
+    t_final: float
+    stats: dict[str, int] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        for name in ("time", "states", "inputs", "contact_radius", "mode"):
+            arr = getattr(self, name)
+            arr.setflags(write=False)
+
+    # ---------------------------------------------------------------- derived views
+    @property
+    def state_labels(self) -> list[str]:
+        """State names, as in the systems of :mod:`omni_analysis.systems`."""
+        return state_names(self.params.n_wheels)
+
+    def state(self, name: str) -> np.ndarray:
+        """One state trajectory by name (``"x"``, ``"omega"``, ``"phi2"``, ...)."""
+        labels = self.state_labels
+        if name not in labels:
+            raise ValueError(f"unknown state {name!r}; expected one of {labels}")
+        return self.states[labels.index(name)]
+
+    def events_of(self, kind: str | None = None, wheel: int | None = None) -> tuple[Event, ...]:
+        """Events filtered by kind and/or wheel (1-based)."""
+        kinds = {k.value for k in EventKind}
+        if kind is not None and kind not in kinds:
+            raise ValueError(f"unknown event kind {kind!r}; expected one of {sorted(kinds)}")
+        return tuple(
+            e
+            for e in self.events
+            if (kind is None or e.kind == kind) and (wheel is None or e.wheel == wheel)
+        )
+
+    @property
+    def switch_counts(self) -> tuple[int, ...]:
+        """Number of ``"switch"`` events of each wheel."""
+        counts = [0] * self.params.n_wheels
+        for e in self.events:
+            if e.kind == EventKind.SWITCH.value:
+                counts[e.wheel - 1] += 1
+        return tuple(counts)
+
+    @property
+    def sliding(self) -> tuple[SlidingInterval, ...]:
+        """Sliding intervals, in order of their start."""
+        open_: dict[int, Event] = {}
+        out: list[SlidingInterval] = []
+        for e in self.events:
+            if e.kind == EventKind.SLIDE_START.value:
+                open_[e.wheel] = e
+            elif e.kind == EventKind.SLIDE_END.value and e.wheel in open_:
+                s = open_.pop(e.wheel)
+                out.append(SlidingInterval(e.wheel, s.time, e.time, s.angle))
+        out += [SlidingInterval(w, s.time, self.t_final, s.angle) for w, s in open_.items()]
+        return tuple(sorted(out, key=lambda s: (s.start, s.wheel)))
+
+    @property
+    def mode_change_times(self) -> np.ndarray:
+        """Times at which the active subsystem changed [s] (any event)."""
+        return np.array(sorted({e.time for e in self.events}))
+
+    @property
+    def dwell_times(self) -> np.ndarray:
+        """Time spent in each subsystem between consecutive changes [s].
+
+        Includes the first interval (from 0) and the last (to ``t_final``).
+        """
+        edges = np.concatenate([[0.0], self.mode_change_times, [self.t_final]])
+        return np.diff(edges)
+
+    def to_time_response(self) -> control.TimeResponseData:
+        """The response as a :class:`control.TimeResponseData` with named signals.
+
+        Outputs are the states followed by the contact radii ``L1..LN``, as for the systems.
+        """
+        N = self.params.n_wheels
+        return control.TimeResponseData(
+            self.time,
+            np.vstack([self.states, self.contact_radius]),
+            self.states,
+            self.inputs,
+            output_labels=output_names(N),
+            state_labels=state_names(N),
+            input_labels=input_names(N),
+            sysname=self.model,
+            title=f"omni_analysis.simulate ({self.model})",
+        )
+
+    def summary(self) -> dict[str, Any]:
+        """A JSON-ready summary: counts of events and sliding, final state."""
+        return {
+            "model": self.model,
+            "reset": self.reset,
+            "t_final": self.t_final,
+            "switch_counts": list(self.switch_counts),
+            "sliding_episodes": len(self.sliding),
+            "sliding_time": float(sum(s.duration for s in self.sliding)),
+            "final_state": self.states[:, -1].tolist(),
+            "stats": dict(self.stats),
+        }

@@ -28,6 +28,22 @@ def _parser() -> argparse.ArgumentParser:
         default=None,
         help="JSON file of robot parameters in SI units (default: the paper's robot)",
     )
+    rep.add_argument(
+        "--cases",
+        type=int,
+        nargs="+",
+        default=[1, 2],
+        choices=[1, 2],
+        help="the paper's open-loop cases to run (default: 1 2)",
+    )
+    rep.add_argument(
+        "--wheel-angles",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="PHI",
+        help="initial wheel shaft angles [rad], one per wheel (default: zeros)",
+    )
     return parser
 
 
@@ -44,7 +60,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         print(f"omni-analysis: error: {exc}", file=sys.stderr)
         return 2
     if args.command == "report":
-        files = write_reports(args.out, params)
+        try:
+            files = write_reports(
+                args.out, params, cases=args.cases, wheel_angles=args.wheel_angles
+            )
+        except ValueError as exc:
+            print(f"omni-analysis: error: {exc}", file=sys.stderr)
+            return 2
         for f in files:
             print(f"wrote {f}")
     return 0

@@ -10,7 +10,7 @@ import json
 import os
 import shutil
 import tempfile
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -18,9 +18,11 @@ import numpy as np
 
 from .contact import contact_modes
 from .dynamics import moving_frame_matrices
+from .openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
 from .parameters import SCALAR_FIELDS, RobotParameters
+from .plotting import plot_contact_radius, plot_inputs, plot_path, plot_pose, plot_velocity
 
-__all__ = ["model_report", "write_reports"]
+__all__ = ["model_report", "open_loop_report", "write_reports"]
 
 _UNITS = {
     "m": "kg",
@@ -113,30 +115,164 @@ def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
     return "\n".join(lines), data
 
 
-def write_reports(out: str | os.PathLike[str], params: RobotParameters) -> list[Path]:
+def open_loop_report(
+    studies: dict[str, OpenLoopStudy],
+    checks: Sequence[StatementCheck],
+    figures: dict[str, dict[str, str]],
+) -> str:
+    """The open-loop report (Markdown): summary table, the paper's statements, figures."""
+    first = next(iter(studies.values()))
+    d = first.detailed
+    lines = [
+        "# Open-loop study: detailed versus average model",
+        "",
+        "Reproduces Section IV of the paper (Figs. 6–10) and measures what it only shows. The "
+        "input is the average model's inverse dynamics along the reference (eq. 11), given "
+        "unchanged to the detailed switched model (eq. 9, mode chosen by the wheel angles) and "
+        "to the average model. Both start on the reference at t = 0 (pose (1 m, 0, 0)); the "
+        "initial wheel angles, which the paper does not give, are "
+        f"{_vec(d.states[6:, 0])} rad. The detailed model is simulated event by event: every "
+        "switch is located by root finding, and where a switching surface is attractive the "
+        f"wheel slides on it with its equivalent radius ({d.reset} velocity at switches).",
+        "",
+        "## Summary",
+        "",
+        "| quantity | " + " | ".join(s.name for s in studies.values()) + " |",
+        "|---|" + "---:|" * len(studies),
+    ]
+
+    def row(label: str, fn: Callable[[OpenLoopStudy], str]) -> None:
+        lines.append(f"| {label} | " + " | ".join(fn(s) for s in studies.values()) + " |")
+
+    row("duration [s]", lambda s: f"{s.t_final:g}")
+    row("contact switches per wheel", lambda s: ", ".join(map(str, s.switch_counts)))
+    row("switching frequency per wheel [Hz]", lambda s: _vec(s.switching_frequency, "{:.2f}"))
+    row("subsystem changes per second [Hz]", lambda s: f"{s.subsystem_switching_frequency:.2f}")
+    row(
+        "sliding episodes (total time [s])",
+        lambda s: f"{len(s.detailed.sliding)} ({sum(x.duration for x in s.detailed.sliding):.3f})",
+    )
+    row("max pose error x, y [mm]; θ [mrad]", lambda s: _vec(1e3 * s.pose_error_max, "{:.1f}"))
+    row("RMS pose error x, y [mm]; θ [mrad]", lambda s: _vec(1e3 * s.pose_error_rms, "{:.1f}"))
+    row("final pose error x, y [mm]; θ [mrad]", lambda s: _vec(1e3 * s.final_pose_error, "{:.1f}"))
+    row(
+        "RMS velocity ripple vx, vy [mm/s]; ω [mrad/s]",
+        lambda s: _vec(1e3 * s.velocity_ripple_rms, "{:.1f}"),
+    )
+    row(
+        "max velocity ripple vx, vy [mm/s]; ω [mrad/s]",
+        lambda s: _vec(1e3 * s.velocity_ripple_max, "{:.1f}"),
+    )
+    row(
+        "time in modes 1–8 [%]",
+        lambda s: ", ".join(
+            f"{100 * s.mode_occupancy.get(k, 0.0):.0f}" for k in range(1, 2**d.params.n_wheels + 1)
+        ),
+    )
+    row("time with a wheel sliding [%]", lambda s: f"{100 * s.mode_occupancy.get(0, 0.0):.1f}")
+    lines += [
+        "",
+        "Errors are detailed minus average model on a 10 ms grid; the ripple is the detailed "
+        "model's velocity minus the average model's (which follows the reference exactly).",
+        "",
+        "## The paper's statements, checked",
+        "",
+        "| statement | measured | verdict |",
+        "|---|---|---|",
+    ]
+    lines += [f"| {c.statement} | {c.measured} | **{c.verdict}** |" for c in checks]
+    for key, study in studies.items():
+        figs = figures[key]
+        lines += ["", f"## Figures, {study.name}", ""]
+        for title, rel in figs.items():
+            lines += [f"![{title}]({rel})", ""]
+    return "\n".join(lines)
+
+
+def _vec(v: Any, fmt: str = "{:.3g}") -> str:
+    return "(" + ", ".join(fmt.format(x) for x in np.asarray(v).tolist()) + ")"
+
+
+_FIGURES = {
+    "pose": ("Fig. 6: pose against time", plot_pose),
+    "path": ("Fig. 7: path in the plane", plot_path),
+    "velocity": ("Fig. 8: velocities", plot_velocity),
+    "voltages": ("Fig. 9: motor voltages", plot_inputs),
+    "contact_radius": ("Fig. 10: contact radii", plot_contact_radius),
+}
+
+
+def write_reports(
+    out: str | os.PathLike[str],
+    params: RobotParameters,
+    *,
+    cases: Sequence[int] = (1, 2),
+    wheel_angles: Sequence[float] | None = None,
+) -> list[Path]:
     """Write every report for ``params`` into the folder ``out``; return the files written.
 
-    Everything is made in a temporary folder first; ``out`` receives the files only when all
-    of them exist, so an error leaves ``out`` as it was.
+    Writes ``model.md``, ``open_loop.md``, ``figures/*.png`` and ``summary.json``. Everything
+    is made in a temporary folder first; ``out`` receives the files only when all of them
+    exist, so an error leaves ``out`` as it was.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created if missing; files of the same names are replaced).
+    params : RobotParameters
+        The robot.
+    cases : sequence of int
+        The paper's open-loop cases to run (1, 2 or both).
+    wheel_angles : sequence of float, optional
+        Initial wheel shaft angles [rad]; default zeros.
     """
     if not isinstance(params, RobotParameters):
         raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    cases = tuple(cases)
+    if not cases or any(c not in (1, 2) for c in cases) or len(set(cases)) != len(cases):
+        raise ValueError(f"cases must be distinct values among 1 and 2; got {list(cases)}")
+    if wheel_angles is not None:
+        wa = np.asarray(wheel_angles, dtype=float)
+        if wa.shape != (params.n_wheels,) or not np.all(np.isfinite(wa)):
+            raise ValueError(
+                f"wheel_angles must be {params.n_wheels} finite angles [rad]; got {wheel_angles!r}"
+            )
     out_dir = Path(out)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"output path {str(out_dir)!r} exists and is not a folder")
+    studies = {str(c): open_loop_study(params, c, wheel_angles=wheel_angles) for c in cases}
+    checks: tuple[StatementCheck, ...] = ()
+    if set(cases) == {1, 2}:
+        checks = check_paper_statements(params, studies["1"], studies["2"])
     parent = out_dir.resolve().parent
     parent.mkdir(parents=True, exist_ok=True)
-    builders: list[Callable[[Path], list[Path]]] = [lambda d: _write_model(d, params)]
-    summary: dict[str, Any] = {"schema": "omni_analysis.summary/1"}
     with tempfile.TemporaryDirectory(dir=parent, prefix=".omni-report-") as tmp:
         tmp_dir = Path(tmp)
         names: list[Path] = []
-        for build in builders:
-            names += build(tmp_dir)
-        _, model = model_report(params)
-        summary["model"] = model
-        (tmp_dir / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
-        names.append(tmp_dir / "summary.json")
+        text, model = model_report(params)
+        names.append(_write(tmp_dir / "model.md", text))
+        figures: dict[str, dict[str, str]] = {}
+        for key, study in studies.items():
+            figures[key] = {}
+            for fig_name, (title, plot) in _FIGURES.items():
+                rel = f"figures/case{key}_{fig_name}.png"
+                fig = plot(study)
+                (tmp_dir / "figures").mkdir(exist_ok=True)
+                fig.savefig(tmp_dir / rel, dpi=110)
+                names.append(tmp_dir / rel)
+                figures[key][title] = rel
+        names.append(_write(tmp_dir / "open_loop.md", open_loop_report(studies, checks, figures)))
+        summary = {
+            "schema": "omni_analysis.summary/1",
+            "parameters": params.to_dict(),
+            "model": model,
+            "cases": {k: s.summary() for k, s in studies.items()},
+            "paper_statements": [
+                {"statement": c.statement, "measured": c.measured, "verdict": c.verdict}
+                for c in checks
+            ],
+        }
+        names.append(_write(tmp_dir / "summary.json", json.dumps(summary, indent=2) + "\n"))
         out_dir.mkdir(parents=True, exist_ok=True)
         written = []
         for src in names:
@@ -147,8 +283,6 @@ def write_reports(out: str | os.PathLike[str], params: RobotParameters) -> list[
     return written
 
 
-def _write_model(folder: Path, params: RobotParameters) -> list[Path]:
-    text, _ = model_report(params)
-    path = folder / "model.md"
-    path.write_text(text)
-    return [path]
+def _write(path: Path, text: str) -> Path:
+    path.write_text(text, encoding="utf-8")
+    return path

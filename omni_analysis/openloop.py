@@ -1,0 +1,345 @@
+"""The paper's open-loop study (Section IV, Figs. 6-10), reproduced and quantified.
+
+The input is the average model's inverse dynamics along a reference (MODEL_NOTES §9), given
+unchanged to the detailed switched model and to the average model. :func:`open_loop_study`
+simulates both on a common time grid and measures what the paper only shows: the pose
+difference between the models, the velocity ripple, the switching and the sliding.
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from .parameters import RobotParameters
+from .references import (
+    CircleReference,
+    LineReference,
+    Reference,
+    inverse_dynamics_input,
+    paper_case,
+)
+from .results import SimulationResult
+from .simulation import simulate
+
+__all__ = [
+    "OpenLoopStudy",
+    "StatementCheck",
+    "check_paper_statements",
+    "open_loop_study",
+    "sample",
+]
+
+
+def sample(res: SimulationResult, timepts: np.ndarray) -> np.ndarray:
+    """States of ``res`` at the requested output times ``timepts`` (right limits at events).
+
+    ``res`` must have been simulated with ``timepts`` among its output times.
+    """
+    index = {}
+    for k, t in enumerate(res.time.tolist()):
+        index[t] = k  # the last occurrence: the right limit at an event
+    try:
+        ks = [index[t] for t in np.asarray(timepts, dtype=float).tolist()]
+    except KeyError as exc:
+        raise ValueError(f"time {exc.args[0]!r} s is not an output time of the result") from exc
+    return res.states[:, ks]
+
+
+@dataclass(frozen=True)
+class OpenLoopStudy:
+    """Detailed versus average model under the same open-loop input.
+
+    Attributes
+    ----------
+    name : str
+        Label of the case, e.g. ``"case 1"``.
+    reference : Reference
+        The reference whose average-model inverse dynamics is the input.
+    timepts : ndarray
+        Common comparison grid [s].
+    detailed, average : SimulationResult
+        The two simulations (the detailed one also holds every event).
+    pose_error_max, pose_error_rms : ndarray, shape (3,)
+        Max and RMS of detailed minus average in ``x, y, theta`` [m, m, rad] over the grid.
+    final_pose_error : ndarray, shape (3,)
+        Detailed minus average at the end [m, m, rad].
+    velocity_ripple_rms, velocity_ripple_max : ndarray, shape (3,)
+        RMS and max of detailed minus average in ``vx, vy, omega`` [m/s, m/s, rad/s].
+    average_tracking_error : float
+        Largest pose error of the average model against the reference (its input is exact
+        inverse dynamics, so this only measures integration error) [m or rad].
+    mode_occupancy : dict
+        Fraction of time in each Table I mode (key 0: some wheel sliding).
+    """
+
+    name: str
+    reference: Reference
+    timepts: np.ndarray
+    detailed: SimulationResult
+    average: SimulationResult
+    pose_error_max: np.ndarray
+    pose_error_rms: np.ndarray
+    final_pose_error: np.ndarray
+    velocity_ripple_rms: np.ndarray
+    velocity_ripple_max: np.ndarray
+    average_tracking_error: float
+    mode_occupancy: dict[int, float]
+
+    @property
+    def t_final(self) -> float:
+        """End time [s]."""
+        return float(self.timepts[-1])
+
+    @property
+    def switch_counts(self) -> tuple[int, ...]:
+        """Contact switches of each wheel in the detailed model."""
+        return self.detailed.switch_counts
+
+    @property
+    def switching_frequency(self) -> np.ndarray:
+        """Switches per second of each wheel [Hz]."""
+        return np.array(self.switch_counts) / self.t_final
+
+    @property
+    def subsystem_switching_frequency(self) -> float:
+        """Changes of the active subsystem per second (any event) [Hz]."""
+        return len(self.detailed.mode_change_times) / self.t_final
+
+    def mode_at(self, t: float) -> int:
+        """Active Table I mode of the detailed model at time ``t`` (0 while sliding)."""
+        res = self.detailed
+        k = int(np.searchsorted(res.time, t, side="right")) - 1
+        return int(res.mode[max(k, 0)])
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready numbers of the study."""
+        d = self.detailed
+        return {
+            "name": self.name,
+            "t_final": self.t_final,
+            "switch_counts": list(self.switch_counts),
+            "switching_frequency_hz": self.switching_frequency.tolist(),
+            "subsystem_switching_frequency_hz": self.subsystem_switching_frequency,
+            "sliding_episodes": len(d.sliding),
+            "sliding_time": float(sum(s.duration for s in d.sliding)),
+            "sliding": [
+                {"wheel": s.wheel, "start": s.start, "end": s.end, "angle": s.angle}
+                for s in d.sliding
+            ],
+            "max_position_error": self.pose_error_max.tolist(),
+            "rms_position_error": self.pose_error_rms.tolist(),
+            "final_position_error": self.final_pose_error.tolist(),
+            "velocity_ripple_rms": self.velocity_ripple_rms.tolist(),
+            "velocity_ripple_max": self.velocity_ripple_max.tolist(),
+            "average_tracking_error": self.average_tracking_error,
+            "mode_occupancy": {str(k): v for k, v in self.mode_occupancy.items()},
+        }
+
+
+def _occupancy(res: SimulationResult) -> dict[int, float]:
+    edges = np.concatenate([[0.0], res.mode_change_times, [res.t_final]])
+    occ: dict[int, float] = {}
+    for a, b in itertools.pairwise(edges):
+        if b <= a:
+            continue
+        k = int(np.searchsorted(res.time, 0.5 * (a + b), side="right")) - 1
+        m = int(res.mode[k])
+        occ[m] = occ.get(m, 0.0) + (b - a) / res.t_final
+    return dict(sorted(occ.items()))
+
+
+def open_loop_study(
+    params: RobotParameters,
+    reference: Reference | int,
+    *,
+    t_final: float | None = None,
+    wheel_angles: Sequence[float] | np.ndarray | None = None,
+    dt: float = 0.01,
+    reset: str = "continuous",
+    sliding: str = "equivalent",
+) -> OpenLoopStudy:
+    """Run the paper's open-loop comparison for one reference.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    reference : Reference or int
+        A reference, or ``1``/``2`` for the paper's cases.
+    t_final : float, optional
+        Length [s]; default one period of a circle reference (30 s for the paper), else 30 s.
+    wheel_angles : array_like, optional
+        Initial shaft angles [rad]; default zeros (the paper does not give them).
+    dt : float
+        Spacing of the common comparison grid [s].
+    reset, sliding : str
+        Passed to :func:`simulate`.
+
+    Examples
+    --------
+    >>> study = open_loop_study(RobotParameters.paper(), 1, t_final=3.0)
+    >>> study.mode_at(3.0)  # the paper: at t = 3 s every wheel is on D_in, mode 1
+    1
+    """
+    ref = paper_case(reference) if isinstance(reference, int) else reference
+    if not isinstance(ref, Reference):
+        raise ValueError(f"reference must be a Reference or 1/2; got {reference!r}")
+    if t_final is None:
+        period = getattr(ref, "period", np.inf)
+        t_final = float(period) if np.isfinite(period) else 30.0
+    if not (np.isfinite(dt) and 0.0 < dt <= t_final):
+        raise ValueError(f"dt must be in (0, t_final]; got {dt!r}")
+    n = int(np.ceil(t_final / dt - 1e-9))
+    timepts = np.linspace(0.0, t_final, n + 1)
+    u = inverse_dynamics_input(ref, params)
+    det = simulate(
+        params, u, t_final, wheel_angles=wheel_angles, timepts=timepts, reset=reset, sliding=sliding
+    )
+    avg = simulate(params, u, t_final, wheel_angles=wheel_angles, timepts=timepts, model="average")
+    Xd, Xa = sample(det, timepts), sample(avg, timepts)
+    dpose = Xd[:3] - Xa[:3]
+    dvel = Xd[3:6] - Xa[3:6]
+    return OpenLoopStudy(
+        name=ref.name,
+        reference=ref,
+        timepts=timepts,
+        detailed=det,
+        average=avg,
+        pose_error_max=np.abs(dpose).max(axis=1),
+        pose_error_rms=np.sqrt(np.mean(dpose**2, axis=1)),
+        final_pose_error=dpose[:, -1],
+        velocity_ripple_rms=np.sqrt(np.mean(dvel**2, axis=1)),
+        velocity_ripple_max=np.abs(dvel).max(axis=1),
+        average_tracking_error=float(np.abs(Xa[:3] - ref.pose(timepts)).max()),
+        mode_occupancy=_occupancy(det),
+    )
+
+
+@dataclass(frozen=True)
+class StatementCheck:
+    """One statement of the paper, measured.
+
+    Attributes
+    ----------
+    statement : str
+        What the paper says (Section and wording).
+    measured : str
+        What the simulation gives.
+    verdict : str
+        ``"holds"``, ``"does not hold"``, or ``"qualified"`` (true only in part or only in
+        general, as ``measured`` says).
+    """
+
+    statement: str
+    measured: str
+    verdict: str
+
+
+def check_paper_statements(
+    params: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
+) -> tuple[StatementCheck, ...]:
+    """Check the paper's claims about its open-loop study against the simulations.
+
+    Runs two more open-loop studies without rotation (an accelerating circle and a steady
+    line) for the claim that switching matters only when the robot rotates (MODEL_NOTES §7).
+    """
+    out = []
+    worse = all(case1.pose_error_max < case2.pose_error_max) and all(
+        case1.pose_error_rms < case2.pose_error_rms
+    )
+    out.append(
+        StatementCheck(
+            "IV: the average model with Case 1 performs better than with Case 2",
+            "max abs(detailed − average) in (x [m], y [m], θ [rad]): case 1 "
+            f"{_fmt3(case1.pose_error_max)}, case 2 {_fmt3(case2.pose_error_max)}; RMS case 1 "
+            f"{_fmt3(case1.pose_error_rms)}, case 2 {_fmt3(case2.pose_error_rms)}",
+            _verdict(worse),
+        )
+    )
+    m3 = case1.mode_at(3.0)
+    out.append(
+        StatementCheck(
+            "IV (Fig. 10): at t = 3 s in Case 1 all wheels are on D_in, i.e. Mode 1",
+            f"mode at t = 3 s: {m3} (initial wheel angles "
+            f"{_fmt3(case1.detailed.states[6:, 0])} rad, which the paper does not give)",
+            _verdict(m3 == 1),
+        )
+    )
+    ripple = min(case1.velocity_ripple_rms.min(), case2.velocity_ripple_rms.min())
+    out.append(
+        StatementCheck(
+            "IV (Fig. 8): the detailed model's velocities fluctuate, the average model's are "
+            "smooth",
+            "RMS velocity ripple (vx [m/s], vy [m/s], ω [rad/s]): case 1 "
+            f"{_fmt3(case1.velocity_ripple_rms)}, case 2 "
+            f"{_fmt3(case2.velocity_ripple_rms)}; the average model follows the reference to "
+            f"{max(case1.average_tracking_error, case2.average_tracking_error):.1e}",
+            _verdict(ripple > 0.0),
+        )
+    )
+    n_slide = len(case1.detailed.sliding) + len(case2.detailed.sliding)
+    t_slide = sum(s.duration for c in (case1, case2) for s in c.detailed.sliding)
+    out.append(
+        StatementCheck(
+            "II-B: smoothness is lost only at instantaneous, discrete switching events",
+            f"{n_slide} sliding episodes lasting {t_slide:.3f} s in all, on attractive switching "
+            "surfaces where a wheel reverses while the robot rotates: there the switching is not "
+            "an instantaneous event",
+            _verdict(n_slide == 0),
+        )
+    )
+    modes1 = sorted(k for k in case1.mode_occupancy if k > 0)
+    modes2 = sorted(k for k in case2.mode_occupancy if k > 0)
+    n_modes = 2**params.n_wheels
+    out.append(
+        StatementCheck(
+            "II-B: not all of the eight contact modes always appear in the robot motion",
+            f"modes visited: case 1 {len(modes1)} of {n_modes}, case 2 {len(modes2)} of {n_modes} "
+            "(true in general, but in both of the paper's cases every mode appears)",
+            "holds" if len(modes1) < n_modes or len(modes2) < n_modes else "qualified",
+        )
+    )
+    circle = open_loop_study(
+        params,
+        CircleReference(
+            1.0,
+            case1.reference.alpha if isinstance(case1.reference, CircleReference) else math.pi / 15,
+            0.0,
+            name="circle without rotation",
+        ),
+    )
+    line = open_loop_study(
+        params,
+        LineReference((1.0, 0.0, 0.0), (0.1, 0.2, 0.0), name="steady line"),
+        t_final=10.0,
+    )
+    theta_circle = float(np.abs(circle.detailed.states[2]).max())
+    theta_line = float(np.abs(line.detailed.states[2]).max())
+    out.append(
+        StatementCheck(
+            "II-B: nonlinearity and switching are introduced only when the robot rotates",
+            "steady translation: the detailed model keeps its heading (max abs θ = "
+            f"{theta_line:.1e} rad) and stays on the average model's path "
+            f"(max error {line.pose_error_max[:2].max():.1e} m); accelerating translation on a "
+            f"circle without rotation: it switches {sum(circle.switch_counts)} times, turns by up "
+            f"to {theta_circle:.2e} rad and leaves the average path by "
+            f"{circle.pose_error_max[:2].max() * 1e3:.2f} mm",
+            "holds"
+            if theta_circle < 1e-9
+            else ("qualified" if theta_line < 1e-9 else "does not hold"),
+        )
+    )
+    return tuple(out)
+
+
+def _verdict(ok: bool) -> str:
+    return "holds" if ok else "does not hold"
+
+
+def _fmt3(v: np.ndarray) -> str:
+    return "(" + ", ".join(f"{x:.3g}" for x in np.asarray(v).tolist()) + ")"

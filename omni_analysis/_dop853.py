@@ -9,6 +9,7 @@ dense output (three extra stages) is built only for steps in which an event may 
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 
 import numpy as np
@@ -37,7 +38,6 @@ ORDER = 8
 
 #: Fractions of a step at which the main stages and the end point evaluate the input.
 STAGE_NODES = np.concatenate([_C, [1.0]])
-_A_ROWS = [np.ascontiguousarray(_A[s, :s]) for s in range(_N_STAGES)]
 _A_EXTRA_ROWS = [np.ascontiguousarray(_A_EXTRA[k, : _N_STAGES + 1 + k]) for k in range(3)]
 
 Rhs = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
@@ -46,14 +46,24 @@ Rhs = Callable[[float, np.ndarray, np.ndarray], np.ndarray]
 _C_LIST = [float(c) for c in _C]
 
 
-class Workspace:
-    """Scratch for one integration: the stage array ``K`` (16, n) and views of its rows."""
+# Row s (< 12) gives stage s's argument and row 12 the solution, as coefficients of
+# [y, K_0, ..., K_11] once scaled by h (column 0, the coefficient of y, is reset to 1).
+_A_AUG = np.zeros((_N_STAGES + 1, _N_STAGES + 1))
+_A_AUG[:_N_STAGES, 1:] = _A
+_A_AUG[_N_STAGES, 1:] = _B
+_E53 = np.vstack([_E5, _E3])
 
-    __slots__ = ("K", "K_main", "K_rows")
+
+class Workspace:
+    """Scratch for one integration: ``W = [y; K]`` with the stages ``K`` (16, n) below ``y``."""
+
+    __slots__ = ("K", "K_main", "K_rows", "W", "W_rows")
 
     def __init__(self, n: int) -> None:
-        self.K = np.empty((16, n))
-        self.K_rows = [self.K[:s] for s in range(16)]
+        self.W = np.empty((17, n))
+        self.K = self.W[1:]
+        self.W_rows = [self.W[: s + 1] for s in range(17)]
+        self.K_rows = [self.K[:s] for s in range(17)]
         self.K_main = self.K[: _N_STAGES + 1]
 
 
@@ -65,27 +75,27 @@ def rk_step(
     ``U`` holds the input at ``t + STAGE_NODES * h`` (columns); the stages land in
     ``ws.K`` (row 12 = ``f_new``). Returns ``(y_new, f_new)``.
     """
-    K, rows = ws.K, ws.K_rows
-    hA = h * _A
-    K[0] = f
+    W, rows = ws.W, ws.W_rows
+    hA = h * _A_AUG
+    hA[:, 0] = 1.0
+    W[0] = y
+    W[1] = f
     C = _C_LIST
     for s in range(1, _N_STAGES):
-        K[s] = rhs(t + C[s] * h, y + hA[s, :s] @ rows[s], U[:, s])
-    y_new = y + h * (_B @ rows[_N_STAGES])
+        W[s + 1] = rhs(t + C[s] * h, hA[s, : s + 1] @ rows[s], U[:, s])
+    y_new = hA[_N_STAGES] @ rows[_N_STAGES]
     f_new = rhs(t + h, y_new, U[:, _N_STAGES])
-    K[_N_STAGES] = f_new
+    W[_N_STAGES + 1] = f_new
     return y_new, f_new
 
 
 def error_norm(ws: Workspace, h: float, scale: np.ndarray) -> float:
     """Hairer's combined 5th/3rd-order error estimate, RMS-scaled by ``scale``."""
-    err5 = (_E5 @ ws.K_main) / scale
-    err3 = (_E3 @ ws.K_main) / scale
-    e5 = float(err5 @ err5)
-    e3 = float(err3 @ err3)
+    err = (_E53 @ ws.K_main) / scale
+    e5, e3 = (err * err).sum(axis=1).tolist()
     if e5 == 0.0 and e3 == 0.0:
         return 0.0
-    return abs(h) * e5 / np.sqrt((e5 + 0.01 * e3) * scale.size)
+    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * scale.size)
 
 
 class DenseStep:

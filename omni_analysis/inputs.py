@@ -87,8 +87,9 @@ def as_input_signal(
                 "the input was built for other robot parameters than the ones simulated; "
                 "build it with inverse_dynamics_input(reference, params)"
             )
+        # analytic in t, finite for valid parameters: no per-call checks on the hot path
         return InputSignal(
-            _checked(inputs, N),
+            inputs.evaluate,
             N,
             np.empty(0),
             inputs.reference,

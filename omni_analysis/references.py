@@ -296,10 +296,38 @@ class InverseDynamicsInput:
         B2_pinv = np.linalg.inv(B2) if B2.shape[1] == 3 else np.linalg.pinv(B2)
         S = np.zeros((3, 3))
         S[0, 1], S[1, 0] = -self.params.m, self.params.m
-        object.__setattr__(self, "_gains", (B2_pinv @ M2, B2_pinv @ C2_0, B2_pinv @ S))
+        gains = (B2_pinv @ M2, B2_pinv @ C2_0, B2_pinv @ S)
+        object.__setattr__(self, "_gains", gains)
+        harmonic = None
+        ref = self.reference
+        if isinstance(ref, CircleReference):
+            # V = (s cos chi, s sin chi, beta), V_dot = s (alpha - beta) (-sin chi, cos chi, 0)
+            # with chi linear in t, so u = u0 + uc cos(chi) + us sin(chi) exactly.
+            K_acc, K_damp, K_cor = gains
+            speed = ref.radius * ref.alpha
+            turn = speed * (ref.alpha - ref.beta)
+            K_v = K_damp + ref.beta * K_cor
+            u0 = K_v[:, 2] * ref.beta
+            uc = speed * K_v[:, 0] + turn * K_acc[:, 1]
+            us = speed * K_v[:, 1] - turn * K_acc[:, 0]
+            phase = ref.phase + 0.5 * math.pi - ref.theta0
+            harmonic = (np.column_stack([u0, uc, us]), ref.alpha - ref.beta, phase)
+        object.__setattr__(self, "_harmonic", harmonic)
 
     def __call__(self, t: float | np.ndarray) -> np.ndarray:
-        V, Vd = self.reference.body_motion(t)
+        t_arr = _time(t)
+        if t_arr.ndim == 0:
+            return self.evaluate(t_arr.reshape(1))[:, 0]
+        return self.evaluate(t_arr)
+
+    def evaluate(self, times: np.ndarray) -> np.ndarray:
+        """Voltages at a 1-D array of finite times [s], shape (N, len(times)); no checks."""
+        harmonic = self._harmonic  # type: ignore[attr-defined]
+        if harmonic is not None:
+            coef, rate, phase = harmonic
+            chi = rate * times + phase
+            return coef @ np.array((np.ones_like(chi), np.cos(chi), np.sin(chi)))
+        V, Vd = self.reference.body_motion(times)
         K_acc, K_damp, K_cor = self._gains  # type: ignore[attr-defined]
         return K_acc @ Vd + K_damp @ V + V[2] * (K_cor @ V)
 

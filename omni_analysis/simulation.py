@@ -524,6 +524,11 @@ class _Integrator:
         stops = [t_final, *signal.breakpoints.tolist()]
         self.stops = np.unique(np.asarray(stops))
         self.next_tp = 0  # index of the next output time to record
+        # After a switch the old step size is usually too long for the new transient: start
+        # the next step shorter (saves the rejected step that nearly every event caused).
+        self.restart_factor = 0.35
+        self._slope: np.ndarray | None = None  # G @ f at the current point, when known
+        self._slope_next: np.ndarray | None = None
 
     # ------------------------------------------------------------------ output
     def _record(self, t: float, y: np.ndarray) -> None:
@@ -619,6 +624,8 @@ class _Integrator:
                     self.t, self.y = t_ev, y_ev
                     self._handle(row)
                     self._immediate_events()
+                    h *= self.restart_factor
+                    self._slope = None
                     continue
             if self.timepts is not None:
                 if dense is None and self._grid_in(t, t1):
@@ -628,6 +635,7 @@ class _Integrator:
             else:
                 self._record(t1, y1)
             self.t, self.y, self.f = t1, y1, f1
+            self._slope = self._slope_next
         if self.timepts is not None and (not self.out_t or self.out_t[-1] != t_final):
             self._record(t_final, self.y)
 
@@ -655,14 +663,15 @@ class _Integrator:
     ) -> tuple[tuple[float, int, np.ndarray] | None, rk.DenseStep | None]:
         G, g0 = self.sys.G, self.sys.g0
         gb = G @ y1 + g0
-        sa = G @ f
+        sa = G @ f if self._slope is None else self._slope
         sb = G @ f1
+        self._slope_next = sb
         dip = (sa < 0.0) & (sb > 0.0)
         if gb.min() >= 0.0 and not dip.any():
             return None, None
         ga = np.maximum(G @ y + g0, 0.0)
-        sa *= h
-        sb *= h
+        sa = sa * h
+        sb = sb * h
         flagged = gb < 0.0
         # A dip below zero inside the step with both ends inside (e.g. a wheel reversing
         # near a boundary): test the cubic Hermite interpolant's minimum.

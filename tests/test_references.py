@@ -150,3 +150,18 @@ def test_bad_reference_arguments():
         inverse_dynamics_input(lambda t: t, p)  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="params must be a RobotParameters"):
         inverse_dynamics_input(paper_case(1), {"m": 1})  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("ref", REFS, ids=lambda r: r.name)
+def test_inverse_dynamics_solves_eq9_directly(ref):
+    """u(t) = B2^-1 (M2 V_dot + C2(omega) V) evaluated from the matrices, at a few times."""
+    from omni_analysis import moving_frame_matrices
+
+    p = random_parameters(np.random.default_rng(9))
+    u = inverse_dynamics_input(ref, p)
+    for t in (0.0, 1.3, 7.7, 29.0):
+        V, Vd = ref.body_velocity(t), ref.body_acceleration(t)
+        M2, C2, B2 = moving_frame_matrices(u.radii, V[2], p)
+        np.testing.assert_allclose(
+            u(t), np.linalg.solve(B2, M2 @ Vd + C2 @ V), rtol=1e-11, atol=1e-11
+        )

@@ -64,6 +64,11 @@ def _radii(outer: tuple[bool, ...], params: RobotParameters) -> tuple[float, ...
 def mode_index(outer: tuple[bool, ...] | list[bool] | np.ndarray) -> int:
     """Table I mode number of a contact pattern (``True`` = outer contact).
 
+    Parameters
+    ----------
+    outer : sequence of bool
+        ``outer[i]`` is true when wheel ``i+1`` touches on ``D_out``.
+
     Examples
     --------
     >>> mode_index((False, True, False))
@@ -103,6 +108,13 @@ def _modes_cached(params: RobotParameters) -> tuple[ContactMode, ...]:
 def contact_mode(mode: int | str | ContactMode, params: RobotParameters) -> ContactMode:
     """Look a mode up by Table I number, by ``"mode:K"``, or pass a :class:`ContactMode` through.
 
+    Parameters
+    ----------
+    mode : int, str or ContactMode
+        Table I number ``1..2**N``, ``"mode:K"``, or a mode of these parameters.
+    params : RobotParameters
+        The robot (number of wheels, radii).
+
     Raises ``ValueError`` for a number outside ``1..2**N`` or a mode of another geometry.
     """
     modes = contact_modes(params)
@@ -136,6 +148,13 @@ def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray
     with them, so an angle equal to a switching angle belongs to the sector below it (the
     paper's closed right end) and the next float above it to the sector above. Non-finite
     angles raise ``ValueError``.
+
+    Parameters
+    ----------
+    phi : float or array_like
+        Wheel shaft angle(s) [rad], any shape.
+    params : RobotParameters
+        Supplies ``switches_per_turn``.
 
     Examples
     --------
@@ -180,7 +199,17 @@ def contact_radius(phi: float | np.ndarray, params: RobotParameters) -> np.ndarr
 
 
 def switching_angle(sector: int | np.ndarray, side: int, params: RobotParameters) -> np.ndarray:
-    """Switching angle bounding ``sector`` above (``side=+1``) or below (``-1``) [rad]."""
+    """Switching angle bounding ``sector`` above (``side=+1``) or below (``-1``) [rad].
+
+    Parameters
+    ----------
+    sector : int or array_like of int
+        Sector number(s) (see :func:`sector_index`).
+    side : {-1, +1}
+        Lower or upper end of the sector.
+    params : RobotParameters
+        Supplies ``switches_per_turn``.
+    """
     if side not in (-1, 1):
         raise ValueError(f"side must be -1 or +1; got {side!r}")
     return (np.asarray(sector, dtype=float) + 0.5 * side) * params.sector_width

@@ -91,6 +91,15 @@ def rigid_body_matrices(radii: Radii, omega: float, params: RobotParameters) -> 
     """Eq. (5): ``M1 Vdot + C1 V = B1 T`` with traction forces ``T`` [N].
 
     ``M1 = diag(m, m, Iv)``, ``C1 = m*omega*S``, ``B1 = J_M^T``.
+
+    Parameters
+    ----------
+    radii : sequence of float or ContactMode
+        Contact radius of each wheel [m].
+    omega : float
+        Rotation rate [rad/s].
+    params : RobotParameters
+        Robot parameters.
     """
     omega = _finite_scalar("omega", omega)
     M1 = np.diag([params.m, params.m, params.Iv])
@@ -124,13 +133,27 @@ def moving_frame_matrices(radii: Radii, omega: float, params: RobotParameters) -
 
 
 def rotation(theta: float) -> np.ndarray:
-    """Eq. (1): rotation from the moving frame to the world frame."""
+    """Eq. (1): rotation from the moving frame to the world frame.
+
+    Parameters
+    ----------
+    theta : float
+        Heading [rad].
+    """
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
 def rotation_rate(theta: float, theta_dot: float) -> np.ndarray:
-    """Time derivative of :func:`rotation` along ``theta(t)``."""
+    """Time derivative of :func:`rotation` along ``theta(t)``.
+
+    Parameters
+    ----------
+    theta : float
+        Heading [rad].
+    theta_dot : float
+        Rotation rate [rad/s].
+    """
     c, s = np.cos(theta), np.sin(theta)
     return theta_dot * np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]])
 
@@ -141,6 +164,15 @@ def world_frame_matrices(
     """Eq. (10): ``M qdd + C qd = B u`` in the world frame, ``q = (x, y, theta)``.
 
     ``M = M2 R^T``, ``C = C2 R^T - M2 R^T Rdot R^T``, ``B = B2``, with ``R`` from eq. (1).
+
+    Parameters
+    ----------
+    radii : sequence of float or ContactMode
+        Contact radius of each wheel [m].
+    theta, theta_dot : float
+        Heading [rad] and rotation rate [rad/s].
+    params : RobotParameters
+        Robot parameters.
     """
     theta = _finite_scalar("theta", theta)
     theta_dot = _finite_scalar("theta_dot", theta_dot)

@@ -38,7 +38,12 @@ __all__ = [
 def sample(res: SimulationResult, timepts: np.ndarray) -> np.ndarray:
     """States of ``res`` at the requested output times ``timepts`` (right limits at events).
 
-    ``res`` must have been simulated with ``timepts`` among its output times.
+    Parameters
+    ----------
+    res : SimulationResult
+        A result simulated with ``timepts`` among its output times.
+    timepts : array_like
+        Times [s] to pick.
     """
     index = {}
     for k, t in enumerate(res.time.tolist()):
@@ -247,6 +252,13 @@ def check_paper_statements(
 
     Runs two more open-loop studies without rotation (an accelerating circle and a steady
     line) for the claim that switching matters only when the robot rotates (MODEL_NOTES §7).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    case1, case2 : OpenLoopStudy
+        The studies of the paper's Cases 1 and 2.
     """
     out = []
     worse = all(case1.pose_error_max < case2.pose_error_max) and all(

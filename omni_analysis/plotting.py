@@ -45,7 +45,15 @@ def _axes(
 
 
 def plot_pose(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None) -> Figure:
-    """Fig. 6: ``x``, ``y``, ``theta`` of both models against time."""
+    """Fig. 6: ``x``, ``y``, ``theta`` of both models against time.
+
+    Parameters
+    ----------
+    study : OpenLoopStudy
+        The study to draw.
+    ax : Axes or sequence of Axes, optional
+        Where to draw; default a new figure.
+    """
     fig, axes = _axes(ax, 3, f"Pose of both models, {study.name}", (8, 7))
     t = study.timepts
     Xd, Xa = sample(study.detailed, t), sample(study.average, t)
@@ -61,7 +69,15 @@ def plot_pose(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None) -> 
 
 
 def plot_path(study: OpenLoopStudy, ax: Axes | None = None) -> Figure:
-    """Fig. 7: the path in the plane, both models and the reference."""
+    """Fig. 7: the path in the plane, both models and the reference.
+
+    Parameters
+    ----------
+    study : OpenLoopStudy
+        The study to draw.
+    ax : Axes or sequence of Axes, optional
+        Where to draw; default a new figure.
+    """
     fig, (a,) = _axes(ax, 1, f"Path in the plane, {study.name}", (6, 6))
     t = study.timepts
     Xd, Xa = sample(study.detailed, t), sample(study.average, t)
@@ -79,7 +95,15 @@ def plot_path(study: OpenLoopStudy, ax: Axes | None = None) -> Figure:
 
 
 def plot_velocity(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None) -> Figure:
-    """Fig. 8: moving-frame velocities ``vx``, ``vy``, ``omega`` of both models."""
+    """Fig. 8: moving-frame velocities ``vx``, ``vy``, ``omega`` of both models.
+
+    Parameters
+    ----------
+    study : OpenLoopStudy
+        The study to draw.
+    ax : Axes or sequence of Axes, optional
+        Where to draw; default a new figure.
+    """
     fig, axes = _axes(ax, 3, f"Velocity in the moving frame, {study.name}", (8, 7))
     d, avg = study.detailed, study.average
     labels = ["v_x [m/s]", "v_y [m/s]", "ω [rad/s]"]
@@ -94,7 +118,15 @@ def plot_velocity(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None)
 
 
 def plot_inputs(study: OpenLoopStudy, ax: Axes | None = None) -> Figure:
-    """Fig. 9: the motor voltages (the average model's inverse dynamics)."""
+    """Fig. 9: the motor voltages (the average model's inverse dynamics).
+
+    Parameters
+    ----------
+    study : OpenLoopStudy
+        The study to draw.
+    ax : Axes or sequence of Axes, optional
+        Where to draw; default a new figure.
+    """
     fig, (a,) = _axes(ax, 1, f"Applied motor voltages, {study.name}", (8, 4))
     t = study.timepts
     U = study.average.inputs[:, np.isin(study.average.time, t)]
@@ -113,6 +145,15 @@ def plot_contact_radius(
     """Fig. 10: contact radius of each wheel (solid) and the average radius (dashed).
 
     Sliding intervals, where the radius is the equivalent ``L*``, are shaded.
+
+    Parameters
+    ----------
+    study : OpenLoopStudy
+        The study to draw.
+    ax : sequence of Axes, optional
+        One axes per wheel; default a new figure.
+    t_max : float, optional
+        Last time to draw [s].
     """
     d = study.detailed
     N = d.params.n_wheels

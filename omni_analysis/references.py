@@ -252,6 +252,11 @@ def paper_case(case: int) -> CircleReference:
     Case 1: ``alpha = pi/15``, ``beta = pi/10`` rad/s; Case 2: ``beta = pi/5`` rad/s. Both start
     at the pose ``(1 m, 0, 0)``.
 
+    Parameters
+    ----------
+    case : {1, 2}
+        The paper's case number.
+
     Examples
     --------
     >>> ref = paper_case(2)

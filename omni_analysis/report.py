@@ -46,6 +46,11 @@ def _fmt(x: float) -> str:
 def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
     """The model report: parameters, derived constants, contact modes and their time constants.
 
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+
     Returns the Markdown text and a JSON-ready dict.
     """
     modes = contact_modes(params)
@@ -120,7 +125,17 @@ def open_loop_report(
     checks: Sequence[StatementCheck],
     figures: dict[str, dict[str, str]],
 ) -> str:
-    """The open-loop report (Markdown): summary table, the paper's statements, figures."""
+    """The open-loop report (Markdown): summary table, the paper's statements, figures.
+
+    Parameters
+    ----------
+    studies : dict of str to OpenLoopStudy
+        The studies, by case key.
+    checks : sequence of StatementCheck
+        The paper's statements, checked.
+    figures : dict
+        For each case key, figure title to relative PNG path.
+    """
     first = next(iter(studies.values()))
     d = first.detailed
     lines = [

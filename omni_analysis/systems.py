@@ -42,17 +42,35 @@ __all__ = [
 
 
 def state_names(n_wheels: int = 3) -> list[str]:
-    """State names of every system: ``x, y, theta, vx, vy, omega, phi1..phiN``."""
+    """State names of every system: ``x, y, theta, vx, vy, omega, phi1..phiN``.
+
+    Parameters
+    ----------
+    n_wheels : int
+        Number of wheels N.
+    """
     return ["x", "y", "theta", "vx", "vy", "omega"] + [f"phi{i}" for i in range(1, n_wheels + 1)]
 
 
 def input_names(n_wheels: int = 3) -> list[str]:
-    """Input names: motor voltages ``u1..uN`` [V]."""
+    """Input names: motor voltages ``u1..uN`` [V].
+
+    Parameters
+    ----------
+    n_wheels : int
+        Number of wheels N.
+    """
     return [f"u{i}" for i in range(1, n_wheels + 1)]
 
 
 def output_names(n_wheels: int = 3) -> list[str]:
-    """Output names: the states, then the contact radii ``L1..LN`` [m]."""
+    """Output names: the states, then the contact radii ``L1..LN`` [m].
+
+    Parameters
+    ----------
+    n_wheels : int
+        Number of wheels N.
+    """
     return state_names(n_wheels) + [f"L{i}" for i in range(1, n_wheels + 1)]
 
 
@@ -69,7 +87,14 @@ def _robot_cached(items: tuple[tuple[str, Any], ...]) -> RobotParameters:
 
 
 def robot_from_params(params: Mapping[str, Any]) -> RobotParameters:
-    """The :class:`RobotParameters` described by a system's ``params`` dict (validated, cached)."""
+    """The :class:`RobotParameters` described by a system's ``params`` dict (validated, cached).
+
+    Parameters
+    ----------
+    params : mapping
+        A system's parameter dict: the fields of :class:`RobotParameters` (extra keys are
+        ignored).
+    """
     names = (*SCALAR_FIELDS, "psi", "switches_per_turn")
     try:
         items = tuple((k, params[k]) for k in names)

@@ -13,7 +13,8 @@ def test_readme_python_blocks_run(capsys):
         exec(compile(code, str(README), "exec"), {})
     out = capsys.readouterr().out
     assert "2.425 363.4 23.93" in out
-    assert out.strip().splitlines()[-1] == "True"
+    assert "True" in out.strip().splitlines()
+    assert "switch" in out
 
 
 def test_ci_runs_the_readme_test_command():

@@ -8,6 +8,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from omni_analysis import (
+    CircleReference,
     LineReference,
     RobotParameters,
     SimulationError,
@@ -357,3 +358,25 @@ def test_input_built_for_other_parameters_rejected():
         simulate(P, u, 1.0)
     with pytest.raises(ValueError, match="params must be a RobotParameters"):
         simulate({"m": 1.0}, u, 1.0)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("sliding", ["equivalent", "filippov"])
+def test_two_wheels_slide_at_once(sliding):
+    # Spinning on a 0.5 m circle at 0.6 rad/s with constant body velocity: wheels 1 and 2
+    # have d·v = -0.25 omega, inside their window. Started exactly on a switching angle they
+    # slide from t = 0 (both events are due at the first instant).
+    ref = CircleReference(0.5, 0.6, 0.6, phase=-math.pi / 2)
+    u = inverse_dynamics_input(ref, P)
+    res = simulate(P, u, 2.0, wheel_angles=(math.pi / 8, math.pi / 8, 0.0), sliding=sliding)
+    first = res.events[:2]
+    assert [(e.time, e.kind) for e in first] == [(0.0, "slide_start")] * 2
+    assert {e.wheel for e in first} == {1, 2}
+    s1 = next(s for s in res.sliding if s.wheel == 1)
+    s2 = next(s for s in res.sliding if s.wheel == 2)
+    end = min(s1.end, s2.end)
+    assert end > 0.1
+    both = (res.time > 0.0) & (res.time < end)
+    np.testing.assert_array_equal(res.states[6:8, both], math.pi / 8)
+    L = res.contact_radius[:2, both]
+    assert np.all((L >= P.D_in) & (L <= P.D_out))
+    assert np.all(res.mode[both] == 0)

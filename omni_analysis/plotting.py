@@ -57,15 +57,23 @@ def plot_pose(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None) -> 
     fig, axes = _axes(ax, 3, f"Pose of both models, {study.name}", (8, 7))
     t = study.timepts
     Xd, Xa = sample(study.detailed, t), sample(study.average, t)
-    labels = ["x [m]", "y [m]", "θ [rad]"]
+    _both_models(axes, (t, Xd[:3]), (t, Xa[:3]), ["x [m]", "y [m]", "θ [rad]"])
+    return fig
+
+
+def _both_models(
+    axes: list[Axes],
+    det: tuple[np.ndarray, np.ndarray],
+    avg: tuple[np.ndarray, np.ndarray],
+    labels: list[str],
+) -> None:
     for k, a in enumerate(axes):
-        a.plot(t, Xd[k], **_DET)
-        a.plot(t, Xa[k], **_AVG)
+        a.plot(det[0], det[1][k], **_DET)
+        a.plot(avg[0], avg[1][k], **_AVG)
         a.set_ylabel(labels[k])
         a.grid(alpha=0.3)
     axes[0].legend(loc="best")
     axes[-1].set_xlabel("time t [s]")
-    return fig
 
 
 def plot_path(study: OpenLoopStudy, ax: Axes | None = None) -> Figure:
@@ -106,14 +114,12 @@ def plot_velocity(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None)
     """
     fig, axes = _axes(ax, 3, f"Velocity in the moving frame, {study.name}", (8, 7))
     d, avg = study.detailed, study.average
-    labels = ["v_x [m/s]", "v_y [m/s]", "ω [rad/s]"]
-    for k, a in enumerate(axes):
-        a.plot(d.time, d.states[3 + k], **_DET)
-        a.plot(avg.time, avg.states[3 + k], **_AVG)
-        a.set_ylabel(labels[k])
-        a.grid(alpha=0.3)
-    axes[0].legend(loc="best")
-    axes[-1].set_xlabel("time t [s]")
+    _both_models(
+        axes,
+        (d.time, d.states[3:6]),
+        (avg.time, avg.states[3:6]),
+        ["v_x [m/s]", "v_y [m/s]", "ω [rad/s]"],
+    )
     return fig
 
 

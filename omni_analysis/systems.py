@@ -19,7 +19,7 @@ systems whose parameters are shared.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from functools import lru_cache
 from typing import Any
 
@@ -132,9 +132,10 @@ def _state_derivative(
 
 
 def _make_system(
-    updfcn: Any, outfcn: Any, params: RobotParameters, extra: dict[str, Any], name: str
+    radii_of: RadiiRule, params: RobotParameters, extra: dict[str, Any], name: str
 ) -> control.NonlinearIOSystem:
     N = params.n_wheels
+    updfcn, outfcn = _functions(radii_of)
     return control.nlsys(
         updfcn,
         outfcn,
@@ -151,20 +152,35 @@ def _check_params(params: RobotParameters) -> None:
         raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
 
 
-def _mode_radii(p: Mapping[str, Any], robot: RobotParameters) -> np.ndarray:
+def _mode_radii(x: np.ndarray, p: Mapping[str, Any], robot: RobotParameters) -> np.ndarray:
     outer = contact_mode(int(p["mode"]), robot).outer
     return np.where(outer, robot.D_out, robot.D_in)
 
 
-def _mode_update(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
-    robot = robot_from_params(p)
-    _check_xu(x, u, robot.n_wheels)
-    return _state_derivative(x, u, _mode_radii(p, robot), robot)
+def _average_radii(x: np.ndarray, p: Mapping[str, Any], robot: RobotParameters) -> np.ndarray:
+    return np.full(robot.n_wheels, robot.L_average)
 
 
-def _mode_output(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
-    robot = robot_from_params(p)
-    return np.concatenate([x, _mode_radii(p, robot)])
+def _switched_radii(x: np.ndarray, p: Mapping[str, Any], robot: RobotParameters) -> np.ndarray:
+    return np.asarray(contact_radius(x[6:], robot), dtype=float)
+
+
+RadiiRule = Callable[[np.ndarray, Mapping[str, Any], RobotParameters], np.ndarray]
+
+
+def _functions(radii_of: RadiiRule) -> tuple[Callable[..., np.ndarray], Callable[..., np.ndarray]]:
+    """Update and output functions ``(t, x, u, params)`` for a rule choosing the radii."""
+
+    def update(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
+        robot = robot_from_params(p)
+        _check_xu(x, u, robot.n_wheels)
+        return _state_derivative(x, u, radii_of(x, p, robot), robot)
+
+    def output(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
+        robot = robot_from_params(p)
+        return np.concatenate([x, radii_of(x, p, robot)])
+
+    return update, output
 
 
 def mode_system(
@@ -200,20 +216,7 @@ def mode_system(
     """
     _check_params(params)
     m = contact_mode(mode, params)
-    return _make_system(
-        _mode_update, _mode_output, params, {"mode": m.index}, name or f"mode_{m.index}"
-    )
-
-
-def _average_update(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
-    robot = robot_from_params(p)
-    _check_xu(x, u, robot.n_wheels)
-    return _state_derivative(x, u, np.full(robot.n_wheels, robot.L_average), robot)
-
-
-def _average_output(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
-    robot = robot_from_params(p)
-    return np.concatenate([x, np.full(robot.n_wheels, robot.L_average)])
+    return _make_system(_mode_radii, params, {"mode": m.index}, name or f"mode_{m.index}")
 
 
 def average_system(params: RobotParameters, *, name: str = "average") -> control.NonlinearIOSystem:
@@ -236,18 +239,7 @@ def average_system(params: RobotParameters, *, name: str = "average") -> control
     ['L1', 'L2', 'L3']
     """
     _check_params(params)
-    return _make_system(_average_update, _average_output, params, {}, name)
-
-
-def _switched_update(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
-    robot = robot_from_params(p)
-    _check_xu(x, u, robot.n_wheels)
-    return _state_derivative(x, u, contact_radius(x[6:], robot), robot)
-
-
-def _switched_output(t: float, x: np.ndarray, u: np.ndarray, p: Mapping[str, Any]) -> np.ndarray:
-    robot = robot_from_params(p)
-    return np.concatenate([x, contact_radius(x[6:], robot)])
+    return _make_system(_average_radii, params, {}, name)
 
 
 def switched_system(
@@ -282,4 +274,4 @@ def switched_system(
     True
     """
     _check_params(params)
-    return _make_system(_switched_update, _switched_output, params, {}, name)
+    return _make_system(_switched_radii, params, {}, name)

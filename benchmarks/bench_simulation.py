@@ -105,6 +105,11 @@ def main() -> None:
     # 2. the sampled-input problem python-control solves, and its exact solution
     U = u(GRID)
     exact = oa.simulate(p, U, T_FINAL, timepts=GRID, initial_state=x0, rtol=1e-13, atol=1e-15)
+    # A chattering integrator tends to the Filippov continuation on sliding surfaces, not to
+    # the equivalent-radius one (MODEL_NOTES §6): measure against both.
+    filippov = oa.simulate(
+        p, U, T_FINAL, timepts=GRID, initial_state=x0, rtol=1e-13, atol=1e-15, sliding="filippov"
+    )
     best_s, med_s, res_s = _timed(
         lambda: oa.simulate(p, U, T_FINAL, timepts=GRID, initial_state=x0), args.repeats
     )
@@ -125,11 +130,13 @@ def main() -> None:
             out = subprocess.run(cmd, capture_output=True, text=True, timeout=args.cap, check=True)
             data = json.loads(out.stdout.strip().splitlines()[-1])
             e = float(np.abs(np.array(data["final"]) - exact.states[:, -1]).max())
+            e_fil = float(np.abs(np.array(data["final"]) - filippov.states[:, -1]).max())
             rows.append(
                 dict(
                     method=f"control.input_output_response, rtol={rtol:g}",
                     time=data["time"],
                     error=e,
+                    error_vs_filippov=e_fil,
                 )
             )
         except subprocess.TimeoutExpired:
@@ -142,18 +149,30 @@ def main() -> None:
                 )
             )
 
-    base = rows[1]
+    fast, same = rows[0], rows[1]
     print(
         f"\nCase 1, {T_FINAL:g} s, detailed switched model "
         f"({res.stats['n_events']} events, {len(res.sliding)} sliding episodes)\n"
     )
-    print("| method | time [s] | final-state error | ratio of times (vs sampled simulate) |")
-    print("|---|---:|---:|---:|")
+    print(
+        "| method | time [s] | final-state error | time / simulate (callable) "
+        "| time / simulate (sampled) |"
+    )
+    print("|---|---:|---:|---:|---:|")
     for r in rows:
         t = "–" if r["time"] is None else f"{r['time']:.3f}"
         e = r.get("note", "–") if r["error"] is None else f"{r['error']:.1e}"
-        ratio = "–" if r["time"] is None else f"{r['time'] / base['time']:.0f}×"
-        print(f"| {r['method']} | {t} | {e} | {ratio} |")
+        r1 = "–" if r["time"] is None else f"{r['time'] / fast['time']:.1f}"
+        r2 = "–" if r["time"] is None else f"{r['time'] / same['time']:.1f}"
+        print(f"| {r['method']} | {t} | {e} | {r1} | {r2} |")
+    for r in rows:
+        if "error_vs_filippov" in r:
+            print(
+                f"{r['method']}: error against the Filippov continuation "
+                f"{r['error_vs_filippov']:.1e}"
+            )
+    gap = float(np.abs(exact.states[:, -1] - filippov.states[:, -1]).max())
+    print(f"equivalent-radius vs Filippov continuation, final state: {gap:.1e}")
     print(
         f"\nsimulate event-time error vs rtol=1e-13: {ev_err:.1e} s; "
         f"median times {med:.3f} s and {med_s:.3f} s"

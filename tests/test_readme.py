@@ -20,3 +20,10 @@ def test_readme_python_blocks_run(capsys):
 def test_ci_runs_the_readme_test_command():
     ci = (README.parent / ".ci" / "run").read_text().strip().splitlines()[-1]
     assert ci in README.read_text()
+
+
+def test_readme_open_loop_table_is_the_committed_report():
+    report = (README.parent / "reports" / "open_loop.md").read_text()
+    start = report.index("| quantity |")
+    table = report[start : report.index("\n\n", start)]
+    assert table in README.read_text(), "refresh the README table from reports/open_loop.md"

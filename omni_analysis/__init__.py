@@ -16,6 +16,10 @@ Public surface (see each object's docstring):
   :func:`switched_system`, :func:`state_names`, :func:`input_names`, :func:`output_names`
 - references: :class:`CircleReference`, :class:`LineReference`, :func:`paper_case`,
   :func:`inverse_dynamics_input`
+- linearisation: :func:`linearize_mode`, :func:`trim_input`, :func:`nonrotating_lti`
+- LMIs: :func:`common_lyapunov`, :func:`max_common_decay_rate`, :func:`average_dwell_time`,
+  :func:`minimum_dwell_time`, :func:`verify_certificate` (robot analyses in
+  :mod:`omni_analysis.stability`)
 - simulation: :func:`simulate` (event-accurate, with sliding), :class:`SimulationResult`,
   :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
   :class:`ZenoError`
@@ -37,6 +41,17 @@ from .dynamics import rotation_rate as rotation_rate
 from .dynamics import velocity_derivative as velocity_derivative
 from .dynamics import wheel_jacobian as wheel_jacobian
 from .dynamics import world_frame_matrices as world_frame_matrices
+from .linearization import linearize_mode as linearize_mode
+from .linearization import nonrotating_lti as nonrotating_lti
+from .linearization import trim_input as trim_input
+from .lmi import DecayRateResult as DecayRateResult
+from .lmi import DwellTimeResult as DwellTimeResult
+from .lmi import LyapunovCertificate as LyapunovCertificate
+from .lmi import average_dwell_time as average_dwell_time
+from .lmi import common_lyapunov as common_lyapunov
+from .lmi import max_common_decay_rate as max_common_decay_rate
+from .lmi import minimum_dwell_time as minimum_dwell_time
+from .lmi import verify_certificate as verify_certificate
 from .parameters import RobotParameters as RobotParameters
 from .parameters import speed_constant_to_back_emf as speed_constant_to_back_emf
 from .references import CircleReference as CircleReference
@@ -64,10 +79,13 @@ __version__ = "0.1.0"
 __all__ = [
     "CircleReference",
     "ContactMode",
+    "DecayRateResult",
+    "DwellTimeResult",
     "Event",
     "EventKind",
     "InverseDynamicsInput",
     "LineReference",
+    "LyapunovCertificate",
     "ModelMatrices",
     "Reference",
     "RobotParameters",
@@ -75,16 +93,22 @@ __all__ = [
     "SimulationResult",
     "SlidingInterval",
     "ZenoError",
+    "average_dwell_time",
     "average_matrices",
     "average_system",
+    "common_lyapunov",
     "contact_mode",
     "contact_modes",
     "contact_radius",
     "input_names",
     "inverse_dynamics_input",
+    "linearize_mode",
+    "max_common_decay_rate",
+    "minimum_dwell_time",
     "mode_index",
     "mode_system",
     "moving_frame_matrices",
+    "nonrotating_lti",
     "output_names",
     "paper_case",
     "rigid_body_matrices",
@@ -96,7 +120,9 @@ __all__ = [
     "state_names",
     "switched_system",
     "switching_angle",
+    "trim_input",
     "velocity_derivative",
+    "verify_certificate",
     "wheel_jacobian",
     "world_frame_matrices",
 ]

@@ -6,10 +6,12 @@ import re
 import pytest
 
 import omni_analysis
-from omni_analysis import openloop, plotting, report
+from omni_analysis import linearization, openloop, plotting, report, stability
 
 PUBLIC = [getattr(omni_analysis, n) for n in omni_analysis.__all__]
-PUBLIC += [getattr(m, n) for m in (openloop, plotting, report) for n in m.__all__]
+PUBLIC += [
+    getattr(m, n) for m in (linearization, openloop, plotting, report, stability) for n in m.__all__
+]
 
 
 def _callables():

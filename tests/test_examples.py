@@ -12,3 +12,22 @@ def test_open_loop_example(tmp_path, monkeypatch, capsys):
     runpy.run_path(str(EXAMPLES / "open_loop_study.py"), run_name="__main__")
     assert len(list(tmp_path.glob("*.png"))) == 10
     assert "case 1: switches per wheel" in capsys.readouterr().out
+
+
+def test_ci_stability_example_runs(tmp_path):
+    import os
+    import shutil
+    import subprocess
+
+    exe = shutil.which("omni-analysis") or str(Path(sys.executable).with_name("omni-analysis"))
+    env = dict(os.environ, PATH=f"{Path(exe).parent}:{os.environ.get('PATH', '')}")
+    out = subprocess.run(
+        ["bash", str(EXAMPLES / "ci_stability_check.sh")],
+        cwd=tmp_path,
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert out.returncode == 0, out.stderr
+    assert (tmp_path / "stability.json").exists()

@@ -1,0 +1,645 @@
+"""Common and multiple quadratic Lyapunov functions by LMIs (cvxpy, Clarabel), verified.
+
+Conventions (MODEL_NOTES §10): a decay rate ``alpha`` means ``A^T P + P A <= -2*alpha*P``, so
+``||x(t)|| <= k exp(-alpha t) ||x0||``. The average-dwell-time bound uses
+``V_p_dot <= -2*lambda0*V_p`` and ``V_p <= mu*V_q``: stability for ``tau_a > ln(mu)/(2*lambda0)``.
+
+cvxpy has no strict LMIs, so every inequality carries an explicit margin. The problem is
+scaled first: a diagonal similarity balances the states (``m/s`` and ``rad/s`` rows of very
+different size) and the matrices are divided by their largest norm, so badly scaled modes do
+not fool the solver. A certificate is ``verified`` only when ``numpy.linalg.eigvalsh`` of the
+*unscaled* ``P`` and of every ``A_i^T P + P A_i + 2*alpha*P`` confirms the inequalities by a
+margin; infeasible, inaccurate and failed solves are reported as such, never as stable.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+import warnings
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import cvxpy as cp
+import numpy as np
+import scipy.linalg
+
+__all__ = [
+    "DecayRateResult",
+    "DwellTimeResult",
+    "LyapunovCertificate",
+    "average_dwell_time",
+    "common_lyapunov",
+    "max_common_decay_rate",
+    "minimum_dwell_time",
+]
+
+SOLVERS = ("CLARABEL", "SCS")
+# SCS is a first-order method: ask for tight tolerances so that it can certify margins.
+_SOLVER_OPTIONS: dict[str, dict[str, float]] = {
+    "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
+}
+_VERIFY_FRACTION = 0.5  # verified if eigenvalues clear this fraction of the requested margin
+
+
+def _matrices(A_list: Sequence[np.ndarray] | np.ndarray) -> list[np.ndarray]:
+    try:
+        mats = [np.asarray(A, dtype=float) for A in A_list]
+    except (TypeError, ValueError) as exc:
+        raise ValueError("A_list must be a sequence of square matrices") from exc
+    if not mats:
+        raise ValueError("A_list must hold at least one matrix")
+    n = mats[0].shape[0] if mats[0].ndim == 2 else -1
+    for k, A in enumerate(mats):
+        if A.ndim != 2 or A.shape != (n, n):
+            raise ValueError(
+                f"A_list[{k}] has the wrong shape; expected ({n}, {n}) instead of {A.shape}"
+            )
+        if not np.all(np.isfinite(A)):
+            raise ValueError(f"A_list[{k}] must be finite")
+    return mats
+
+
+def _solver(name: str) -> str:
+    if not isinstance(name, str) or name.upper() not in SOLVERS:
+        raise ValueError(f"solver must be one of {SOLVERS}; got {name!r}")
+    return name.upper()
+
+
+def _scaling(mats: list[np.ndarray]) -> tuple[np.ndarray, float]:
+    """Diagonal similarity ``D`` balancing the matrices, and the norm scale ``s``."""
+    n = mats[0].shape[0]
+    total = sum(np.abs(A) for A in mats) + 1e-300 * np.eye(n)
+    _, (scale_vec, _) = scipy.linalg.matrix_balance(total, permute=False, separate=True)
+    D = np.diag(scale_vec)
+    Dinv = np.diag(1.0 / scale_vec)
+    s = max(np.linalg.norm(Dinv @ A @ D, 2) for A in mats)
+    return D, float(s) if s > 0 else 1.0
+
+
+@dataclass(frozen=True)
+class LyapunovCertificate:
+    """The outcome of a common-quadratic-Lyapunov LMI, checked independently.
+
+    Attributes
+    ----------
+    feasible : bool
+        The solver reported an optimal (not inaccurate) solution.
+    verified : bool
+        ``eigvalsh`` confirms ``P > 0`` and every ``A_i^T P + P A_i + 2*alpha*P < 0`` by a
+        margin. Only a verified certificate proves stability.
+    status : str
+        cvxpy's status (``"optimal"``, ``"infeasible"``, ``"optimal_inaccurate"``, ...) or
+        ``"solver_error: ..."``.
+    P : ndarray or None
+        The Lyapunov matrix (unscaled), or None without a solution.
+    decay_rate : float
+        The ``alpha`` asked for [1/s].
+    min_eig_P : float
+        Smallest eigenvalue of ``P`` in balanced coordinates (``nan`` without a solution).
+    max_eig_lmi : tuple of float
+        Largest eigenvalue of each ``A_i^T P + P A_i + 2*alpha*P`` (must be < 0), computed in
+        the balanced coordinates ``D^-1 A_i D``, ``D^T P D`` (``D`` a diagonal of powers of
+        two, so an exact congruence of the original inequality).
+    condition_number : float
+        ``cond(P)`` in balanced coordinates.
+    solver : str
+        Solver used.
+    solve_time : float
+        Wall time of the solve [s].
+    """
+
+    feasible: bool
+    verified: bool
+    status: str
+    P: np.ndarray | None
+    decay_rate: float
+    min_eig_P: float
+    max_eig_lmi: tuple[float, ...]
+    condition_number: float
+    solver: str
+    solve_time: float
+
+    @property
+    def stable(self) -> bool:
+        """True only for a verified certificate."""
+        return self.verified
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready fields (without ``P``)."""
+        return {
+            "feasible": self.feasible,
+            "verified": self.verified,
+            "status": self.status,
+            "decay_rate": self.decay_rate,
+            "min_eig_P": self.min_eig_P,
+            "max_eig_lmi": list(self.max_eig_lmi),
+            "condition_number": self.condition_number,
+            "solver": self.solver,
+            "solve_time": self.solve_time,
+        }
+
+
+def verify_certificate(
+    A_list: Sequence[np.ndarray], P: np.ndarray, decay_rate: float, tol: float = 1e-12
+) -> tuple[bool, float, tuple[float, ...]]:
+    """Independent check with ``eigvalsh``: ``P > 0`` and every ``A_i^T P + P A_i + 2 alpha P < 0``.
+
+    Eigenvalues must clear zero by ``tol`` relative to ``||P||`` (and ``||P|| (||A|| + |alpha|)``
+    for the LMIs), so that round-off cannot pass a marginal certificate.
+
+    Parameters
+    ----------
+    A_list : sequence of ndarray
+        The matrices.
+    P : ndarray
+        Candidate Lyapunov matrix.
+    decay_rate : float
+        ``alpha`` [1/s].
+    tol : float
+        Relative margin.
+
+    Returns ``(ok, min_eig_P, max_eig_lmi)``.
+    """
+    Ps = 0.5 * (P + P.T)
+    eP = np.linalg.eigvalsh(Ps)
+    normP = max(float(np.max(np.abs(eP))), 1e-300)
+    lmis = tuple(
+        float(np.linalg.eigvalsh(A.T @ Ps + Ps @ A + 2.0 * decay_rate * Ps).max()) for A in A_list
+    )
+    normA = max(np.linalg.norm(A, 2) for A in A_list) + abs(decay_rate)
+    ok = bool(eP.min() > tol * normP and all(v < -tol * normP * normA for v in lmis))
+    return ok, float(eP.min()), lmis
+
+
+class _CommonLMI:
+    """The scaled common-Lyapunov problem, compiled once; ``alpha`` is a DPP parameter.
+
+    ``D`` (powers of two, from LAPACK's balancing) makes ``D^-1 A D`` and ``D^T P D`` exact
+    in floating point, so checking the inequalities in these balanced coordinates is an exact
+    congruence of checking them for the original matrices — and far better conditioned.
+    """
+
+    def __init__(self, mats: list[np.ndarray], margin: float) -> None:
+        self.mats = mats
+        self.D, self.s = _scaling(mats)
+        self.Dinv = np.diag(1.0 / np.diag(self.D))
+        self.balanced = [self.Dinv @ A @ self.D for A in mats]
+        scaled = [A / self.s for A in self.balanced]
+        n = mats[0].shape[0]
+        self.P = cp.Variable((n, n), symmetric=True)
+        self.t = cp.Variable()
+        self.alpha = cp.Parameter()
+        eye = np.eye(n)
+        cons = [self.P >> eye, self.P << self.t * eye]
+        for A in scaled:
+            cons.append(A.T @ self.P + self.P @ A + 2.0 * self.alpha * self.P << -margin * eye)
+        self.problem = cp.Problem(cp.Minimize(self.t), cons)
+        self.margin = margin
+
+    def check(self, Pb: np.ndarray, alpha: float) -> tuple[bool, float, tuple[float, ...]]:
+        """``eigvalsh`` in balanced coordinates: ``P >= I/2``, LMIs ``<= -margin*s/2``."""
+        eP = np.linalg.eigvalsh(Pb)
+        lmis = tuple(
+            float(np.linalg.eigvalsh(A.T @ Pb + Pb @ A + 2.0 * alpha * Pb).max())
+            for A in self.balanced
+        )
+        limit = -_VERIFY_FRACTION * self.margin * self.s
+        ok = bool(eP.min() >= _VERIFY_FRACTION and all(v <= limit for v in lmis))
+        return ok, float(eP.min()), lmis
+
+    def certificate(
+        self, Pb: np.ndarray, alpha: float, status: str, solver: str, elapsed: float
+    ) -> LyapunovCertificate:
+        feasible = status == cp.OPTIMAL
+        ok, min_eig, lmis = self.check(Pb, alpha)
+        P = self.Dinv @ Pb @ self.Dinv  # exact: powers of two
+        eP = np.linalg.eigvalsh(Pb)
+        return LyapunovCertificate(
+            feasible,
+            feasible and ok,
+            status,
+            P,
+            alpha,
+            min_eig,
+            lmis,
+            float(eP.max() / eP.min()) if eP.min() > 0 else math.inf,
+            solver,
+            elapsed,
+        )
+
+    def solve(self, alpha: float, solver: str) -> LyapunovCertificate:
+        self.alpha.value = alpha / self.s
+        t0 = time.perf_counter()
+        try:
+            _solve(self.problem, solver)
+            status = str(self.problem.status)
+        except cp.error.SolverError as exc:
+            status = f"solver_error: {exc}"
+        elapsed = time.perf_counter() - t0
+        P_scaled = self.P.value
+        if P_scaled is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+            return LyapunovCertificate(
+                False, False, status, None, alpha, math.nan, (), math.nan, solver, elapsed
+            )
+        return self.certificate(0.5 * (P_scaled + P_scaled.T), alpha, status, solver, elapsed)
+
+    def jump(self, cert: LyapunovCertificate) -> tuple[float, LyapunovCertificate]:
+        """The largest rate the certificate's ``P`` proves, backed off to a verified margin.
+
+        For fixed ``P`` the best ``alpha`` of mode i is the smallest eigenvalue of the pencil
+        ``(-(A_i^T P + P A_i), 2P)``; the minimum over the modes, less the verification margin,
+        is checked like any other certificate.
+        """
+        assert cert.P is not None
+        Pb = self.D @ cert.P @ self.D
+        rates = [
+            float(scipy.linalg.eigh(-(A.T @ Pb + Pb @ A), 2.0 * Pb, eigvals_only=True).min())
+            for A in self.balanced
+        ]
+        back_off = self.margin * self.s / np.linalg.eigvalsh(Pb).min()
+        alpha = min(rates) - back_off
+        if alpha <= cert.decay_rate:
+            return cert.decay_rate, cert
+        jumped = self.certificate(Pb, alpha, cert.status, cert.solver, cert.solve_time)
+        if not jumped.verified:
+            return cert.decay_rate, cert
+        return alpha, jumped
+
+
+def common_lyapunov(
+    A_list: Sequence[np.ndarray] | np.ndarray,
+    *,
+    decay_rate: float = 0.0,
+    margin: float = 1e-6,
+    solver: str = "CLARABEL",
+) -> LyapunovCertificate:
+    """Find ``P > 0`` with ``A_i^T P + P A_i + 2*alpha*P < 0`` for every ``A_i``.
+
+    Parameters
+    ----------
+    A_list : sequence of (n, n) arrays
+        The subsystem matrices (e.g. the eight contact modes).
+    decay_rate : float
+        Required common decay rate ``alpha`` [1/s] (MODEL_NOTES §10 convention).
+    margin : float
+        Strictness margin in the scaled problem (``P >= I``, LMIs ``<= -margin*I``).
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+
+    Returns
+    -------
+    LyapunovCertificate
+        ``verified`` only after an independent eigenvalue check of the unscaled problem.
+
+    Examples
+    --------
+    >>> cert = common_lyapunov([np.diag([-1.0, -2.0]), np.diag([-3.0, -1.0])])
+    >>> cert.verified
+    True
+    """
+    mats = _matrices(A_list)
+    if not (np.isfinite(decay_rate)):
+        raise ValueError(f"decay_rate must be finite [1/s]; got {decay_rate!r}")
+    if not (np.isfinite(margin) and margin > 0):
+        raise ValueError(f"margin must be finite and positive; got {margin!r}")
+    return _CommonLMI(mats, margin).solve(float(decay_rate), _solver(solver))
+
+
+@dataclass(frozen=True)
+class DecayRateResult:
+    """The largest common decay rate found by bisection.
+
+    Attributes
+    ----------
+    decay_rate : float
+        Largest ``alpha`` [1/s] with a verified certificate (``-inf`` if none, not even 0).
+    upper_bound : float
+        Smallest ``alpha`` found infeasible (or the spectral bound ``min_i -max Re eig A_i``).
+    certificate : LyapunovCertificate or None
+        The verified certificate at ``decay_rate``.
+    n_solves : int
+        Number of LMI solves.
+    solve_time : float
+        Total wall time [s].
+    """
+
+    decay_rate: float
+    upper_bound: float
+    certificate: LyapunovCertificate | None
+    n_solves: int
+    solve_time: float
+
+    @property
+    def verified(self) -> bool:
+        """A common quadratic Lyapunov function with this decay rate was verified."""
+        return self.certificate is not None and self.certificate.verified
+
+
+def max_common_decay_rate(
+    A_list: Sequence[np.ndarray] | np.ndarray,
+    *,
+    tol: float = 1e-6,
+    margin: float = 1e-7,
+    solver: str = "CLARABEL",
+    max_iter: int = 100,
+) -> DecayRateResult:
+    """Largest common decay rate, by bisection on one compiled problem (DPP parameter).
+
+    The upper end starts at ``min_i (-max Re eig A_i)``, which no common function can beat;
+    the lower end at 0 (a common Lyapunov function at all). Each step re-solves the compiled
+    problem with a new ``alpha``; only verified certificates move the lower end.
+
+    Parameters
+    ----------
+    A_list : sequence of (n, n) arrays
+        The subsystem matrices.
+    tol : float
+        Relative tolerance on the rate (stop when ``hi - lo <= tol * hi``).
+    margin : float
+        Strictness margin in the scaled problem.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    max_iter : int
+        Bisection steps at most.
+
+    Examples
+    --------
+    >>> res = max_common_decay_rate([np.diag([-1.0, -2.0])])
+    >>> bool(abs(res.decay_rate - 1.0) < 1e-5)
+    True
+    """
+    mats = _matrices(A_list)
+    solver = _solver(solver)
+    if not (np.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be finite and positive; got {tol!r}")
+    t0 = time.perf_counter()
+    hi = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
+    lmi = _CommonLMI(mats, margin)
+    n = 0
+    if hi <= 0:  # some mode is not Hurwitz: no decay rate, not even 0
+        return DecayRateResult(-math.inf, hi, None, 0, time.perf_counter() - t0)
+    cert = lmi.solve(0.0, solver)
+    n += 1
+    if not cert.verified:
+        return DecayRateResult(-math.inf, 0.0, None, n, time.perf_counter() - t0)
+    lo, best = lmi.jump(cert)
+    while hi - lo > tol * hi and n < max_iter:
+        mid = 0.5 * (lo + hi)
+        cert = lmi.solve(mid, solver)
+        n += 1
+        if cert.verified:
+            # the P found at ``mid`` usually certifies a larger rate: jump to it (checked)
+            lo, best = lmi.jump(cert)
+        else:
+            hi = mid
+    return DecayRateResult(lo, max(hi, lo), best, n, time.perf_counter() - t0)
+
+
+@dataclass(frozen=True)
+class DwellTimeResult:
+    """A dwell-time bound from multiple Lyapunov functions.
+
+    Attributes
+    ----------
+    kind : str
+        ``"average"`` (Hespanha–Morse) or ``"minimum"`` (Geromel–Colaneri).
+    bound : float
+        The dwell time [s] above which switching among the modes is stable (``inf`` if none
+        was certified).
+    verified : bool
+        The Lyapunov matrices were checked with ``eigvalsh``.
+    P : tuple of ndarray
+        One Lyapunov matrix per mode.
+    mu, lambda0 : float
+        For ``"average"``: ``V_p <= mu V_q`` and ``V_p_dot <= -2 lambda0 V_p``.
+    convention : str
+        How the bound reads.
+    n_solves : int
+        LMI solves used.
+    """
+
+    kind: str
+    bound: float
+    verified: bool
+    P: tuple[np.ndarray, ...]
+    mu: float
+    lambda0: float
+    convention: str
+    n_solves: int
+
+
+def average_dwell_time(
+    A_list: Sequence[np.ndarray] | np.ndarray,
+    *,
+    lambda0: Sequence[float] | None = None,
+    solver: str = "CLARABEL",
+    margin: float = 1e-7,
+) -> DwellTimeResult:
+    """Average-dwell-time bound ``ln(mu)/(2 lambda0)`` from one Lyapunov matrix per mode.
+
+    For each ``lambda0`` on a grid (default: 12 values up to 95 % of the slowest mode's
+    rate), finds ``P_i`` with ``A_i^T P_i + P_i A_i <= -2 lambda0 P_i`` minimising ``mu`` with
+    ``P_i <= mu P_j`` (a generalised-eigenvalue problem, solved as an LMI in ``mu``), and
+    keeps the smallest bound.
+
+    Parameters
+    ----------
+    A_list : sequence of (n, n) arrays
+        The subsystem matrices.
+    lambda0 : sequence of float, optional
+        Candidate decay rates [1/s].
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    margin : float
+        Strictness margin.
+    """
+    mats = _matrices(A_list)
+    solver = _solver(solver)
+    rate = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
+    conv = "tau_a > ln(mu) / (2 lambda0) with V_dot <= -2 lambda0 V and V_p <= mu V_q"
+    if rate <= 0:
+        return DwellTimeResult("average", math.inf, False, (), math.nan, math.nan, conv, 0)
+    grid = np.linspace(0.08, 0.95, 12) * rate if lambda0 is None else np.asarray(lambda0, float)
+    D, s = _scaling(mats)
+    Dinv = np.linalg.inv(D)
+    scaled = [Dinv @ A @ D / s for A in mats]
+    n = mats[0].shape[0]
+    eye = np.eye(n)
+    Ps = [cp.Variable((n, n), symmetric=True) for _ in mats]
+    lam = cp.Parameter(nonneg=True)
+    # mu * P_j is bilinear: fix the scale with P_i >= I and bisect on mu (a parameter).
+    mu_par = cp.Parameter(nonneg=True)
+    cons = [P >> eye for P in Ps]
+    cons += [
+        A.T @ P + P @ A + 2 * lam * P << -margin * eye for A, P in zip(scaled, Ps, strict=True)
+    ]
+    cons += [Ps[i] << mu_par * Ps[j] for i in range(len(Ps)) for j in range(len(Ps)) if i != j]
+    prob = cp.Problem(cp.Minimize(0), cons)
+    best: DwellTimeResult | None = None
+    n_solves = 0
+    for l0 in grid:
+        lam.value = float(l0) / s
+        lo, hi = 1.0, 2.0
+        found = None
+        # grow hi until feasible (or give up), then bisect on mu
+        for _ in range(40):
+            mu_par.value = hi
+            n_solves += 1
+            if _solve_ok(prob, solver):
+                found = [np.array(P.value) for P in Ps]
+                break
+            lo, hi = hi, hi * 2.0
+        if found is None:
+            continue
+        for _ in range(30):
+            if hi - lo <= 1e-4 * hi:
+                break
+            mid = 0.5 * (lo + hi)
+            mu_par.value = mid
+            n_solves += 1
+            if _solve_ok(prob, solver):
+                hi, found = mid, [np.array(P.value) for P in Ps]
+            else:
+                lo = mid
+        Pu = tuple(Dinv.T @ (0.5 * (P + P.T)) @ Dinv for P in found)
+        ok, mu_true = _verify_multiple(mats, Pu, float(l0))
+        if not ok:
+            continue
+        bound = math.log(mu_true) / (2.0 * float(l0)) if mu_true > 1 else 0.0
+        if best is None or bound < best.bound:
+            best = DwellTimeResult("average", bound, True, Pu, mu_true, float(l0), conv, 0)
+    if best is None:
+        return DwellTimeResult("average", math.inf, False, (), math.nan, math.nan, conv, n_solves)
+    return DwellTimeResult(
+        best.kind, best.bound, True, best.P, best.mu, best.lambda0, conv, n_solves
+    )
+
+
+def _solve(prob: cp.Problem, solver: str) -> None:
+    """Solve; cvxpy's "may be inaccurate" warning is dropped, the status says it."""
+    with warnings.catch_warnings():
+        warnings.filterwarnings("ignore", message="Solution may be inaccurate")
+        prob.solve(solver=solver, **_SOLVER_OPTIONS.get(solver, {}))
+
+
+def _solve_ok(prob: cp.Problem, solver: str) -> bool:
+    try:
+        _solve(prob, solver)
+    except cp.error.SolverError:
+        return False
+    return prob.status == cp.OPTIMAL
+
+
+def _verify_multiple(
+    mats: list[np.ndarray], Ps: tuple[np.ndarray, ...], lambda0: float
+) -> tuple[bool, float]:
+    """Check each ``P_i > 0``, ``A_i^T P_i + P_i A_i + 2 lambda0 P_i < 0``; return true ``mu``."""
+    for A, P in zip(mats, Ps, strict=True):
+        e = np.linalg.eigvalsh(P)
+        if e.min() <= 0:
+            return False, math.nan
+        lm = np.linalg.eigvalsh(A.T @ P + P @ A + 2.0 * lambda0 * P).max()
+        if lm >= -1e-9 * e.max():
+            return False, math.nan
+    mu = 1.0
+    for i, Pi in enumerate(Ps):
+        for j, Pj in enumerate(Ps):
+            if i != j:
+                # largest generalised eigenvalue of (P_i, P_j): smallest mu with P_i <= mu P_j
+                mu = max(mu, float(scipy.linalg.eigh(Pi, Pj, eigvals_only=True).max()))
+    return True, mu
+
+
+def minimum_dwell_time(
+    A_list: Sequence[np.ndarray] | np.ndarray,
+    *,
+    t_max: float | None = None,
+    tol: float = 1e-3,
+    solver: str = "CLARABEL",
+    margin: float = 1e-7,
+) -> DwellTimeResult:
+    """Geromel–Colaneri minimum dwell time by bisection on ``T``.
+
+    Stability holds for every switching with dwell times ``>= T`` if there are ``P_i > 0``
+    with ``A_i^T P_i + P_i A_i < 0`` and ``exp(A_i^T T) P_j exp(A_i T) - P_i < 0`` for all
+    ``i != j``.
+
+    Parameters
+    ----------
+    A_list : sequence of (n, n) arrays
+        The subsystem matrices (Hurwitz).
+    t_max : float, optional
+        Upper end of the search [s]; default ``20/`` the slowest mode's rate.
+    tol : float
+        Relative tolerance on ``T``.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    margin : float
+        Strictness margin.
+    """
+    mats = _matrices(A_list)
+    solver = _solver(solver)
+    conv = "every switching with dwell time >= T is stable (Geromel-Colaneri)"
+    rate = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
+    if rate <= 0:
+        return DwellTimeResult("minimum", math.inf, False, (), math.nan, math.nan, conv, 0)
+    D, _ = _scaling(mats)
+    Dinv = np.linalg.inv(D)
+    scaled = [Dinv @ A @ D for A in mats]
+    n = mats[0].shape[0]
+    eye = np.eye(n)
+    hi = 20.0 / rate if t_max is None else float(t_max)
+    n_solves = 0
+
+    def attempt(T: float) -> tuple[np.ndarray, ...] | None:
+        nonlocal n_solves
+        Ps = [cp.Variable((n, n), symmetric=True) for _ in mats]
+        norm = max(np.linalg.norm(A, 2) for A in scaled)
+        cons = [P >> eye for P in Ps]
+        cons += [A.T @ P + P @ A << -margin * norm * eye for A, P in zip(scaled, Ps, strict=True)]
+        for i, A in enumerate(scaled):
+            E = scipy.linalg.expm(A * T)
+            for j, Pj in enumerate(Ps):
+                if i != j:
+                    cons.append(E.T @ Pj @ E - Ps[i] << -margin * eye)
+        prob = cp.Problem(cp.Minimize(0), cons)
+        n_solves += 1
+        if not _solve_ok(prob, solver):
+            return None
+        vals = [np.array(P.value) for P in Ps]
+        return tuple(Dinv.T @ (0.5 * (V + V.T)) @ Dinv for V in vals)
+
+    # A common quadratic Lyapunov function allows arbitrary switching: no dwell time needed
+    # (the Geromel-Colaneri conditions are never met at T = 0 with two or more modes).
+    common = common_lyapunov(mats, margin=margin, solver=solver)
+    n_solves += 1
+    if common.verified:
+        assert common.P is not None
+        return DwellTimeResult(
+            "minimum", 0.0, True, (common.P,) * len(mats), math.nan, math.nan, conv, n_solves
+        )
+    found = attempt(hi)
+    if found is None or not _verify_dwell(mats, found, hi):
+        return DwellTimeResult("minimum", math.inf, False, (), math.nan, math.nan, conv, n_solves)
+    lo = 0.0
+    while hi - lo > tol * hi:
+        mid = 0.5 * (lo + hi)
+        f = attempt(mid)
+        if f is not None and _verify_dwell(mats, f, mid):
+            hi, found = mid, f
+        else:
+            lo = mid
+    return DwellTimeResult("minimum", hi, True, found, math.nan, math.nan, conv, n_solves)
+
+
+def _verify_dwell(mats: list[np.ndarray], Ps: tuple[np.ndarray, ...], T: float) -> bool:
+    for i, (A, P) in enumerate(zip(mats, Ps, strict=True)):
+        e = np.linalg.eigvalsh(P)
+        if e.min() <= 0 or np.linalg.eigvalsh(A.T @ P + P @ A).max() >= 0:
+            return False
+        E = scipy.linalg.expm(A * T)
+        for j, Pj in enumerate(Ps):
+            if i != j and np.linalg.eigvalsh(E.T @ Pj @ E - P).max() >= 0:
+                return False
+    return True

@@ -1,0 +1,352 @@
+"""Stability analyses of the robot: can the switching destabilise what the average model says?
+
+Three checks, each certified by :mod:`omni_analysis.lmi` (common quadratic Lyapunov functions,
+verified with ``eigvalsh``):
+
+- the non-rotating velocity subsystems of all contact modes (MODEL_NOTES §7);
+- the rotating linearisations over an operating envelope of speeds, directions and rotation
+  rates (a map of the common decay rate, and where a common function stops existing);
+- a tracking controller designed on the average model (LQR with :func:`control.lqr`) in
+  closed loop with every contact mode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from .contact import contact_modes
+from .linearization import linearize_mode, nonrotating_lti, trim_input
+from .lmi import DecayRateResult, LyapunovCertificate, common_lyapunov, max_common_decay_rate
+from .parameters import RobotParameters
+
+__all__ = [
+    "EnvelopeMap",
+    "TrackingCheck",
+    "default_envelope",
+    "envelope_map",
+    "nonrotating_check",
+    "stability_checks",
+    "tracking_check",
+]
+
+
+def nonrotating_check(
+    params: RobotParameters, *, tol: float = 1e-6, solver: str = "CLARABEL"
+) -> DecayRateResult:
+    """Largest common decay rate of the non-rotating velocity dynamics of every mode.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    tol : float
+        Relative tolerance of the rate.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    """
+    mats = [nonrotating_lti(m, params).A for m in contact_modes(params)]
+    return max_common_decay_rate(mats, tol=tol, solver=solver)
+
+
+def default_envelope(params: RobotParameters, u_max: float) -> tuple[float, float]:
+    """Largest speed [m/s] and rotation rate [rad/s] the average model holds with ``|u| <= u_max``.
+
+    Speed: the worst direction of pure translation; rotation rate: pure rotation.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    u_max : float
+        Motor voltage limit [V].
+    """
+    dirs = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
+    per_speed = max(
+        np.abs(trim_input("average", params, (np.cos(d), np.sin(d), 0.0))).max() for d in dirs
+    )
+    per_rate = np.abs(trim_input("average", params, (0.0, 0.0, 1.0))).max()
+    return u_max / per_speed, u_max / per_rate
+
+
+@dataclass(frozen=True)
+class EnvelopeMap:
+    """Common decay rate of the rotating linearisations over an operating envelope.
+
+    Attributes
+    ----------
+    speeds : ndarray
+        Translational speeds [m/s] (columns of ``decay_rate``).
+    omegas : ndarray
+        Rotation rates [rad/s] (rows).
+    directions : ndarray
+        Travel directions in the moving frame [rad] included at every point.
+    decay_rate : ndarray, shape (len(omegas), len(speeds))
+        Verified common decay rate [1/s] over all modes and directions; ``-inf`` where no
+        common quadratic Lyapunov function was certified.
+    admissible : ndarray of bool
+        The average model's trim voltages are within ``u_max`` at that point.
+    u_max : float
+        Voltage limit of the envelope [V].
+    n_solves : int
+        LMI solves used.
+    """
+
+    speeds: np.ndarray
+    omegas: np.ndarray
+    directions: np.ndarray
+    decay_rate: np.ndarray
+    admissible: np.ndarray
+    u_max: float
+    n_solves: int
+
+    @property
+    def all_certified(self) -> bool:
+        """A common quadratic Lyapunov function was verified at every admissible point."""
+        return bool(np.all(self.decay_rate[self.admissible] > 0.0))
+
+    @property
+    def min_decay_rate(self) -> float:
+        """Smallest certified rate over the admissible points [1/s]."""
+        vals = self.decay_rate[self.admissible]
+        return float(vals.min()) if vals.size else float("nan")
+
+    def boundary(self) -> list[tuple[float, float]]:
+        """For each speed, the largest rotation rate up to which every point is certified.
+
+        ``nan`` where not even ``omega = omegas[0]`` is.
+        """
+        out = []
+        for j, v in enumerate(self.speeds):
+            ok = self.decay_rate[:, j] > 0.0
+            k = int(np.argmin(ok)) if not ok.all() else ok.size
+            out.append((float(v), float(self.omegas[k - 1]) if k > 0 else float("nan")))
+        return out
+
+
+def envelope_map(
+    params: RobotParameters,
+    *,
+    speeds: Sequence[float] | np.ndarray | None = None,
+    omegas: Sequence[float] | np.ndarray | None = None,
+    n_directions: int = 4,
+    u_max: float = 24.0,
+    tol: float = 1e-3,
+    solver: str = "CLARABEL",
+) -> EnvelopeMap:
+    """Map the common decay rate of all modes' linearisations over speeds and rotation rates.
+
+    At each ``(speed, omega)`` the linearisations of every mode about ``V0 = (speed cos d,
+    speed sin d, omega)`` for ``n_directions`` travel directions ``d`` form one set, and its
+    largest common decay rate is found (and verified).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    speeds, omegas : sequence of float, optional
+        Grid [m/s] and [rad/s]; default 5 points each up to what ``u_max`` allows
+        (:func:`default_envelope`).
+    n_directions : int
+        Travel directions per point.
+    u_max : float
+        Motor voltage limit [V] (the paper gives none; 24 V is a common supply).
+    tol : float
+        Relative tolerance of each rate.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    """
+    if not (np.isfinite(u_max) and u_max > 0):
+        raise ValueError(f"u_max must be finite and positive [V]; got {u_max!r}")
+    if isinstance(n_directions, bool) or not isinstance(n_directions, int) or n_directions < 1:
+        raise ValueError(f"n_directions must be a positive integer; got {n_directions!r}")
+    v_max, w_max = default_envelope(params, u_max)
+    sp = np.linspace(0.0, v_max, 5) if speeds is None else np.asarray(speeds, dtype=float)
+    om = np.linspace(0.0, w_max, 5) if omegas is None else np.asarray(omegas, dtype=float)
+    for name, arr in (("speeds", sp), ("omegas", om)):
+        if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be a non-empty 1-D array of finite values")
+    dirs = np.linspace(0.0, 2.0 * np.pi, n_directions, endpoint=False)
+    modes = contact_modes(params)
+    rate = np.full((om.size, sp.size), -np.inf)
+    adm = np.zeros((om.size, sp.size), dtype=bool)
+    n = 0
+    for i, w in enumerate(om):
+        for j, v in enumerate(sp):
+            V0s = [(v * np.cos(d), v * np.sin(d), w) for d in (dirs if v > 0 else dirs[:1])]
+            mats = [linearize_mode(m, params, velocity=V0).A for m in modes for V0 in V0s]
+            adm[i, j] = all(
+                np.abs(trim_input("average", params, V0)).max() <= u_max * (1.0 + 1e-9)
+                for V0 in V0s
+            )
+            res = max_common_decay_rate(mats, tol=tol, solver=solver)
+            n += res.n_solves
+            if res.verified:
+                rate[i, j] = res.decay_rate
+    return EnvelopeMap(sp, om, dirs, rate, adm, float(u_max), n)
+
+
+@dataclass(frozen=True)
+class TrackingCheck:
+    """An LQR tracking controller of the average model, checked against every mode.
+
+    Attributes
+    ----------
+    K : ndarray, shape (N, 6)
+        State feedback on ``(x, y, theta, vx, vy, omega)`` deviations, ``u = -K dx``.
+    certificate : LyapunovCertificate
+        Common quadratic Lyapunov function of the closed loops ``A_i - B_i K`` of all modes.
+    decay : DecayRateResult
+        Their largest common decay rate.
+    closed_loop_abscissa : tuple of float
+        Spectral abscissa of each mode's closed loop [1/s].
+    """
+
+    K: np.ndarray
+    certificate: LyapunovCertificate
+    decay: DecayRateResult
+    closed_loop_abscissa: tuple[float, ...]
+
+
+def tracking_check(
+    params: RobotParameters,
+    *,
+    Q: np.ndarray | None = None,
+    R: np.ndarray | None = None,
+    solver: str = "CLARABEL",
+) -> TrackingCheck:
+    """Design LQR on the non-rotating average model and certify it with every contact mode.
+
+    The design model is the full non-rotating form of eq. (11) about heading 0 (states
+    ``x, y, theta, vx, vy, omega``). Default weights (Bryson's rule): 1 cm, 1 cm, 0.02 rad,
+    0.05 m/s, 0.05 m/s, 0.2 rad/s and 12 V.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    Q, R : ndarray, optional
+        LQR weights, (6, 6) and (N, N).
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    """
+    N = params.n_wheels
+    if Q is None:
+        Q = np.diag(1.0 / np.array([0.01, 0.01, 0.02, 0.05, 0.05, 0.2]) ** 2)
+    if R is None:
+        R = np.eye(N) / 12.0**2
+    Q, R = np.asarray(Q, dtype=float), np.asarray(R, dtype=float)
+    if Q.shape != (6, 6):
+        raise ValueError(f"Q has the wrong shape; expected (6, 6) instead of {Q.shape}")
+    if R.shape != (N, N):
+        raise ValueError(f"R has the wrong shape; expected ({N}, {N}) instead of {R.shape}")
+    design = nonrotating_lti("average", params, form="full")
+    K, _, _ = control.lqr(design, Q, R)
+    K = np.asarray(K)
+    closed = []
+    for m in contact_modes(params):
+        sys = nonrotating_lti(m, params, form="full")
+        closed.append(np.asarray(sys.A) - np.asarray(sys.B) @ K)
+    cert = common_lyapunov(closed, solver=solver)
+    decay = max_common_decay_rate(closed, tol=1e-4, solver=solver)
+    absc = tuple(float(np.linalg.eigvals(A).real.max()) for A in closed)
+    return TrackingCheck(K, cert, decay, absc)
+
+
+def stability_checks(
+    params: RobotParameters,
+    *,
+    min_decay_rate: float = 0.0,
+    solver: str = "CLARABEL",
+    u_max: float = 24.0,
+    envelope_points: int = 5,
+) -> dict[str, object]:
+    """Run the three checks and return a JSON-ready report (the ``omni-analysis lmi`` check).
+
+    A check passes (``"verified": true``) only when its certificate was verified
+    independently and its certified common decay rate is at least ``min_decay_rate``.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    min_decay_rate : float
+        Smallest acceptable certified decay rate [1/s] (MODEL_NOTES §10 convention).
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    u_max : float
+        Motor voltage limit of the operating envelope [V].
+    envelope_points : int
+        Grid points per axis of the envelope map.
+    """
+    if not np.isfinite(min_decay_rate):
+        raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
+    if (
+        isinstance(envelope_points, bool)
+        or not isinstance(envelope_points, int)
+        or envelope_points < 1
+    ):
+        raise ValueError(f"envelope_points must be a positive integer; got {envelope_points!r}")
+    nr = nonrotating_check(params, solver=solver)
+    tr = tracking_check(params, solver=solver)
+    v_max, w_max = default_envelope(params, u_max)
+    env = envelope_map(
+        params,
+        speeds=np.linspace(0.0, v_max, envelope_points),
+        omegas=np.linspace(0.0, w_max, envelope_points),
+        u_max=u_max,
+        solver=solver,
+    )
+
+    def decay_entry(res: DecayRateResult) -> dict[str, object]:
+        cert = res.certificate
+        return {
+            "feasible": bool(cert is not None and cert.feasible),
+            "verified": bool(res.verified and res.decay_rate >= min_decay_rate),
+            "decay_rate": res.decay_rate,
+            "upper_bound": res.upper_bound,
+            "status": cert.status if cert is not None else "no certificate",
+            "n_solves": res.n_solves,
+            "solve_time": res.solve_time,
+            "min_eig_P": cert.min_eig_P if cert is not None else None,
+            "max_eig_lmi": list(cert.max_eig_lmi) if cert is not None else None,
+        }
+
+    out: dict[str, object] = {
+        "schema": "omni_analysis.lmi/1",
+        "solver": solver,
+        "min_decay_rate": min_decay_rate,
+        "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
+        "nonrotating_velocity": decay_entry(nr),
+        "tracking_closed_loop": {
+            **decay_entry(tr.decay),
+            "verified": bool(
+                tr.certificate.verified
+                and tr.decay.verified
+                and tr.decay.decay_rate >= min_decay_rate
+            ),
+            "K": tr.K.tolist(),
+            "closed_loop_abscissa": list(tr.closed_loop_abscissa),
+        },
+        "rotating_envelope": {
+            "feasible": bool(np.all(np.isfinite(env.decay_rate[env.admissible]))),
+            "verified": bool(env.all_certified and env.min_decay_rate >= min_decay_rate),
+            "decay_rate": env.min_decay_rate,
+            "u_max": env.u_max,
+            "speeds": env.speeds.tolist(),
+            "omegas": env.omegas.tolist(),
+            "directions": env.directions.tolist(),
+            "map": env.decay_rate.tolist(),
+            "admissible": env.admissible.tolist(),
+            "boundary": env.boundary(),
+            "n_solves": env.n_solves,
+        },
+    }
+    out["all_verified"] = all(
+        bool(out[k]["verified"])  # type: ignore[index]
+        for k in ("nonrotating_velocity", "tracking_closed_loop", "rotating_envelope")
+    )
+    return out

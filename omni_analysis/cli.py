@@ -29,7 +29,7 @@ def _parser() -> argparse.ArgumentParser:
     rep.add_argument(
         "--params",
         default=None,
-        help="JSON file of robot parameters in SI units (default: the paper's robot)",
+        help="JSON or TOML file of robot parameters in SI units (default: the paper's robot)",
     )
     rep.add_argument(
         "--cases",
@@ -54,7 +54,7 @@ def _parser() -> argparse.ArgumentParser:
     lmi.add_argument(
         "--params",
         default=None,
-        help="JSON file of robot parameters in SI units (default: the paper's robot)",
+        help="JSON or TOML file of robot parameters in SI units (default: the paper's robot)",
     )
     lmi.add_argument("--solver", default="CLARABEL", choices=["CLARABEL", "SCS"])
     lmi.add_argument(
@@ -106,7 +106,7 @@ def _lmi(args: argparse.Namespace, params: RobotParameters) -> int:
 
 
 def _load_params(path: str | None) -> RobotParameters:
-    return RobotParameters.paper() if path is None else RobotParameters.from_json(path)
+    return RobotParameters.paper() if path is None else RobotParameters.from_file(path)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -122,7 +122,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command == "report":
         try:
             files = write_reports(
-                args.out, params, cases=args.cases, wheel_angles=args.wheel_angles
+                args.out,
+                params,
+                cases=args.cases,
+                wheel_angles=args.wheel_angles,
+                progress=lambda msg: print(
+                    f"omni-analysis: {msg} ...", file=sys.stderr, flush=True
+                ),
             )
         except ValueError as exc:
             print(f"omni-analysis: error: {exc}", file=sys.stderr)

@@ -11,6 +11,7 @@ import dataclasses
 import json
 import math
 import os
+import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -225,45 +226,66 @@ class RobotParameters:
         return cls(**dict(data))
 
     @classmethod
-    def from_json(cls, path: str | os.PathLike[str]) -> RobotParameters:
-        """Read parameters from a JSON object of SI values (see :meth:`from_dict`).
+    def from_file(cls, path: str | os.PathLike[str]) -> RobotParameters:
+        """Read parameters from a JSON (``.json``) or TOML (``.toml``) file of SI values.
 
         The back-emf constant may be given as the data-sheet speed constant instead:
-        ``"kb_rpm_per_volt": 328`` is converted with :func:`speed_constant_to_back_emf`.
+        ``kb_rpm_per_volt = 328`` is converted with :func:`speed_constant_to_back_emf`.
         Fields left out are taken from the paper's robot.
 
-        Raises ``ValueError`` naming the file for unreadable JSON, a non-object, unknown keys
-        or bad values.
+        Parameters
+        ----------
+        path : path
+            The file; its suffix chooses the format (anything but ``.toml`` is read as JSON).
+
+        Raises ``ValueError`` naming the file (and the field) for unreadable files, a
+        non-table, unknown keys or bad values.
         """
+        name = os.fspath(path)
         try:
-            with open(path, encoding="utf-8") as fh:
-                data = json.load(fh)
+            if name.lower().endswith(".toml"):
+                with open(path, "rb") as fb:
+                    data = tomllib.load(fb)
+            else:
+                with open(path, encoding="utf-8") as fh:
+                    data = json.load(fh)
         except OSError as exc:
-            raise ValueError(f"cannot read parameter file {os.fspath(path)!r}: {exc}") from exc
-        except json.JSONDecodeError as exc:
-            raise ValueError(
-                f"parameter file {os.fspath(path)!r} is not valid JSON: {exc}"
-            ) from exc
+            raise ValueError(f"cannot read parameter file {name!r}: {exc}") from exc
+        except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
+            kind = "TOML" if name.lower().endswith(".toml") else "JSON"
+            raise ValueError(f"parameter file {name!r} is not valid {kind}: {exc}") from exc
         if not isinstance(data, dict):
-            raise ValueError(f"parameter file {os.fspath(path)!r} must hold a JSON object")
+            raise ValueError(f"parameter file {name!r} must hold a JSON object / TOML table")
         if "kb_rpm_per_volt" in data:
             if "kb" in data:
-                raise ValueError(
-                    f"parameter file {os.fspath(path)!r} gives both kb and kb_rpm_per_volt"
-                )
-            data["kb"] = speed_constant_to_back_emf(data.pop("kb_rpm_per_volt"))
+                raise ValueError(f"parameter file {name!r} gives both kb and kb_rpm_per_volt")
+            try:
+                data["kb"] = speed_constant_to_back_emf(data.pop("kb_rpm_per_volt"))
+            except (TypeError, ValueError) as exc:
+                raise ValueError(f"parameter file {name!r}: kb_rpm_per_volt: {exc}") from exc
         base = cls.paper().to_dict()
         unknown = set(data) - set(base)
         if unknown:
             raise ValueError(
-                f"parameter file {os.fspath(path)!r}: unknown parameter(s) {sorted(unknown)}; "
+                f"parameter file {name!r}: unknown parameter(s) {sorted(unknown)}; "
                 f"expected some of {sorted(base)} or kb_rpm_per_volt"
             )
         base.update(data)
         try:
             return cls.from_dict(base)
         except ValueError as exc:
-            raise ValueError(f"parameter file {os.fspath(path)!r}: {exc}") from exc
+            raise ValueError(f"parameter file {name!r}: {exc}") from exc
+
+    @classmethod
+    def from_json(cls, path: str | os.PathLike[str]) -> RobotParameters:
+        """Read a JSON parameter file; see :meth:`from_file`.
+
+        Parameters
+        ----------
+        path : path
+            The file.
+        """
+        return cls.from_file(path)
 
     def to_dict(self) -> dict[str, Any]:
         """The parameters as a plain dict (JSON-serialisable), all SI."""

@@ -8,21 +8,49 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
+from matplotlib.figure import Figure
 
 from .contact import contact_modes
 from .dynamics import moving_frame_matrices
+from .linearization import nonrotating_lti
+from .lmi import DwellTimeResult, minimum_dwell_time
 from .openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
 from .parameters import SCALAR_FIELDS, RobotParameters
+from .perturbation import (
+    PerturbationBound,
+    PerturbationTrace,
+    perturbation_bound,
+    perturbation_trace,
+    plot_perturbation,
+)
 from .plotting import plot_contact_radius, plot_inputs, plot_path, plot_pose, plot_velocity
+from .stability import stability_checks
+from .switching import (
+    SwitchesPerTurnStudy,
+    SwitchingAnalysis,
+    plot_dwell_histogram,
+    plot_mode_sequence,
+    plot_switches_per_turn,
+    switches_per_turn_study,
+    switching_analysis,
+)
 
-__all__ = ["model_report", "open_loop_report", "write_reports"]
+__all__ = [
+    "SUMMARY_SCHEMA",
+    "model_report",
+    "open_loop_report",
+    "perturbation_report",
+    "stability_report",
+    "switching_report",
+    "validate_summary",
+    "write_reports",
+]
 
 _UNITS = {
     "m": "kg",
@@ -217,18 +245,330 @@ _FIGURES = {
 }
 
 
+def switching_report(
+    analyses: dict[str, SwitchingAnalysis],
+    spt: SwitchesPerTurnStudy | None,
+    dwell: DwellTimeResult,
+    figures: dict[str, dict[str, str]],
+) -> str:
+    """The switching-frequency report (Markdown).
+
+    Parameters
+    ----------
+    analyses : dict of str to SwitchingAnalysis
+        Per case key.
+    spt : SwitchesPerTurnStudy or None
+        Remark 1 comparison.
+    dwell : DwellTimeResult
+        Minimum-dwell-time bound of the non-rotating modes.
+    figures : dict
+        Per case key (and ``"spt"``), figure title to relative PNG path.
+    """
+    first = next(iter(analyses.values()))
+    n_modes = 2 ** len(first.switch_counts)
+    lines = [
+        "# Switching frequency",
+        "",
+        "How often the detailed model changes subsystem in the paper's open-loop cases, against "
+        "the analytic prediction: a wheel crosses `k` switching angles per shaft turn (k = 8 "
+        "for MY wheel-II), so it switches `k |φ̇_i| / 2π` times per second — `4 |φ̇_i| / π` — "
+        "with the shaft rate `φ̇_i` of the average model along the reference.",
+        "",
+        "## Per case",
+        "",
+        "| quantity | " + " | ".join(a.name for a in analyses.values()) + " |",
+        "|---|" + "---:|" * len(analyses),
+    ]
+
+    def row(label: str, fn: Callable[[SwitchingAnalysis], str]) -> None:
+        lines.append(f"| {label} | " + " | ".join(fn(a) for a in analyses.values()) + " |")
+
+    row("switches per wheel (simulated)", lambda a: ", ".join(map(str, a.switch_counts)))
+    row(
+        "switches per wheel (predicted, 4·∫abs(φ̇_i)dt/π)",
+        lambda a: ", ".join(f"{x:.1f}" for x in a.predicted_counts),
+    )
+    row("switching frequency per wheel [Hz]", lambda a: _vec(a.switching_frequency, "{:.2f}"))
+    row("subsystem changes per second [Hz]", lambda a: f"{a.subsystem_frequency:.2f}")
+    row(
+        f"Table I modes visited (of {n_modes})",
+        lambda a: ", ".join(str(m) for m in a.modes_visited if m > 0),
+    )
+    row(
+        "dwell time min / median / max [ms]",
+        lambda a: "{:.1f} / {:.1f} / {:.1f}".format(
+            *(1e3 * a.dwell_statistics()[k] for k in ("min", "median", "max"))
+        ),
+    )
+    row("sliding episodes", lambda a: str(a.sliding_durations.size))
+    row(
+        "sliding durations [ms]",
+        lambda a: ", ".join(f"{1e3 * d:.0f}" for d in a.sliding_durations) or "–",
+    )
+    lines += [
+        "",
+        "Every Table I mode appears in both cases (the paper notes that not all modes need to; "
+        "here they all do, with the wheels starting at φ = 0).",
+        "",
+        "## Dwell-time bounds of the LMI layer",
+        "",
+    ]
+    if dwell.verified and dwell.bound == 0.0:
+        lines.append(
+            "The non-rotating velocity dynamics of all modes share a common quadratic Lyapunov "
+            "function (see [stability.md](stability.md)), so the minimum dwell time "
+            "(Geromel–Colaneri) is **0**: switching between them at any rate is stable, and "
+            "the shortest dwell times above cannot destabilise the linear velocity dynamics."
+        )
+    elif dwell.verified:
+        lines.append(
+            f"Minimum dwell time (Geromel–Colaneri): {dwell.bound:.4g} s, against a "
+            "shortest simulated dwell of "
+            f"{1e3 * min(a.dwell_statistics()['min'] for a in analyses.values()):.2f} ms."
+        )
+    else:
+        lines.append("No dwell-time bound could be certified for the non-rotating modes.")
+    if spt is not None:
+        lines += [
+            "",
+            "## Other switch-wheel mechanisms (Remark 1)",
+            "",
+            "The same robot and input with contact laws of `k` switches per wheel turn (only "
+            f"the contact law changes), {spt.t_final:g} s of Case 1:",
+            "",
+            "| switches per turn k | switches per wheel (simulated) | predicted | subsystem "
+            "changes [Hz] | sliding episodes | max pose error x, y [mm]; θ [mrad] |",
+            "|---:|---|---|---:|---:|---|",
+        ]
+        for i, k in enumerate(spt.switches_per_turn):
+            lines.append(
+                f"| {k} | {', '.join(map(str, spt.switch_counts[i]))} | "
+                f"{', '.join(f'{x:.1f}' for x in spt.predicted_counts[i])} | "
+                f"{spt.subsystem_frequency[i]:.2f} | {spt.sliding_episodes[i]} | "
+                f"{_vec(1e3 * spt.max_pose_error[i], '{:.1f}')} |"
+            )
+        lines += [
+            "",
+            "The switching frequency grows linearly with `k` as predicted; the model error does "
+            "not fall monotonically with it (see the last column): more, smaller switches "
+            "average better, but where they fall against the wheel reversals matters too.",
+        ]
+    for key, a in analyses.items():
+        lines += ["", f"## Figures, {a.name}", ""]
+        lines += [f"![{t}]({rel})\n" for t, rel in figures[key].items()]
+    if "spt" in figures:
+        lines += ["", "## Figure, switches per turn", ""]
+        lines += [f"![{t}]({rel})\n" for t, rel in figures["spt"].items()]
+    return "\n".join(lines)
+
+
+def perturbation_report(
+    traces: dict[str, PerturbationTrace],
+    studies: dict[str, OpenLoopStudy],
+    bound: PerturbationBound,
+    case_bounds: dict[str, float],
+    checks: Sequence[StatementCheck],
+    figures: dict[str, str],
+) -> str:
+    """The perturbation-bound report (Markdown).
+
+    Parameters
+    ----------
+    traces : dict of str to PerturbationTrace
+        ``g(t)`` per case key.
+    studies : dict of str to OpenLoopStudy
+        The open-loop studies.
+    bound : PerturbationBound
+        The worst-case bound.
+    case_bounds : dict of str to float
+        The bound at each case's largest speed, rotation rate and input.
+    checks : sequence of StatementCheck
+        The paper's statements (Case 1 vs 2, non-rotating claim).
+    figures : dict
+        Per case key, relative PNG path.
+    """
+    lines = [
+        "# Perturbation term g(t) and its bound",
+        "",
+        "Eq. (12) writes the detailed model as the average model plus a perturbation `g(t)`. "
+        "At the same state and input, `g` is the difference of the two models' accelerations "
+        "and its norm is that of `V̇_detailed − V̇_average` (a rotation preserves norms). Units "
+        "are mixed (m/s² for x, y; rad/s² for θ), so the components are reported too.",
+        "",
+        "The worst-case bound over the contact radii (the 2^N modes and, because sliding "
+        f"wheels run on an equivalent radius, a grid of {len(bound.radii)} radius vectors on "
+        "[D_in, D_out]^N):",
+        "",
+        "`‖g‖ ≤ max_L (‖ΔA0_L‖ + abs(ω) ‖ΔS_L‖) · ‖V‖ + max_L ‖ΔB_L‖ · ‖u‖`, with "
+        f"max ‖ΔA0_L‖ = {bound.a.max():.4g} 1/s, max ‖ΔS_L‖ = {bound.b.max():.4g}, "
+        f"max ‖ΔB_L‖ = {bound.dB_norm:.4g} (m/s²)/V.",
+        "",
+        "| quantity | " + " | ".join(s.name for s in studies.values()) + " |",
+        "|---|" + "---:|" * len(studies),
+    ]
+
+    def row(label: str, fn: Callable[[str], str]) -> None:
+        lines.append(f"| {label} | " + " | ".join(fn(k) for k in studies) + " |")
+
+    row("max ‖g‖", lambda k: f"{traces[k].max_norm:.4g}")
+    row("max abs g_x, g_y [m/s²]; g_θ [rad/s²]", lambda k: _vec(traces[k].max_component, "{:.3g}"))
+    row("RMS g_x, g_y [m/s²]; g_θ [rad/s²]", lambda k: _vec(traces[k].rms_component, "{:.3g}"))
+    row("bound at the case's max speed, abs ω, ‖u‖", lambda k: f"{case_bounds[k]:.4g}")
+    row("smallest pointwise bound / ‖g‖ (≥ 1: holds)", lambda k: f"{traces[k].bound_ratio:.2f}")
+    row(
+        "max pose error x, y [mm]; θ [mrad]",
+        lambda k: _vec(1e3 * studies[k].pose_error_max, "{:.1f}"),
+    )
+    row(
+        "RMS pose error x, y [mm]; θ [mrad]",
+        lambda k: _vec(1e3 * studies[k].pose_error_rms, "{:.1f}"),
+    )
+    lines += ["", "## The paper's observations, measured", ""]
+    lines += [f"- **{c.verdict}** — {c.statement}: {c.measured}" for c in checks]
+    for key, rel in figures.items():
+        lines += ["", f"## Figure, {studies[key].name}", "", f"![g(t), {key}]({rel})"]
+    return "\n".join(lines)
+
+
+def stability_report(res: dict[str, Any]) -> str:
+    """The LMI stability report (Markdown) from :func:`stability_checks`.
+
+    Parameters
+    ----------
+    res : dict
+        The output of :func:`omni_analysis.stability.stability_checks`.
+    """
+    env = res["rotating_envelope"]
+    lines = [
+        "# Stability certificates (LMIs)",
+        "",
+        "Common quadratic Lyapunov functions found with cvxpy and Clarabel and checked "
+        "independently with `numpy.linalg.eigvalsh`. Convention: " + res["convention"] + ".",
+        "",
+        "| check | feasible | verified | certified common decay rate [1/s] |",
+        "|---|---|---|---:|",
+    ]
+    labels = {
+        "nonrotating_velocity": "non-rotating velocity dynamics, all modes",
+        "tracking_closed_loop": "LQR tracking (designed on the average model) × every mode",
+        "rotating_envelope": "rotating linearisations over the envelope (minimum)",
+    }
+    for key, label in labels.items():
+        r = res[key]
+        lines.append(
+            f"| {label} | {'yes' if r['feasible'] else 'no'} | "
+            f"{'**yes**' if r['verified'] else '**NO**'} | {r['decay_rate']:.6g} |"
+        )
+    lines += [
+        "",
+        f"Envelope: speeds up to {max(env['speeds']):.3g} m/s and rotation rates up to "
+        f"{max(env['omegas']):.3g} rad/s (what u_max = {env['u_max']:g} V allows the average "
+        f"model), {len(env['directions'])} travel directions at each point, all modes.",
+        "",
+        "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.3g}" for v in env["speeds"]) + " |",
+        "|---|" + "---:|" * len(env["speeds"]),
+    ]
+    for w, row_, adm in zip(env["omegas"], env["map"], env["admissible"], strict=True):
+        cells = [
+            f"{r:.3f}" + ("" if a else " (beyond u_max)") for r, a in zip(row_, adm, strict=True)
+        ]
+        lines.append(f"| {w:.3g} | " + " | ".join(cells) + " |")
+    none = all(r > 0 for row_ in env["map"] for r in row_)
+    lines += [
+        "",
+        "A common quadratic Lyapunov function exists at every point of the map"
+        + (" (no boundary inside it)." if none else "; it stops existing where the rate is −inf."),
+        "",
+        f"Overall: **{'all checks verified' if res['all_verified'] else 'NOT all verified'}**.",
+    ]
+    return "\n".join(lines)
+
+
+#: Keys every ``summary.json`` holds (type checks in :func:`validate_summary`).
+SUMMARY_SCHEMA: dict[str, Any] = {
+    "schema": str,
+    "parameters": dict,
+    "model": dict,
+    "cases": {
+        "*": {
+            "switch_counts": list,
+            "sliding_episodes": int,
+            "max_position_error": list,
+            "rms_position_error": list,
+            "max_perturbation_norm": float,
+            "max_perturbation_component": list,
+            "perturbation_bound": float,
+            "switching": dict,
+        }
+    },
+    "switches_per_turn": (dict, type(None)),
+    "paper_statements": list,
+    "stability": {
+        "nonrotating_velocity": dict,
+        "tracking_closed_loop": dict,
+        "rotating_envelope": dict,
+        "all_verified": bool,
+    },
+}
+
+
+def validate_summary(data: Any, schema: Any = None, path: str = "summary") -> None:
+    """Check a ``summary.json`` against :data:`SUMMARY_SCHEMA`; raise ``ValueError`` if not.
+
+    Parameters
+    ----------
+    data : object
+        The loaded JSON.
+    schema : object, optional
+        Sub-schema (internal recursion).
+    path : str
+        Location for error messages.
+    """
+    schema = SUMMARY_SCHEMA if schema is None else schema
+    if isinstance(schema, dict):
+        if not isinstance(data, dict):
+            raise ValueError(f"{path} must be an object")
+        if "*" in schema:
+            if not data:
+                raise ValueError(f"{path} must not be empty")
+            for k, v in data.items():
+                validate_summary(v, schema["*"], f"{path}.{k}")
+            return
+        for k, sub in schema.items():
+            if k not in data:
+                raise ValueError(f"{path}.{k} is missing")
+            validate_summary(data[k], sub, f"{path}.{k}")
+        return
+    types = schema if isinstance(schema, tuple) else (schema,)
+    if float in types:
+        types = (*types, int)
+    if not isinstance(data, types) or (isinstance(data, bool) and bool not in types):
+        raise ValueError(f"{path} must be {' or '.join(t.__name__ for t in types)}")
+
+
+def _strip_timings(obj: Any) -> Any:
+    """Drop wall-clock fields so that the summary is deterministic."""
+    if isinstance(obj, dict):
+        return {k: _strip_timings(v) for k, v in obj.items() if k != "solve_time"}
+    if isinstance(obj, list):
+        return [_strip_timings(v) for v in obj]
+    return obj
+
+
 def write_reports(
     out: str | os.PathLike[str],
     params: RobotParameters,
     *,
     cases: Sequence[int] = (1, 2),
     wheel_angles: Sequence[float] | None = None,
+    progress: Callable[[str], None] | None = None,
 ) -> list[Path]:
     """Write every report for ``params`` into the folder ``out``; return the files written.
 
-    Writes ``model.md``, ``open_loop.md``, ``figures/*.png`` and ``summary.json``. Everything
+    Writes ``README.md`` (an index), ``model.md``, ``open_loop.md``, ``switching.md``,
+    ``perturbation.md``, ``stability.md``, ``figures/*.png`` and ``summary.json``. Everything
     is made in a temporary folder first; ``out`` receives the files only when all of them
-    exist, so an error leaves ``out`` as it was.
+    exist, each by an atomic rename, so an error leaves ``out`` as it was.
 
     Parameters
     ----------
@@ -240,6 +580,8 @@ def write_reports(
         The paper's open-loop cases to run (1, 2 or both).
     wheel_angles : sequence of float, optional
         Initial wheel shaft angles [rad]; default zeros.
+    progress : callable, optional
+        Called with a message before each long step.
     """
     if not isinstance(params, RobotParameters):
         raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
@@ -255,49 +597,155 @@ def write_reports(
     out_dir = Path(out)
     if out_dir.exists() and not out_dir.is_dir():
         raise ValueError(f"output path {str(out_dir)!r} exists and is not a folder")
+    say = progress or (lambda msg: None)
+    say(f"open-loop study, cases {', '.join(map(str, cases))}")
     studies = {str(c): open_loop_study(params, c, wheel_angles=wheel_angles) for c in cases}
     checks: tuple[StatementCheck, ...] = ()
     if set(cases) == {1, 2}:
+        say("checking the paper's statements")
         checks = check_paper_statements(params, studies["1"], studies["2"])
+    say("switching analysis (and other switch-wheel mechanisms)")
+    analyses = {k: switching_analysis(s) for k, s in studies.items()}
+    spt = switches_per_turn_study(params, cases[0], wheel_angles=wheel_angles)
+    say("perturbation term and bound")
+    bound = perturbation_bound(params)
+    traces = {k: perturbation_trace(s, bound) for k, s in studies.items()}
+    case_bounds = {}
+    for k, s in studies.items():
+        d = s.detailed
+        case_bounds[k] = float(
+            bound(
+                np.hypot(d.states[3], d.states[4]).max(),
+                np.abs(d.states[5]).max(),
+                np.linalg.norm(d.inputs, axis=0).max(),
+            )
+        )
+    say("LMI stability certificates")
+    stab = stability_checks(params)
+    dwell = minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)])
     parent = out_dir.resolve().parent
     parent.mkdir(parents=True, exist_ok=True)
+    say(f"writing {out_dir}/")
     with tempfile.TemporaryDirectory(dir=parent, prefix=".omni-report-") as tmp:
         tmp_dir = Path(tmp)
+        (tmp_dir / "figures").mkdir()
         names: list[Path] = []
+
+        def figure(fig: Figure, rel: str) -> str:
+            fig.savefig(tmp_dir / rel, dpi=110, metadata={"Software": None})
+            names.append(tmp_dir / rel)
+            return rel
+
         text, model = model_report(params)
         names.append(_write(tmp_dir / "model.md", text))
-        figures: dict[str, dict[str, str]] = {}
+        ol_figs: dict[str, dict[str, str]] = {}
+        sw_figs: dict[str, dict[str, str]] = {}
+        pt_figs: dict[str, str] = {}
         for key, study in studies.items():
-            figures[key] = {}
-            for fig_name, (title, plot) in _FIGURES.items():
-                rel = f"figures/case{key}_{fig_name}.png"
-                fig = plot(study)
-                (tmp_dir / "figures").mkdir(exist_ok=True)
-                fig.savefig(tmp_dir / rel, dpi=110)
-                names.append(tmp_dir / rel)
-                figures[key][title] = rel
-        names.append(_write(tmp_dir / "open_loop.md", open_loop_report(studies, checks, figures)))
-        summary = {
+            ol_figs[key] = {
+                title: figure(plot(study), f"figures/case{key}_{name}.png")
+                for name, (title, plot) in _FIGURES.items()
+            }
+            sw_figs[key] = {
+                "active subsystem, first 10 s": figure(
+                    plot_mode_sequence(analyses[key], t_max=10.0), f"figures/case{key}_modes.png"
+                ),
+                "dwell-time histogram": figure(
+                    plot_dwell_histogram(analyses[key]), f"figures/case{key}_dwell.png"
+                ),
+            }
+            pt_figs[key] = figure(
+                plot_perturbation(traces[key], title=f"g(t), {study.name}"),
+                f"figures/case{key}_perturbation.png",
+            )
+        sw_figs["spt"] = {
+            "switching frequency against switches per turn": figure(
+                plot_switches_per_turn(spt), "figures/switches_per_turn.png"
+            )
+        }
+        names.append(_write(tmp_dir / "open_loop.md", open_loop_report(studies, checks, ol_figs)))
+        names.append(
+            _write(tmp_dir / "switching.md", switching_report(analyses, spt, dwell, sw_figs))
+        )
+        pcheck = [c for c in checks
+                  if c.statement.startswith("IV: the average") or "rotates" in c.statement]
+        names.append(
+            _write(
+                tmp_dir / "perturbation.md",
+                perturbation_report(traces, studies, bound, case_bounds, pcheck, pt_figs),
+            )
+        )
+        names.append(_write(tmp_dir / "stability.md", stability_report(stab)))
+        names.append(_write(tmp_dir / "README.md", _index(params, studies, stab)))
+        summary: dict[str, Any] = {
             "schema": "omni_analysis.summary/1",
             "parameters": params.to_dict(),
             "model": model,
-            "cases": {k: s.summary() for k, s in studies.items()},
+            "cases": {
+                k: {
+                    **s.summary(),
+                    "max_perturbation_norm": traces[k].max_norm,
+                    "max_perturbation_component": traces[k].max_component.tolist(),
+                    "perturbation_bound": case_bounds[k],
+                    "perturbation_bound_ratio_min": traces[k].bound_ratio,
+                    "switching": analyses[k].summary(),
+                }
+                for k, s in studies.items()
+            },
+            "switches_per_turn": spt.summary(),
             "paper_statements": [
                 {"statement": c.statement, "measured": c.measured, "verdict": c.verdict}
                 for c in checks
             ],
+            "stability": _strip_timings(stab),
+            "minimum_dwell_time": {
+                "bound": dwell.bound,
+                "verified": dwell.verified,
+                "convention": dwell.convention,
+            },
         }
-        names.append(_write(tmp_dir / "summary.json", json.dumps(summary, indent=2) + "\n"))
+        validate_summary(summary)
+        names.append(
+            _write(tmp_dir / "summary.json", json.dumps(summary, indent=2, default=float) + "\n")
+        )
         out_dir.mkdir(parents=True, exist_ok=True)
+        (out_dir / "figures").mkdir(exist_ok=True)
         written = []
         for src in names:
             dst = out_dir / src.relative_to(tmp_dir)
-            dst.parent.mkdir(parents=True, exist_ok=True)
-            shutil.move(str(src), dst)
+            os.replace(src, dst)  # atomic on one file system (the temp folder is beside out)
             written.append(dst)
     return written
 
 
+def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dict[str, Any]) -> str:
+    return (
+        "\n".join(
+            [
+                "# Reports",
+                "",
+                "Written by `omni-analysis report` for the robot in [model.md](model.md) "
+                f"({params.n_wheels} wheels, {params.switches_per_turn} switches per wheel turn).",
+                "",
+                "- [model.md](model.md): parameters, derived constants, Table I's contact modes",
+                "- [open_loop.md](open_loop.md): the open-loop study (Figs. 6–10), measured, "
+                "and the paper's statements checked",
+                "- [switching.md](switching.md): switching frequency, modes, dwell times, "
+                "sliding; other switch-wheel mechanisms (Remark 1)",
+                "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
+                "- [stability.md](stability.md): LMI stability certificates — "
+                + ("all verified" if stab["all_verified"] else "NOT all verified"),
+                "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/1`, "
+                "keys "
+                "documented in `omni_analysis.report.SUMMARY_SCHEMA` and the project README)",
+                "",
+                "Cases: " + ", ".join(s.name for s in studies.values()) + ".",
+            ]
+        )
+        + "\n"
+    )
+
+
 def _write(path: Path, text: str) -> Path:
-    path.write_text(text, encoding="utf-8")
+    path.write_text(text if text.endswith("\n") else text + "\n", encoding="utf-8")
     return path

@@ -5,6 +5,7 @@ import json
 import pytest
 
 from omni_analysis.cli import main
+from omni_analysis.report import validate_summary
 
 
 def test_report_end_to_end(tmp_path, capsys):
@@ -22,6 +23,30 @@ def test_report_end_to_end(tmp_path, capsys):
         assert len(case["max_position_error"]) == 3
         assert case["sliding_episodes"] == len(case["sliding"])
     assert len(data["paper_statements"]) == 6
+    validate_summary(data)
+    for case in data["cases"].values():
+        # the analytic worst-case bound is never below the measured perturbation
+        assert case["perturbation_bound"] >= case["max_perturbation_norm"]
+        assert case["perturbation_bound_ratio_min"] >= 1.0
+        sw = case["switching"]
+        assert all(
+            abs(s - p) <= 0.1 * p + 3
+            for s, p in zip(sw["switch_counts"], sw["predicted_switch_counts"], strict=True)
+        )
+    assert data["stability"]["all_verified"] is True
+    for name in (
+        "README.md",
+        "model.md",
+        "open_loop.md",
+        "switching.md",
+        "perturbation.md",
+        "stability.md",
+    ):
+        assert (out / name).stat().st_size > 200
+    assert not list(tmp_path.glob(".omni-report-*")), "no temporary folder left behind"
+    for png in (out / "figures").glob("*.png"):
+        assert png.stat().st_size > 10_000
+    assert len(list((out / "figures").glob("*.png"))) == 17
     ol = (out / "open_loop.md").read_text()
     for key in ("1", "2"):
         for name in ("pose", "path", "velocity", "voltages", "contact_radius"):
@@ -30,11 +55,31 @@ def test_report_end_to_end(tmp_path, capsys):
             assert png.stat().st_size > 20_000
             assert f"figures/case{key}_{name}.png" in ol
     # every table row has the same number of cells as its header
-    for block in ol.split("\n\n"):
-        rows = [r for r in block.splitlines() if r.startswith("|")]
-        if rows:
-            assert len({r.count("|") for r in rows}) == 1, block
-    assert "wrote" in capsys.readouterr().out
+    for md in out.glob("*.md"):
+        for block in md.read_text().split("\n\n"):
+            rows = [r for r in block.splitlines() if r.startswith("|")]
+            if rows:
+                assert len({r.count("|") - r.count("\\|") for r in rows}) == 1, (md, block)
+    captured = capsys.readouterr()
+    assert "wrote" in captured.out
+    assert "LMI stability certificates ..." in captured.err  # progress on the terminal
+
+
+@pytest.mark.slow
+def test_report_is_deterministic(tmp_path):
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["report", "--out", str(a), "--cases", "1"]) == 0
+    assert main(["report", "--out", str(b), "--cases", "1"]) == 0
+    for f in sorted(a.rglob("*")):
+        if f.is_file():
+            assert f.read_bytes() == (b / f.relative_to(a)).read_bytes(), f
+
+
+def test_validate_summary_rejects_missing_keys():
+    with pytest.raises(ValueError, match=r"summary\.schema is missing"):
+        validate_summary({})
+    with pytest.raises(ValueError, match="must be an object"):
+        validate_summary([])
 
 
 def test_report_one_case_with_wheel_angles(tmp_path):
@@ -56,13 +101,13 @@ def test_bad_wheel_angles_fail_cleanly(tmp_path, capsys):
 
 
 def test_bad_params_file_fails_and_writes_nothing(tmp_path, capsys):
-    bad = tmp_path / "bad.json"
-    bad.write_text('{"D_in": 0.4}')
+    bad = tmp_path / "bad.toml"
+    bad.write_text("D_in = 0.4\n")
     out = tmp_path / "rep"
     assert main(["report", "--out", str(out), "--params", str(bad)]) == 2
     assert "D_in must be smaller than D_out" in capsys.readouterr().err
     assert not out.exists()
-    assert [p.name for p in tmp_path.iterdir()] == ["bad.json"]
+    assert [p.name for p in tmp_path.iterdir()] == ["bad.toml"]
 
 
 def test_unknown_option_exits_with_usage():

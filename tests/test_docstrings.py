@@ -6,11 +6,21 @@ import re
 import pytest
 
 import omni_analysis
-from omni_analysis import linearization, openloop, plotting, report, stability
+from omni_analysis import (
+    linearization,
+    openloop,
+    perturbation,
+    plotting,
+    report,
+    stability,
+    switching,
+)
 
 PUBLIC = [getattr(omni_analysis, n) for n in omni_analysis.__all__]
 PUBLIC += [
-    getattr(m, n) for m in (linearization, openloop, plotting, report, stability) for n in m.__all__
+    getattr(m, n)
+    for m in (linearization, openloop, perturbation, plotting, report, stability, switching)
+    for n in m.__all__
 ]
 
 

@@ -129,3 +129,17 @@ def test_from_json(tmp_path):
         RobotParameters.from_json(f)
     with pytest.raises(ValueError, match="cannot read parameter file"):
         RobotParameters.from_json(tmp_path / "missing.json")
+
+
+def test_from_toml(tmp_path):
+    f = tmp_path / "robot.toml"
+    f.write_text("m = 40.0\nkb_rpm_per_volt = 300\npsi = [0.0, 2.0, 4.0]\n")
+    p = RobotParameters.from_file(f)
+    assert p.m == 40.0 and p.psi == (0.0, 2.0, 4.0)
+    assert_allclose(p.kb, 60 / (2 * math.pi * 300))
+    f.write_text("m = \n")
+    with pytest.raises(ValueError, match="is not valid TOML"):
+        RobotParameters.from_file(f)
+    f.write_text("D_out = 0.1\n")
+    with pytest.raises(ValueError, match=r"robot\.toml.*D_in must be smaller than D_out"):
+        RobotParameters.from_file(f)

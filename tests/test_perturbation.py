@@ -1,0 +1,71 @@
+"""The perturbation term g(t) of eq. (12) and its worst-case bound."""
+
+import numpy as np
+import pytest
+
+from omni_analysis import RobotParameters, contact_modes, moving_frame_matrices, rotation
+from omni_analysis.openloop import open_loop_study
+from omni_analysis.perturbation import perturbation_bound, perturbation_trace, plot_perturbation
+
+P = RobotParameters.paper()
+
+
+@pytest.fixture(scope="module")
+def study2():
+    return open_loop_study(P, 2)
+
+
+def test_g_is_the_world_frame_acceleration_difference(study2):
+    """Independently: q_ddot of the detailed model (eq. 10) minus f(t) of eq. (12)."""
+    tr = perturbation_trace(study2)
+    d = study2.detailed
+    La = (P.L_average,) * 3
+    for k in np.linspace(0, d.time.size - 1, 25).astype(int):
+        th, V, u = d.states[2, k], d.states[3:6, k], d.inputs[:, k]
+        qd = rotation(th) @ V
+
+        def qdd(radii, th=th, qd=qd, u=u):
+            from omni_analysis import world_frame_matrices
+
+            M, C, B = world_frame_matrices(radii, th, qd[2], P)
+            return np.linalg.solve(M, B @ u - C @ qd)
+
+        np.testing.assert_allclose(
+            tr.g[:, k], qdd(d.contact_radius[:, k]) - qdd(La), rtol=1e-9, atol=1e-12
+        )
+    np.testing.assert_allclose(tr.norm, np.linalg.norm(tr.g, axis=0))
+
+
+def test_bound_is_never_below_the_measured_value(study2):
+    for grid in (2, 5):
+        b = perturbation_bound(P, grid=grid)
+        tr = perturbation_trace(study2, b)
+        assert np.all(tr.bound >= tr.norm)
+        assert tr.bound_ratio >= 1.0
+    # and at random states, inputs and modes, far from the paper's cases
+    rng = np.random.default_rng(3)
+    b = perturbation_bound(P, grid=2)
+    La = np.full(3, P.L_average)
+    for _ in range(200):
+        V = rng.normal(size=3) * [1.0, 1.0, 5.0]
+        u = rng.normal(size=3) * 12
+        m = contact_modes(P)[rng.integers(8)]
+
+        def rate(L, V=V, u=u):
+            M2, C2, B2 = moving_frame_matrices(L, V[2], P)
+            return np.linalg.solve(M2, B2 @ u - C2 @ V)
+
+        g = np.linalg.norm(rate(m.radii) - rate(La))
+        assert g <= b(np.hypot(V[0], V[1]), V[2], np.linalg.norm(u)) * (1 + 1e-12)
+
+
+def test_bound_arguments_and_plot(study2):
+    with pytest.raises(ValueError, match="grid must be an integer >= 2"):
+        perturbation_bound(P, grid=1)
+    b = perturbation_bound(P)
+    assert b.radii.shape == (125, 3)
+    assert np.all(np.diff(b.velocity_gain(np.linspace(0, 10, 11))) >= 0)
+    fig = plot_perturbation(perturbation_trace(study2, b))
+    axes = fig.get_axes()
+    assert len(axes) == 2 and all(a.get_ylabel() for a in axes)
+    assert "[s]" in axes[-1].get_xlabel()

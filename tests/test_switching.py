@@ -1,0 +1,53 @@
+"""Switching-frequency analysis against the analytic prediction."""
+
+import numpy as np
+import pytest
+
+from omni_analysis import RobotParameters, paper_case
+from omni_analysis.openloop import open_loop_study
+from omni_analysis.switching import (
+    plot_dwell_histogram,
+    plot_mode_sequence,
+    plot_switches_per_turn,
+    predicted_switch_counts,
+    predicted_switching_rate,
+    switches_per_turn_study,
+    switching_analysis,
+)
+
+P = RobotParameters.paper()
+
+
+def test_prediction_formula():
+    # pure rotation at omega: every shaft turns at L_a omega / R, 8 switches per turn
+    rate = predicted_switching_rate(P, (0.0, 0.0, 1.2))
+    np.testing.assert_allclose(rate, 4 * (0.25 * 1.2 / 0.06) / np.pi)
+    with pytest.raises(ValueError, match="3 rows"):
+        predicted_switching_rate(P, (1.0, 2.0))
+
+
+@pytest.mark.parametrize("case", [1, 2])
+def test_simulated_counts_match_the_prediction(case):
+    st = open_loop_study(P, case)
+    sa = switching_analysis(st)
+    pred = predicted_switch_counts(P, paper_case(case), 30.0)
+    np.testing.assert_allclose(sa.predicted_counts, pred)
+    assert np.all(np.abs(np.array(sa.switch_counts) - pred) <= 0.06 * pred + 2)
+    assert sum(b - a for a, b, _ in sa.mode_sequence) == pytest.approx(30.0)
+    assert sa.dwell_times.sum() == pytest.approx(30.0)
+    assert set(sa.modes_visited) >= set(range(1, 9))
+    stats = sa.dwell_statistics()
+    assert stats["min"] <= stats["median"] <= stats["max"]
+    for fig in (plot_mode_sequence(sa, t_max=5.0), plot_dwell_histogram(sa)):
+        ax = fig.get_axes()[0]
+        assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel() and ax.get_legend()
+
+
+def test_switches_per_turn_scales_the_rate():
+    st = switches_per_turn_study(P, 1, switches=(4, 8, 16))
+    totals = st.switch_counts.sum(axis=1)
+    np.testing.assert_allclose(totals[1] / totals[0], 2.0, rtol=0.05)
+    np.testing.assert_allclose(totals[2] / totals[1], 2.0, rtol=0.05)
+    np.testing.assert_allclose(st.predicted_counts[1], 2 * st.predicted_counts[0])
+    fig = plot_switches_per_turn(st)
+    assert fig.get_axes()[0].get_legend() is not None

@@ -30,6 +30,7 @@ from matplotlib.figure import Figure
 from .dynamics import moving_frame_matrices, rotation
 from .openloop import OpenLoopStudy
 from .parameters import RobotParameters
+from .plotting import _axes
 from .results import SimulationResult
 
 __all__ = [
@@ -222,17 +223,7 @@ def plot_perturbation(
     title : str
         Figure title.
     """
-    if ax is None:
-        fig = Figure(figsize=(9, 6), layout="constrained")
-        axes = list(fig.subplots(2, 1, sharex=True))
-        fig.suptitle(title or "Perturbation g(t) of eq. (12)")
-    else:
-        axes = list(ax)
-        if len(axes) != 2:
-            raise ValueError(f"this figure needs 2 axes; got {len(axes)}")
-        f = axes[0].get_figure()
-        assert isinstance(f, Figure)
-        fig = f
+    fig, axes = _axes(ax, 2, title or "Perturbation g(t) of eq. (12)", (9, 6))
     t = trace.time
     axes[0].plot(t, trace.norm, color="C0", lw=0.8, label="‖g(t)‖ (detailed − average)")
     axes[0].plot(

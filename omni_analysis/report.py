@@ -667,8 +667,11 @@ def write_reports(
         names.append(
             _write(tmp_dir / "switching.md", switching_report(analyses, spt, dwell, sw_figs))
         )
-        pcheck = [c for c in checks
-                  if c.statement.startswith("IV: the average") or "rotates" in c.statement]
+        pcheck = [
+            c
+            for c in checks
+            if c.statement.startswith("IV: the average") or "rotates" in c.statement
+        ]
         names.append(
             _write(
                 tmp_dir / "perturbation.md",

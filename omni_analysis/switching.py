@@ -20,6 +20,7 @@ from matplotlib.figure import Figure
 
 from .openloop import OpenLoopStudy, open_loop_study
 from .parameters import RobotParameters
+from .plotting import _axes
 from .references import Reference
 
 __all__ = [
@@ -269,7 +270,7 @@ def plot_mode_sequence(
     t_max : float, optional
         Last time to draw [s].
     """
-    fig, a = _one_axes(ax, f"Active subsystem, {analysis.name}", (9, 3.2))
+    fig, (a,) = _axes(ax, 1, f"Active subsystem, {analysis.name}", (9, 3.2))
     t, m = [], []
     for start, end, mode in analysis.mode_sequence:
         if t_max is not None and start > t_max:
@@ -295,7 +296,7 @@ def plot_dwell_histogram(analysis: SwitchingAnalysis, ax: Axes | None = None) ->
     ax : Axes, optional
         Where to draw; default a new figure.
     """
-    fig, a = _one_axes(ax, f"Dwell times between subsystem changes, {analysis.name}", (7, 4))
+    fig, (a,) = _axes(ax, 1, f"Dwell times between subsystem changes, {analysis.name}", (7, 4))
     d = analysis.dwell_times * 1e3
     a.hist(d, bins=40, color="C0", alpha=0.8, label=f"{d.size} intervals")
     a.axvline(float(np.median(d)), color="C3", ls="--", label=f"median {np.median(d):.0f} ms")
@@ -316,7 +317,7 @@ def plot_switches_per_turn(study: SwitchesPerTurnStudy, ax: Axes | None = None) 
     ax : Axes, optional
         Where to draw; default a new figure.
     """
-    fig, a = _one_axes(ax, "Switch-wheel mechanisms: switching frequency", (7, 4))
+    fig, (a,) = _axes(ax, 1, "Switch-wheel mechanisms: switching frequency", (7, 4))
     k = np.array(study.switches_per_turn)
     a.plot(k, study.subsystem_frequency, "o-", label="simulated: subsystem changes (all events)")
     a.plot(
@@ -336,14 +337,3 @@ def plot_switches_per_turn(study: SwitchesPerTurnStudy, ax: Axes | None = None) 
     a.grid(alpha=0.3)
     a.legend(loc="upper left")
     return fig
-
-
-def _one_axes(ax: Axes | None, title: str, size: tuple[float, float]) -> tuple[Figure, Axes]:
-    if ax is None:
-        fig = Figure(figsize=size, layout="constrained")
-        a = fig.add_subplot()
-        a.set_title(title)
-        return fig, a
-    parent = ax.get_figure()
-    assert isinstance(parent, Figure)
-    return parent, ax

@@ -30,7 +30,7 @@ from .perturbation import (
     plot_perturbation,
 )
 from .plotting import plot_contact_radius, plot_inputs, plot_path, plot_pose, plot_velocity
-from .stability import stability_checks
+from .stability import default_envelope, stability_checks
 from .switching import (
     SwitchesPerTurnStudy,
     SwitchingAnalysis,
@@ -39,6 +39,7 @@ from .switching import (
     plot_switches_per_turn,
     switches_per_turn_study,
     switching_analysis,
+    switching_rate_map,
 )
 
 __all__ = [
@@ -250,6 +251,7 @@ def switching_report(
     spt: SwitchesPerTurnStudy | None,
     dwell: DwellTimeResult,
     figures: dict[str, dict[str, str]],
+    rate_map: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
 ) -> str:
     """The switching-frequency report (Markdown).
 
@@ -263,6 +265,8 @@ def switching_report(
         Minimum-dwell-time bound of the non-rotating modes.
     figures : dict
         Per case key (and ``"spt"``), figure title to relative PNG path.
+    rate_map : (speeds, omegas, table), optional
+        Predicted switching rate in steady motion (:func:`switching_rate_map`).
     """
     first = next(iter(analyses.values()))
     n_modes = 2 ** len(first.switch_counts)
@@ -309,6 +313,29 @@ def switching_report(
         "",
         "Every Table I mode appears in both cases (the paper notes that not all modes need to; "
         "here they all do, with the wheels starting at φ = 0).",
+        "",
+        "## How the rate scales with speed and rotation rate",
+        "",
+        "Predicted contact switches per second of all wheels together in steady motion "
+        "(mean over travel directions), `Σ_i k abs(d_i·v + L_a ω) / 2πR`:",
+        "",
+    ]
+    if rate_map is not None:
+        speeds, omegas, table = rate_map
+        lines += [
+            "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.2g}" for v in speeds) + " |",
+            "|---|" + "---:|" * len(speeds),
+        ]
+        for w, r in zip(omegas, table, strict=True):
+            lines.append(f"| {w:.2g} | " + " | ".join(f"{x:.1f}" for x in r) + " |")
+        lines += [
+            "",
+            "Translation alone and rotation alone each give a rate proportional to their "
+            "size. Together the rate is close to the larger of the two, not their sum: the "
+            "mean over directions of abs(a cos χ + b) is abs(b) while abs(b) ≥ abs(a), so "
+            "while `L_a abs(ω)` exceeds the speed, translating adds no switches on average.",
+        ]
+    lines += [
         "",
         "## Dwell-time bounds of the LMI layer",
         "",
@@ -607,6 +634,10 @@ def write_reports(
     say("switching analysis (and other switch-wheel mechanisms)")
     analyses = {k: switching_analysis(s) for k, s in studies.items()}
     spt = switches_per_turn_study(params, cases[0], wheel_angles=wheel_angles)
+    v_max, w_max = default_envelope(params, 24.0)
+    rm_speeds = np.linspace(0.0, v_max, 5)
+    rm_omegas = np.linspace(0.0, w_max, 5)
+    rate_map = (rm_speeds, rm_omegas, switching_rate_map(params, rm_speeds, rm_omegas))
     say("perturbation term and bound")
     bound = perturbation_bound(params)
     traces = {k: perturbation_trace(s, bound) for k, s in studies.items()}
@@ -665,7 +696,9 @@ def write_reports(
         }
         names.append(_write(tmp_dir / "open_loop.md", open_loop_report(studies, checks, ol_figs)))
         names.append(
-            _write(tmp_dir / "switching.md", switching_report(analyses, spt, dwell, sw_figs))
+            _write(
+                tmp_dir / "switching.md", switching_report(analyses, spt, dwell, sw_figs, rate_map)
+            )
         )
         pcheck = [
             c

@@ -33,6 +33,7 @@ __all__ = [
     "predicted_switching_rate",
     "switches_per_turn_study",
     "switching_analysis",
+    "switching_rate_map",
 ]
 
 
@@ -55,6 +56,40 @@ def predicted_switching_rate(
         raise ValueError(f"velocity must have 3 rows (vx, vy, omega); got shape {V.shape}")
     phidot = (params.directions @ V[:2] + params.L_average * V[2]) / params.R
     return params.switches_per_turn * np.abs(phidot) / (2.0 * np.pi)
+
+
+def switching_rate_map(
+    params: RobotParameters,
+    speeds: Sequence[float] | np.ndarray,
+    omegas: Sequence[float] | np.ndarray,
+    *,
+    n_directions: int = 72,
+) -> np.ndarray:
+    """Predicted contact switches per second, all wheels, in steady motion [Hz].
+
+    The mean over ``n_directions`` travel directions of ``sum_i k |d_i·v + L_a omega| / (2 pi R)``
+    at speed ``|v|`` and rotation rate ``omega``: rows are ``omegas``, columns ``speeds``.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    speeds : sequence of float
+        Translational speeds [m/s].
+    omegas : sequence of float
+        Rotation rates [rad/s].
+    n_directions : int
+        Travel directions averaged over.
+    """
+    sp = np.asarray(speeds, dtype=float)
+    om = np.asarray(omegas, dtype=float)
+    dirs = np.linspace(0.0, 2.0 * np.pi, n_directions, endpoint=False)
+    out = np.zeros((om.size, sp.size))
+    for i, w in enumerate(om):
+        for j, v in enumerate(sp):
+            V = np.array([v * np.cos(dirs), v * np.sin(dirs), np.full(dirs.size, w)])
+            out[i, j] = predicted_switching_rate(params, V).sum(axis=0).mean()
+    return out
 
 
 def predicted_switch_counts(

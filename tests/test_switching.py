@@ -51,3 +51,15 @@ def test_switches_per_turn_scales_the_rate():
     np.testing.assert_allclose(st.predicted_counts[1], 2 * st.predicted_counts[0])
     fig = plot_switches_per_turn(st)
     assert fig.get_axes()[0].get_legend() is not None
+
+
+def test_rate_map_scaling():
+    from omni_analysis.switching import switching_rate_map
+
+    r = switching_rate_map(P, [0.0, 0.5, 1.0], [0.0, 1.0, 8.0])
+    assert r[0, 0] == 0.0
+    np.testing.assert_allclose(r[0, 2], 2 * r[0, 1])  # translation: proportional to speed
+    np.testing.assert_allclose(r[2, 0], 8 * r[1, 0])  # rotation: proportional to omega
+    # L_a * 8 rad/s = 2 m/s exceeds both speeds: translation adds nothing on average
+    np.testing.assert_allclose(r[2, 1:], r[2, 0], rtol=1e-9)
+    assert r[1, 2] < r[0, 2] + r[1, 0]

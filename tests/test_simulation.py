@@ -5,6 +5,8 @@ import math
 import control
 import numpy as np
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 from scipy.integrate import solve_ivp
 
 from omni_analysis import (
@@ -380,3 +382,30 @@ def test_two_wheels_slide_at_once(sliding):
     L = res.contact_radius[:2, both]
     assert np.all((L >= P.D_in) & (L <= P.D_out))
     assert np.all(res.mode[both] == 0)
+
+
+@settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(
+    radius=st.floats(0.2, 2.0),
+    alpha=st.floats(-1.0, 1.0),
+    beta=st.floats(-2.0, 2.0),
+    angles=st.lists(st.floats(-3.0, 3.0), min_size=3, max_size=3),
+    scale=st.floats(0.5, 2.0),
+)
+def test_random_motions_finish_consistently(radius, alpha, beta, angles, scale):
+    """Random references, wheel angles and robots: the simulation ends, and its events and
+    sliding intervals are consistent (never hangs: the Zeno guard and step budget stand by)."""
+    p = P.replace(m=P.m * scale, D_out=P.D_in * (1.1 + scale / 2))
+    ref = CircleReference(radius, alpha, beta)
+    res = simulate(p, inverse_dynamics_input(ref, p), 2.0, wheel_angles=angles)
+    assert res.time[-1] == 2.0 and np.all(np.diff(res.time) >= 0)
+    assert np.all(np.isfinite(res.states))
+    w = p.sector_width
+    for e in res.events:
+        k = e.angle / w - 0.5
+        assert abs(k - round(k)) < 1e-9
+    for s in res.sliding:
+        inside = (res.time > s.start) & (res.time < s.end)
+        np.testing.assert_array_equal(res.states[5 + s.wheel, inside], s.angle)
+        L = res.contact_radius[s.wheel - 1, inside]
+        assert np.all((L >= p.D_in - 1e-9) & (L <= p.D_out + 1e-9))

@@ -16,7 +16,6 @@ import numpy as np
 from scipy.integrate import DOP853
 
 __all__ = [
-    "ORDER",
     "STAGE_NODES",
     "DenseStep",
     "Workspace",
@@ -34,7 +33,6 @@ _D = np.asarray(DOP853.D, dtype=float)
 _A_EXTRA = np.asarray(DOP853.A_EXTRA, dtype=float)
 _C_EXTRA = np.asarray(DOP853.C_EXTRA, dtype=float)
 _N_STAGES = 12
-ORDER = 8
 
 #: Fractions of a step at which the main stages and the end point evaluate the input.
 STAGE_NODES = np.concatenate([_C, [1.0]])
@@ -57,13 +55,12 @@ _E53 = np.vstack([_E5, _E3])
 class Workspace:
     """Scratch for one integration: ``W = [y; K]`` with the stages ``K`` (16, n) below ``y``."""
 
-    __slots__ = ("K", "K_main", "K_rows", "W", "W_rows")
+    __slots__ = ("K", "K_main", "W", "W_rows")
 
     def __init__(self, n: int) -> None:
         self.W = np.empty((17, n))
         self.K = self.W[1:]
         self.W_rows = [self.W[: s + 1] for s in range(17)]
-        self.K_rows = [self.K[:s] for s in range(17)]
         self.K_main = self.K[: _N_STAGES + 1]
 
 

@@ -8,7 +8,6 @@ difference between the models, the velocity ripple, the switching and the slidin
 
 from __future__ import annotations
 
-import itertools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -30,6 +29,7 @@ __all__ = [
     "OpenLoopStudy",
     "StatementCheck",
     "check_paper_statements",
+    "format_vector",
     "open_loop_study",
     "sample",
 ]
@@ -146,18 +146,6 @@ class OpenLoopStudy:
         }
 
 
-def _occupancy(res: SimulationResult) -> dict[int, float]:
-    edges = np.concatenate([[0.0], res.mode_change_times, [res.t_final]])
-    occ: dict[int, float] = {}
-    for a, b in itertools.pairwise(edges):
-        if b <= a:
-            continue
-        k = int(np.searchsorted(res.time, 0.5 * (a + b), side="right")) - 1
-        m = int(res.mode[k])
-        occ[m] = occ.get(m, 0.0) + (b - a) / res.t_final
-    return dict(sorted(occ.items()))
-
-
 def open_loop_study(
     params: RobotParameters,
     reference: Reference | int,
@@ -221,7 +209,7 @@ def open_loop_study(
         velocity_ripple_rms=np.sqrt(np.mean(dvel**2, axis=1)),
         velocity_ripple_max=np.abs(dvel).max(axis=1),
         average_tracking_error=float(np.abs(Xa[:3] - ref.pose(timepts)).max()),
-        mode_occupancy=_occupancy(det),
+        mode_occupancy=det.mode_occupancy,
     )
 
 
@@ -268,8 +256,10 @@ def check_paper_statements(
         StatementCheck(
             "IV: the average model with Case 1 performs better than with Case 2",
             "max abs(detailed − average) in (x [m], y [m], θ [rad]): case 1 "
-            f"{_fmt3(case1.pose_error_max)}, case 2 {_fmt3(case2.pose_error_max)}; RMS case 1 "
-            f"{_fmt3(case1.pose_error_rms)}, case 2 {_fmt3(case2.pose_error_rms)}",
+            f"{format_vector(case1.pose_error_max)}, case 2 "
+            f"{format_vector(case2.pose_error_max)}; RMS case 1 "
+            f"{format_vector(case1.pose_error_rms)}, case 2 "
+            f"{format_vector(case2.pose_error_rms)}",
             _verdict(worse),
         )
     )
@@ -278,7 +268,7 @@ def check_paper_statements(
         StatementCheck(
             "IV (Fig. 10): at t = 3 s in Case 1 all wheels are on D_in, i.e. Mode 1",
             f"mode at t = 3 s: {m3} (initial wheel angles "
-            f"{_fmt3(case1.detailed.states[6:, 0])} rad, which the paper does not give)",
+            f"{format_vector(case1.detailed.states[6:, 0])} rad, which the paper does not give)",
             _verdict(m3 == 1),
         )
     )
@@ -288,8 +278,9 @@ def check_paper_statements(
             "IV (Fig. 8): the detailed model's velocities fluctuate, the average model's are "
             "smooth",
             "RMS velocity ripple (vx [m/s], vy [m/s], ω [rad/s]): case 1 "
-            f"{_fmt3(case1.velocity_ripple_rms)}, case 2 "
-            f"{_fmt3(case2.velocity_ripple_rms)}; the average model follows the reference to "
+            f"{format_vector(case1.velocity_ripple_rms)}, case 2 "
+            f"{format_vector(case2.velocity_ripple_rms)}; the average model follows the "
+            "reference to "
             f"{max(case1.average_tracking_error, case2.average_tracking_error):.1e}",
             _verdict(ripple > 0.0),
         )
@@ -349,9 +340,18 @@ def check_paper_statements(
     return tuple(out)
 
 
+def format_vector(v: np.ndarray | Sequence[float], fmt: str = "{:.3g}") -> str:
+    """``(a, b, c)`` with each entry formatted by ``fmt`` (for reports).
+
+    Parameters
+    ----------
+    v : array_like
+        The numbers.
+    fmt : str
+        Format of one entry.
+    """
+    return "(" + ", ".join(fmt.format(x) for x in np.asarray(v).tolist()) + ")"
+
+
 def _verdict(ok: bool) -> str:
     return "holds" if ok else "does not hold"
-
-
-def _fmt3(v: np.ndarray) -> str:
-    return "(" + ", ".join(f"{x:.3g}" for x in np.asarray(v).tolist()) + ")"

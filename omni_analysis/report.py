@@ -20,7 +20,13 @@ from .contact import contact_modes
 from .dynamics import moving_frame_matrices
 from .linearization import nonrotating_lti
 from .lmi import DwellTimeResult, minimum_dwell_time
-from .openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
+from .openloop import (
+    OpenLoopStudy,
+    StatementCheck,
+    check_paper_statements,
+    open_loop_study,
+)
+from .openloop import format_vector as _vec
 from .parameters import SCALAR_FIELDS, RobotParameters
 from .perturbation import (
     PerturbationBound,
@@ -190,15 +196,27 @@ def open_loop_report(
 
     row("duration [s]", lambda s: f"{s.t_final:g}")
     row("contact switches per wheel", lambda s: ", ".join(map(str, s.switch_counts)))
-    row("switching frequency per wheel [Hz]", lambda s: _vec(s.switching_frequency, "{:.2f}"))
+    row(
+        "switching frequency per wheel [Hz]",
+        lambda s: _vec(s.switching_frequency, "{:.2f}"),
+    )
     row("subsystem changes per second [Hz]", lambda s: f"{s.subsystem_switching_frequency:.2f}")
     row(
         "sliding episodes (total time [s])",
         lambda s: f"{len(s.detailed.sliding)} ({sum(x.duration for x in s.detailed.sliding):.3f})",
     )
-    row("max pose error x, y [mm]; θ [mrad]", lambda s: _vec(1e3 * s.pose_error_max, "{:.1f}"))
-    row("RMS pose error x, y [mm]; θ [mrad]", lambda s: _vec(1e3 * s.pose_error_rms, "{:.1f}"))
-    row("final pose error x, y [mm]; θ [mrad]", lambda s: _vec(1e3 * s.final_pose_error, "{:.1f}"))
+    row(
+        "max pose error x, y [mm]; θ [mrad]",
+        lambda s: _vec(1e3 * s.pose_error_max, "{:.1f}"),
+    )
+    row(
+        "RMS pose error x, y [mm]; θ [mrad]",
+        lambda s: _vec(1e3 * s.pose_error_rms, "{:.1f}"),
+    )
+    row(
+        "final pose error x, y [mm]; θ [mrad]",
+        lambda s: _vec(1e3 * s.final_pose_error, "{:.1f}"),
+    )
     row(
         "RMS velocity ripple vx, vy [mm/s]; ω [mrad/s]",
         lambda s: _vec(1e3 * s.velocity_ripple_rms, "{:.1f}"),
@@ -231,10 +249,6 @@ def open_loop_report(
         for title, rel in figs.items():
             lines += [f"![{title}]({rel})", ""]
     return "\n".join(lines)
-
-
-def _vec(v: Any, fmt: str = "{:.3g}") -> str:
-    return "(" + ", ".join(fmt.format(x) for x in np.asarray(v).tolist()) + ")"
 
 
 _FIGURES = {
@@ -292,7 +306,10 @@ def switching_report(
         "switches per wheel (predicted, 4·∫abs(φ̇_i)dt/π)",
         lambda a: ", ".join(f"{x:.1f}" for x in a.predicted_counts),
     )
-    row("switching frequency per wheel [Hz]", lambda a: _vec(a.switching_frequency, "{:.2f}"))
+    row(
+        "switching frequency per wheel [Hz]",
+        lambda a: _vec(a.switching_frequency, "{:.2f}"),
+    )
     row("subsystem changes per second [Hz]", lambda a: f"{a.subsystem_frequency:.2f}")
     row(
         f"Table I modes visited (of {n_modes})",
@@ -438,8 +455,14 @@ def perturbation_report(
         lines.append(f"| {label} | " + " | ".join(fn(k) for k in studies) + " |")
 
     row("max ‖g‖", lambda k: f"{traces[k].max_norm:.4g}")
-    row("max abs g_x, g_y [m/s²]; g_θ [rad/s²]", lambda k: _vec(traces[k].max_component, "{:.3g}"))
-    row("RMS g_x, g_y [m/s²]; g_θ [rad/s²]", lambda k: _vec(traces[k].rms_component, "{:.3g}"))
+    row(
+        "max abs g_x, g_y [m/s²]; g_θ [rad/s²]",
+        lambda k: _vec(traces[k].max_component, "{:.3g}"),
+    )
+    row(
+        "RMS g_x, g_y [m/s²]; g_θ [rad/s²]",
+        lambda k: _vec(traces[k].rms_component, "{:.3g}"),
+    )
     row("bound at the case's max speed, abs ω, ‖u‖", lambda k: f"{case_bounds[k]:.4g}")
     row("smallest pointwise bound / ‖g‖ (≥ 1: holds)", lambda k: f"{traces[k].bound_ratio:.2f}")
     row(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -183,6 +184,25 @@ class SimulationResult:
     def mode_change_times(self) -> np.ndarray:
         """Times at which the active subsystem changed [s] (any event)."""
         return np.array(sorted({e.time for e in self.events}))
+
+    @property
+    def mode_segments(self) -> tuple[tuple[float, float, int], ...]:
+        """``(start, end, mode)`` of each interval between subsystem changes (0: sliding)."""
+        edges = np.concatenate([[0.0], self.mode_change_times, [self.t_final]])
+        out = []
+        for a, b in itertools.pairwise(edges.tolist()):
+            if b > a:
+                k = int(np.searchsorted(self.time, 0.5 * (a + b), side="right")) - 1
+                out.append((a, b, int(self.mode[k])))
+        return tuple(out)
+
+    @property
+    def mode_occupancy(self) -> dict[int, float]:
+        """Fraction of the time spent in each Table I mode (key 0: a wheel sliding)."""
+        occ: dict[int, float] = {}
+        for a, b, m in self.mode_segments:
+            occ[m] = occ.get(m, 0.0) + (b - a) / self.t_final
+        return dict(sorted(occ.items()))
 
     @property
     def dwell_times(self) -> np.ndarray:

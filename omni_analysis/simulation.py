@@ -55,6 +55,10 @@ class ZenoError(SimulationError):
 
 _UP, _LO, _EXIT_LO, _EXIT_UP = range(4)
 _SAMPLES = np.linspace(0.0, 1.0, 33)[1:]
+# After a switch the old step size is usually too long for the new transient: start the next
+# step shorter (saves the rejected step that nearly every event caused; measured best of
+# 1, 0.5, 0.35, 0.25, 0.15 by right-hand-side evaluations on the paper's cases).
+_RESTART_FACTOR = 0.35
 
 
 class _Plant:
@@ -70,7 +74,7 @@ class _Plant:
         self._matrices: dict[tuple[float, ...], np.ndarray] = {}
         S = np.zeros((3, 3))
         S[0, 1], S[1, 0] = -1.0, 1.0
-        self.mS = params.m * S
+        self.mS = params.m * S  # the Coriolis block of C2, per unit omega
 
     def radius_of_sector(self, s: int) -> float:
         return self.p.D_out if s % 2 == 0 else self.p.D_in
@@ -125,29 +129,16 @@ class _Plant:
         return radii
 
     def sliding_rhs(self, base: np.ndarray, sliding: np.ndarray) -> Callable[..., np.ndarray]:
-        """RHS while some wheels slide: their radius is the state-dependent ``L*``."""
+        """RHS while some wheels slide: eq. (9) with the state-dependent ``L*`` of each."""
         p, n = self.p, self.n
-        dirs = self.dirs
-        mS = self.mS
 
         def rhs(t: float, y: np.ndarray, u: np.ndarray) -> np.ndarray:
+            radii = self.equivalent_radii(y, base, sliding)
             V = y[3:6]
-            radii = base.copy()
-            radii[sliding] = -(dirs[sliding] @ V[:2]) / V[2]
-            J = np.column_stack([dirs, radii])
-            JtJ = J.T @ J
-            M2 = np.diag([p.m, p.m, p.Iv]) + p.p0 * JtJ
-            C2 = V[2] * mS + p.p1 * JtJ
+            M2, C2, B2 = moving_frame_matrices(radii, V[2], p)
             out = np.empty(n)
-            out[3:6] = np.linalg.solve(M2, p.p2 * (J.T @ u) - C2 @ V)
-            dphi = (J @ V) / p.R
-            dphi[sliding] = 0.0
-            out[6:] = dphi
-            th = y[2]
-            c, s = math.cos(th), math.sin(th)
-            out[0] = c * V[0] - s * V[1]
-            out[1] = s * V[0] + c * V[1]
-            out[2] = V[2]
+            out[3:6] = np.linalg.solve(M2, B2 @ u - C2 @ V)
+            _shaft_and_pose_rates(out, y, self.dirs, radii, sliding, p.R)
             return out
 
         return rhs
@@ -166,33 +157,39 @@ class _Plant:
             corners.append(self.mode_matrix(tuple(radii.tolist()))[:3])
         P_st = np.array(corners)  # (2^k, 3, 6+N)
         bits_arr = np.array(list(itertools.product((0, 1), repeat=k)), dtype=bool)
-        dirs_s = self.dirs[idx]
-        dirs = self.dirs
         span = L_up - L_lo
-        p, n, N = self.p, self.n, self.N
+        n, R = self.n, self.p.R
 
         def rhs(t: float, y: np.ndarray, u: np.ndarray) -> np.ndarray:
             V = y[3:6]
-            w = V[2]
-            z = np.concatenate((V, w * V, u))
-            L_star = -(dirs_s @ V[:2]) / w
-            lam = (L_up - L_star) / span  # weight of the lower sector's field
+            radii = self.equivalent_radii(y, base, sliding)
+            lam = (L_up - radii[idx]) / span  # weight of the lower sector's field
             weights = np.where(bits_arr, 1.0 - lam, lam).prod(axis=1)
             out = np.empty(n)
-            out[3:6] = weights @ (P_st @ z)
-            radii = base.copy()
-            radii[idx] = L_star
-            dphi = (dirs @ V[:2] + radii * w) / p.R
-            dphi[idx] = 0.0
-            out[6:] = dphi
-            c, s_ = math.cos(y[2]), math.sin(y[2])
-            out[0] = c * V[0] - s_ * V[1]
-            out[1] = s_ * V[0] + c * V[1]
-            out[2] = w
+            out[3:6] = weights @ (P_st @ np.concatenate((V, V[2] * V, u)))
+            _shaft_and_pose_rates(out, y, self.dirs, radii, sliding, R)
             return out
 
-        del N
         return rhs
+
+
+def _shaft_and_pose_rates(
+    out: np.ndarray,
+    y: np.ndarray,
+    dirs: np.ndarray,
+    radii: np.ndarray,
+    sliding: np.ndarray,
+    R: float,
+) -> None:
+    """Fill eq. (2)'s pose rates and eq. (7)'s shaft rates (zero for sliding wheels) in ``out``."""
+    V = y[3:6]
+    dphi = (dirs @ V[:2] + radii * V[2]) / R
+    dphi[sliding] = 0.0
+    out[6:] = dphi
+    c, s = math.cos(y[2]), math.sin(y[2])
+    out[0] = c * V[0] - s * V[1]
+    out[1] = s * V[0] + c * V[1]
+    out[2] = V[2]
 
 
 class _Hybrid:
@@ -524,9 +521,6 @@ class _Integrator:
         stops = [t_final, *signal.breakpoints.tolist()]
         self.stops = np.unique(np.asarray(stops))
         self.next_tp = 0  # index of the next output time to record
-        # After a switch the old step size is usually too long for the new transient: start
-        # the next step shorter (saves the rejected step that nearly every event caused).
-        self.restart_factor = 0.35
         self._slope: np.ndarray | None = None  # G @ f at the current point, when known
         self._slope_next: np.ndarray | None = None
 
@@ -624,7 +618,7 @@ class _Integrator:
                     self.t, self.y = t_ev, y_ev
                     self._handle(row)
                     self._immediate_events()
-                    h *= self.restart_factor
+                    h *= _RESTART_FACTOR
                     self._slope = None
                     continue
             if self.timepts is not None:

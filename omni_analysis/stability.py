@@ -250,8 +250,10 @@ def tracking_check(
     for m in contact_modes(params):
         sys = nonrotating_lti(m, params, form="full")
         closed.append(np.asarray(sys.A) - np.asarray(sys.B) @ K)
-    cert = common_lyapunov(closed, solver=solver)
     decay = max_common_decay_rate(closed, tol=1e-4, solver=solver)
+    # a verified certificate at a positive rate is a common Lyapunov function already
+    cert = decay.certificate if decay.verified else common_lyapunov(closed, solver=solver)
+    assert cert is not None
     absc = tuple(float(np.linalg.eigvals(A).real.max()) for A in closed)
     return TrackingCheck(K, cert, decay, absc)
 

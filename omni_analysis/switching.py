@@ -10,7 +10,6 @@ paper's Remark 1).
 
 from __future__ import annotations
 
-import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -185,12 +184,6 @@ def switching_analysis(study: OpenLoopStudy) -> SwitchingAnalysis:
         The case (its detailed simulation and reference).
     """
     d = study.detailed
-    edges = np.concatenate([[0.0], d.mode_change_times, [d.t_final]])
-    seq = []
-    for a, b in itertools.pairwise(edges):
-        if b > a:
-            k = int(np.searchsorted(d.time, 0.5 * (a + b), side="right")) - 1
-            seq.append((float(a), float(b), int(d.mode[k])))
     return SwitchingAnalysis(
         name=study.name,
         switch_counts=d.switch_counts,
@@ -199,7 +192,7 @@ def switching_analysis(study: OpenLoopStudy) -> SwitchingAnalysis:
         subsystem_frequency=study.subsystem_switching_frequency,
         modes_visited=tuple(sorted(study.mode_occupancy)),
         mode_occupancy=study.mode_occupancy,
-        mode_sequence=tuple(seq),
+        mode_sequence=d.mode_segments,
         dwell_times=d.dwell_times,
         sliding_durations=np.array([s.duration for s in d.sliding]),
     )

@@ -7,9 +7,11 @@ Conventions (MODEL_NOTES §10): a decay rate ``alpha`` means ``A^T P + P A <= -2
 cvxpy has no strict LMIs, so every inequality carries an explicit margin. The problem is
 scaled first: a diagonal similarity balances the states (``m/s`` and ``rad/s`` rows of very
 different size) and the matrices are divided by their largest norm, so badly scaled modes do
-not fool the solver. A certificate is ``verified`` only when ``numpy.linalg.eigvalsh`` of the
-*unscaled* ``P`` and of every ``A_i^T P + P A_i + 2*alpha*P`` confirms the inequalities by a
-margin; infeasible, inaccurate and failed solves are reported as such, never as stable.
+not fool the solver. A certificate is ``verified`` only when :func:`verify_certificate`
+(``numpy.linalg.eigvalsh`` of the returned ``P`` and of every ``A_i^T P + P A_i + 2*alpha*P``,
+under the exact power-of-two congruence returned with it) confirms the inequalities by a
+relative margin; infeasible, inaccurate and failed solves are reported as such, never as
+stable. A margin <= 0 and a negative requested decay rate are rejected: they prove nothing.
 """
 
 from __future__ import annotations
@@ -39,7 +41,18 @@ SOLVERS = ("CLARABEL", "SCS")
 _SOLVER_OPTIONS: dict[str, dict[str, float]] = {
     "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
 }
-_VERIFY_FRACTION = 0.5  # verified if eigenvalues clear this fraction of the requested margin
+# Relative margin of the independent eigenvalue check (``verify_certificate``): about 4500 eps,
+# far above the round-off of forming and diagonalising an LMI of the sizes used here.
+VERIFY_TOL = 1e-12
+
+
+def _check_margin(margin: float) -> float:
+    """The solver's strictness margin: finite and positive (a margin <= 0 proves nothing)."""
+    if isinstance(margin, bool) or not isinstance(margin, (int, float, np.integer, np.floating)):
+        raise ValueError(f"margin must be a positive number; got {margin!r}")
+    if not (math.isfinite(margin) and margin > 0):
+        raise ValueError(f"margin must be finite and positive; got {margin!r}")
+    return float(margin)
 
 
 def _matrices(A_list: Sequence[np.ndarray] | np.ndarray) -> list[np.ndarray]:
@@ -86,27 +99,32 @@ class LyapunovCertificate:
     feasible : bool
         The solver reported an optimal (not inaccurate) solution.
     verified : bool
-        ``eigvalsh`` confirms ``P > 0`` and every ``A_i^T P + P A_i + 2*alpha*P < 0`` by a
-        margin. Only a verified certificate proves stability.
+        The solver reported ``"optimal"`` and
+        ``verify_certificate(A_list, P, decay_rate, balancing=balancing)`` (``eigvalsh``,
+        relative margin ``VERIFY_TOL``) confirms ``P > 0`` and every
+        ``A_i^T P + P A_i + 2*alpha*P < 0`` for the returned ``P``. Only a verified
+        certificate proves anything, and only of the matrices given.
     status : str
         cvxpy's status (``"optimal"``, ``"infeasible"``, ``"optimal_inaccurate"``, ...) or
         ``"solver_error: ..."``.
     P : ndarray or None
         The Lyapunov matrix (unscaled), or None without a solution.
     decay_rate : float
-        The ``alpha`` asked for [1/s].
+        The ``alpha`` asked for [1/s], >= 0.
     min_eig_P : float
-        Smallest eigenvalue of ``P`` in balanced coordinates (``nan`` without a solution).
+        Smallest eigenvalue of ``P`` (``nan`` without a solution), in the coordinates of
+        ``balancing`` (the original ones where it is all ones).
     max_eig_lmi : tuple of float
-        Largest eigenvalue of each ``A_i^T P + P A_i + 2*alpha*P`` (must be < 0), computed in
-        the balanced coordinates ``D^-1 A_i D``, ``D^T P D`` (``D`` a diagonal of powers of
-        two, so an exact congruence of the original inequality).
+        Largest eigenvalue of each ``A_i^T P + P A_i + 2*alpha*P`` (must be < 0), likewise.
     condition_number : float
-        ``cond(P)`` in balanced coordinates.
+        ``cond(P)``, likewise.
     solver : str
         Solver used.
     solve_time : float
         Wall time of the solve [s].
+    balancing : ndarray
+        The diagonal ``d`` (powers of two) of the similarity the solver worked in:
+        ``D^-1 A_i D`` and ``D P D`` with ``D = diag(d)``, an exact congruence.
     """
 
     feasible: bool
@@ -119,11 +137,16 @@ class LyapunovCertificate:
     condition_number: float
     solver: str
     solve_time: float
+    balancing: np.ndarray
 
     @property
     def stable(self) -> bool:
-        """True only for a verified certificate."""
-        return self.verified
+        """Verified with ``decay_rate >= 0`` (at rate 0 every LMI is strictly negative).
+
+        It proves exponential stability of every ``x' = A_i x`` and of arbitrary switching
+        among them, for the matrices given (for linearisations: of those linear models).
+        """
+        return self.verified and self.decay_rate >= 0.0
 
     def summary(self) -> dict[str, object]:
         """JSON-ready fields (without ``P``)."""
@@ -137,37 +160,76 @@ class LyapunovCertificate:
             "condition_number": self.condition_number,
             "solver": self.solver,
             "solve_time": self.solve_time,
+            "balancing": self.balancing.tolist(),
         }
 
 
 def verify_certificate(
-    A_list: Sequence[np.ndarray], P: np.ndarray, decay_rate: float, tol: float = 1e-12
+    A_list: Sequence[np.ndarray],
+    P: np.ndarray,
+    decay_rate: float,
+    tol: float = VERIFY_TOL,
+    *,
+    balancing: Sequence[float] | np.ndarray | None = None,
 ) -> tuple[bool, float, tuple[float, ...]]:
     """Independent check with ``eigvalsh``: ``P > 0`` and every ``A_i^T P + P A_i + 2 alpha P < 0``.
 
     Eigenvalues must clear zero by ``tol`` relative to ``||P||`` (and ``||P|| (||A|| + |alpha|)``
-    for the LMIs), so that round-off cannot pass a marginal certificate.
+    for the LMIs): well above the round-off of forming and diagonalising the matrices (a few
+    ``n * eps`` of those norms), so that round-off cannot pass a marginal certificate. This is
+    the definition of ``verified`` in :class:`LyapunovCertificate`.
+
+    Without ``balancing`` the check runs in the coordinates of ``A_list``. With it (a diagonal
+    ``d`` of powers of two, as returned in ``LyapunovCertificate.balancing``) it checks
+    ``D^-1 A_i D`` and ``D P D``, ``D = diag(d)``: those products are exact in floating point,
+    so this is the same inequality, congruent bit for bit, only better conditioned when the
+    states have very different units. For well-scaled problems (the robot's) ``d`` is all ones.
 
     Parameters
     ----------
     A_list : sequence of ndarray
         The matrices.
     P : ndarray
-        Candidate Lyapunov matrix.
+        Candidate Lyapunov matrix, in the coordinates of ``A_list``.
     decay_rate : float
         ``alpha`` [1/s].
     tol : float
-        Relative margin.
+        Relative margin, > 0.
+    balancing : array_like of powers of two, optional
+        Exact diagonal congruence to check in.
 
-    Returns ``(ok, min_eig_P, max_eig_lmi)``.
+    Returns
+    -------
+    ok : bool
+        Every inequality holds by the margin.
+    min_eig_P : float
+        Smallest eigenvalue of ``(P + P^T)/2`` (of ``D P D`` with a balancing).
+    max_eig_lmi : tuple of float
+        Largest eigenvalue of each ``A_i^T P + P A_i + 2 alpha P`` (balanced likewise).
     """
-    Ps = 0.5 * (P + P.T)
+    if not (math.isfinite(tol) and tol > 0):
+        raise ValueError(f"tol must be finite and positive; got {tol!r}")
+    mats = _matrices(A_list)
+    n = mats[0].shape[0]
+    Ps = np.asarray(P, dtype=float)
+    if Ps.shape != (n, n) or not np.all(np.isfinite(Ps)):
+        raise ValueError(f"P must be a finite ({n}, {n}) matrix; got shape {Ps.shape}")
+    Ps = 0.5 * (Ps + Ps.T)
+    if balancing is not None:
+        d = np.asarray(balancing, dtype=float)
+        exponents = np.log2(d) if d.shape == (n,) and np.all(d > 0) else None
+        if exponents is None or not np.all(exponents == np.round(exponents)):
+            raise ValueError(
+                f"balancing must be ({n},) positive powers of two (an exact congruence); got {d!r}"
+            )
+        mats = [A * (d[None, :] / d[:, None]) for A in mats]
+        Ps = Ps * np.outer(d, d)
     eP = np.linalg.eigvalsh(Ps)
     normP = max(float(np.max(np.abs(eP))), 1e-300)
     lmis = tuple(
-        float(np.linalg.eigvalsh(A.T @ Ps + Ps @ A + 2.0 * decay_rate * Ps).max()) for A in A_list
+        float(np.linalg.eigvalsh(A.T @ Ps + Ps @ A + 2.0 * decay_rate * Ps).max()) for A in mats
     )
-    normA = max(np.linalg.norm(A, 2) for A in A_list) + abs(decay_rate)
+    normA = max(np.linalg.norm(A, 2) for A in mats) + abs(decay_rate)
     ok = bool(eP.min() > tol * normP and all(v < -tol * normP * normA for v in lmis))
     return ok, float(eP.min()), lmis
 
@@ -197,23 +259,14 @@ class _CommonLMI:
         self.problem = cp.Problem(cp.Minimize(self.t), cons)
         self.margin = margin
 
-    def check(self, Pb: np.ndarray, alpha: float) -> tuple[bool, float, tuple[float, ...]]:
-        """``eigvalsh`` in balanced coordinates: ``P >= I/2``, LMIs ``<= -margin*s/2``."""
-        eP = np.linalg.eigvalsh(Pb)
-        lmis = tuple(
-            float(np.linalg.eigvalsh(A.T @ Pb + Pb @ A + 2.0 * alpha * Pb).max())
-            for A in self.balanced
-        )
-        limit = -_VERIFY_FRACTION * self.margin * self.s
-        ok = bool(eP.min() >= _VERIFY_FRACTION and all(v <= limit for v in lmis))
-        return ok, float(eP.min()), lmis
-
     def certificate(
         self, Pb: np.ndarray, alpha: float, status: str, solver: str, elapsed: float
     ) -> LyapunovCertificate:
+        """The certificate of the balanced solution ``Pb``, checked in original coordinates."""
         feasible = status == cp.OPTIMAL
-        ok, min_eig, lmis = self.check(Pb, alpha)
         P = self.Dinv @ Pb @ self.Dinv  # exact: powers of two
+        balancing = np.diag(self.D).copy()
+        ok, min_eig, lmis = verify_certificate(self.mats, P, alpha, balancing=balancing)
         eP = np.linalg.eigvalsh(Pb)
         return LyapunovCertificate(
             feasible,
@@ -226,6 +279,7 @@ class _CommonLMI:
             float(eP.max() / eP.min()) if eP.min() > 0 else math.inf,
             solver,
             elapsed,
+            balancing,
         )
 
     def solve(self, alpha: float, solver: str) -> LyapunovCertificate:
@@ -240,7 +294,17 @@ class _CommonLMI:
         P_scaled = self.P.value
         if P_scaled is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             return LyapunovCertificate(
-                False, False, status, None, alpha, math.nan, (), math.nan, solver, elapsed
+                False,
+                False,
+                status,
+                None,
+                alpha,
+                math.nan,
+                (),
+                math.nan,
+                solver,
+                elapsed,
+                np.diag(self.D).copy(),
             )
         return self.certificate(0.5 * (P_scaled + P_scaled.T), alpha, status, solver, elapsed)
 
@@ -281,16 +345,16 @@ def common_lyapunov(
     A_list : sequence of (n, n) arrays
         The subsystem matrices (e.g. the eight contact modes).
     decay_rate : float
-        Required common decay rate ``alpha`` [1/s] (MODEL_NOTES §10 convention).
+        Required common decay rate ``alpha`` >= 0 [1/s] (``docs/model.md`` §10 convention).
     margin : float
-        Strictness margin in the scaled problem (``P >= I``, LMIs ``<= -margin*I``).
+        Strictness margin in the scaled problem (``P >= I``, LMIs ``<= -margin*I``), > 0.
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
 
     Returns
     -------
     LyapunovCertificate
-        ``verified`` only after an independent eigenvalue check of the unscaled problem.
+            ``verified`` only after an independent eigenvalue check in the original coordinates.
 
     Examples
     --------
@@ -301,8 +365,12 @@ def common_lyapunov(
     mats = _matrices(A_list)
     if not (np.isfinite(decay_rate)):
         raise ValueError(f"decay_rate must be finite [1/s]; got {decay_rate!r}")
-    if not (np.isfinite(margin) and margin > 0):
-        raise ValueError(f"margin must be finite and positive; got {margin!r}")
+    if decay_rate < 0:
+        raise ValueError(
+            f"decay_rate must be >= 0 [1/s]; got {decay_rate!r} (a negative rate would bound "
+            "growth, not prove stability)"
+        )
+    margin = _check_margin(margin)
     return _CommonLMI(mats, margin).solve(float(decay_rate), _solver(solver))
 
 
@@ -363,6 +431,12 @@ def max_common_decay_rate(
     max_iter : int
         Bisection steps at most.
 
+    Returns
+    -------
+    DecayRateResult
+        The largest verified rate (``-inf`` when not even rate 0 is certified), the bracket's
+        upper end and the certificate.
+
     Examples
     --------
     >>> res = max_common_decay_rate([np.diag([-1.0, -2.0])])
@@ -371,8 +445,11 @@ def max_common_decay_rate(
     """
     mats = _matrices(A_list)
     solver = _solver(solver)
+    margin = _check_margin(margin)
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be finite and positive; got {tol!r}")
+    if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
+        raise ValueError(f"max_iter must be a positive integer; got {max_iter!r}")
     t0 = time.perf_counter()
     hi = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
     lmi = _CommonLMI(mats, margin)
@@ -452,15 +529,27 @@ def average_dwell_time(
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
     margin : float
-        Strictness margin.
+        Strictness margin, > 0.
+
+    Returns
+    -------
+    DwellTimeResult
+        The smallest verified bound over the ``lambda0`` grid (``inf``, unverified, if none).
     """
     mats = _matrices(A_list)
     solver = _solver(solver)
+    margin = _check_margin(margin)
+    if lambda0 is not None:
+        lambda0 = np.asarray(lambda0, dtype=float).ravel()
+        if lambda0.size == 0 or not np.all(np.isfinite(lambda0)) or np.any(lambda0 <= 0):
+            raise ValueError(
+                f"lambda0 must be a non-empty sequence of finite positive rates [1/s]; got {lambda0!r}"
+            )
     rate = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
     conv = "tau_a > ln(mu) / (2 lambda0) with V_dot <= -2 lambda0 V and V_p <= mu V_q"
     if rate <= 0:
         return DwellTimeResult("average", math.inf, False, (), math.nan, math.nan, conv, 0)
-    grid = np.linspace(0.08, 0.95, 12) * rate if lambda0 is None else np.asarray(lambda0, float)
+    grid = np.linspace(0.08, 0.95, 12) * rate if lambda0 is None else lambda0
     D, s = _scaling(mats)
     Dinv = np.linalg.inv(D)
     scaled = [Dinv @ A @ D / s for A in mats]
@@ -576,10 +665,21 @@ def minimum_dwell_time(
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
     margin : float
-        Strictness margin.
+        Strictness margin, > 0.
+
+    Returns
+    -------
+    DwellTimeResult
+        ``bound = 0`` when a common quadratic function exists, ``inf`` (unverified) when none
+        was certified up to ``t_max``.
     """
     mats = _matrices(A_list)
     solver = _solver(solver)
+    margin = _check_margin(margin)
+    if t_max is not None and not (math.isfinite(t_max) and t_max > 0):
+        raise ValueError(f"t_max must be finite and positive [s]; got {t_max!r}")
+    if not (math.isfinite(tol) and 0 < tol < 1):
+        raise ValueError(f"tol must be in (0, 1); got {tol!r}")
     conv = "every switching with dwell time >= T is stable (Geromel-Colaneri)"
     rate = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
     if rate <= 0:

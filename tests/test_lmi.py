@@ -138,3 +138,80 @@ def test_dwell_time_bounds_for_the_pair_without_common_function():
 def test_bad_arguments(args, kwargs, match):
     with pytest.raises(ValueError, match=match):
         common_lyapunov(*args, **kwargs)
+
+
+# --- regression tests of the audit (issue 8, item 1.1): no false certificates ---------------
+
+
+@pytest.mark.parametrize(
+    "call",
+    [
+        lambda m: common_lyapunov([A1, A2], margin=m),
+        lambda m: max_common_decay_rate([A1, A2], margin=m),
+        lambda m: average_dwell_time([A1, A2], margin=m),
+        lambda m: minimum_dwell_time([A1, A2], margin=m),
+    ],
+    ids=["common_lyapunov", "max_common_decay_rate", "average_dwell_time", "minimum_dwell_time"],
+)
+@pytest.mark.parametrize("margin", [-1.0, 0.0, np.nan, -np.inf])
+def test_non_positive_margin_is_rejected_everywhere(call, margin):
+    with pytest.raises(ValueError, match="margin must be finite and positive"):
+        call(margin)
+
+
+def test_negative_requested_rate_is_rejected_not_called_stable():
+    unstable = np.diag([0.5, -1.0])
+    with pytest.raises(ValueError, match="decay_rate must be >= 0"):
+        common_lyapunov([unstable], decay_rate=-1.0)
+    cert = common_lyapunov([unstable])
+    assert not cert.verified and not cert.stable
+
+
+def test_stable_means_verified_at_a_non_negative_rate():
+    cert = common_lyapunov([np.diag([-1.0, -2.0])], decay_rate=0.0)
+    assert cert.verified and cert.stable and max(cert.max_eig_lmi) < 0
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_verified_agrees_with_verify_certificate_on_the_returned_P(seed):
+    """``verified`` is decided in the original coordinates, so the user's check agrees."""
+    rng = np.random.default_rng(seed)
+    S = np.diag(10.0 ** rng.uniform(-3, 3, size=3))  # badly scaled states
+    base = -np.eye(3) + 0.3 * rng.normal(size=(3, 3))
+    mats = [S @ (base + 0.1 * rng.normal(size=(3, 3))) @ np.linalg.inv(S) for _ in range(3)]
+    res = max_common_decay_rate(mats, tol=1e-4)
+    for rate in (0.0, 0.5 * max(res.decay_rate, 0.0), res.decay_rate, res.upper_bound * 1.01):
+        if not np.isfinite(rate) or rate < 0:
+            continue
+        cert = common_lyapunov(mats, decay_rate=rate)
+        if cert.P is None:
+            assert not cert.verified
+            continue
+        ok, min_eig, lmis = verify_certificate(mats, cert.P, rate, balancing=cert.balancing)
+        assert cert.verified == (ok and cert.status == "optimal")
+        assert cert.min_eig_P == min_eig and cert.max_eig_lmi == lmis
+        # the balancing is an exact congruence: checking the balanced matrices by hand agrees
+        D = np.diag(cert.balancing)
+        balanced = [np.linalg.inv(D) @ A @ D for A in mats]
+        assert verify_certificate(balanced, D @ cert.P @ D, rate)[0] == ok
+    if res.verified:
+        c = res.certificate
+        assert verify_certificate(mats, c.P, res.decay_rate, balancing=c.balancing)[0]
+
+
+def test_well_scaled_certificates_verify_in_the_original_coordinates():
+    rng = np.random.default_rng(11)
+    base = -np.eye(3) + 0.3 * rng.normal(size=(3, 3))
+    mats = [base + 0.1 * rng.normal(size=(3, 3)) for _ in range(3)]
+    res = max_common_decay_rate(mats, tol=1e-4)
+    assert res.verified
+    assert verify_certificate(mats, res.certificate.P, res.decay_rate)[0]  # no balancing
+
+
+def test_verify_certificate_rejects_bad_input():
+    with pytest.raises(ValueError, match="P must be a finite"):
+        verify_certificate([A1], np.eye(3), 0.0)
+    with pytest.raises(ValueError, match="tol must be finite and positive"):
+        verify_certificate([A1], np.eye(2), 0.0, tol=0.0)
+    with pytest.raises(ValueError, match="powers of two"):
+        verify_certificate([A1], np.eye(2), 0.0, balancing=[1.0, 3.0])

@@ -543,7 +543,8 @@ def average_dwell_time(
         lambda0 = np.asarray(lambda0, dtype=float).ravel()
         if lambda0.size == 0 or not np.all(np.isfinite(lambda0)) or np.any(lambda0 <= 0):
             raise ValueError(
-                f"lambda0 must be a non-empty sequence of finite positive rates [1/s]; got {lambda0!r}"
+                "lambda0 must be a non-empty sequence of finite positive rates [1/s]; "
+                f"got {lambda0!r}"
             )
     rate = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
     conv = "tau_a > ln(mu) / (2 lambda0) with V_dot <= -2 lambda0 V and V_p <= mu V_q"

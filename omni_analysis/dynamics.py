@@ -126,10 +126,39 @@ def moving_frame_matrices(radii: Radii, omega: float, params: RobotParameters) -
     ModelMatrices
         ``M2`` (3, 3) [kg, kg*m, kg*m^2], ``C2`` (3, 3), ``B2`` (3, N) [N/V, N*m/V].
     """
-    J = wheel_jacobian(radii, params)
+    omega = _finite_scalar("omega", omega)
+    return moving_frame_from_jacobian(wheel_jacobian(radii, params), omega, params)
+
+
+def moving_frame_from_jacobian(
+    J: np.ndarray, omega: float, params: RobotParameters
+) -> ModelMatrices:
+    """Eq. (9) from a kinematic matrix ``J`` (N, 3), without validating it.
+
+    For the simulator's sliding right-hand side, whose equivalent radii may leave
+    ``[D_in, D_out]`` at trial stage points past a sliding exit; ``M2`` stays positive definite
+    for any real radii. Everything else should call :func:`moving_frame_matrices`.
+
+    Parameters
+    ----------
+    J : ndarray, shape (N, 3)
+        Rows ``[cos psi_i, sin psi_i, L_i]``.
+    omega : float
+        Rotation rate [rad/s].
+    params : RobotParameters
+        Robot parameters.
+
+    Returns
+    -------
+    ModelMatrices
+        ``M2``, ``C2``, ``B2`` as in :func:`moving_frame_matrices`.
+    """
     JtJ = J.T @ J
-    M1, C1, _ = rigid_body_matrices(radii, omega, params)
-    return ModelMatrices(M1 + params.p0 * JtJ, C1 + params.p1 * JtJ, params.p2 * J.T)
+    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
+    C = params.p1 * JtJ
+    C[0, 1] -= params.m * omega
+    C[1, 0] += params.m * omega
+    return ModelMatrices(M, C, params.p2 * J.T)
 
 
 def rotation(theta: float) -> np.ndarray:

@@ -539,18 +539,18 @@ def average_dwell_time(
     mats = _matrices(A_list)
     solver = _solver(solver)
     margin = _check_margin(margin)
-    if lambda0 is not None:
-        lambda0 = np.asarray(lambda0, dtype=float).ravel()
-        if lambda0.size == 0 or not np.all(np.isfinite(lambda0)) or np.any(lambda0 <= 0):
-            raise ValueError(
-                "lambda0 must be a non-empty sequence of finite positive rates [1/s]; "
-                f"got {lambda0!r}"
-            )
+    rates_given = None if lambda0 is None else np.asarray(lambda0, dtype=float).ravel()
+    if rates_given is not None and (
+        rates_given.size == 0 or not np.all(np.isfinite(rates_given)) or np.any(rates_given <= 0)
+    ):
+        raise ValueError(
+            f"lambda0 must be a non-empty sequence of finite positive rates [1/s]; got {lambda0!r}"
+        )
     rate = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
     conv = "tau_a > ln(mu) / (2 lambda0) with V_dot <= -2 lambda0 V and V_p <= mu V_q"
     if rate <= 0:
         return DwellTimeResult("average", math.inf, False, (), math.nan, math.nan, conv, 0)
-    grid = np.linspace(0.08, 0.95, 12) * rate if lambda0 is None else lambda0
+    grid = np.linspace(0.08, 0.95, 12) * rate if rates_given is None else rates_given
     D, s = _scaling(mats)
     Dinv = np.linalg.inv(D)
     scaled = [Dinv @ A @ D / s for A in mats]

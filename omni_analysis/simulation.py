@@ -12,13 +12,21 @@ rate with the radius of the sector it is entering, ``(d_i·v + L_new*omega)/R``,
 
 - it still points onward: a ``"switch"``; the mode flips and the velocity is kept
   (``reset="continuous"``, the paper's assumption) or mapped by the plastic impact
-  ``M2(L+) V+ = M1 V- + p0 J(L+)^T J(L-) V-`` (``reset="impact"``, MODEL_NOTES §5);
-- it points back: both sides flow into the surface, no crossing solution exists, and the
-  wheel *slides*: ``phi_i`` stays on ``b`` and eq. (9) uses the equivalent radius
+  ``M2(L+) V+ = M1 V- + p0 J(L+)^T J(L-) V-`` (``reset="impact"``, MODEL_NOTES §5; wheels
+  that slide meanwhile enter it with their equivalent radius on both sides, and their ``L*``
+  follows the new velocity);
+- it points back while the rate in the sector it leaves points into the surface: both sides
+  flow into the surface, no crossing solution exists, and the wheel *slides*: ``phi_i``
+  stays on ``b`` and eq. (9) uses the equivalent radius
   ``L_i* = -(cos psi_i vx + sin psi_i vy)/omega``, which makes ``phi_dot_i = 0`` and lies
   between ``D_in`` and ``D_out`` (``"slide_start"``). The wheel leaves (``"slide_end"``) when
   ``L_i*`` reaches the radius of one of the two sectors, into that sector. Several wheels may
   slide at once. Sliding starts and ends keep the velocity continuous under both resets.
+- both rates point back into the sector it is in: the wheel touched the angle and leaves it
+  again (a grazing touch, no event).
+
+A crossing that begins on a surface (right after an event) is located inside the step, never
+at its start, and a slide starts only with ``D_in <= L* <= D_out``.
 
 A Zeno guard raises :class:`ZenoError` when many events pile up in a tiny time window, and a
 step budget raises :class:`SimulationError`, so a simulation never hangs.
@@ -37,7 +45,7 @@ from scipy.optimize import brentq
 
 from . import _dop853 as rk
 from .contact import ContactMode, contact_mode, mode_index, sector_index
-from .dynamics import moving_frame_matrices, wheel_jacobian
+from .dynamics import moving_frame_from_jacobian, moving_frame_matrices, wheel_jacobian
 from .inputs import InputSignal, as_input_signal
 from .parameters import RobotParameters
 from .results import Event, EventKind, SimulationResult
@@ -129,14 +137,26 @@ class _Plant:
         return radii
 
     def sliding_rhs(self, base: np.ndarray, sliding: np.ndarray) -> Callable[..., np.ndarray]:
-        """RHS while some wheels slide: eq. (9) with the state-dependent ``L*`` of each."""
+        """RHS while some wheels slide: eq. (9) with the state-dependent ``L*`` of each.
+
+        Trial stage points past a sliding exit may put ``L*`` outside ``[D_in, D_out]`` (or
+        make it infinite when ``omega`` passes 0): eq. (9) is evaluated there without
+        validation (its analytic continuation), and a non-finite value makes the integrator
+        reject the step and try a shorter one.
+        """
         p, n = self.p, self.n
 
         def rhs(t: float, y: np.ndarray, u: np.ndarray) -> np.ndarray:
-            radii = self.equivalent_radii(y, base, sliding)
-            V = y[3:6]
-            M2, C2, B2 = moving_frame_matrices(radii, V[2], p)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                radii = self.equivalent_radii(y, base, sliding)
             out = np.empty(n)
+            if not np.all(np.isfinite(radii)):
+                out.fill(np.nan)
+                return out
+            V = y[3:6]
+            M2, C2, B2 = moving_frame_from_jacobian(
+                np.column_stack([self.dirs, radii]), float(V[2]), p
+            )
             out[3:6] = np.linalg.solve(M2, B2 @ u - C2 @ V)
             _shaft_and_pose_rates(out, y, self.dirs, radii, sliding, p.R)
             return out
@@ -162,7 +182,8 @@ class _Plant:
 
         def rhs(t: float, y: np.ndarray, u: np.ndarray) -> np.ndarray:
             V = y[3:6]
-            radii = self.equivalent_radii(y, base, sliding)
+            with np.errstate(divide="ignore", invalid="ignore"):
+                radii = self.equivalent_radii(y, base, sliding)
             lam = (L_up - radii[idx]) / span  # weight of the lower sector's field
             weights = np.where(bits_arr, 1.0 - lam, lam).prod(axis=1)
             out = np.empty(n)
@@ -693,11 +714,16 @@ class _Integrator:
             a = t if k == 0 else float(ts[k - 1])
             ga_r = float(ga[r]) if k == 0 else float(vals[k - 1])
             b = float(ts[k])
+            g_r = dense.scalar(G[r], float(g0[r]))
+            if ga_r == 0.0 and k == 0:
+                # The row starts on its surface (the event just handled, or a wheel resting on
+                # a switching angle): it was not due at t, so its root lies inside the step.
+                a, ga_r = _leave_surface(g_r, t, b)
             if ga_r == 0.0:
                 t_root = a
             else:
                 t_root = brentq(
-                    dense.scalar(G[r], float(g0[r])),
+                    g_r,
                     a,
                     b,
                     xtol=1e-15 * max(1.0, abs(b)),
@@ -729,8 +755,12 @@ class _Integrator:
             "no consistent continuation was found"
         )
 
-    def _handle(self, row: int) -> None:
-        """Apply the event of constraint ``row`` at the current time and state."""
+    def _handle(self, row: int) -> bool:
+        """Apply the event of constraint ``row`` at the current time and state.
+
+        Returns False when no event happens: a wheel that touches a switching angle while both
+        sectors' shaft rates point back into its sector stays there (a grazing touch).
+        """
         sys = self.sys
         assert isinstance(sys, _Hybrid)
         plant = self.plant
@@ -744,21 +774,29 @@ class _Integrator:
             new = s + 1 if kind == _UP else s - 1
             b = (s + 0.5) * w if kind == _UP else (s - 0.5) * w
             y[6 + i] = b
-            radii_old = sys.base_radii()
+            radii_old = sys.radii_at(y)
             radii_new = radii_old.copy()
             radii_new[i] = plant.radius_of_sector(new)
             V_new = y[3:6].copy()
-            if self.reset == "impact" and not sys.sliding_mask().any():
-                V_new = _impact(plant.p, radii_old, radii_new, y[3:6])
-            rate = plant.dirs[i] @ V_new[:2] + radii_new[i] * V_new[2]
-            onward = rate > 0.0 if kind == _UP else rate < 0.0
-            if onward:
+            if self.reset == "impact":
+                V_new = self._impact_reset(radii_old, radii_new, y)
+            direction = 1.0 if kind == _UP else -1.0  # sign of a shaft rate toward the surface
+            rate_here = plant.dirs[i] @ y[3:5] + radii_old[i] * y[5]
+            rate_there = plant.dirs[i] @ V_new[:2] + radii_new[i] * V_new[2]
+            if direction * rate_there > 0.0:
                 sys.sectors[i] = new
                 y[3:6] = V_new
                 ev_kind = EventKind.SWITCH.value
-            else:
+            elif direction * rate_here > 0.0:
+                # both sectors' shaft rates point into the surface: slide on it
                 sys.sliding[i] = s if kind == _UP else new
                 ev_kind = EventKind.SLIDE_START.value
+                self._check_equivalent_radius(i, y, s if kind == _UP else new)
+            else:
+                # both point back into this sector: the wheel touched the surface and leaves it
+                self.y = y
+                self.f = self._f(t, y)
+                return False
         else:
             lower = sys.sliding[i]
             assert lower is not None
@@ -784,6 +822,26 @@ class _Integrator:
         )
         self._record(t, y)
         self._zeno_check(t)
+        return True
+
+    def _impact_reset(
+        self, radii_old: np.ndarray, radii_new: np.ndarray, y: np.ndarray
+    ) -> np.ndarray:
+        """The plastic impact map, with sliding wheels at their equivalent radius on both sides."""
+        return _impact(self.plant.p, radii_old, radii_new, y[3:6])
+
+    def _check_equivalent_radius(self, i: int, y: np.ndarray, lower: int) -> None:
+        """A slide starts only where ``L*`` lies between the two sectors' radii (model §6)."""
+        plant = self.plant
+        a, b = sorted((plant.radius_of_sector(lower), plant.radius_of_sector(lower + 1)))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            L_star = -float(plant.dirs[i] @ y[3:5]) / float(y[5])
+        slack = 1e-9 * (b - a)
+        if not (a - slack <= L_star <= b + slack):
+            raise SimulationError(
+                f"wheel {i + 1} would slide at t = {self.t:.12g} s with the equivalent radius "
+                f"L* = {L_star:.6g} m outside [{a:g}, {b:g}] m; no consistent continuation"
+            )
 
     def _zeno_check(self, t: float) -> None:
         self.zeno.append(t)
@@ -833,6 +891,27 @@ def _hermite_min(g0: float, s0: float, g1: float, s1: float) -> float:
         cands.append(-c / (2.0 * b))
     vals = [((a * x + b) * x + c) * x + g0 for x in cands if 0.0 <= x <= 1.0]
     return min(vals)
+
+
+def _leave_surface(g: Callable[[float], float], t: float, b: float) -> tuple[float, float]:
+    """Where a function that is 0 at ``t`` and negative at ``b`` last is positive, or touches.
+
+    Scans ``t + (b - t) 2^-j`` towards ``t``: the first point with ``g > 0`` brackets the root
+    with ``b``. If there is none (the function is tangent at ``t`` and goes negative at once),
+    the closest point after ``t`` at which it is already negative is the event (the excursion is
+    below round-off there); the caller then decides the event from the rates at that point.
+    """
+    last_negative = b
+    for j in range(1, 48):
+        tau = t + (b - t) * 0.5**j
+        if tau <= t:
+            break
+        value = g(tau)
+        if value > 0.0:
+            return tau, value
+        if value < 0.0:
+            last_negative = tau
+    return last_negative, 0.0
 
 
 def _impact(

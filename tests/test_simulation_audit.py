@@ -1,0 +1,115 @@
+"""Regression tests of the simulator defects an outside audit found (issue 8, items 1.2, 1.3)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from omni_analysis import (
+    CircleReference,
+    RobotParameters,
+    inverse_dynamics_input,
+    moving_frame_matrices,
+    simulate,
+)
+
+P = RobotParameters.paper()
+B = math.pi / 8  # the first switching angle: phi = 0 is an outer (D_out) contact
+
+
+def _on_surface_state(shaft_rate: float, omega: float) -> list[float]:
+    """Wheel 3 (psi = 0) exactly on the switching angle, its outer-sector shaft rate given."""
+    vx = shaft_rate * P.R - P.D_out * omega
+    return [0.0, 0.0, 0.0, vx, 0.0, omega, 0.0, 0.0, B]
+
+
+def _sliding_consistent(res, p=P):
+    """Every slide starts where both sectors point into the surface and keeps L* inside."""
+    for s in res.sliding:
+        inside = (res.time >= s.start) & (res.time <= s.end)
+        L = res.contact_radius[s.wheel - 1, inside]
+        assert np.all((L >= p.D_in - 1e-9) & (L <= p.D_out + 1e-9)), (s, L.min(), L.max())
+    for e in res.events:
+        if e.kind == "slide_start":
+            k = np.nonzero(res.time == e.time)[0][0]
+            V = res.states[3:6, k]
+            d = np.array(p.directions)[e.wheel - 1]
+            below = d @ V[:2] + p.D_out * V[2]  # the wheels start in outer sectors here
+            above = d @ V[:2] + p.D_in * V[2]
+            rates = sorted((below, above))
+            assert rates[0] <= 0.0 <= rates[1], (e, below, above)
+
+
+@pytest.mark.parametrize("omega", [0.0, 1e-12, 1e-9, 1e-6])
+@pytest.mark.parametrize("shaft_rate", [1e-7, 1e-5])
+def test_grazing_crossing_right_after_a_switch(omega, shaft_rate):
+    """The wheel crosses onto the inner sector at t = 0 and turns back at once: the return
+    crossing is located inside the next step, not at its start (a bare ValueError with
+    L* = -0.3 m or -inf before the fix, or a slide started from one sector's rate)."""
+    res = simulate(
+        P, np.array([0.5, 0.5, -1.0]), 0.05, initial_state=_on_surface_state(shaft_rate, omega)
+    )
+    assert res.time[-1] == 0.05 and np.all(np.isfinite(res.states))
+    _sliding_consistent(res)
+    kinds = [e.kind for e in res.events]
+    assert kinds[0] in ("switch", "slide_start")
+    if kinds[0] == "switch":
+        # crossed up onto D_in, then back down: two crossings, and no sliding between
+        assert kinds[:2] == ["switch", "switch"]
+        assert res.events[1].time > 0.0
+        assert res.events[1].mode_after == res.events[0].mode_before
+
+
+def test_slide_exit_at_a_tiny_rotation_rate_does_not_crash():
+    """While sliding with omega ~ 1e-6 rad/s, trial stages past the exit put L* far outside
+    [D_in, D_out]; the step shrinks instead of raising ValueError."""
+    res = simulate(P, np.array([0.5, 0.5, -1.0]), 0.05, initial_state=_on_surface_state(1e-7, 1e-6))
+    kinds = [e.kind for e in res.events]
+    assert kinds == ["slide_start", "slide_end"]
+    _sliding_consistent(res)
+
+
+def _energy(res, k):
+    V = res.states[3:6, k]
+    return 0.5 * V @ moving_frame_matrices(res.contact_radius[:, k], V[2], P).M @ V
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_impact_reset_never_raises_kinetic_energy(seed):
+    """Property over random runs: 0.5 V^T M2(L) V never increases at an event under the impact
+    reset, including switches while another wheel slides (the continuous reset was applied
+    there before the fix, raising the energy by up to 28 %)."""
+    rng = np.random.default_rng(seed)
+    ref = CircleReference(
+        10 ** rng.uniform(-1.0, 0.3),
+        rng.uniform(0.1, 1.5) * rng.choice([-1, 1]),
+        rng.uniform(-3, 3),
+    )
+    res = simulate(
+        P, inverse_dynamics_input(ref, P), 4.0, reset="impact", wheel_angles=rng.uniform(-3, 3, 3)
+    )
+    assert res.events
+    for e in res.events:
+        idx = np.nonzero(res.time == e.time)[0]
+        before, after = _energy(res, idx[0]), _energy(res, idx[-1])
+        assert after <= before * (1.0 + 1e-9), (e, before, after)
+
+
+def test_impact_applies_while_another_wheel_slides():
+    """A switch of one wheel while another slides: the impact map acts (velocity jumps)."""
+    found = False
+    for seed in range(30):
+        rng = np.random.default_rng(seed)
+        ref = CircleReference(rng.uniform(0.1, 1.0), rng.uniform(0.2, 1.0), rng.uniform(1.0, 3.0))
+        res = simulate(P, inverse_dynamics_input(ref, P), 4.0, reset="impact")
+        for s in res.sliding:
+            for e in res.events:
+                if e.kind == "switch" and e.wheel != s.wheel and s.start < e.time < s.end:
+                    idx = np.nonzero(res.time == e.time)[0]
+                    jump = np.abs(res.states[3:6, idx[-1]] - res.states[3:6, idx[0]]).max()
+                    assert jump > 0.0
+                    assert _energy(res, idx[-1]) <= _energy(res, idx[0]) * (1 + 1e-9)
+                    found = True
+        if found:
+            return
+    pytest.fail("no switch during another wheel's sliding found in 30 random runs")

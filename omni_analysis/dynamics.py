@@ -15,6 +15,7 @@ frame, inputs ``u`` motor voltages [V].
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -26,6 +27,7 @@ from .parameters import RobotParameters
 __all__ = [
     "ModelMatrices",
     "average_matrices",
+    "filippov_velocity_derivative",
     "moving_frame_matrices",
     "rigid_body_matrices",
     "rotation",
@@ -265,3 +267,49 @@ def velocity_derivative(
         raise ValueError("velocity and input must be finite")
     M2, C2, B2 = moving_frame_matrices(radii, V[2], params)
     return np.linalg.solve(M2, B2 @ u_arr - C2 @ V)
+
+
+def filippov_velocity_derivative(
+    radii: Radii,
+    velocity: Sequence[float] | np.ndarray,
+    u: Sequence[float] | np.ndarray,
+    params: RobotParameters,
+) -> np.ndarray:
+    """``Vdot`` of Filippov's continuation on the switching surfaces (docs/model.md §6).
+
+    A wheel whose radius lies strictly between ``D_in`` and ``D_out`` slides, and ``radii``
+    holds its equivalent radius ``L*``. Filippov's velocity rate is the multilinear convex
+    combination of the corner modes' rates (each sliding wheel at ``D_in`` or ``D_out``) with
+    weight ``lambda = (D_out - L*)/(D_out - D_in)`` on a wheel's ``D_in`` corner: the
+    combination whose shaft rates ``(d_i . v + L_i omega)/R`` vanish. Without sliding wheels it
+    is :func:`velocity_derivative`.
+
+    Parameters
+    ----------
+    radii : sequence of float or ContactMode
+        Contact radii [m]; ``L*`` for the sliding wheels.
+    velocity : array_like, shape (3,)
+        ``V_M = (vx, vy, omega)`` [m/s, m/s, rad/s].
+    u : array_like, shape (N,)
+        Motor voltages [V].
+    params : RobotParameters
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``Vdot`` [m/s^2, m/s^2, rad/s^2].
+    """
+    L = _radii_array(radii, params)
+    lo, hi = params.D_in, params.D_out
+    sliding = np.nonzero((L > lo) & (L < hi))[0]
+    weight_in = (hi - L[sliding]) / (hi - lo)
+    out = np.zeros(3)
+    for corner in itertools.product((True, False), repeat=sliding.size):
+        take_in = np.array(corner, dtype=bool)
+        radii_c = L.copy()
+        radii_c[sliding] = np.where(take_in, lo, hi)
+        weight = float(np.prod(np.where(take_in, weight_in, 1.0 - weight_in)))
+        if weight:
+            out += weight * velocity_derivative(radii_c, velocity, u, params)
+    return out

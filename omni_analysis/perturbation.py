@@ -188,7 +188,8 @@ def perturbation_trace(
     ----------
     result : SimulationResult or OpenLoopStudy
         A detailed-model simulation; its contact radii (``L*`` while sliding), states and
-        inputs give ``g`` at every output time.
+        inputs give ``g`` at every output time, with the vector field of the sliding model
+        that produced it (``result.sliding_model``).
     bound : PerturbationBound, optional
         The bound to evaluate alongside; default :func:`perturbation_bound` of its robot.
     """
@@ -197,12 +198,10 @@ def perturbation_trace(
     if bound is None:
         bound = perturbation_bound(p)
     La = np.full(p.n_wheels, p.L_average)
-    M = res.time.size
-    g = np.empty((3, M))
-    for k in range(M):
-        V = res.states[3:6, k]
-        u = res.inputs[:, k]
-        d = _rates(res.contact_radius[:, k], V, u, p) - _rates(La, V, u, p)
+    detailed = res.velocity_derivative()
+    g = np.empty_like(detailed)
+    for k in range(res.time.size):
+        d = detailed[:, k] - _rates(La, res.states[3:6, k], res.inputs[:, k], p)
         g[:, k] = rotation(float(res.states[2, k])) @ d
     speed = np.hypot(res.states[3], res.states[4])
     b = bound(speed, res.states[5], np.linalg.norm(res.inputs, axis=0))

@@ -10,6 +10,7 @@ from typing import Any
 import control
 import numpy as np
 
+from .dynamics import filippov_velocity_derivative, velocity_derivative
 from .parameters import RobotParameters
 from .systems import input_names, output_names, state_names
 
@@ -114,6 +115,10 @@ class SimulationResult:
         End time [s].
     stats : dict
         Integrator statistics: ``n_steps``, ``n_rejected``, ``n_rhs``, ``n_events``.
+    sliding_model : str
+        Continuation on attractive switching surfaces that produced the result:
+        ``"equivalent"`` (eq. (9) at ``L*``) or ``"filippov"`` (convex combination of the two
+        sectors' fields); :meth:`velocity_derivative` evaluates the matching vector field.
     """
 
     time: np.ndarray
@@ -127,6 +132,7 @@ class SimulationResult:
     reset: str
     t_final: float
     stats: dict[str, int] = field(default_factory=dict)
+    sliding_model: str = "equivalent"
 
     def __post_init__(self) -> None:
         for name in ("time", "states", "inputs", "contact_radius", "mode"):
@@ -213,6 +219,29 @@ class SimulationResult:
         edges = np.concatenate([[0.0], self.mode_change_times, [self.t_final]])
         return np.diff(edges)
 
+    def velocity_derivative(self) -> np.ndarray:
+        """``Vdot`` of the model that produced the result, at every output time.
+
+        Eq. (9) at the recorded contact radii (``L*`` for sliding wheels) for
+        ``sliding_model="equivalent"``; Filippov's combination for ``"filippov"``.
+
+        Returns
+        -------
+        ndarray, shape (3, M)
+            ``(vx_dot, vy_dot, omega_dot)`` in the moving frame [m/s^2, m/s^2, rad/s^2].
+        """
+        rate = (
+            filippov_velocity_derivative
+            if self.sliding_model == "filippov"
+            else velocity_derivative
+        )
+        out = np.empty((3, self.time.size))
+        for k in range(self.time.size):
+            out[:, k] = rate(
+                self.contact_radius[:, k], self.states[3:6, k], self.inputs[:, k], self.params
+            )
+        return out
+
     def to_time_response(self) -> control.TimeResponseData:
         """The response as a :class:`control.TimeResponseData` with named signals.
 
@@ -236,6 +265,7 @@ class SimulationResult:
         return {
             "model": self.model,
             "reset": self.reset,
+            "sliding_model": self.sliding_model,
             "t_final": self.t_final,
             "switch_counts": list(self.switch_counts),
             "sliding_episodes": len(self.sliding),

@@ -524,6 +524,7 @@ class _Integrator:
         zeno_window: float,
     ) -> None:
         self.plant, self.sys, self.signal = plant, system, signal
+        self.sliding_model = system.sliding_model if isinstance(system, _Hybrid) else "equivalent"
         self.t_final, self.reset, self.timepts = t_final, reset, timepts
         self.rtol, self.atol, self.max_step = rtol, atol, max_step
         self.max_steps = max_steps
@@ -867,6 +868,7 @@ class _Integrator:
             model=label,
             reset=self.reset,
             t_final=self.t_final,
+            sliding_model=self.sliding_model,
             stats={
                 "n_steps": self.n_steps,
                 "n_rejected": self.n_rejected,

@@ -69,3 +69,37 @@ def test_bound_arguments_and_plot(study2):
     axes = fig.get_axes()
     assert len(axes) == 2 and all(a.get_ylabel() for a in axes)
     assert "[s]" in axes[-1].get_xlabel()
+
+
+@pytest.mark.parametrize("sliding", ["equivalent", "filippov"])
+def test_trace_uses_the_vector_field_of_the_sliding_model(sliding):
+    """Regression (issue 8, 1.4): on a Filippov result the trace evaluated eq. (9) at L*.
+
+    The detailed rate behind g must be the derivative of the simulated velocity itself:
+    compared with central differences of V(t) on a 50 us grid while wheel 3 slides, away from
+    every event. The two sliding models' rates differ there by 3e-4 or more.
+    """
+    from omni_analysis import LineReference, inverse_dynamics_input, simulate
+    from omni_analysis.dynamics import filippov_velocity_derivative, velocity_derivative
+
+    p = RobotParameters.paper()
+    ref = LineReference((0.0, 0.0, 0.0), (0.125, 0.0, 0.5))  # wheel 3 slides near t = 6 s
+    grid = np.concatenate([[0.0], np.linspace(6.0, 7.0, 20001)])
+    res = simulate(p, inverse_dynamics_input(ref, p), 7.0, sliding=sliding, timepts=grid)
+    assert res.sliding_model == sliding
+    other = velocity_derivative if sliding == "filippov" else filippov_velocity_derivative
+    trace = perturbation_trace(res)
+    La = np.full(3, p.L_average)
+    events = np.array([e.time for e in res.events])
+    checked = 0
+    for k in range(1, res.time.size - 1, 7):
+        t_prev, t_next = res.time[k - 1], res.time[k + 1]
+        if res.mode[k] != 0 or t_prev < 6.0 or np.any((events >= t_prev) & (events <= t_next)):
+            continue
+        V, u, L = res.states[3:6, k], res.inputs[:, k], res.contact_radius[:, k]
+        detailed = rotation(res.states[2, k]).T @ trace.g[:, k] + velocity_derivative(La, V, u, p)
+        fd = (res.states[3:6, k + 1] - res.states[3:6, k - 1]) / (t_next - t_prev)
+        np.testing.assert_allclose(detailed, fd, rtol=0, atol=2e-6)
+        assert np.abs(other(L, V, u, p) - fd).max() > 1e-4  # the check can tell them apart
+        checked += 1
+    assert checked > 100

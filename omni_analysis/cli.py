@@ -73,6 +73,13 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+_CHECK_LABELS = {
+    "nonrotating_velocity_modes": "non-rotating LTI velocity modes",
+    "lqr_heading0_linearisation": "LQR x modes, linearised at heading 0",
+    "rotating_linearisation_grid": "rotating linearisations, grid points",
+}
+
+
 def _lmi(args: argparse.Namespace, params: RobotParameters) -> int:
     try:
         res = stability_checks(
@@ -81,27 +88,36 @@ def _lmi(args: argparse.Namespace, params: RobotParameters) -> int:
     except ValueError as exc:
         print(f"omni-analysis: error: {exc}", file=sys.stderr)
         return 2
-    rows = [
-        ("nonrotating_velocity", "8 non-rotating velocity modes"),
-        ("tracking_closed_loop", "LQR (average model) x every mode"),
-        ("rotating_envelope", "rotating linearisations, envelope"),
-    ]
-    print(f"{'check':<36} {'feasible':>8} {'verified':>8} {'decay rate [1/s]':>17}")
-    for key, label in rows:
+    required = args.min_decay_rate
+    print(
+        f"{'check (certificates of linear models)':<40} {'verified':>8} "
+        f"{'rate [1/s]':>11}  requirement"
+    )
+    failures = []
+    for key, label in _CHECK_LABELS.items():
         r = res[key]
         assert isinstance(r, dict)
-        print(
-            f"{label:<36} {'yes' if r['feasible'] else 'no':>8} "
-            f"{'yes' if r['verified'] else 'NO':>8} {r['decay_rate']:>17.6g}"
-        )
+        rate = r["decay_rate"]
+        rate_text = f"{rate:.6g}" if rate is not None else "-"
+        if not r["verified"]:
+            verdict = "no certificate"
+            failures.append(f"{label}: not verified ({r.get('status', 'no certificate')})")
+        elif r["meets_min_decay_rate"]:
+            verdict = f"met (>= {required:g})"
+        else:
+            verdict = f"NOT met: certified {rate:.4g} < required {required:g}"
+            failures.append(f"{label}: certified {rate:.4g} < required {required:g}")
+        print(f"{label:<40} {'yes' if r['verified'] else 'NO':>8} {rate_text:>11}  {verdict}")
     if args.json:
         Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(res, indent=2, default=float) + "\n")
-    if res["all_verified"]:
-        print("all checks verified (certificates checked with eigvalsh)")
+        Path(args.json).write_text(json.dumps(res, indent=2, allow_nan=False) + "\n")
+    if res["all_passed"]:
+        print(
+            "all certificates verified (eigvalsh): they hold for the linear models named, "
+            "not for the nonlinear switched robot"
+        )
         return 0
-    failed = [label for key, label in rows if not res[key]["verified"]]  # type: ignore[index]
-    print(f"omni-analysis: FAILED: not verified: {', '.join(failed)}", file=sys.stderr)
+    print("omni-analysis: FAILED: " + "; ".join(failures), file=sys.stderr)
     return 1
 
 

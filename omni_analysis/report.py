@@ -7,6 +7,7 @@ files into ``out`` only when all of them were made, so a failure leaves nothing 
 from __future__ import annotations
 
 import json
+import math
 import os
 import tempfile
 from collections.abc import Callable, Sequence
@@ -487,49 +488,95 @@ def stability_report(res: dict[str, Any]) -> str:
     ----------
     res : dict
         The output of :func:`omni_analysis.stability.stability_checks`.
+
+    Returns
+    -------
+    str
+        Markdown: what each certificate proves, the table, the grid map, the LQR by heading.
     """
-    env = res["rotating_envelope"]
+    grid = res["rotating_linearisation_grid"]
+    lqr = res["lqr_heading0_linearisation"]
     lines = [
-        "# Stability certificates (LMIs)",
+        "# Stability certificates of linear models (LMIs)",
         "",
         "Common quadratic Lyapunov functions found with cvxpy and Clarabel and checked "
         "independently with `numpy.linalg.eigvalsh`. Convention: " + res["convention"] + ".",
         "",
-        "| check | feasible | verified | certified common decay rate [1/s] |",
-        "|---|---|---|---:|",
+        "**Scope.** Every certificate below is a certificate of *linear models* of the robot "
+        "— LTI modes, or linearisations at grid points — and none is a certificate of the "
+        "nonlinear switched robot: not for rotation between grid points, not for other "
+        "headings, not for sliding wheels.",
+        "",
+        "| check | verified | certified common decay rate [1/s] |",
+        "|---|---|---:|",
     ]
     labels = {
-        "nonrotating_velocity": "non-rotating velocity dynamics, all modes",
-        "tracking_closed_loop": "LQR tracking (designed on the average model) × every mode",
-        "rotating_envelope": "rotating linearisations over the envelope (minimum)",
+        "nonrotating_velocity_modes": "non-rotating LTI velocity models, all modes",
+        "lqr_heading0_linearisation": "LQR (average model) × every mode, linearised at heading 0",
+        "rotating_linearisation_grid": "rotating linearisations at the grid points (minimum)",
     }
     for key, label in labels.items():
         r = res[key]
+        rate = r["decay_rate"]
         lines.append(
-            f"| {label} | {'yes' if r['feasible'] else 'no'} | "
-            f"{'**yes**' if r['verified'] else '**NO**'} | {r['decay_rate']:.6g} |"
+            f"| {label} | {'**yes**' if r['verified'] else '**NO**'} | "
+            + (f"{rate:.6g}" if rate is not None else "none verified")
+            + " |"
         )
+    lines += ["", "What each certificate proves:", ""]
+    for key, label in labels.items():
+        lines.append(f"- *{label}*: {res[key]['proves']}")
+    by_heading = lqr["closed_loop_abscissa_by_heading"]
+    unstable = [h for h in by_heading if h["max_abscissa"] >= 0]
     lines += [
         "",
-        f"Envelope: speeds up to {max(env['speeds']):.3g} m/s and rotation rates up to "
-        f"{max(env['omegas']):.3g} rad/s (what u_max = {env['u_max']:g} V allows the average "
-        f"model), {len(env['directions'])} travel directions at each point, all modes.",
+        "## The LQR gain at other headings",
         "",
-        "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.3g}" for v in env["speeds"]) + " |",
-        "|---|" + "---:|" * len(env["speeds"]),
+        "The gain feeds back the world-frame pose error, so the closed loop depends on the "
+        "heading. Largest spectral abscissa over the modes (linearised at rest about each "
+        "heading; > 0 means unstable there):",
+        "",
+        "| heading [rad] | " + " | ".join(f"{h['heading']:.3f}" for h in by_heading) + " |",
+        "|---|" + "---:|" * len(by_heading),
+        "| max Re λ [1/s] | " + " | ".join(f"{h['max_abscissa']:.3f}" for h in by_heading) + " |",
+        "",
+        (
+            f"It is unstable at {len(unstable)} of these {len(by_heading)} headings: the "
+            "certificate holds about heading 0 only, and both paper cases rotate through "
+            "many headings."
+            if unstable
+            else "It is stable at each of these headings (linearised), certified at 0 only."
+        ),
+        "",
+        "## The rotating linearisations, grid point by grid point",
+        "",
+        f"Speeds up to {max(grid['speeds']):.3g} m/s and rotation rates up to "
+        f"{max(grid['omegas']):.3g} rad/s (what u_max = {grid['u_max']:g} V allows the average "
+        f"model), {len(grid['directions'])} travel directions and every mode at each point, "
+        "each mode linearised about its own trim. Each cell is the common decay rate [1/s] of "
+        "one certificate for that point alone:",
+        "",
+        "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.3g}" for v in grid["speeds"]) + " |",
+        "|---|" + "---:|" * len(grid["speeds"]),
     ]
-    for w, row_, adm in zip(env["omegas"], env["map"], env["admissible"], strict=True):
+    for w, row_, adm in zip(grid["omegas"], grid["map"], grid["admissible"], strict=True):
         cells = [
-            f"{r:.3f}" + ("" if a else " (beyond u_max)") for r, a in zip(row_, adm, strict=True)
+            (f"{r:.3f}" if r is not None else "none") + ("" if a else " (beyond u_max)")
+            for r, a in zip(row_, adm, strict=True)
         ]
         lines.append(f"| {w:.3g} | " + " | ".join(cells) + " |")
-    none = all(r > 0 for row_ in env["map"] for r in row_)
+    every = all(r is not None for row_ in grid["map"] for r in row_)
     lines += [
         "",
-        "A common quadratic Lyapunov function exists at every point of the map"
-        + (" (no boundary inside it)." if none else "; it stops existing where the rate is −inf."),
+        (
+            "A common quadratic function was verified at every grid point."
+            if every
+            else "At the points marked *none* no common quadratic function was verified."
+        ),
         "",
-        f"Overall: **{'all checks verified' if res['all_verified'] else 'NOT all verified'}**.",
+        "Overall: **"
+        + ("all certificates verified" if res["all_verified"] else "NOT all verified")
+        + "**.",
     ]
     return "\n".join(lines)
 
@@ -554,10 +601,11 @@ SUMMARY_SCHEMA: dict[str, Any] = {
     "switches_per_turn": (dict, type(None)),
     "paper_statements": list,
     "stability": {
-        "nonrotating_velocity": dict,
-        "tracking_closed_loop": dict,
-        "rotating_envelope": dict,
+        "nonrotating_velocity_modes": dict,
+        "lqr_heading0_linearisation": dict,
+        "rotating_linearisation_grid": dict,
         "all_verified": bool,
+        "all_passed": bool,
     },
 }
 
@@ -594,6 +642,38 @@ def validate_summary(data: Any, schema: Any = None, path: str = "summary") -> No
         types = (*types, int)
     if not isinstance(data, types) or (isinstance(data, bool) and bool not in types):
         raise ValueError(f"{path} must be {' or '.join(t.__name__ for t in types)}")
+
+
+def strict_json(obj: Any) -> Any:
+    """``obj`` with every non-finite float replaced by ``null`` (strict JSON, RFC 8259).
+
+    In a dict, a key whose value was not finite gets a sibling ``"<key>_reason"`` saying what
+    it was (``"inf"``, ``"-inf"``, ``"nan"``), so that nothing is lost silently.
+
+    Parameters
+    ----------
+    obj : object
+        Nested dicts, lists, tuples, numbers and strings.
+
+    Returns
+    -------
+    object
+        The same structure, strict-JSON serialisable with ``allow_nan=False``.
+    """
+    if isinstance(obj, dict):
+        out: dict[str, Any] = {}
+        for k, v in obj.items():
+            if isinstance(v, float) and not math.isfinite(v):
+                out[k] = None
+                out.setdefault(f"{k}_reason", f"not finite: {v}")
+            else:
+                out[k] = strict_json(v)
+        return out
+    if isinstance(obj, (list, tuple)):
+        return [strict_json(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
 
 
 def _strip_timings(obj: Any) -> Any:
@@ -737,7 +817,7 @@ def write_reports(
         names.append(_write(tmp_dir / "stability.md", stability_report(stab)))
         names.append(_write(tmp_dir / "README.md", _index(params, studies, stab)))
         summary: dict[str, Any] = {
-            "schema": "omni_analysis.summary/1",
+            "schema": "omni_analysis.summary/2",
             "parameters": params.to_dict(),
             "model": model,
             "cases": {
@@ -763,9 +843,13 @@ def write_reports(
                 "convention": dwell.convention,
             },
         }
+        summary = strict_json(summary)
         validate_summary(summary)
         names.append(
-            _write(tmp_dir / "summary.json", json.dumps(summary, indent=2, default=float) + "\n")
+            _write(
+                tmp_dir / "summary.json",
+                json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n",
+            )
         )
         out_dir.mkdir(parents=True, exist_ok=True)
         (out_dir / "figures").mkdir(exist_ok=True)
@@ -792,9 +876,10 @@ def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dic
                 "- [switching.md](switching.md): switching frequency, modes, dwell times, "
                 "sliding; other switch-wheel mechanisms (Remark 1)",
                 "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
-                "- [stability.md](stability.md): LMI stability certificates — "
+                "- [stability.md](stability.md): LMI certificates of linear models of the "
+                "robot (not of the nonlinear switched robot) — "
                 + ("all verified" if stab["all_verified"] else "NOT all verified"),
-                "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/1`, "
+                "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
                 "keys "
                 "documented in `omni_analysis.report.SUMMARY_SCHEMA` and the project README)",
                 "",

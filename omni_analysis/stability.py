@@ -1,13 +1,18 @@
-"""Stability analyses of the robot: can the switching destabilise what the average model says?
+"""Stability certificates of linear models of the robot (LMIs, verified with ``eigvalsh``).
 
-Three checks, each certified by :mod:`omni_analysis.lmi` (common quadratic Lyapunov functions,
-verified with ``eigvalsh``):
+Three checks, each certified by :mod:`omni_analysis.lmi`. Every one is a certificate of
+*linear models* — none is a certificate of the nonlinear switched robot:
 
-- the non-rotating velocity subsystems of all contact modes (MODEL_NOTES §7);
-- the rotating linearisations over an operating envelope of speeds, directions and rotation
-  rates (a map of the common decay rate, and where a common function stops existing);
-- a tracking controller designed on the average model (LQR with :func:`control.lqr`) in
-  closed loop with every contact mode.
+- ``nonrotating_velocity_modes``: the ``2^N`` LTI velocity models with ``omega = 0``
+  (docs/model.md §7) share a quadratic Lyapunov function (arbitrary switching among those
+  linear models, while the robot does not rotate);
+- ``lqr_heading0_linearisation``: an LQR gain designed on the non-rotating average model, in
+  closed loop with each mode's model linearised at rest **about heading 0** (other headings are
+  reported, not certified: the same gain is unstable at some of them);
+- ``rotating_linearisation_grid``: at each point of a speed × rotation-rate grid, the modes'
+  velocity linearisations about their own trims (no common equilibrium) in a few travel
+  directions share a quadratic function — one ``P`` per grid point, nothing between points,
+  sliding excluded.
 """
 
 from __future__ import annotations
@@ -24,13 +29,16 @@ from .lmi import DecayRateResult, LyapunovCertificate, common_lyapunov, max_comm
 from .parameters import RobotParameters
 
 __all__ = [
+    "CHECKS",
+    "SCOPES",
     "EnvelopeMap",
-    "TrackingCheck",
+    "LQRHeading0Check",
     "default_envelope",
     "envelope_map",
+    "heading_abscissa",
+    "lqr_heading0_check",
     "nonrotating_check",
     "stability_checks",
-    "tracking_check",
 ]
 
 
@@ -47,6 +55,12 @@ def nonrotating_check(
         Relative tolerance of the rate.
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
+
+    Returns
+    -------
+    DecayRateResult
+        The largest verified common decay rate of the ``2^N`` LTI velocity models (a
+        certificate of those linear models while ``omega = 0``, not of the rotating robot).
     """
     mats = [nonrotating_lti(m, params).A for m in contact_modes(params)]
     return max_common_decay_rate(mats, tol=tol, solver=solver)
@@ -63,6 +77,11 @@ def default_envelope(params: RobotParameters, u_max: float) -> tuple[float, floa
         The robot.
     u_max : float
         Motor voltage limit [V].
+
+    Returns
+    -------
+    tuple of float
+        ``(speed [m/s], rotation rate [rad/s])``.
     """
     dirs = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
     per_speed = max(
@@ -137,7 +156,7 @@ def envelope_map(
     tol: float = 1e-3,
     solver: str = "CLARABEL",
 ) -> EnvelopeMap:
-    """Map the common decay rate of all modes' linearisations over speeds and rotation rates.
+    """Map the common decay rate of all modes' linearisations over a grid of speeds and rates.
 
     At each ``(speed, omega)`` the linearisations of every mode about ``V0 = (speed cos d,
     speed sin d, omega)`` for ``n_directions`` travel directions ``d`` form one set, and its
@@ -158,6 +177,12 @@ def envelope_map(
         Relative tolerance of each rate.
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
+
+    Returns
+    -------
+    EnvelopeMap
+        The verified rate at each grid point: a certificate of the linearisations at that
+        point (one ``P`` per point), nothing between points and nothing for sliding wheels.
     """
     if not (np.isfinite(u_max) and u_max > 0):
         raise ValueError(f"u_max must be finite and positive [V]; got {u_max!r}")
@@ -190,8 +215,11 @@ def envelope_map(
 
 
 @dataclass(frozen=True)
-class TrackingCheck:
-    """An LQR tracking controller of the average model, checked against every mode.
+class LQRHeading0Check:
+    """An LQR gain of the average model, certified with every mode linearised at heading 0.
+
+    A certificate of ``2^N`` linear closed loops at rest about heading 0 only: the same
+    gain can be unstable about other headings (:func:`heading_abscissa`).
 
     Attributes
     ----------
@@ -211,18 +239,20 @@ class TrackingCheck:
     closed_loop_abscissa: tuple[float, ...]
 
 
-def tracking_check(
+def lqr_heading0_check(
     params: RobotParameters,
     *,
     Q: np.ndarray | None = None,
     R: np.ndarray | None = None,
     solver: str = "CLARABEL",
-) -> TrackingCheck:
-    """Design LQR on the non-rotating average model and certify it with every contact mode.
+) -> LQRHeading0Check:
+    """Design LQR on the non-rotating average model; certify it with every mode at heading 0.
 
     The design model is the full non-rotating form of eq. (11) about heading 0 (states
     ``x, y, theta, vx, vy, omega``). Default weights (Bryson's rule): 1 cm, 1 cm, 0.02 rad,
-    0.05 m/s, 0.05 m/s, 0.2 rad/s and 12 V.
+    0.05 m/s, 0.05 m/s, 0.2 rad/s and 12 V. The certificate covers the linear closed loops
+    ``A_i - B_i K`` about heading 0 and nothing else; the gain is world-frame feedback, so at
+    other headings the loop differs (:func:`heading_abscissa` reports it).
 
     Parameters
     ----------
@@ -232,6 +262,11 @@ def tracking_check(
         LQR weights, (6, 6) and (N, N).
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
+
+    Returns
+    -------
+    LQRHeading0Check
+        The gain, its common certificate and decay rate, and each mode's spectral abscissa.
     """
     N = params.n_wheels
     if Q is None:
@@ -255,7 +290,96 @@ def tracking_check(
     cert = decay.certificate if decay.verified else common_lyapunov(closed, solver=solver)
     assert cert is not None
     absc = tuple(float(np.linalg.eigvals(A).real.max()) for A in closed)
-    return TrackingCheck(K, cert, decay, absc)
+    return LQRHeading0Check(K, cert, decay, absc)
+
+
+#: What each check proves, in the words that go into the JSON and the reports.
+SCOPES = {
+    "nonrotating_velocity_modes": (
+        "A common quadratic Lyapunov function of the 2^N LTI velocity models with omega = 0 "
+        "(docs/model.md §7): their velocities decay at this rate under arbitrary switching "
+        "among them. It covers the velocity dynamics while the robot does not rotate; it is "
+        "not a certificate of the rotating, sliding or nonlinear switched robot."
+    ),
+    "lqr_heading0_linearisation": (
+        "An LQR gain designed on the non-rotating average model, in closed loop with each "
+        "mode's pose-and-velocity model linearised at rest about heading 0: a common quadratic "
+        "Lyapunov function of those 2^N linear closed loops. It certifies nothing at other "
+        "headings (see closed_loop_abscissa_by_heading), while rotating, or for the nonlinear "
+        "robot."
+    ),
+    "rotating_linearisation_grid": (
+        "At each grid point (speed, rotation rate), a common quadratic Lyapunov function of "
+        "the 2^N modes' velocity linearisations about their own trims (no common equilibrium) "
+        "in the listed travel directions; one P per point, nothing proven between points or "
+        "for sliding wheels. The decay rate is the minimum over the admissible points."
+    ),
+}
+CHECKS = tuple(SCOPES)
+
+
+def heading_abscissa(
+    params: RobotParameters, K: np.ndarray, headings: Sequence[float] | np.ndarray
+) -> list[float]:
+    """Largest closed-loop spectral abscissa over the modes, per heading, of ``u = -K dx``.
+
+    The pose-and-velocity model linearised at rest about heading ``h`` is
+    :func:`nonrotating_lti` with ``form="full", heading=h``.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    K : ndarray, shape (N, 6)
+        State feedback on ``(x, y, theta, vx, vy, omega)`` deviations.
+    headings : sequence of float
+        Headings [rad].
+
+    Returns
+    -------
+    list of float
+        ``max_i max Re eig(A_i(h) - B_i K)`` [1/s] for each heading (> 0: unstable there).
+    """
+    out = []
+    for h in headings:
+        worst = -np.inf
+        for m in contact_modes(params):
+            sys = nonrotating_lti(m, params, form="full", heading=float(h))
+            closed = np.asarray(sys.A) - np.asarray(sys.B) @ K
+            worst = max(worst, float(np.linalg.eigvals(closed).real.max()))
+        out.append(worst)
+    return out
+
+
+def _check_entry(
+    key: str, res: DecayRateResult | None, rate: float, verified: bool, min_rate: float
+) -> dict[str, object]:
+    """One check's JSON entry: the certificate (verified) and the requirement (passed)."""
+    cert = res.certificate if res is not None else None
+    meets = bool(verified and rate >= min_rate)
+    entry: dict[str, object] = {
+        "proves": SCOPES[key],
+        "feasible": bool(cert is not None and cert.feasible) if res is not None else verified,
+        "verified": bool(verified),
+        "decay_rate": rate if verified else None,
+        "meets_min_decay_rate": meets,
+        "passed": meets,
+    }
+    if not verified:
+        entry["decay_rate_reason"] = "no certificate was verified"
+    if res is not None:
+        entry.update(
+            {
+                "upper_bound": res.upper_bound,
+                "status": cert.status if cert is not None else "no certificate",
+                "n_solves": res.n_solves,
+                "solve_time": res.solve_time,
+                "min_eig_P": cert.min_eig_P if cert is not None else None,
+                "max_eig_lmi": list(cert.max_eig_lmi) if cert is not None else None,
+                "balancing": cert.balancing.tolist() if cert is not None else None,
+            }
+        )
+    return entry
 
 
 def stability_checks(
@@ -268,21 +392,29 @@ def stability_checks(
 ) -> dict[str, object]:
     """Run the three checks and return a JSON-ready report (the ``omni-analysis lmi`` check).
 
-    A check passes (``"verified": true``) only when its certificate was verified
-    independently and its certified common decay rate is at least ``min_decay_rate``.
+    Each check is ``verified`` when its certificate was verified independently, and
+    ``passed`` when, in addition, its certified common decay rate is at least
+    ``min_decay_rate``. Every check certifies linear models only (see :data:`SCOPES`, copied
+    into each entry as ``"proves"``).
 
     Parameters
     ----------
     params : RobotParameters
         The robot.
     min_decay_rate : float
-        Smallest acceptable certified decay rate [1/s] (MODEL_NOTES §10 convention).
+        Smallest acceptable certified decay rate [1/s] (docs/model.md §10 convention).
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
     u_max : float
         Motor voltage limit of the operating envelope [V].
     envelope_points : int
         Grid points per axis of the envelope map.
+
+    Returns
+    -------
+    dict
+        Schema ``omni_analysis.lmi/2``: one entry per check (:data:`CHECKS`), and
+        ``all_verified`` / ``all_passed``. Strict JSON: unavailable numbers are ``null``.
     """
     if not np.isfinite(min_decay_rate):
         raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
@@ -293,7 +425,7 @@ def stability_checks(
     ):
         raise ValueError(f"envelope_points must be a positive integer; got {envelope_points!r}")
     nr = nonrotating_check(params, solver=solver)
-    tr = tracking_check(params, solver=solver)
+    tr = lqr_heading0_check(params, solver=solver)
     v_max, w_max = default_envelope(params, u_max)
     env = envelope_map(
         params,
@@ -302,53 +434,54 @@ def stability_checks(
         u_max=u_max,
         solver=solver,
     )
-
-    def decay_entry(res: DecayRateResult) -> dict[str, object]:
-        cert = res.certificate
-        return {
-            "feasible": bool(cert is not None and cert.feasible),
-            "verified": bool(res.verified and res.decay_rate >= min_decay_rate),
-            "decay_rate": res.decay_rate,
-            "upper_bound": res.upper_bound,
-            "status": cert.status if cert is not None else "no certificate",
-            "n_solves": res.n_solves,
-            "solve_time": res.solve_time,
-            "min_eig_P": cert.min_eig_P if cert is not None else None,
-            "max_eig_lmi": list(cert.max_eig_lmi) if cert is not None else None,
-        }
-
-    out: dict[str, object] = {
-        "schema": "omni_analysis.lmi/1",
-        "solver": solver,
-        "min_decay_rate": min_decay_rate,
-        "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
-        "nonrotating_velocity": decay_entry(nr),
-        "tracking_closed_loop": {
-            **decay_entry(tr.decay),
-            "verified": bool(
-                tr.certificate.verified
-                and tr.decay.verified
-                and tr.decay.decay_rate >= min_decay_rate
-            ),
-            "K": tr.K.tolist(),
-            "closed_loop_abscissa": list(tr.closed_loop_abscissa),
-        },
-        "rotating_envelope": {
-            "feasible": bool(np.all(np.isfinite(env.decay_rate[env.admissible]))),
-            "verified": bool(env.all_certified and env.min_decay_rate >= min_decay_rate),
-            "decay_rate": env.min_decay_rate,
+    headings = np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False)
+    lqr = _check_entry(
+        "lqr_heading0_linearisation",
+        tr.decay,
+        tr.decay.decay_rate,
+        bool(tr.certificate.verified and tr.decay.verified),
+        min_decay_rate,
+    )
+    lqr["K"] = tr.K.tolist()
+    lqr["closed_loop_abscissa"] = list(tr.closed_loop_abscissa)
+    lqr["closed_loop_abscissa_by_heading"] = [
+        {"heading": float(h), "max_abscissa": a}
+        for h, a in zip(headings, heading_abscissa(params, tr.K, headings), strict=True)
+    ]
+    grid = _check_entry(
+        "rotating_linearisation_grid",
+        None,
+        env.min_decay_rate,
+        env.all_certified,
+        min_decay_rate,
+    )
+    grid.update(
+        {
             "u_max": env.u_max,
             "speeds": env.speeds.tolist(),
             "omegas": env.omegas.tolist(),
             "directions": env.directions.tolist(),
-            "map": env.decay_rate.tolist(),
+            "map": [[r if np.isfinite(r) else None for r in row] for row in env.decay_rate],
             "admissible": env.admissible.tolist(),
-            "boundary": env.boundary(),
+            "boundary": [[v, w if np.isfinite(w) else None] for v, w in env.boundary()],
             "n_solves": env.n_solves,
-        },
-    }
-    out["all_verified"] = all(
-        bool(out[k]["verified"])  # type: ignore[index]
-        for k in ("nonrotating_velocity", "tracking_closed_loop", "rotating_envelope")
+        }
     )
+    out: dict[str, object] = {
+        "schema": "omni_analysis.lmi/2",
+        "solver": solver,
+        "min_decay_rate": min_decay_rate,
+        "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
+        "scope": (
+            "Certificates of linear models of the robot (LTI modes, linearisations at grid "
+            "points); none of them is a certificate of the nonlinear switched robot."
+        ),
+        "nonrotating_velocity_modes": _check_entry(
+            "nonrotating_velocity_modes", nr, nr.decay_rate, nr.verified, min_decay_rate
+        ),
+        "lqr_heading0_linearisation": lqr,
+        "rotating_linearisation_grid": grid,
+    }
+    out["all_verified"] = all(bool(out[k]["verified"]) for k in CHECKS)  # type: ignore[index]
+    out["all_passed"] = all(bool(out[k]["passed"]) for k in CHECKS)  # type: ignore[index]
     return out

@@ -15,7 +15,7 @@ def test_report_end_to_end(tmp_path, capsys):
     assert "| `p0` | n² I0 / R² | 2.425 | kg |" in text
     assert text.count("\n| ") >= 8 + 11
     data = json.loads((out / "summary.json").read_text())
-    assert data["schema"] == "omni_analysis.summary/1"
+    assert data["schema"] == "omni_analysis.summary/2"
     assert len(data["model"]["modes"]) == 9
     assert set(data["cases"]) == {"1", "2"}
     for case in data["cases"].values():

@@ -10,10 +10,12 @@ from omni_analysis.cli import main
 from omni_analysis.linearization import linearize_mode, nonrotating_lti, trim_input
 from omni_analysis.lmi import verify_certificate
 from omni_analysis.stability import (
+    CHECKS,
     default_envelope,
     envelope_map,
+    heading_abscissa,
+    lqr_heading0_check,
     nonrotating_check,
-    tracking_check,
 )
 
 P = RobotParameters.paper()
@@ -32,13 +34,13 @@ def test_nonrotating_modes_share_a_quadratic_lyapunov_function():
 
 
 def test_tracking_controller_certified_across_modes():
-    tc = tracking_check(P)
+    tc = lqr_heading0_check(P)
     assert tc.K.shape == (3, 6)
     assert all(a < 0 for a in tc.closed_loop_abscissa)
     assert tc.certificate.verified and tc.decay.verified
     assert tc.decay.decay_rate <= -max(tc.closed_loop_abscissa) + 1e-9
     with pytest.raises(ValueError, match=r"Q has the wrong shape; expected \(6, 6\)"):
-        tracking_check(P, Q=np.eye(3))
+        lqr_heading0_check(P, Q=np.eye(3))
 
 
 def test_envelope_map_small_grid():
@@ -74,21 +76,51 @@ def test_lmi_command_passes_and_writes_json(tmp_path, capsys):
     out = tmp_path / "lmi.json"
     assert main(["lmi", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
-    for key in ("nonrotating_velocity", "tracking_closed_loop", "rotating_envelope"):
-        assert {"feasible", "verified", "decay_rate"} <= set(data[key])
-        assert data[key]["verified"] is True
-    assert data["all_verified"] is True
-    assert "all checks verified" in capsys.readouterr().out
+    for key in CHECKS:
+        assert {"feasible", "verified", "decay_rate", "passed", "proves"} <= set(data[key])
+        assert data[key]["verified"] is True and data[key]["passed"] is True
+        assert "not" in data[key]["proves"]  # each says what it does not prove
+    assert data["all_verified"] is True and data["all_passed"] is True
+    out = capsys.readouterr().out
+    assert "all certificates verified" in out and "not for the nonlinear switched robot" in out
 
 
 def test_lmi_command_fails_when_a_rate_is_not_certified(tmp_path, capsys):
     out = tmp_path / "lmi.json"
     assert main(["lmi", "--json", str(out), "--min-decay-rate", "13.5"]) == 1
-    err = capsys.readouterr().err
-    assert "FAILED" in err and "LQR" in err
+    captured = capsys.readouterr()
+    assert "FAILED" in captured.err and "LQR" in captured.err
+    assert "certified 4.986 < required 13.5" in captured.err
     data = json.loads(out.read_text())
-    assert data["all_verified"] is False
-    assert data["nonrotating_velocity"]["verified"] is True  # 14.08 >= 13.5
+    # the certificates stay verified; the requirement is reported separately
+    assert data["all_verified"] is True and data["all_passed"] is False
+    lqr = data["lqr_heading0_linearisation"]
+    assert lqr["verified"] is True and lqr["passed"] is False
+    assert data["nonrotating_velocity_modes"]["passed"] is True  # 14.08 >= 13.5
+
+
+def test_lqr_certificate_is_about_heading_0_only():
+    """Regression (issue 8, 1.5): the same gain is unstable about headings pi/2 and pi."""
+    tc = lqr_heading0_check(P)
+    a0, a_half, a_pi = heading_abscissa(P, tc.K, [0.0, np.pi / 2, np.pi])
+    assert a0 < 0 and a_half > 0 and a_pi > 0
+    np.testing.assert_allclose(a0, max(tc.closed_loop_abscissa), rtol=1e-9)
+    # independently: heading h rotates the position rows of A
+    m = contact_modes(P)[0]
+    sys0 = nonrotating_lti(m, P, form="full")
+    A = np.array(sys0.A)
+    c, s_ = np.cos(np.pi), np.sin(np.pi)
+    A[:2, 3:5] = [[c, -s_], [s_, c]]
+    closed = A - np.array(sys0.B) @ tc.K
+    assert np.linalg.eigvals(closed).real.max() <= a_pi + 1e-12
+
+
+def test_lmi_json_is_strict_and_says_what_is_proven(tmp_path):
+    out = tmp_path / "lmi.json"
+    main(["lmi", "--json", str(out)])
+    text = out.read_text()
+    json.loads(text, parse_constant=lambda c: pytest.fail(f"non-strict JSON constant {c}"))
+    assert "none of them is a certificate of the nonlinear switched robot" in text
 
 
 def test_lmi_command_bad_parameters(tmp_path, capsys):

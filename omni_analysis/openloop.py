@@ -233,6 +233,38 @@ class StatementCheck:
     verdict: str
 
 
+def _modes_statement(
+    params: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
+) -> StatementCheck:
+    """ "Not all modes always appear": a general claim, proven by a simulated witness.
+
+    Steady translation along the normal of the last wheel leaves that wheel's shaft at rest,
+    so at most half of the ``2^N`` modes can appear; the witness is simulated for 10 s.
+    """
+    n_modes = 2**params.n_wheels
+    psi = params.psi[-1]
+    speed = 0.2
+    witness = open_loop_study(
+        params,
+        LineReference(
+            (1.0, 0.0, 0.0),
+            (-speed * math.sin(psi), speed * math.cos(psi), 0.0),
+            name=f"translation along wheel {params.n_wheels}'s normal",
+        ),
+        t_final=10.0,
+    )
+    seen = sorted(k for k in witness.mode_occupancy if k > 0)
+    modes1 = sorted(k for k in case1.mode_occupancy if k > 0)
+    modes2 = sorted(k for k in case2.mode_occupancy if k > 0)
+    return StatementCheck(
+        f"II-B: not all of the {n_modes} contact modes always appear in the robot motion",
+        f"witness: steady translation at {speed:g} m/s along wheel {params.n_wheels}'s normal "
+        f"for 10 s visits {len(seen)} of {n_modes} modes ({', '.join(map(str, seen))}); the "
+        f"paper's cases visit {len(modes1)} (case 1) and {len(modes2)} (case 2) of {n_modes}",
+        _verdict(len(seen) < n_modes),
+    )
+
+
 def check_paper_statements(
     params: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
 ) -> tuple[StatementCheck, ...]:
@@ -296,17 +328,7 @@ def check_paper_statements(
             _verdict(n_slide == 0),
         )
     )
-    modes1 = sorted(k for k in case1.mode_occupancy if k > 0)
-    modes2 = sorted(k for k in case2.mode_occupancy if k > 0)
-    n_modes = 2**params.n_wheels
-    out.append(
-        StatementCheck(
-            "II-B: not all of the eight contact modes always appear in the robot motion",
-            f"modes visited: case 1 {len(modes1)} of {n_modes}, case 2 {len(modes2)} of {n_modes} "
-            "(true in general, but in both of the paper's cases every mode appears)",
-            "holds" if len(modes1) < n_modes or len(modes2) < n_modes else "qualified",
-        )
-    )
+    out.append(_modes_statement(params, case1, case2))
     circle = open_loop_study(
         params,
         CircleReference(

@@ -227,7 +227,7 @@ def open_loop_report(
         lambda s: _vec(1e3 * s.velocity_ripple_max, "{:.1f}"),
     )
     row(
-        "time in modes 1–8 [%]",
+        f"time in modes 1–{2**d.params.n_wheels} [%]",
         lambda s: ", ".join(
             f"{100 * s.mode_occupancy.get(k, 0.0):.0f}" for k in range(1, 2**d.params.n_wheels + 1)
         ),
@@ -329,8 +329,7 @@ def switching_report(
     )
     lines += [
         "",
-        "Every Table I mode appears in both cases (the paper notes that not all modes need to; "
-        "here they all do, with the wheels starting at φ = 0).",
+        _modes_sentence(analyses, n_modes),
         "",
         "## How the rate scales with speed and rotation rate",
         "",
@@ -479,6 +478,29 @@ def perturbation_report(
     for key, rel in figures.items():
         lines += ["", f"## Figure, {studies[key].name}", "", f"![g(t), {key}]({rel})"]
     return "\n".join(lines)
+
+
+def _modes_sentence(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> str:
+    """A sentence on the modes visited that follows the data (all, or which are missing)."""
+    parts = []
+    for key, a in analyses.items():
+        seen = {m for m in a.modes_visited if m > 0}
+        missing = sorted(set(range(1, n_modes + 1)) - seen)
+        parts.append(
+            f"case {key}: all {n_modes}"
+            if not missing
+            else f"case {key}: {len(seen)} of {n_modes} (never {', '.join(map(str, missing))})"
+        )
+    every = all(
+        {m for m in a.modes_visited if m > 0} == set(range(1, n_modes + 1))
+        for a in analyses.values()
+    )
+    tail = (
+        "every mode appears here, although the paper rightly notes that not all need to"
+        if every
+        else "not every mode appears, as the paper notes can happen"
+    )
+    return f"Table I modes visited — {'; '.join(parts)}: {tail}."
 
 
 def stability_report(res: dict[str, Any]) -> str:

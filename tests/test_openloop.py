@@ -59,6 +59,18 @@ def test_statement_checks_follow_the_numbers(studies):
     assert checks[0].verdict == ("holds" if better else "does not hold")
     sliding = len(c1.detailed.sliding) + len(c2.detailed.sliding)
     assert checks[3].verdict == ("holds" if sliding == 0 else "does not hold")
+    # regression (issue 8, 1.6): a general claim, proven by a witness, not by the two cases
+    assert checks[4].verdict == "holds" and "witness" in checks[4].measured
+
+
+def test_translation_along_a_wheel_normal_visits_half_the_modes():
+    """The witness of "not all modes always appear", checked independently: wheel 3
+    (psi = 0) does not turn when the robot translates along y, so its contact never changes."""
+    st = open_loop_study(P, LineReference((1.0, 0.0, 0.0), (0.0, 0.2, 0.0)), t_final=10.0)
+    visited = {k for k in st.mode_occupancy if k > 0}
+    assert len(visited) == 4
+    assert np.ptp(st.detailed.states[8]) < 1e-9  # phi3 stays put
+    assert len({m % 2 for m in visited}) == 1  # b3 (mode = 1 + 4 b1 + 2 b2 + b3) is fixed
 
 
 def test_steady_translation_does_not_rotate():

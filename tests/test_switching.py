@@ -63,3 +63,30 @@ def test_rate_map_scaling():
     # L_a * 8 rad/s = 2 m/s exceeds both speeds: translation adds nothing on average
     np.testing.assert_allclose(r[2, 1:], r[2, 0], rtol=1e-9)
     assert r[1, 2] < r[0, 2] + r[1, 0]
+
+
+def test_switching_report_sentences_follow_the_data():
+    """Regression (issue 8, 1.7): with a 2 m wheel Case 1 visits only some modes, and the
+    report said "here they all do"; with four wheels the labels follow 2^N."""
+    from omni_analysis.lmi import minimum_dwell_time
+    from omni_analysis.openloop import open_loop_study
+    from omni_analysis.report import open_loop_report, switching_report
+    from omni_analysis.switching import switching_analysis
+
+    p = RobotParameters.paper(R=2.0)
+    study = open_loop_study(p, 1, t_final=10.0)
+    analysis = switching_analysis(study)
+    seen = {m for m in analysis.modes_visited if m > 0}
+    assert len(seen) < 8
+    dwell = minimum_dwell_time([-np.eye(2)])
+    text = switching_report({"1": analysis}, None, dwell, {"1": {}})
+    missing = sorted(set(range(1, 9)) - seen)
+    assert f"{len(seen)} of 8 (never {', '.join(map(str, missing))})" in text
+    assert "they all do" not in text and "every mode appears here" not in text
+
+    p4 = RobotParameters.paper(psi=(0.0, np.pi / 2, np.pi, 3 * np.pi / 2))
+    study4 = open_loop_study(p4, 1, t_final=3.0)
+    text4 = open_loop_report({"1": study4}, (), {"1": {}})
+    assert "time in modes 1–16 [%]" in text4 and "1–8" not in text4
+    text4s = switching_report({"1": switching_analysis(study4)}, None, dwell, {"1": {}})
+    assert "of 16" in text4s and "of 8" not in text4s

@@ -21,6 +21,7 @@ import numpy as np
 from .parameters import RobotParameters
 
 __all__ = [
+    "MAX_SHAFT_ANGLE",
     "ContactMode",
     "contact_mode",
     "contact_modes",
@@ -29,6 +30,39 @@ __all__ = [
     "sector_index",
     "switching_angle",
 ]
+
+
+#: Largest shaft angle magnitude [rad] the contact law accepts. A double near 1e9 rad is
+#: resolved to 1.2e-7 rad, still far below a sector width; near 1e15 rad the resolution is
+#: 0.125 rad and the sector is meaningless. Reduce larger angles modulo a full turn first.
+MAX_SHAFT_ANGLE = 1e9
+
+
+def check_shaft_angles(phi: float | np.ndarray | list[float], name: str = "phi") -> np.ndarray:
+    """Shaft angles as a float array: finite and within ``MAX_SHAFT_ANGLE``, else ValueError.
+
+    Parameters
+    ----------
+    phi : float or array_like
+        Wheel shaft angle(s) [rad].
+    name : str
+        What to call them in the error message.
+
+    Returns
+    -------
+    ndarray
+        ``phi`` as floats, same shape.
+    """
+    arr = np.asarray(phi, dtype=float)
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"wheel angles {name} must be finite [rad]; got {arr.tolist()}")
+    if arr.size and float(np.max(np.abs(arr))) > MAX_SHAFT_ANGLE:
+        raise ValueError(
+            f"wheel angles {name} must satisfy abs({name}) <= {MAX_SHAFT_ANGLE:g} rad (a double "
+            "loses the sector resolution beyond); reduce them modulo 2*pi first; got a maximum "
+            f"of {float(np.max(np.abs(arr))):.3g} rad"
+        )
+    return arr
 
 
 @dataclass(frozen=True)
@@ -147,7 +181,7 @@ def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray
     ``(k + 1/2) * w`` (:func:`switching_angle`), and the sector is decided by exact comparison
     with them, so an angle equal to a switching angle belongs to the sector below it (the
     paper's closed right end) and the next float above it to the sector above. Non-finite
-    angles raise ``ValueError``.
+    angles and angles beyond ``MAX_SHAFT_ANGLE`` raise ``ValueError``.
 
     Parameters
     ----------
@@ -156,15 +190,18 @@ def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray
     params : RobotParameters
         Supplies ``switches_per_turn``.
 
+    Returns
+    -------
+    ndarray of int64
+        The sector numbers, with the shape of ``phi``.
+
     Examples
     --------
     >>> p = RobotParameters.paper()
     >>> sector_index([0.0, np.pi / 8, 0.5, -0.5], p).tolist()
     [0, 0, 1, -1]
     """
-    phi_arr = np.asarray(phi, dtype=float)
-    if not np.all(np.isfinite(phi_arr)):
-        raise ValueError("wheel angles phi must be finite [rad]")
+    phi_arr = check_shaft_angles(phi)
     w = params.sector_width
     s = np.ceil(phi_arr / w - 0.5)
     # One correction each way makes the float comparison with the boundaries exact.

@@ -19,7 +19,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["RobotParameters", "speed_constant_to_back_emf"]
+__all__ = ["MAX_WHEELS", "RobotParameters", "speed_constant_to_back_emf"]
+
+#: Most wheels a robot may have: the toolbox builds the ``2**N`` contact modes (Table I) in
+#: many places, and 2**12 = 4096 modes is the largest table that stays quick to build.
+MAX_WHEELS = 12
+#: A kinematic matrix ``J_M`` whose smallest singular value is below this fraction of its
+#: largest, in any contact mode, counts as singular (the wheels cannot drive the robot there).
+_MIN_RELATIVE_SINGULAR_VALUE = 1e-8
 
 #: Scalar fields of :class:`RobotParameters`, in the paper's order.
 SCALAR_FIELDS: tuple[str, ...] = (
@@ -151,17 +158,15 @@ class RobotParameters:
                 f"parameter psi must be a 1-D sequence of at least 3 wheel angles [rad]; "
                 f"got {self.psi!r}"
             )
+        if len(psi) > MAX_WHEELS:
+            raise ValueError(
+                f"parameter psi: at most {MAX_WHEELS} wheels are supported (the toolbox builds "
+                f"all 2**N contact modes); got {len(psi)}"
+            )
         if not all(math.isfinite(a) for a in psi):
             raise ValueError(f"parameter psi must hold finite angles [rad]; got {self.psi!r}")
         object.__setattr__(self, "psi", psi)
-        J = np.column_stack(
-            [np.cos(psi), np.sin(psi), np.full(len(psi), 0.5 * (self.D_in + self.D_out))]
-        )
-        if np.linalg.matrix_rank(J) < 3:
-            raise ValueError(
-                "parameter psi: the wheels cannot drive all three velocity components "
-                f"(the kinematic matrix J_M has rank < 3); got psi={self.psi!r}"
-            )
+        self._check_kinematics(psi)
         spt = self.switches_per_turn
         if isinstance(spt, bool) or not isinstance(spt, (int, np.integer)) or spt < 2 or spt % 2:
             raise ValueError(
@@ -169,6 +174,32 @@ class RobotParameters:
                 f"(alternating inner/outer sectors); got {spt!r}"
             )
         object.__setattr__(self, "switches_per_turn", int(spt))
+
+    def _check_kinematics(self, psi: tuple[float, ...]) -> None:
+        """``J_M`` must have full rank 3 in every contact mode and at the average radius."""
+        N = len(psi)
+        bits = (np.arange(2**N)[:, None] >> np.arange(N - 1, -1, -1)[None, :]) & 1
+        radii = np.vstack(
+            [
+                np.where(bits == 1, self.D_out, self.D_in),
+                np.full((1, N), 0.5 * (self.D_in + self.D_out)),
+            ]
+        )
+        J = np.empty((radii.shape[0], N, 3))
+        J[:, :, 0] = np.cos(psi)
+        J[:, :, 1] = np.sin(psi)
+        J[:, :, 2] = radii
+        sv = np.linalg.svd(J, compute_uv=False)
+        bad = np.nonzero(sv[:, -1] < _MIN_RELATIVE_SINGULAR_VALUE * sv[:, 0])[0]
+        if bad.size:
+            k = int(bad[0])
+            where = "at the average radius" if k == 2**N else f"in contact mode {k + 1}"
+            raise ValueError(
+                "parameter psi: the wheels cannot drive all three velocity components "
+                f"{where} (the kinematic matrix J_M with radii {radii[k].tolist()} m is "
+                f"singular, rank < 3); got psi={self.psi!r}, D_in={self.D_in!r}, "
+                f"D_out={self.D_out!r}"
+            )
 
     # ------------------------------------------------------------------ constructors
     @classmethod

@@ -44,7 +44,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from . import _dop853 as rk
-from .contact import ContactMode, contact_mode, mode_index, sector_index
+from .contact import ContactMode, check_shaft_angles, contact_mode, mode_index, sector_index
 from .dynamics import moving_frame_from_jacobian, moving_frame_matrices, wheel_jacobian
 from .inputs import InputSignal, as_input_signal
 from .parameters import RobotParameters
@@ -341,14 +341,14 @@ def _initial_state(
             )
         if not np.all(np.isfinite(x0)):
             raise ValueError("initial_state must be finite")
+        check_shaft_angles(x0[6:], "initial_state[6:]")
         return x0.copy()
     phi = np.zeros(N) if wheel_angles is None else np.asarray(wheel_angles, dtype=float)
     if phi.shape != (N,):
         raise ValueError(
             f"wheel_angles has the wrong shape; expected ({N},) instead of {phi.shape}"
         )
-    if not np.all(np.isfinite(phi)):
-        raise ValueError("wheel_angles must be finite [rad]")
+    check_shaft_angles(phi, "wheel_angles")
     if signal.reference is not None:
         return signal.reference.initial_state(phi)
     return np.concatenate([np.zeros(6), phi])

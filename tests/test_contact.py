@@ -15,6 +15,7 @@ from omni_analysis import (
     sector_index,
     switching_angle,
 )
+from omni_analysis.contact import MAX_SHAFT_ANGLE
 
 P = RobotParameters.paper()
 IN, OUT = P.D_in, P.D_out
@@ -140,3 +141,23 @@ def test_bad_inputs():
         contact_modes({"m": 1})  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="side must be -1 or"):
         switching_angle(0, 0, P)
+
+
+@pytest.mark.parametrize("phi", [1e300, -1e16, 2e9, [0.0, 1e12]])
+def test_huge_shaft_angles_rejected(phi):
+    """Regression (issue 8, 2): sector_index(1e300) overflowed int64; beyond ~1e15 rad a
+    double cannot resolve the sector at all."""
+    p = RobotParameters.paper()
+    with pytest.raises(ValueError, match="reduce them modulo 2\\*pi"):
+        sector_index(phi, p)
+    with pytest.raises(ValueError, match="reduce them modulo"):
+        contact_radius(phi, p)
+
+
+def test_largest_accepted_shaft_angle_is_resolved():
+    p = RobotParameters.paper()
+    w = p.sector_width
+    phi = MAX_SHAFT_ANGLE
+    s = int(sector_index(phi, p))
+    assert (s - 0.5) * w < phi <= (s + 0.5) * w
+    assert np.spacing(phi) < 1e-6 * w

@@ -1,6 +1,7 @@
 """RobotParameters: the paper's values, derived constants, validation."""
 
 import dataclasses
+import json
 import math
 
 import numpy as np
@@ -8,7 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from omni_analysis import RobotParameters, speed_constant_to_back_emf
-from omni_analysis.parameters import SCALAR_FIELDS
+from omni_analysis.parameters import MAX_WHEELS, SCALAR_FIELDS
 
 
 def test_paper_values_and_kb_conversion():
@@ -75,6 +76,34 @@ def test_din_not_below_dout_rejected(d_in, d_out):
 def test_bad_geometry_rejected(psi, match):
     with pytest.raises(ValueError, match=match):
         RobotParameters.paper(psi=psi)
+
+
+def test_design_singular_in_one_mode_is_rejected():
+    """Regression (issue 8, 2): psi = 0, 60, 120 deg is fine at the average radius but J_M is
+    singular in mode 3 when D_out = 2 D_in: L = (0.2, 0.4, 0.2) = 0.2 cos psi + 0.346 sin psi."""
+    psi = tuple(np.radians([0.0, 60.0, 120.0]))
+    J = np.column_stack([np.cos(psi), np.sin(psi), [0.2, 0.4, 0.2]])
+    assert abs(np.linalg.det(J)) < 1e-15  # independently: singular
+    with pytest.raises(ValueError, match=r"in contact mode 3 .* singular, rank < 3"):
+        RobotParameters.paper(psi=psi, D_in=0.2, D_out=0.4)
+    RobotParameters.paper(psi=psi, D_in=0.2, D_out=0.3)  # nonsingular in every mode
+
+
+@pytest.mark.parametrize("n_wheels", [MAX_WHEELS + 1, 30, 1000])
+def test_too_many_wheels_rejected_quickly(n_wheels, tmp_path):
+    """Regression (issue 8, 2): 30 or 1000 wheels built 2**N modes forever."""
+    psi = np.linspace(0.0, 2 * np.pi, n_wheels, endpoint=False).tolist()
+    with pytest.raises(ValueError, match=f"at most {MAX_WHEELS} wheels"):
+        RobotParameters.paper(psi=psi)
+    f = tmp_path / "robot.json"
+    f.write_text(json.dumps({**RobotParameters.paper().to_dict(), "psi": psi}))
+    with pytest.raises(ValueError, match=f"at most {MAX_WHEELS} wheels"):
+        RobotParameters.from_file(f)
+
+
+def test_twelve_wheels_accepted():
+    p = RobotParameters.paper(psi=np.linspace(0.0, 2 * np.pi, MAX_WHEELS, endpoint=False))
+    assert p.n_wheels == MAX_WHEELS
 
 
 @pytest.mark.parametrize("spt", [0, 3, 7, -8, 2.5, True])

@@ -38,6 +38,7 @@ import itertools
 import math
 from collections import deque
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -58,7 +59,7 @@ class SimulationError(RuntimeError):
 
 
 class ZenoError(SimulationError):
-    """Too many events in too short a time without sliding (a Zeno-like pile-up)."""
+    """Too many events in too short a time (a Zeno-like pile-up)."""
 
 
 _UP, _LO, _EXIT_LO, _EXIT_UP = range(4)
@@ -67,6 +68,12 @@ _SAMPLES = np.linspace(0.0, 1.0, 33)[1:]
 # step shorter (saves the rejected step that nearly every event caused; measured best of
 # 1, 0.5, 0.35, 0.25, 0.15 by right-hand-side evaluations on the paper's cases).
 _RESTART_FACTOR = 0.35
+# One-sided limits of the input at a declared breakpoint are taken this fraction of the
+# neighbouring interval away from it (a jump computed in floating point may sit an ulp off).
+_LIMIT_NUDGE = 1e-9
+# A shaft rate toward a surface within this fraction of |d.v| + D_out |omega| is round-off: the
+# wheel touches the surface at its turning point.
+_TOUCH_TOL = 1e-10
 
 
 class _Plant:
@@ -382,9 +389,11 @@ def simulate(
     rtol: float = 1e-9,
     atol: float = 1e-11,
     max_step: float = math.inf,
-    max_steps: int = 2_000_000,
+    max_steps: int = 500_000,
+    max_events: int = 100_000,
     zeno_events: int = 200,
     zeno_window: float = 1e-9,
+    breakpoints: Sequence[float] | np.ndarray | None = None,
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
@@ -428,10 +437,20 @@ def simulate(
     max_step : float
         Largest step [s].
     max_steps : int
-        Step budget; exceeding it raises :class:`SimulationError`.
+        Work budget: integrator steps (accepted and rejected, each 12 right-hand-side
+        evaluations); exceeding it raises :class:`SimulationError` with the time reached. The
+        default, about 3 minutes of work at most, is 250 times what the paper's 30 s cases
+        need. Counts work, not wall-clock time, so results never depend on machine speed.
+    max_events : int
+        Event budget (switches, slide starts and ends); exceeding it raises
+        :class:`SimulationError`. The paper's cases have about 300.
     zeno_events, zeno_window : int, float
         Raise :class:`ZenoError` when ``zeno_events`` events fall within ``zeno_window``
         seconds.
+    breakpoints : array_like, optional
+        Times [s] at which the input is discontinuous (PWM edges, steps): the integrator
+        steps onto each one and restarts there with ``u(t_b)``, instead of hunting the jump
+        with rejected steps. Times outside ``(0, t_final)`` are ignored.
 
     Returns
     -------
@@ -456,52 +475,79 @@ def simulate(
         raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
     if sliding not in ("equivalent", "filippov"):
         raise ValueError(f"sliding must be 'equivalent' or 'filippov'; got {sliding!r}")
-    rtol = _positive("rtol", rtol)
-    atol = _positive("atol", atol)
-    if rtol < 1e-14:
+    settings = _Settings(
+        t_final=t_final,
+        reset=reset,
+        rtol=_positive("rtol", rtol),
+        atol=_positive("atol", atol),
+        max_step=float(max_step),
+        max_steps=_count("max_steps", max_steps, 1),
+        max_events=_count("max_events", max_events, 1),
+        zeno_events=_count("zeno_events", zeno_events, 2),
+        zeno_window=_positive("zeno_window", zeno_window),
+    )
+    if settings.rtol < 1e-14:
         raise ValueError(f"rtol must be at least 1e-14 (double precision); got {rtol!r}")
-    max_step = float(max_step)
-    if not max_step > 0.0:
+    if not settings.max_step > 0.0:
         raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
-    if isinstance(max_steps, bool) or not isinstance(max_steps, (int, np.integer)) or max_steps < 1:
-        raise ValueError(f"max_steps must be a positive integer; got {max_steps!r}")
-    if (
-        isinstance(zeno_events, bool)
-        or not isinstance(zeno_events, (int, np.integer))
-        or zeno_events < 2
-    ):
-        raise ValueError(f"zeno_events must be an integer >= 2; got {zeno_events!r}")
-    zeno_window = _positive("zeno_window", zeno_window)
-    tp: np.ndarray | None = None
-    if timepts is not None:
-        tp = np.asarray(timepts, dtype=float)
-        if tp.ndim != 1 or tp.size == 0:
-            raise ValueError("timepts must be a non-empty 1-D array of times [s]")
-        if not np.all(np.isfinite(tp)) or np.any(np.diff(tp) <= 0):
-            raise ValueError("timepts must be finite and strictly increasing [s]")
-        if tp[0] < 0.0 or tp[-1] > t_final:
-            raise ValueError(f"timepts must lie in [0, t_final] = [0, {t_final:g}] s")
+    tp = _check_timepts(timepts, t_final)
     plant = _Plant(params)
     signal = as_input_signal(inputs, params, t_final, tp)
     x0 = _initial_state(plant, signal, wheel_angles, initial_state)
     label, system = _resolve_model(model, plant, x0, sliding)
-    sim = _Integrator(
-        plant,
-        system,
-        signal,
-        x0,
-        t_final,
-        reset,
-        tp,
-        rtol,
-        atol,
-        max_step,
-        int(max_steps),
-        int(zeno_events),
-        zeno_window,
-    )
+    sim = _Integrator(plant, system, signal, x0, settings, tp, _check_breakpoints(breakpoints))
     sim.run()
     return sim.result(label)
+
+
+@dataclass(frozen=True)
+class _Settings:
+    """The validated options of one simulation."""
+
+    t_final: float
+    reset: str
+    rtol: float
+    atol: float
+    max_step: float
+    max_steps: int
+    max_events: int
+    zeno_events: int
+    zeno_window: float
+
+
+def _count(name: str, value: int, least: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        raise ValueError(f"{name} must be an integer >= {least}; got {value!r}")
+    return int(value)
+
+
+def _check_timepts(
+    timepts: Sequence[float] | np.ndarray | None, t_final: float
+) -> np.ndarray | None:
+    if timepts is None:
+        return None
+    tp = np.asarray(timepts, dtype=float)
+    if tp.ndim != 1 or tp.size == 0:
+        raise ValueError("timepts must be a non-empty 1-D array of times [s]")
+    if not np.all(np.isfinite(tp)) or np.any(np.diff(tp) <= 0):
+        raise ValueError("timepts must be finite and strictly increasing [s]")
+    if tp[0] < 0.0 or tp[-1] > t_final:
+        raise ValueError(f"timepts must lie in [0, t_final] = [0, {t_final:g}] s")
+    return tp
+
+
+def _check_breakpoints(breakpoints: Sequence[float] | np.ndarray | None) -> np.ndarray:
+    if breakpoints is None:
+        return np.zeros(0)
+    try:
+        bp = np.asarray(breakpoints, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"breakpoints must be a 1-D array of times [s]; got {breakpoints!r}"
+        ) from exc
+    if not np.all(np.isfinite(bp)):
+        raise ValueError("breakpoints must be finite times [s]")
+    return bp
 
 
 class _Integrator:
@@ -513,23 +559,18 @@ class _Integrator:
         system: _Hybrid | _FixedModel,
         signal: InputSignal,
         x0: np.ndarray,
-        t_final: float,
-        reset: str,
+        settings: _Settings,
         timepts: np.ndarray | None,
-        rtol: float,
-        atol: float,
-        max_step: float,
-        max_steps: int,
-        zeno_events: int,
-        zeno_window: float,
+        breakpoints: np.ndarray,
     ) -> None:
         self.plant, self.sys, self.signal = plant, system, signal
         self.sliding_model = system.sliding_model if isinstance(system, _Hybrid) else "equivalent"
-        self.t_final, self.reset, self.timepts = t_final, reset, timepts
-        self.rtol, self.atol, self.max_step = rtol, atol, max_step
-        self.max_steps = max_steps
-        self.zeno: deque[float] = deque(maxlen=zeno_events)
-        self.zeno_window = zeno_window
+        self.settings = settings
+        self.t_final, self.reset, self.timepts = settings.t_final, settings.reset, timepts
+        self.rtol, self.atol, self.max_step = settings.rtol, settings.atol, settings.max_step
+        self.max_steps = settings.max_steps
+        self.zeno: deque[float] = deque(maxlen=settings.zeno_events)
+        self.zeno_window = settings.zeno_window
         self.t = 0.0
         self.y = x0.copy()
         self.ws = rk.Workspace(plant.n)
@@ -540,8 +581,9 @@ class _Integrator:
         self.events: list[Event] = []
         self.n_steps = self.n_rejected = 0
         self.n_rhs = 0
-        stops = [t_final, *signal.breakpoints.tolist()]
-        self.stops = np.unique(np.asarray(stops))
+        user = breakpoints[(breakpoints > 0.0) & (breakpoints < self.t_final)]
+        self.stops = np.unique(np.concatenate([[self.t_final], signal.breakpoints, user]))
+        self.breaks = set(user.tolist())  # input discontinuities: restart with u(t_b)
         self.next_tp = 0  # index of the next output time to record
         self._slope: np.ndarray | None = None  # G @ f at the current point, when known
         self._slope_next: np.ndarray | None = None
@@ -596,8 +638,11 @@ class _Integrator:
             while True:
                 if self.n_steps + self.n_rejected >= self.max_steps:
                     raise SimulationError(
-                        f"step budget max_steps={self.max_steps} exhausted at t = {t:.9g} s; "
-                        "raise max_steps or loosen rtol/atol"
+                        f"work budget max_steps={self.max_steps} exhausted at t = {t:.9g} s of "
+                        f"{self.t_final:g} s ({self.n_steps} steps accepted, {self.n_rejected} "
+                        f"rejected, {len(self.events)} events); an input with many jumps "
+                        "can be declared with breakpoints=, else raise max_steps or loosen "
+                        "rtol/atol"
                     )
                 h_try = min(h, self.max_step)
                 last = t + h_try >= t_stop
@@ -609,7 +654,10 @@ class _Integrator:
                         f"step size underflow at t = {t:.12g} s (h = {h_try:.3g} s); the "
                         "solution may be non-finite or the tolerances too tight"
                     )
-                U = u_at(t + nodes * h_try)
+                times = t + nodes * h_try
+                if last and t_stop in self.breaks:  # the input's left limit at the jump
+                    times = np.minimum(times, t_stop - _LIMIT_NUDGE * h_try)
+                U = u_at(times)
                 y1, f1 = rk.rk_step(sys.rhs, t, y, f, h_try, U, self.ws)
                 self.n_rhs += 12
                 scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y1))
@@ -652,6 +700,14 @@ class _Integrator:
                 self._record(t1, y1)
             self.t, self.y, self.f = t1, y1, f1
             self._slope = self._slope_next
+            if last and t1 in self.breaks:
+                # restart with the input's right limit (a jump may sit an ulp to either side)
+                gap = float(self.stops[min(stop_idx + 1, self.stops.size - 1)]) - t1
+                u_right = self.signal(t1 + _LIMIT_NUDGE * max(gap, 0.0))
+                self.n_rhs += 1
+                self.f = sys.rhs(t1, y1, u_right)
+                self._slope = None
+                self._immediate_events()
         if self.timepts is not None and (not self.out_t or self.out_t[-1] != t_final):
             self._record(t_final, self.y)
 
@@ -741,16 +797,20 @@ class _Integrator:
     def _immediate_events(self) -> None:
         """Handle events that are due at the current instant (simultaneous crossings)."""
         sys = self.sys
+        touched: set[int] = set()
         for _ in range(4 * self.plant.N + 4):
             if not sys.G.shape[0]:
                 return
             g = sys.G @ self.y + sys.g0
             s = sys.G @ self.f
             tol = 1e-10 * (1.0 + np.abs(sys.G) @ np.abs(self.f))
-            due = np.nonzero((g <= 0.0) & (s < -tol))[0]
-            if due.size == 0:
+            due = [r for r in np.nonzero((g <= 0.0) & (s < -tol))[0] if r not in touched]
+            if not due:
                 return
-            self._handle(int(due[0]))
+            if self._handle(int(due[0])):
+                touched.clear()  # the rows were rebuilt
+            else:
+                touched.add(int(due[0]))  # a grazing touch: this row has been decided
         raise ZenoError(
             f"events keep falling due at t = {self.t:.12g} s without the state moving on; "
             "no consistent continuation was found"
@@ -788,7 +848,7 @@ class _Integrator:
                 sys.sectors[i] = new
                 y[3:6] = V_new
                 ev_kind = EventKind.SWITCH.value
-            elif direction * rate_here > 0.0:
+            elif direction * rate_here > 0.0 and not self._turning_back(i, y, radii_old, direction):
                 # both sectors' shaft rates point into the surface: slide on it
                 sys.sliding[i] = s if kind == _UP else new
                 ev_kind = EventKind.SLIDE_START.value
@@ -823,7 +883,28 @@ class _Integrator:
         )
         self._record(t, y)
         self._zeno_check(t)
+        if len(self.events) > self.settings.max_events:
+            raise SimulationError(
+                f"event budget max_events={self.settings.max_events} exhausted at t = {t:.9g} s "
+                f"of {self.t_final:g} s ({self.events[-1].kind} of wheel {i + 1}); the motion "
+                "switches contact too often for this horizon (very large inputs?): shorten "
+                "t_final or raise max_events"
+            )
         return True
+
+    def _turning_back(self, i: int, y: np.ndarray, radii: np.ndarray, direction: float) -> bool:
+        """A wheel that reaches the surface at its turning point (approach rate at round-off
+        level, ``L*`` on the exit radius) and whose approach rate is shrinking: a grazing
+        touch, not a slide that would end at the same instant (a start/end loop otherwise)."""
+        plant = self.plant
+        d = plant.dirs[i]
+        rate_here = direction * (d @ y[3:5] + radii[i] * y[5])
+        scale = abs(float(d @ y[3:5])) + plant.p.D_out * abs(float(y[5]))
+        if rate_here > _TOUCH_TOL * scale:
+            return False
+        f = self.sys.rhs(self.t, y, self.signal(self.t))
+        self.n_rhs += 1
+        return bool(direction * (d @ f[3:5] + radii[i] * f[5]) < 0.0)
 
     def _impact_reset(
         self, radii_old: np.ndarray, radii_new: np.ndarray, y: np.ndarray
@@ -847,10 +928,17 @@ class _Integrator:
     def _zeno_check(self, t: float) -> None:
         self.zeno.append(t)
         if len(self.zeno) == self.zeno.maxlen and t - self.zeno[0] < self.zeno_window:
+            recent = self.events[-len(self.zeno) :]
+            kinds = ", ".join(
+                f"{k} x{sum(e.kind == k for e in recent)}"
+                for k in dict.fromkeys(e.kind for e in recent)
+            )
+            wheels = sorted({e.wheel for e in recent})
             raise ZenoError(
-                f"{self.zeno.maxlen} events within {t - self.zeno[0]:.3g} s at t = {t:.12g} s "
-                "without sliding (Zeno-like chattering); check the parameters and inputs, or "
-                "raise zeno_events/lower zeno_window if this is intended"
+                f"{self.zeno.maxlen} events ({kinds}; wheels {wheels}) within "
+                f"{t - self.zeno[0]:.3g} s at t = {t:.12g} s: a Zeno-like pile-up with no "
+                "consistent continuation; check the parameters and inputs, or raise "
+                "zeno_events/lower zeno_window if this is intended"
             )
 
     def result(self, label: str) -> SimulationResult:

@@ -308,9 +308,9 @@ def test_time_response_and_summary(case1):
 
 def test_zeno_guard_raises_instead_of_hanging():
     u = inverse_dynamics_input(paper_case(1), P)
-    with pytest.raises(ZenoError, match="events within"):
+    with pytest.raises(ZenoError, match=r"3 events \(switch x3; wheels \[.*\]\) within"):
         simulate(P, u, 30.0, zeno_events=3, zeno_window=10.0)
-    with pytest.raises(SimulationError, match="step budget"):
+    with pytest.raises(SimulationError, match="work budget max_steps=50 exhausted at t = "):
         simulate(P, u, 30.0, max_steps=50)
 
 
@@ -343,7 +343,12 @@ def _nan_after_one(t):
         (dict(rtol=1e-16), "rtol must be at least 1e-14"),
         (dict(timepts=[0.0, 2.0, 1.0]), "strictly increasing"),
         (dict(timepts=[0.0, 20.0]), r"timepts must lie in \[0, t_final\]"),
-        (dict(max_steps=0), "max_steps must be a positive integer"),
+        (dict(max_steps=0), "max_steps must be an integer >= 1"),
+        (dict(max_events=0), "max_events must be an integer >= 1"),
+        (dict(zeno_events=1), "zeno_events must be an integer >= 2"),
+        (dict(breakpoints=[0.5, math.nan]), "breakpoints must be finite"),
+        (dict(breakpoints="soon"), "breakpoints must be"),
+        (dict(wheel_angles=(0.0, 1e12, 0.0)), "reduce them modulo"),
     ],
 )
 def test_bad_arguments(kwargs, match):

@@ -1,5 +1,6 @@
-"""Regression tests of the simulator defects an outside audit found (issue 8, items 1.2, 1.3)."""
+"""Regression tests of the simulator defects an outside audit found (issue 8, 1.2, 1.3, 2)."""
 
+import itertools
 import math
 
 import numpy as np
@@ -8,6 +9,7 @@ import pytest
 from omni_analysis import (
     CircleReference,
     RobotParameters,
+    SimulationError,
     inverse_dynamics_input,
     moving_frame_matrices,
     simulate,
@@ -113,3 +115,97 @@ def test_impact_applies_while_another_wheel_slides():
         if found:
             return
     pytest.fail("no switch during another wheel's sliding found in 30 random runs")
+
+
+# --- hangs and blow-ups (issue 8, section 2): budgets, breakpoints, true messages -----------
+
+PWM_HZ = 10e3
+
+
+def _pwm(t):
+    """A 10 kHz PWM with 30 % duty on three motors (jumps computed in floating point)."""
+    t = np.asarray(t, dtype=float)
+    on = (t * PWM_HZ - np.floor(t * PWM_HZ)) < 0.3
+    v = np.where(on, 12.0, -4.0)
+    gains = np.array([1.0, -1.0, 0.5])
+    return v * gains[:, None] if t.ndim else v * gains
+
+
+def _pwm_edges(t_final):
+    k = np.arange(round(t_final * PWM_HZ))
+    return np.sort(np.concatenate([k / PWM_HZ, (k + 0.3) / PWM_HZ]))
+
+
+def test_declared_breakpoints_step_onto_pwm_edges():
+    """With breakpoints= the integrator needs about one step per PWM phase and few
+    rejections, and agrees with an independent phase-by-phase integration (scipy)."""
+    from scipy.integrate import solve_ivp
+
+    from omni_analysis import velocity_derivative
+
+    t_final = 0.02
+    edges = _pwm_edges(t_final)
+    res = simulate(P, _pwm, t_final, model="average", breakpoints=edges)
+    assert res.stats["n_rejected"] < 20
+    assert res.stats["n_steps"] < 1.2 * edges.size + 20
+
+    La = np.full(3, P.L_average)
+
+    def rhs(t, x, u):
+        V = x[3:6]
+        c, s = np.cos(x[2]), np.sin(x[2])
+        pose = [c * V[0] - s * V[1], s * V[0] + c * V[1], V[2]]
+        phi = (np.array(P.directions) @ V[:2] + La * V[2]) / P.R
+        return np.concatenate([pose, velocity_derivative(La, V, u, P), phi])
+
+    x = res.states[:, 0].copy()
+    knots = np.concatenate([edges, [t_final]])
+    for a, b in itertools.pairwise(knots):
+        u = _pwm(0.5 * (a + b))  # constant on each phase
+        x = solve_ivp(rhs, (a, b), x, args=(u,), rtol=1e-12, atol=1e-14, method="DOP853").y[:, -1]
+    np.testing.assert_allclose(res.states[:, -1], x, rtol=0, atol=1e-9)
+
+
+def test_undeclared_pwm_still_finishes_within_the_work_budget():
+    res = simulate(P, _pwm, 0.005, model="average")
+    assert res.time[-1] == 0.005
+
+
+def test_accumulating_discontinuities_raise_instead_of_hanging():
+    """sign(sin(1/(1-t))) jumps infinitely often before t = 1: the work budget ends it with
+    the time reached and a hint (it ran > 300 s before)."""
+
+    def chirp(t):
+        t = np.asarray(t, dtype=float)
+        with np.errstate(all="ignore"):
+            v = np.nan_to_num(np.sign(np.sin(1.0 / (1.0 - t))))
+        gains = np.array([6.0, -6.0, 3.0])
+        return v * gains[:, None] if t.ndim else v * gains
+
+    with pytest.raises(SimulationError, match=r"max_steps=20000 exhausted at t = 0\.9") as info:
+        simulate(P, chirp, 1.0, max_steps=20_000)
+    assert "breakpoints=" in str(info.value)
+
+
+def test_huge_voltages_hit_the_event_budget():
+    """u = (1e6, -1e6, 1e6) V switched millions of times (> 600 s, growing memory before)."""
+    with pytest.raises(SimulationError, match=r"event budget max_events=2000 exhausted at t = "):
+        simulate(P, np.array([1e6, -1e6, 1e6]), 1.0, max_events=2000)
+
+
+def test_turning_point_on_a_surface_is_a_touch_not_a_zeno_loop():
+    """u = (1e5, -1e5, 1e5) V: a wheel reaches a switching angle at its turning point with
+    L* = 0.2000000000000193 vs D_in = 0.2; slide start and end alternated at one instant and
+    a ZenoError claimed "without sliding". Now it is a grazing touch and the run goes on."""
+    res = simulate(P, np.array([1e5, -1e5, 1e5]), 0.006)
+    assert res.time[-1] == 0.006
+    _sliding_consistent_any(res)
+
+
+def _sliding_consistent_any(res, p=P):
+    for s in res.sliding:
+        inside = (res.time >= s.start) & (res.time <= s.end)
+        L = res.contact_radius[s.wheel - 1, inside]
+        assert np.all((L >= p.D_in - 1e-9) & (L <= p.D_out + 1e-9))
+    times = [e.time for e in res.events]
+    assert times == sorted(times)

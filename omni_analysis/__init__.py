@@ -60,13 +60,13 @@ from .references import LineReference as LineReference
 from .references import Reference as Reference
 from .references import inverse_dynamics_input as inverse_dynamics_input
 from .references import paper_case as paper_case
-from .results import Event as Event
-from .results import EventKind as EventKind
-from .results import SimulationResult as SimulationResult
-from .results import SlidingInterval as SlidingInterval
 from .simulation import SimulationError as SimulationError
 from .simulation import ZenoError as ZenoError
 from .simulation import simulate as simulate
+from .simulation.results import Event as Event
+from .simulation.results import EventKind as EventKind
+from .simulation.results import SimulationResult as SimulationResult
+from .simulation.results import SlidingInterval as SlidingInterval
 from .systems import average_system as average_system
 from .systems import input_names as input_names
 from .systems import mode_system as mode_system

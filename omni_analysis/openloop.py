@@ -22,8 +22,8 @@ from .references import (
     inverse_dynamics_input,
     paper_case,
 )
-from .results import SimulationResult
 from .simulation import simulate
+from .simulation.results import SimulationResult
 
 __all__ = [
     "OpenLoopStudy",

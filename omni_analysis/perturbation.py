@@ -31,7 +31,7 @@ from .dynamics import moving_frame_matrices, rotation
 from .openloop import OpenLoopStudy
 from .parameters import RobotParameters
 from .plotting import _axes
-from .results import SimulationResult
+from .simulation.results import SimulationResult
 
 __all__ = [
     "PerturbationBound",

@@ -10,9 +10,9 @@ from typing import Any
 import control
 import numpy as np
 
-from .dynamics import filippov_velocity_derivative, velocity_derivative
-from .parameters import RobotParameters
-from .systems import input_names, output_names, state_names
+from ..dynamics import filippov_velocity_derivative, velocity_derivative
+from ..parameters import RobotParameters
+from ..systems import input_names, output_names, state_names
 
 __all__ = ["Event", "EventKind", "SimulationResult", "SlidingInterval"]
 

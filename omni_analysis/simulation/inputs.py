@@ -7,8 +7,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .parameters import RobotParameters
-from .references import InverseDynamicsInput, Reference, inverse_dynamics_input
+from ..parameters import RobotParameters
+from ..references import InverseDynamicsInput, Reference, inverse_dynamics_input
 
 __all__ = ["InputSignal", "as_input_signal"]
 

@@ -1,0 +1,499 @@
+"""The event loop of the simulator: steps, event location and handling, budgets."""
+
+from __future__ import annotations
+
+import math
+from collections import deque
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import brentq
+
+from . import _dop853 as rk
+from ._hybrid import _EXIT_LO, _LO, _UP, _FixedModel, _Hybrid
+from ._plant import _impact, _Plant
+from .errors import SimulationError, ZenoError
+from .inputs import InputSignal
+from .results import Event, EventKind, SimulationResult
+
+_SAMPLES = np.linspace(0.0, 1.0, 33)[1:]
+# After a switch the old step size is usually too long for the new transient: start the next
+# step shorter (saves the rejected step that nearly every event caused; measured best of
+# 1, 0.5, 0.35, 0.25, 0.15 by right-hand-side evaluations on the paper's cases).
+_RESTART_FACTOR = 0.35
+# One-sided limits of the input at a declared breakpoint are taken this fraction of the
+# neighbouring interval away from it (a jump computed in floating point may sit an ulp off).
+_LIMIT_NUDGE = 1e-9
+# A shaft rate toward a surface within this fraction of |d.v| + D_out |omega| is round-off: the
+# wheel touches the surface at its turning point.
+_TOUCH_TOL = 1e-10
+
+
+@dataclass(frozen=True)
+class _Settings:
+    """The validated options of one simulation."""
+
+    t_final: float
+    reset: str
+    rtol: float
+    atol: float
+    max_step: float
+    max_steps: int
+    max_events: int
+    zeno_events: int
+    zeno_window: float
+
+
+class _Integrator:
+    """The event loop. One instance per simulation; not part of the public API."""
+
+    def __init__(
+        self,
+        plant: _Plant,
+        system: _Hybrid | _FixedModel,
+        signal: InputSignal,
+        x0: np.ndarray,
+        settings: _Settings,
+        timepts: np.ndarray | None,
+        breakpoints: np.ndarray,
+    ) -> None:
+        self.plant, self.sys, self.signal = plant, system, signal
+        self.sliding_model = system.sliding_model if isinstance(system, _Hybrid) else "equivalent"
+        self.settings = settings
+        self.t_final, self.reset, self.timepts = settings.t_final, settings.reset, timepts
+        self.rtol, self.atol, self.max_step = settings.rtol, settings.atol, settings.max_step
+        self.max_steps = settings.max_steps
+        self.zeno: deque[float] = deque(maxlen=settings.zeno_events)
+        self.zeno_window = settings.zeno_window
+        self.t = 0.0
+        self.y = x0.copy()
+        self.ws = rk.Workspace(plant.n)
+        self.out_t: list[float] = []
+        self.out_y: list[np.ndarray] = []
+        self.out_r: list[np.ndarray] = []
+        self.out_m: list[int] = []
+        self.events: list[Event] = []
+        self.n_steps = self.n_rejected = 0
+        self.n_rhs = 0
+        user = breakpoints[(breakpoints > 0.0) & (breakpoints < self.t_final)]
+        self.stops = np.unique(np.concatenate([[self.t_final], signal.breakpoints, user]))
+        self.breaks = set(user.tolist())  # input discontinuities: restart with u(t_b)
+        self.next_tp = 0  # index of the next output time to record
+        self._slope: np.ndarray | None = None  # G @ f at the current point, when known
+        self._slope_next: np.ndarray | None = None
+
+    # ------------------------------------------------------------------ output
+    def _record(self, t: float, y: np.ndarray) -> None:
+        self.out_t.append(t)
+        self.out_y.append(y.copy())
+        self.out_r.append(np.array(self.sys.radii_at(y), dtype=float))
+        self.out_m.append(self.sys.mode())
+
+    def _record_grid(
+        self, t_end: float, dense: rk.DenseStep | None, y_end: np.ndarray, inclusive: bool
+    ) -> None:
+        """Record requested output times in (t, t_end] (or [t, t_end) when not inclusive)."""
+        tp = self.timepts
+        if tp is None:
+            return
+        j = self.next_tp
+        while j < tp.size and (tp[j] < t_end or (inclusive and tp[j] == t_end)):
+            tj = float(tp[j])
+            if tj == t_end:
+                self._record(tj, y_end)
+            elif tj == self.t:
+                self._record(tj, self.y)
+            else:
+                assert dense is not None
+                self._record(tj, dense(tj))
+            j += 1
+        self.next_tp = j
+
+    # ------------------------------------------------------------------ main loop
+    def run(self) -> None:
+        sys, _plant = self.sys, self.plant
+        u_at = self.signal.at
+        t_final = self.t_final
+        if self.timepts is None:
+            self._record(0.0, self.y)
+        self._record_grid(0.0, None, self.y, inclusive=True)
+        self.f = self._f(self.t, self.y)
+        self._immediate_events()
+        h = min(1e-3, t_final, self.max_step)
+        stop_idx = 0
+        nodes = rk.STAGE_NODES
+        while self.t < t_final:
+            while self.stops[stop_idx] <= self.t:
+                stop_idx += 1
+            t_stop = float(self.stops[stop_idx])
+            t, y, f = self.t, self.y, self.f
+            # --- one accepted step
+            rejected = False
+            while True:
+                if self.n_steps + self.n_rejected >= self.max_steps:
+                    raise SimulationError(
+                        f"work budget max_steps={self.max_steps} exhausted at t = {t:.9g} s of "
+                        f"{self.t_final:g} s ({self.n_steps} steps accepted, {self.n_rejected} "
+                        f"rejected, {len(self.events)} events); an input with many jumps "
+                        "can be declared with breakpoints=, else raise max_steps or loosen "
+                        "rtol/atol"
+                    )
+                h_try = min(h, self.max_step)
+                last = t + h_try >= t_stop
+                if last:
+                    h_try = t_stop - t
+                min_h = 16.0 * np.spacing(max(abs(t), 1.0))
+                if h_try < min_h and not last:
+                    raise SimulationError(
+                        f"step size underflow at t = {t:.12g} s (h = {h_try:.3g} s); the "
+                        "solution may be non-finite or the tolerances too tight"
+                    )
+                times = t + nodes * h_try
+                if last and t_stop in self.breaks:  # the input's left limit at the jump
+                    times = np.minimum(times, t_stop - _LIMIT_NUDGE * h_try)
+                U = u_at(times)
+                y1, f1 = rk.rk_step(sys.rhs, t, y, f, h_try, U, self.ws)
+                self.n_rhs += 12
+                scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y1))
+                err = rk.error_norm(self.ws, h_try, scale)
+                if not math.isfinite(err):
+                    self.n_rejected += 1
+                    h = 0.2 * h_try
+                    continue
+                if err <= 1.0:
+                    factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+                    if rejected:
+                        factor = min(1.0, factor)
+                    # a step cut short to land on a stop does not shrink the next one
+                    h = max(h_try * factor, h) if last else h_try * factor
+                    break
+                self.n_rejected += 1
+                rejected = True
+                h = h_try * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+            self.n_steps += 1
+            t1 = t_stop if last else t + h_try
+            dense = None
+            if sys.G.shape[0]:
+                found, dense = self._find_event(t, y, f, t1, y1, f1, h_try, U)
+                if found is not None:
+                    t_ev, row, y_ev = found
+                    self._record_grid(t_ev, dense, y_ev, inclusive=False)
+                    self._record(t_ev, y_ev)
+                    self.t, self.y = t_ev, y_ev
+                    self._handle(row)
+                    self._immediate_events()
+                    h *= _RESTART_FACTOR
+                    self._slope = None
+                    continue
+            if self.timepts is not None:
+                if dense is None and self._grid_in(t, t1):
+                    dense = rk.dense_step(sys.rhs, t, h_try, y, y1, f, f1, self.ws, u_at)
+                    self.n_rhs += 3
+                self._record_grid(t1, dense, y1, inclusive=True)
+            else:
+                self._record(t1, y1)
+            self.t, self.y, self.f = t1, y1, f1
+            self._slope = self._slope_next
+            if last and t1 in self.breaks:
+                # restart with the input's right limit (a jump may sit an ulp to either side)
+                gap = float(self.stops[min(stop_idx + 1, self.stops.size - 1)]) - t1
+                u_right = self.signal(t1 + _LIMIT_NUDGE * max(gap, 0.0))
+                self.n_rhs += 1
+                self.f = sys.rhs(t1, y1, u_right)
+                self._slope = None
+                self._immediate_events()
+        if self.timepts is not None and (not self.out_t or self.out_t[-1] != t_final):
+            self._record(t_final, self.y)
+
+    def _grid_in(self, t: float, t1: float) -> bool:
+        tp = self.timepts
+        assert tp is not None
+        j = self.next_tp
+        return j < tp.size and tp[j] <= t1
+
+    def _f(self, t: float, y: np.ndarray) -> np.ndarray:
+        self.n_rhs += 1
+        return self.sys.rhs(t, y, self.signal(t))
+
+    # ------------------------------------------------------------------ events
+    def _find_event(
+        self,
+        t: float,
+        y: np.ndarray,
+        f: np.ndarray,
+        t1: float,
+        y1: np.ndarray,
+        f1: np.ndarray,
+        h: float,
+        U: np.ndarray,
+    ) -> tuple[tuple[float, int, np.ndarray] | None, rk.DenseStep | None]:
+        G, g0 = self.sys.G, self.sys.g0
+        gb = G @ y1 + g0
+        sa = G @ f if self._slope is None else self._slope
+        sb = G @ f1
+        self._slope_next = sb
+        dip = (sa < 0.0) & (sb > 0.0)
+        if gb.min() >= 0.0 and not dip.any():
+            return None, None
+        ga = np.maximum(G @ y + g0, 0.0)
+        sa = sa * h
+        sb = sb * h
+        flagged = gb < 0.0
+        # A dip below zero inside the step with both ends inside (e.g. a wheel reversing
+        # near a boundary): test the cubic Hermite interpolant's minimum.
+        dip &= ~flagged
+        for r in np.nonzero(dip)[0]:
+            if _hermite_min(ga[r], sa[r], gb[r], sb[r]) >= 0.25 * max(ga[r], gb[r]):
+                dip[r] = False
+        flagged |= dip
+        if not flagged.any():
+            return None, None
+        dense = rk.dense_step(self.sys.rhs, t, h, y, y1, f, f1, self.ws, self.signal.at)
+        self.n_rhs += 3
+        rows = np.nonzero(flagged)[0]
+        ts = t + _SAMPLES * (t1 - t)
+        ts[-1] = t1
+        Ys = dense.many(ts)
+        Ys[:, -1] = y1
+        best: tuple[float, int] | None = None
+        for r in rows:
+            vals = G[r] @ Ys + g0[r]
+            neg = np.nonzero(vals < 0.0)[0]
+            if neg.size == 0:
+                continue
+            k = int(neg[0])
+            a = t if k == 0 else float(ts[k - 1])
+            ga_r = float(ga[r]) if k == 0 else float(vals[k - 1])
+            b = float(ts[k])
+            g_r = dense.scalar(G[r], float(g0[r]))
+            if ga_r == 0.0 and k == 0:
+                # The row starts on its surface (the event just handled, or a wheel resting on
+                # a switching angle): it was not due at t, so its root lies inside the step.
+                a, ga_r = _leave_surface(g_r, t, b)
+            if ga_r == 0.0:
+                t_root = a
+            else:
+                t_root = brentq(
+                    g_r,
+                    a,
+                    b,
+                    xtol=1e-15 * max(1.0, abs(b)),
+                    rtol=4.0 * np.finfo(float).eps,
+                )
+            if best is None or t_root < best[0]:
+                best = (t_root, int(r))
+        if best is None:
+            return None, dense
+        t_ev, r_ev = best
+        y_ev = y1.copy() if t_ev == t1 else dense(t_ev)
+        return (t_ev, r_ev, y_ev), dense
+
+    def _immediate_events(self) -> None:
+        """Handle events that are due at the current instant (simultaneous crossings)."""
+        sys = self.sys
+        touched: set[int] = set()
+        for _ in range(4 * self.plant.N + 4):
+            if not sys.G.shape[0]:
+                return
+            g = sys.G @ self.y + sys.g0
+            s = sys.G @ self.f
+            tol = 1e-10 * (1.0 + np.abs(sys.G) @ np.abs(self.f))
+            due = [r for r in np.nonzero((g <= 0.0) & (s < -tol))[0] if r not in touched]
+            if not due:
+                return
+            if self._handle(int(due[0])):
+                touched.clear()  # the rows were rebuilt
+            else:
+                touched.add(int(due[0]))  # a grazing touch: this row has been decided
+        raise ZenoError(
+            f"events keep falling due at t = {self.t:.12g} s without the state moving on; "
+            "no consistent continuation was found"
+        )
+
+    def _handle(self, row: int) -> bool:
+        """Apply the event of constraint ``row`` at the current time and state.
+
+        Returns False when no event happens: a wheel that touches a switching angle while both
+        sectors' shaft rates point back into its sector stays there (a grazing touch).
+        """
+        sys = self.sys
+        assert isinstance(sys, _Hybrid)
+        plant = self.plant
+        i, kind = sys.meta[row]
+        t, y = self.t, self.y.copy()
+        mode_before = sys.mode()
+        r_before = float(sys.radii_at(y)[i])
+        w = plant.w
+        if kind in (_UP, _LO):
+            s = sys.sectors[i]
+            new = s + 1 if kind == _UP else s - 1
+            b = (s + 0.5) * w if kind == _UP else (s - 0.5) * w
+            y[6 + i] = b
+            radii_old = sys.radii_at(y)
+            radii_new = radii_old.copy()
+            radii_new[i] = plant.radius_of_sector(new)
+            V_new = y[3:6].copy()
+            if self.reset == "impact":
+                V_new = self._impact_reset(radii_old, radii_new, y)
+            direction = 1.0 if kind == _UP else -1.0  # sign of a shaft rate toward the surface
+            rate_here = plant.dirs[i] @ y[3:5] + radii_old[i] * y[5]
+            rate_there = plant.dirs[i] @ V_new[:2] + radii_new[i] * V_new[2]
+            if direction * rate_there > 0.0:
+                sys.sectors[i] = new
+                y[3:6] = V_new
+                ev_kind = EventKind.SWITCH.value
+            elif direction * rate_here > 0.0 and not self._turning_back(i, y, radii_old, direction):
+                # both sectors' shaft rates point into the surface: slide on it
+                sys.sliding[i] = s if kind == _UP else new
+                ev_kind = EventKind.SLIDE_START.value
+                self._check_equivalent_radius(i, y, s if kind == _UP else new)
+            else:
+                # both point back into this sector: the wheel touched the surface and leaves it
+                self.y = y
+                self.f = self._f(t, y)
+                return False
+        else:
+            lower = sys.sliding[i]
+            assert lower is not None
+            b = (lower + 0.5) * w
+            y[6 + i] = b
+            sys.sectors[i] = lower if kind == _EXIT_LO else lower + 1
+            sys.sliding[i] = None
+            ev_kind = EventKind.SLIDE_END.value
+        sys.rebuild()
+        self.y = y
+        self.f = self._f(t, y)
+        self.events.append(
+            Event(
+                t,
+                i + 1,
+                ev_kind,
+                float(b),
+                r_before,
+                float(sys.radii_at(y)[i]),
+                mode_before,
+                sys.mode(),
+            )
+        )
+        self._record(t, y)
+        self._zeno_check(t)
+        if len(self.events) > self.settings.max_events:
+            raise SimulationError(
+                f"event budget max_events={self.settings.max_events} exhausted at t = {t:.9g} s "
+                f"of {self.t_final:g} s ({self.events[-1].kind} of wheel {i + 1}); the motion "
+                "switches contact too often for this horizon (very large inputs?): shorten "
+                "t_final or raise max_events"
+            )
+        return True
+
+    def _turning_back(self, i: int, y: np.ndarray, radii: np.ndarray, direction: float) -> bool:
+        """A wheel that reaches the surface at its turning point (approach rate at round-off
+        level, ``L*`` on the exit radius) and whose approach rate is shrinking: a grazing
+        touch, not a slide that would end at the same instant (a start/end loop otherwise)."""
+        plant = self.plant
+        d = plant.dirs[i]
+        rate_here = direction * (d @ y[3:5] + radii[i] * y[5])
+        scale = abs(float(d @ y[3:5])) + plant.p.D_out * abs(float(y[5]))
+        if rate_here > _TOUCH_TOL * scale:
+            return False
+        f = self.sys.rhs(self.t, y, self.signal(self.t))
+        self.n_rhs += 1
+        return bool(direction * (d @ f[3:5] + radii[i] * f[5]) < 0.0)
+
+    def _impact_reset(
+        self, radii_old: np.ndarray, radii_new: np.ndarray, y: np.ndarray
+    ) -> np.ndarray:
+        """The plastic impact map, with sliding wheels at their equivalent radius on both sides."""
+        return _impact(self.plant.p, radii_old, radii_new, y[3:6])
+
+    def _check_equivalent_radius(self, i: int, y: np.ndarray, lower: int) -> None:
+        """A slide starts only where ``L*`` lies between the two sectors' radii (model §6)."""
+        plant = self.plant
+        a, b = sorted((plant.radius_of_sector(lower), plant.radius_of_sector(lower + 1)))
+        with np.errstate(divide="ignore", invalid="ignore"):
+            L_star = -float(plant.dirs[i] @ y[3:5]) / float(y[5])
+        slack = 1e-9 * (b - a)
+        if not (a - slack <= L_star <= b + slack):
+            raise SimulationError(
+                f"wheel {i + 1} would slide at t = {self.t:.12g} s with the equivalent radius "
+                f"L* = {L_star:.6g} m outside [{a:g}, {b:g}] m; no consistent continuation"
+            )
+
+    def _zeno_check(self, t: float) -> None:
+        self.zeno.append(t)
+        if len(self.zeno) == self.zeno.maxlen and t - self.zeno[0] < self.zeno_window:
+            recent = self.events[-len(self.zeno) :]
+            kinds = ", ".join(
+                f"{k} x{sum(e.kind == k for e in recent)}"
+                for k in dict.fromkeys(e.kind for e in recent)
+            )
+            wheels = sorted({e.wheel for e in recent})
+            raise ZenoError(
+                f"{self.zeno.maxlen} events ({kinds}; wheels {wheels}) within "
+                f"{t - self.zeno[0]:.3g} s at t = {t:.12g} s: a Zeno-like pile-up with no "
+                "consistent continuation; check the parameters and inputs, or raise "
+                "zeno_events/lower zeno_window if this is intended"
+            )
+
+    def result(self, label: str) -> SimulationResult:
+        time = np.array(self.out_t)
+        states = np.array(self.out_y).T
+        inputs = self.signal.at(time) if time.size else np.zeros((self.plant.N, 0))
+        return SimulationResult(
+            time=time,
+            states=states,
+            inputs=inputs,
+            contact_radius=np.array(self.out_r).T,
+            mode=np.array(self.out_m, dtype=int),
+            events=tuple(self.events),
+            params=self.plant.p,
+            model=label,
+            reset=self.reset,
+            t_final=self.t_final,
+            sliding_model=self.sliding_model,
+            stats={
+                "n_steps": self.n_steps,
+                "n_rejected": self.n_rejected,
+                "n_rhs": self.n_rhs,
+                "n_events": len(self.events),
+            },
+        )
+
+
+def _hermite_min(g0: float, s0: float, g1: float, s1: float) -> float:
+    """Minimum on [0, 1] of the cubic with values g0, g1 and (scaled) slopes s0, s1."""
+    a = 2.0 * g0 - 2.0 * g1 + s0 + s1
+    b = -3.0 * g0 + 3.0 * g1 - 2.0 * s0 - s1
+    c = s0
+    cands = [0.0, 1.0]
+    if a != 0.0:
+        disc = b * b - 3.0 * a * c
+        if disc >= 0.0:
+            sq = math.sqrt(disc)
+            cands += [(-b + sq) / (3.0 * a), (-b - sq) / (3.0 * a)]
+    elif b != 0.0:
+        cands.append(-c / (2.0 * b))
+    vals = [((a * x + b) * x + c) * x + g0 for x in cands if 0.0 <= x <= 1.0]
+    return min(vals)
+
+
+def _leave_surface(g: Callable[[float], float], t: float, b: float) -> tuple[float, float]:
+    """Where a function that is 0 at ``t`` and negative at ``b`` last is positive, or touches.
+
+    Scans ``t + (b - t) 2^-j`` towards ``t``: the first point with ``g > 0`` brackets the root
+    with ``b``. If there is none (the function is tangent at ``t`` and goes negative at once),
+    the closest point after ``t`` at which it is already negative is the event (the excursion is
+    below round-off there); the caller then decides the event from the rates at that point.
+    """
+    last_negative = b
+    for j in range(1, 48):
+        tau = t + (b - t) * 0.5**j
+        if tau <= t:
+            break
+        value = g(tau)
+        if value > 0.0:
+            return tau, value
+        if value < 0.0:
+            last_negative = tau
+    return last_negative, 0.0

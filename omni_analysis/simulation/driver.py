@@ -1,0 +1,242 @@
+"""``simulate``: validates the options and drives the event loop."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from typing import Any
+
+import numpy as np
+
+from ..contact import ContactMode, check_shaft_angles, contact_mode, sector_index
+from ..parameters import RobotParameters
+from ._hybrid import _FixedModel, _Hybrid
+from ._integrator import _Integrator, _Settings
+from ._plant import _Plant
+from .inputs import InputSignal, as_input_signal
+from .results import SimulationResult
+
+__all__ = ["simulate"]
+
+
+def _check_time(t_final: float) -> float:
+    if isinstance(t_final, bool) or not isinstance(t_final, (int, float, np.integer, np.floating)):
+        raise ValueError(f"t_final must be a number of seconds; got {t_final!r}")
+    t = float(t_final)
+    if not math.isfinite(t) or t <= 0.0:
+        raise ValueError(f"t_final must be finite and positive [s]; got {t_final!r}")
+    return t
+
+
+def _positive(name: str, value: float) -> float:
+    v = float(value)
+    if not math.isfinite(v) or v <= 0.0:
+        raise ValueError(f"{name} must be finite and positive; got {value!r}")
+    return v
+
+
+def _initial_state(
+    plant: _Plant,
+    signal: InputSignal,
+    wheel_angles: Sequence[float] | np.ndarray | None,
+    initial_state: Sequence[float] | np.ndarray | None,
+) -> np.ndarray:
+    N = plant.N
+    if initial_state is not None:
+        if wheel_angles is not None:
+            raise ValueError(
+                "give either initial_state (which holds the wheel angles) or wheel_angles"
+            )
+        x0 = np.asarray(initial_state, dtype=float)
+        if x0.shape != (6 + N,):
+            raise ValueError(
+                f"initial_state has the wrong shape; expected ({6 + N},) "
+                f"(x, y, theta, vx, vy, omega, phi1..phi{N}) instead of {x0.shape}"
+            )
+        if not np.all(np.isfinite(x0)):
+            raise ValueError("initial_state must be finite")
+        check_shaft_angles(x0[6:], "initial_state[6:]")
+        return x0.copy()
+    phi = np.zeros(N) if wheel_angles is None else np.asarray(wheel_angles, dtype=float)
+    if phi.shape != (N,):
+        raise ValueError(
+            f"wheel_angles has the wrong shape; expected ({N},) instead of {phi.shape}"
+        )
+    check_shaft_angles(phi, "wheel_angles")
+    if signal.reference is not None:
+        return signal.reference.initial_state(phi)
+    return np.concatenate([np.zeros(6), phi])
+
+
+def _resolve_model(
+    model: str | int | ContactMode, plant: _Plant, x0: np.ndarray, sliding: str
+) -> tuple[str, _Hybrid | _FixedModel]:
+    p = plant.p
+    if isinstance(model, str) and model == "detailed":
+        return "detailed", _Hybrid(plant, sector_index(x0[6:], p), sliding)
+    if isinstance(model, str) and model == "average":
+        return "average", _FixedModel(plant, (p.L_average,) * plant.N, 0)
+    if isinstance(model, str) and not model.lower().startswith("mode:"):
+        raise ValueError(f"model must be 'detailed', 'average' or 'mode:K'; got {model!r}")
+    m = contact_mode(model, p)
+    return f"mode:{m.index}", _FixedModel(plant, m.radii, m.index)
+
+
+def simulate(
+    params: RobotParameters,
+    inputs: Any,
+    t_final: float,
+    *,
+    model: str | int | ContactMode = "detailed",
+    wheel_angles: Sequence[float] | np.ndarray | None = None,
+    initial_state: Sequence[float] | np.ndarray | None = None,
+    reset: str = "continuous",
+    sliding: str = "equivalent",
+    timepts: Sequence[float] | np.ndarray | None = None,
+    rtol: float = 1e-9,
+    atol: float = 1e-11,
+    max_step: float = math.inf,
+    max_steps: int = 500_000,
+    max_events: int = 100_000,
+    zeno_events: int = 200,
+    zeno_window: float = 1e-9,
+    breakpoints: Sequence[float] | np.ndarray | None = None,
+) -> SimulationResult:
+    """Simulate the detailed switched model (or the average model, or one mode) exactly.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    inputs : callable, Reference or array_like
+        Motor voltages [V]: ``u(t) -> (N,)`` (e.g. :func:`inverse_dynamics_input`; called with
+        an array of times when it supports that, which is faster); a :class:`Reference`, whose
+        average-model inverse dynamics is used (the paper's open-loop input); a constant
+        ``(N,)`` array; or an ``(N, len(timepts))`` array sampled on ``timepts``, linearly
+        interpolated (the integrator steps onto every sample time).
+    t_final : float
+        End time [s], > 0. The simulation starts at 0.
+    model : str, int or ContactMode
+        ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), or one fixed
+        mode (``"mode:3"``, ``3`` or a :class:`ContactMode`).
+    wheel_angles : array_like, shape (N,), optional
+        Initial shaft angles [rad]; default zeros (MODEL_NOTES §9).
+    initial_state : array_like, shape (6 + N,), optional
+        Full initial state. Default: the reference's pose and velocity at ``t = 0`` when the
+        input came from a reference (the paper starts at ``(1 m, 0, 0)``), else rest at the
+        origin; the wheel angles from ``wheel_angles``.
+    reset : {"continuous", "impact"}
+        Velocity at a switch: continuous (the paper's model (9)), or the plastic impact map of
+        MODEL_NOTES §5.
+    sliding : {"equivalent", "filippov"}
+        Continuation on an attractive switching surface. ``"equivalent"`` (default,
+        MODEL_NOTES §6): eq. (9) with the equivalent radius ``L*`` of each sliding wheel.
+        ``"filippov"``: the convex combination of the two sectors' vector fields whose shaft
+        rate vanishes — the limit of ever finer chattering. Both put ``L*`` at the same place
+        and leave the surface at the same conditions, but differ in the velocity rate because
+        eq. (9) is nonlinear in ``L``.
+    timepts : array_like, optional
+        Output times [s] in ``[0, t_final]``: the output is there plus at every event (and it
+        is the sample grid of an array input). Default: every integrator step and event.
+    rtol, atol : float
+        Integrator tolerances. The defaults give event times and final states within 1e-8
+        of a tightly converged solution on the paper's cases.
+    max_step : float
+        Largest step [s].
+    max_steps : int
+        Work budget: integrator steps (accepted and rejected, each 12 right-hand-side
+        evaluations); exceeding it raises :class:`SimulationError` with the time reached. The
+        default, about 3 minutes of work at most, is 250 times what the paper's 30 s cases
+        need. Counts work, not wall-clock time, so results never depend on machine speed.
+    max_events : int
+        Event budget (switches, slide starts and ends); exceeding it raises
+        :class:`SimulationError`. The paper's cases have about 300.
+    zeno_events, zeno_window : int, float
+        Raise :class:`ZenoError` when ``zeno_events`` events fall within ``zeno_window``
+        seconds.
+    breakpoints : array_like, optional
+        Times [s] at which the input is discontinuous (PWM edges, steps): the integrator
+        steps onto each one and restarts there with ``u(t_b)``, instead of hunting the jump
+        with rejected steps. Times outside ``(0, t_final)`` are ignored.
+
+    Returns
+    -------
+    SimulationResult
+        Time grid with every event time (twice: just before and just after) and ``t_final``
+        exactly; states, inputs, contact radii, Table I mode (0 while a wheel slides), events
+        and sliding intervals.
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> res = simulate(p, paper_case(1), 2.0)
+    >>> float(res.time[-1]), res.states.shape[0]
+    (2.0, 9)
+    >>> all(e.kind in ("switch", "slide_start", "slide_end") for e in res.events)
+    True
+    """
+    if not isinstance(params, RobotParameters):
+        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    t_final = _check_time(t_final)
+    if reset not in ("continuous", "impact"):
+        raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
+    if sliding not in ("equivalent", "filippov"):
+        raise ValueError(f"sliding must be 'equivalent' or 'filippov'; got {sliding!r}")
+    settings = _Settings(
+        t_final=t_final,
+        reset=reset,
+        rtol=_positive("rtol", rtol),
+        atol=_positive("atol", atol),
+        max_step=float(max_step),
+        max_steps=_count("max_steps", max_steps, 1),
+        max_events=_count("max_events", max_events, 1),
+        zeno_events=_count("zeno_events", zeno_events, 2),
+        zeno_window=_positive("zeno_window", zeno_window),
+    )
+    if settings.rtol < 1e-14:
+        raise ValueError(f"rtol must be at least 1e-14 (double precision); got {rtol!r}")
+    if not settings.max_step > 0.0:
+        raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
+    tp = _check_timepts(timepts, t_final)
+    plant = _Plant(params)
+    signal = as_input_signal(inputs, params, t_final, tp)
+    x0 = _initial_state(plant, signal, wheel_angles, initial_state)
+    label, system = _resolve_model(model, plant, x0, sliding)
+    sim = _Integrator(plant, system, signal, x0, settings, tp, _check_breakpoints(breakpoints))
+    sim.run()
+    return sim.result(label)
+
+
+def _count(name: str, value: int, least: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        raise ValueError(f"{name} must be an integer >= {least}; got {value!r}")
+    return int(value)
+
+
+def _check_timepts(
+    timepts: Sequence[float] | np.ndarray | None, t_final: float
+) -> np.ndarray | None:
+    if timepts is None:
+        return None
+    tp = np.asarray(timepts, dtype=float)
+    if tp.ndim != 1 or tp.size == 0:
+        raise ValueError("timepts must be a non-empty 1-D array of times [s]")
+    if not np.all(np.isfinite(tp)) or np.any(np.diff(tp) <= 0):
+        raise ValueError("timepts must be finite and strictly increasing [s]")
+    if tp[0] < 0.0 or tp[-1] > t_final:
+        raise ValueError(f"timepts must lie in [0, t_final] = [0, {t_final:g}] s")
+    return tp
+
+
+def _check_breakpoints(breakpoints: Sequence[float] | np.ndarray | None) -> np.ndarray:
+    if breakpoints is None:
+        return np.zeros(0)
+    try:
+        bp = np.asarray(breakpoints, dtype=float).reshape(-1)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(
+            f"breakpoints must be a 1-D array of times [s]; got {breakpoints!r}"
+        ) from exc
+    if not np.all(np.isfinite(bp)):
+        raise ValueError("breakpoints must be finite times [s]")
+    return bp

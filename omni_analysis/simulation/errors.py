@@ -1,0 +1,16 @@
+"""Errors of the simulator."""
+
+from __future__ import annotations
+
+__all__ = ["SimulationError", "ZenoError"]
+
+
+class SimulationError(RuntimeError):
+    """The integration could not continue (step size underflow, step budget exhausted)."""
+
+
+class ZenoError(SimulationError):
+    """Too many events in too short a time (a Zeno-like pile-up)."""
+
+
+_UP, _LO, _EXIT_LO, _EXIT_UP = range(4)

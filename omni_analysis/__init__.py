@@ -23,58 +23,69 @@ Public surface (see each object's docstring):
 - simulation: :func:`simulate` (event-accurate, with sliding), :class:`SimulationResult`,
   :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
   :class:`ZenoError`
+
+The names are imported on first use (SPEC 1 lazy loading), so ``import omni_analysis`` and the
+command line start fast; ``from omni_analysis import simulate`` works as usual.
 """
 
-from .contact import ContactMode as ContactMode
-from .contact import contact_mode as contact_mode
-from .contact import contact_modes as contact_modes
-from .contact import contact_radius as contact_radius
-from .contact import mode_index as mode_index
-from .contact import sector_index as sector_index
-from .contact import switching_angle as switching_angle
-from .dynamics import ModelMatrices as ModelMatrices
-from .dynamics import average_matrices as average_matrices
-from .dynamics import moving_frame_matrices as moving_frame_matrices
-from .dynamics import rigid_body_matrices as rigid_body_matrices
-from .dynamics import rotation as rotation
-from .dynamics import rotation_rate as rotation_rate
-from .dynamics import velocity_derivative as velocity_derivative
-from .dynamics import wheel_jacobian as wheel_jacobian
-from .dynamics import world_frame_matrices as world_frame_matrices
-from .linearization import linearize_mode as linearize_mode
-from .linearization import nonrotating_lti as nonrotating_lti
-from .linearization import trim_input as trim_input
-from .lmi import DecayRateResult as DecayRateResult
-from .lmi import DwellTimeResult as DwellTimeResult
-from .lmi import LyapunovCertificate as LyapunovCertificate
-from .lmi import average_dwell_time as average_dwell_time
-from .lmi import common_lyapunov as common_lyapunov
-from .lmi import max_common_decay_rate as max_common_decay_rate
-from .lmi import minimum_dwell_time as minimum_dwell_time
-from .lmi import verify_certificate as verify_certificate
-from .parameters import RobotParameters as RobotParameters
-from .parameters import speed_constant_to_back_emf as speed_constant_to_back_emf
-from .references import CircleReference as CircleReference
-from .references import InverseDynamicsInput as InverseDynamicsInput
-from .references import LineReference as LineReference
-from .references import Reference as Reference
-from .references import inverse_dynamics_input as inverse_dynamics_input
-from .references import paper_case as paper_case
-from .simulation import SimulationError as SimulationError
-from .simulation import ZenoError as ZenoError
-from .simulation import simulate as simulate
-from .simulation.results import Event as Event
-from .simulation.results import EventKind as EventKind
-from .simulation.results import SimulationResult as SimulationResult
-from .simulation.results import SlidingInterval as SlidingInterval
-from .systems import average_system as average_system
-from .systems import input_names as input_names
-from .systems import mode_system as mode_system
-from .systems import output_names as output_names
-from .systems import state_names as state_names
-from .systems import switched_system as switched_system
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
 
 __version__ = "0.1.0"
+
+# name -> module that defines it (relative to this package)
+_EXPORTS: dict[str, str] = {
+    "ContactMode": ".contact",
+    "contact_mode": ".contact",
+    "contact_modes": ".contact",
+    "contact_radius": ".contact",
+    "mode_index": ".contact",
+    "sector_index": ".contact",
+    "switching_angle": ".contact",
+    "ModelMatrices": ".dynamics",
+    "average_matrices": ".dynamics",
+    "moving_frame_matrices": ".dynamics",
+    "rigid_body_matrices": ".dynamics",
+    "rotation": ".dynamics",
+    "rotation_rate": ".dynamics",
+    "velocity_derivative": ".dynamics",
+    "wheel_jacobian": ".dynamics",
+    "world_frame_matrices": ".dynamics",
+    "linearize_mode": ".linearization",
+    "nonrotating_lti": ".linearization",
+    "trim_input": ".linearization",
+    "DecayRateResult": ".lmi",
+    "DwellTimeResult": ".lmi",
+    "LyapunovCertificate": ".lmi",
+    "average_dwell_time": ".lmi",
+    "common_lyapunov": ".lmi",
+    "max_common_decay_rate": ".lmi",
+    "minimum_dwell_time": ".lmi",
+    "verify_certificate": ".lmi",
+    "RobotParameters": ".parameters",
+    "speed_constant_to_back_emf": ".parameters",
+    "CircleReference": ".references",
+    "InverseDynamicsInput": ".references",
+    "LineReference": ".references",
+    "Reference": ".references",
+    "inverse_dynamics_input": ".references",
+    "paper_case": ".references",
+    "SimulationError": ".simulation",
+    "ZenoError": ".simulation",
+    "simulate": ".simulation",
+    "Event": ".simulation.results",
+    "EventKind": ".simulation.results",
+    "SimulationResult": ".simulation.results",
+    "SlidingInterval": ".simulation.results",
+    "average_system": ".systems",
+    "input_names": ".systems",
+    "mode_system": ".systems",
+    "output_names": ".systems",
+    "state_names": ".systems",
+    "switched_system": ".systems",
+}
 
 __all__ = [
     "CircleReference",
@@ -126,3 +137,66 @@ __all__ = [
     "wheel_jacobian",
     "world_frame_matrices",
 ]
+
+if TYPE_CHECKING:  # the static view of the same names
+    from .contact import ContactMode as ContactMode
+    from .contact import contact_mode as contact_mode
+    from .contact import contact_modes as contact_modes
+    from .contact import contact_radius as contact_radius
+    from .contact import mode_index as mode_index
+    from .contact import sector_index as sector_index
+    from .contact import switching_angle as switching_angle
+    from .dynamics import ModelMatrices as ModelMatrices
+    from .dynamics import average_matrices as average_matrices
+    from .dynamics import moving_frame_matrices as moving_frame_matrices
+    from .dynamics import rigid_body_matrices as rigid_body_matrices
+    from .dynamics import rotation as rotation
+    from .dynamics import rotation_rate as rotation_rate
+    from .dynamics import velocity_derivative as velocity_derivative
+    from .dynamics import wheel_jacobian as wheel_jacobian
+    from .dynamics import world_frame_matrices as world_frame_matrices
+    from .linearization import linearize_mode as linearize_mode
+    from .linearization import nonrotating_lti as nonrotating_lti
+    from .linearization import trim_input as trim_input
+    from .lmi import DecayRateResult as DecayRateResult
+    from .lmi import DwellTimeResult as DwellTimeResult
+    from .lmi import LyapunovCertificate as LyapunovCertificate
+    from .lmi import average_dwell_time as average_dwell_time
+    from .lmi import common_lyapunov as common_lyapunov
+    from .lmi import max_common_decay_rate as max_common_decay_rate
+    from .lmi import minimum_dwell_time as minimum_dwell_time
+    from .lmi import verify_certificate as verify_certificate
+    from .parameters import RobotParameters as RobotParameters
+    from .parameters import speed_constant_to_back_emf as speed_constant_to_back_emf
+    from .references import CircleReference as CircleReference
+    from .references import InverseDynamicsInput as InverseDynamicsInput
+    from .references import LineReference as LineReference
+    from .references import Reference as Reference
+    from .references import inverse_dynamics_input as inverse_dynamics_input
+    from .references import paper_case as paper_case
+    from .simulation import SimulationError as SimulationError
+    from .simulation import ZenoError as ZenoError
+    from .simulation import simulate as simulate
+    from .simulation.results import Event as Event
+    from .simulation.results import EventKind as EventKind
+    from .simulation.results import SimulationResult as SimulationResult
+    from .simulation.results import SlidingInterval as SlidingInterval
+    from .systems import average_system as average_system
+    from .systems import input_names as input_names
+    from .systems import mode_system as mode_system
+    from .systems import output_names as output_names
+    from .systems import state_names as state_names
+    from .systems import switched_system as switched_system
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'omni_analysis' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -1,36 +1,94 @@
 """Command line: ``omni-analysis report`` (the reports) and ``omni-analysis lmi`` (a CI check).
 
-Exit codes: 0 success, 2 bad arguments or parameters (nothing written), 1 a failed analysis.
+Exit codes (also in ``--help``):
+
+- 0: success;
+- 1: a check failed (a certificate not verified, or a rate below ``--min-decay-rate``), or an
+  analysis could not finish (the message says why);
+- 2: bad arguments or a bad input file, or an output that would overwrite a user's file —
+  found before anything is computed, nothing written;
+- 3: an I/O failure writing the output (unwritable or read-only folder, disk full) —
+  nothing is left half-written;
+- 130 / 143: interrupted (SIGINT) / terminated (SIGTERM) — partial output removed.
+
+The arguments are parsed before the numerical stack is imported, so ``--help``, ``--version``
+and typos answer at once.
 """
 
 from __future__ import annotations
 
 import argparse
-import json
+import signal
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from types import FrameType
+from typing import Any
 
-from .parameters import RobotParameters
-from .report import write_reports
-from .stability import stability_checks
+__all__ = [
+    "EXIT_FAILED",
+    "EXIT_INTERRUPTED",
+    "EXIT_IO",
+    "EXIT_OK",
+    "EXIT_TERMINATED",
+    "EXIT_USAGE",
+    "main",
+]
 
-__all__ = ["main"]
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_IO = 0, 1, 2, 3
+EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
+
+_EPILOG = """exit codes:
+  0    success
+  1    a check failed (certificate not verified, rate below --min-decay-rate),
+       or an analysis could not finish
+  2    bad arguments or input file, or output that would overwrite a user's file
+       (found before computing; nothing written)
+  3    I/O failure writing the output (nothing left half-written)
+  130  interrupted (Ctrl-C), 143 terminated (SIGTERM): partial output removed
+"""
+
+
+def _version() -> str:
+    try:
+        from importlib.metadata import version
+
+        return version("omni_analysis")
+    except Exception:  # not installed as a distribution: the package's own number
+        from . import __version__
+
+        return __version__
 
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="omni-analysis",
         description="Analyse omnidirectional robots whose wheels switch contact radius.",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
+    parser.add_argument("--version", action="version", version=f"omni-analysis {_version()}")
     sub = parser.add_subparsers(dest="command", required=True)
-    rep = sub.add_parser("report", help="write the Markdown/PNG/JSON reports for a robot")
-    rep.add_argument("--out", default="reports", help="output folder (default: reports/)")
-    rep.add_argument(
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument(
         "--params",
         default=None,
         help="JSON or TOML file of robot parameters in SI units (default: the paper's robot)",
     )
+    common.add_argument("--quiet", "-q", action="store_true", help="print errors only")
+    common.add_argument(
+        "--force",
+        action="store_true",
+        help="replace output files that omni-analysis did not write",
+    )
+    rep = sub.add_parser(
+        "report",
+        parents=[common],
+        help="write the Markdown/PNG/JSON reports for a robot",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    rep.add_argument("--out", default="reports", help="output folder (default: reports/)")
     rep.add_argument(
         "--cases",
         type=int,
@@ -48,14 +106,13 @@ def _parser() -> argparse.ArgumentParser:
         help="initial wheel shaft angles [rad], one per wheel (default: zeros)",
     )
     lmi = sub.add_parser(
-        "lmi", help="certify stability with LMIs; exit 0 only when every check is verified"
+        "lmi",
+        parents=[common],
+        help="LMI certificates of linear models; exit 0 only when every check passes",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     lmi.add_argument("--json", default=None, help="write the results as JSON to this file")
-    lmi.add_argument(
-        "--params",
-        default=None,
-        help="JSON or TOML file of robot parameters in SI units (default: the paper's robot)",
-    )
     lmi.add_argument("--solver", default="CLARABEL", choices=["CLARABEL", "SCS"])
     lmi.add_argument(
         "--min-decay-rate",
@@ -73,6 +130,101 @@ def _parser() -> argparse.ArgumentParser:
     return parser
 
 
+class _Terminated(BaseException):
+    """Raised by the SIGTERM handler so that every ``finally`` and ``__exit__`` runs."""
+
+
+def _on_sigterm(signum: int, frame: FrameType | None) -> None:
+    raise _Terminated
+
+
+def _error(message: str) -> None:
+    print(f"omni-analysis: error: {message}", file=sys.stderr)
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
+
+    Parameters
+    ----------
+    argv : sequence of str, optional
+        The arguments (default: ``sys.argv[1:]``).
+
+    Returns
+    -------
+    int
+        The exit code (see the module docstring).
+    """
+    args = _parser().parse_args(argv)
+    previous: Any = None
+    try:
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: leave signals alone
+        previous = None
+    try:
+        return _dispatch(args)
+    except KeyboardInterrupt:
+        print("omni-analysis: interrupted; partial output removed", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except _Terminated:
+        print("omni-analysis: terminated; partial output removed", file=sys.stderr)
+        return EXIT_TERMINATED
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    from .parameters import RobotParameters
+
+    try:
+        params = (
+            RobotParameters.paper()
+            if args.params is None
+            else RobotParameters.from_file(args.params)
+        )
+    except (ValueError, OSError) as exc:
+        _error(str(exc) if isinstance(exc, ValueError) else f"cannot read {args.params}: {exc}")
+        return EXIT_USAGE
+    run = _report if args.command == "report" else _lmi
+    return run(args, params)
+
+
+def _report(args: argparse.Namespace, params: Any) -> int:
+    from .reporting import OutputWriteError, UnsafeOutputError, write_reports
+
+    if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
+        _error(f"--wheel-angles needs {params.n_wheels} angles; got {len(args.wheel_angles)}")
+        return EXIT_USAGE
+    say: Callable[[str], None] = (
+        (lambda msg: None)
+        if args.quiet
+        else (lambda msg: print(f"omni-analysis: {msg} ...", file=sys.stderr, flush=True))
+    )
+    try:
+        files = write_reports(
+            args.out,
+            params,
+            cases=args.cases,
+            wheel_angles=args.wheel_angles,
+            progress=say,
+            force=args.force,
+        )
+    except UnsafeOutputError as exc:
+        _error(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:  # OutputWriteError and any other I/O failure
+        _error(str(exc) if isinstance(exc, OutputWriteError) else f"I/O failure: {exc}")
+        return EXIT_IO
+    except (ValueError, ArithmeticError, RuntimeError) as exc:
+        _error(f"the analysis could not finish: {type(exc).__name__}: {exc}")
+        return EXIT_FAILED
+    if not args.quiet:
+        for f in files:
+            print(f"wrote {f}")
+    return EXIT_OK
+
+
 _CHECK_LABELS = {
     "nonrotating_velocity_modes": "non-rotating LTI velocity modes",
     "lqr_heading0_linearisation": "LQR x modes, linearised at heading 0",
@@ -80,23 +232,84 @@ _CHECK_LABELS = {
 }
 
 
-def _lmi(args: argparse.Namespace, params: RobotParameters) -> int:
+def _json_target(path: str, force: bool) -> Path:
+    """Check the ``--json`` target before computing; raise ValueError or OSError."""
+    import json
+    import os
+
+    target = Path(path)
+    if target.is_dir():
+        raise ValueError(f"--json {path}: is a folder; give a file name")
+    folder = target.parent if str(target.parent) else Path(".")
+    if folder.exists() and not os.access(folder, os.W_OK):
+        raise OSError(f"cannot write {target}: folder {folder} is not writable")
+    if target.exists() and not force:
+        try:
+            ours = str(json.loads(target.read_text())["schema"]).startswith("omni_analysis.lmi/")
+        except (OSError, ValueError, KeyError, TypeError):
+            ours = False
+        if not ours:
+            raise ValueError(
+                f"--json {path}: the file exists and is not an omni-analysis lmi result; "
+                "choose another name or pass --force"
+            )
+    return target
+
+
+def _lmi(args: argparse.Namespace, params: Any) -> int:
+    import json
+
+    from .reporting import OutputWriteError, strict_json, write_text_atomic
+    from .stability import stability_checks
+
+    target = None
+    if args.json:
+        try:
+            target = _json_target(args.json, args.force)
+        except ValueError as exc:
+            _error(str(exc))
+            return EXIT_USAGE
+        except OSError as exc:
+            _error(str(exc))
+            return EXIT_IO
     try:
         res = stability_checks(
             params, min_decay_rate=args.min_decay_rate, solver=args.solver, u_max=args.u_max
         )
     except ValueError as exc:
-        print(f"omni-analysis: error: {exc}", file=sys.stderr)
-        return 2
-    required = args.min_decay_rate
-    print(
-        f"{'check (certificates of linear models)':<40} {'verified':>8} "
-        f"{'rate [1/s]':>11}  requirement"
-    )
+        _error(f"the analysis could not finish: {exc}")
+        return EXIT_FAILED
+    failures = _print_checks(res, args.min_decay_rate, args.quiet)
+    if target is not None:
+        try:
+            target.parent.mkdir(parents=True, exist_ok=True)
+            write_text_atomic(
+                target, json.dumps(strict_json(res), indent=2, allow_nan=False) + "\n"
+            )
+        except OSError as exc:
+            _error(str(exc) if isinstance(exc, OutputWriteError) else f"I/O failure: {exc}")
+            return EXIT_IO
+    if res["all_passed"]:
+        if not args.quiet:
+            print(
+                "all certificates verified (eigvalsh): they hold for the linear models named, "
+                "not for the nonlinear switched robot"
+            )
+        return EXIT_OK
+    print("omni-analysis: FAILED: " + "; ".join(failures), file=sys.stderr)
+    return EXIT_FAILED
+
+
+def _print_checks(res: dict[str, Any], required: float, quiet: bool) -> list[str]:
+    """Print the table (unless quiet); return one line per failed check."""
+    if not quiet:
+        print(
+            f"{'check (certificates of linear models)':<40} {'verified':>8} "
+            f"{'rate [1/s]':>11}  requirement"
+        )
     failures = []
     for key, label in _CHECK_LABELS.items():
         r = res[key]
-        assert isinstance(r, dict)
         rate = r["decay_rate"]
         rate_text = f"{rate:.6g}" if rate is not None else "-"
         if not r["verified"]:
@@ -107,51 +320,9 @@ def _lmi(args: argparse.Namespace, params: RobotParameters) -> int:
         else:
             verdict = f"NOT met: certified {rate:.4g} < required {required:g}"
             failures.append(f"{label}: certified {rate:.4g} < required {required:g}")
-        print(f"{label:<40} {'yes' if r['verified'] else 'NO':>8} {rate_text:>11}  {verdict}")
-    if args.json:
-        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
-        Path(args.json).write_text(json.dumps(res, indent=2, allow_nan=False) + "\n")
-    if res["all_passed"]:
-        print(
-            "all certificates verified (eigvalsh): they hold for the linear models named, "
-            "not for the nonlinear switched robot"
-        )
-        return 0
-    print("omni-analysis: FAILED: " + "; ".join(failures), file=sys.stderr)
-    return 1
-
-
-def _load_params(path: str | None) -> RobotParameters:
-    return RobotParameters.paper() if path is None else RobotParameters.from_file(path)
-
-
-def main(argv: Sequence[str] | None = None) -> int:
-    """Run the command line; returns the exit code."""
-    args = _parser().parse_args(argv)
-    try:
-        params = _load_params(args.params)
-    except ValueError as exc:
-        print(f"omni-analysis: error: {exc}", file=sys.stderr)
-        return 2
-    if args.command == "lmi":
-        return _lmi(args, params)
-    if args.command == "report":
-        try:
-            files = write_reports(
-                args.out,
-                params,
-                cases=args.cases,
-                wheel_angles=args.wheel_angles,
-                progress=lambda msg: print(
-                    f"omni-analysis: {msg} ...", file=sys.stderr, flush=True
-                ),
-            )
-        except ValueError as exc:
-            print(f"omni-analysis: error: {exc}", file=sys.stderr)
-            return 2
-        for f in files:
-            print(f"wrote {f}")
-    return 0
+        if not quiet:
+            print(f"{label:<40} {'yes' if r['verified'] else 'NO':>8} {rate_text:>11}  {verdict}")
+    return failures
 
 
 if __name__ == "__main__":  # pragma: no cover

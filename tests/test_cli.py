@@ -5,7 +5,7 @@ import json
 import pytest
 
 from omni_analysis.cli import main
-from omni_analysis.report import validate_summary
+from omni_analysis.reporting import validate_summary
 
 
 def test_report_end_to_end(tmp_path, capsys):
@@ -62,7 +62,7 @@ def test_report_end_to_end(tmp_path, capsys):
                 assert len({r.count("|") - r.count("\\|") for r in rows}) == 1, (md, block)
     captured = capsys.readouterr()
     assert "wrote" in captured.out
-    assert "LMI stability certificates ..." in captured.err  # progress on the terminal
+    assert "LMI certificates of linear models ..." in captured.err  # progress on the terminal
 
 
 @pytest.mark.slow
@@ -95,7 +95,7 @@ def test_report_one_case_with_wheel_angles(tmp_path):
 def test_bad_wheel_angles_fail_cleanly(tmp_path, capsys):
     out = tmp_path / "rep"
     assert main(["report", "--out", str(out), "--wheel-angles", "0.1", "0.2"]) == 2
-    assert "wheel_angles must be 3 finite angles" in capsys.readouterr().err
+    assert "--wheel-angles needs 3 angles; got 2" in capsys.readouterr().err
     assert not out.exists()
     assert list(tmp_path.iterdir()) == []
 

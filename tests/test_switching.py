@@ -70,7 +70,7 @@ def test_switching_report_sentences_follow_the_data():
     report said "here they all do"; with four wheels the labels follow 2^N."""
     from omni_analysis.lmi import minimum_dwell_time
     from omni_analysis.openloop import open_loop_study
-    from omni_analysis.report import open_loop_report, switching_report
+    from omni_analysis.reporting import open_loop_report, switching_report
     from omni_analysis.switching import switching_analysis
 
     p = RobotParameters.paper(R=2.0)

@@ -1,0 +1,47 @@
+"""Reports for people: Markdown, PNG figures and a JSON summary, written safely.
+
+What it offers:
+
+- :func:`write_reports` (``build``): run every analysis on a robot and write ``README.md``,
+  ``model.md``, ``open_loop.md``, ``switching.md``, ``perturbation.md``, ``stability.md``,
+  the figures and ``summary.json`` (the ``omni-analysis report`` command);
+- one renderer per report (``model_md``, ``open_loop_md``, ``switching_md``,
+  ``perturbation_md``, ``stability_md``), each a function of analysis results to Markdown;
+- ``summary.json``'s schema, validator and strict-JSON conversion (``summary``);
+- the safe writer (``safe_output``): never overwrites a user's file, stages inside the
+  output folder, moves files into place atomically, cleans up after any failure.
+"""
+
+from .build import report_files as report_files
+from .build import write_reports as write_reports
+from .model_md import model_report as model_report
+from .open_loop_md import open_loop_report as open_loop_report
+from .perturbation_md import perturbation_report as perturbation_report
+from .safe_output import MANIFEST as MANIFEST
+from .safe_output import OutputWriteError as OutputWriteError
+from .safe_output import ReportFolder as ReportFolder
+from .safe_output import UnsafeOutputError as UnsafeOutputError
+from .safe_output import write_text_atomic as write_text_atomic
+from .stability_md import stability_report as stability_report
+from .summary import SUMMARY_SCHEMA as SUMMARY_SCHEMA
+from .summary import strict_json as strict_json
+from .summary import validate_summary as validate_summary
+from .switching_md import switching_report as switching_report
+
+__all__ = [
+    "MANIFEST",
+    "SUMMARY_SCHEMA",
+    "OutputWriteError",
+    "ReportFolder",
+    "UnsafeOutputError",
+    "model_report",
+    "open_loop_report",
+    "perturbation_report",
+    "report_files",
+    "stability_report",
+    "strict_json",
+    "switching_report",
+    "validate_summary",
+    "write_reports",
+    "write_text_atomic",
+]

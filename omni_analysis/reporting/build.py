@@ -1,0 +1,286 @@
+"""``write_reports``: run every analysis and write the reports through the safe writer."""
+
+from __future__ import annotations
+
+import json
+import os
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..contact import contact_modes
+from ..linearization import nonrotating_lti
+from ..lmi import minimum_dwell_time
+from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
+from ..parameters import RobotParameters
+from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
+from ..stability import default_envelope, stability_checks
+from ..switching import (
+    plot_dwell_histogram,
+    plot_mode_sequence,
+    plot_switches_per_turn,
+    switches_per_turn_study,
+    switching_analysis,
+    switching_rate_map,
+)
+from .model_md import model_report
+from .open_loop_md import FIGURES, open_loop_report
+from .perturbation_md import perturbation_report
+from .safe_output import ReportFolder
+from .stability_md import stability_report
+from .summary import _strip_timings, strict_json, validate_summary
+from .switching_md import switching_report
+
+__all__ = ["report_files", "write_reports"]
+
+
+def report_files(cases: Sequence[int]) -> list[str]:
+    """The files :func:`write_reports` writes for these cases, relative to the folder.
+
+    Parameters
+    ----------
+    cases : sequence of int
+        The paper's cases to run.
+
+    Returns
+    -------
+    list of str
+        Relative paths (Markdown, figures, ``summary.json``).
+    """
+    names = ["model.md"]
+    for c in cases:
+        names += [f"figures/case{c}_{name}.png" for name in FIGURES]
+        names += [f"figures/case{c}_{name}.png" for name in ("modes", "dwell", "perturbation")]
+    names += ["figures/switches_per_turn.png"]
+    names += ["open_loop.md", "switching.md", "perturbation.md", "stability.md", "README.md"]
+    return [*names, "summary.json"]
+
+
+def write_reports(
+    out: str | os.PathLike[str],
+    params: RobotParameters,
+    *,
+    cases: Sequence[int] = (1, 2),
+    wheel_angles: Sequence[float] | None = None,
+    progress: Callable[[str], None] | None = None,
+    force: bool = False,
+) -> list[Path]:
+    """Write every report for ``params`` into the folder ``out``; return the files written.
+
+    Writes ``README.md`` (an index), ``model.md``, ``open_loop.md``, ``switching.md``,
+    ``perturbation.md``, ``stability.md``, ``figures/*.png`` and ``summary.json`` through a
+    :class:`~omni_analysis.reporting.safe_output.ReportFolder`: a user's files are never
+    replaced (unless ``force``), the folder is checked writable before anything is computed,
+    everything is staged inside it and moved into place only when all files exist, stale
+    files of an earlier run are removed, and any error leaves the folder as it was.
+
+    Parameters
+    ----------
+    out : path
+        Output folder (created if missing). Not ``/`` nor the home folder.
+    params : RobotParameters
+        The robot.
+    cases : sequence of int
+        The paper's open-loop cases to run (1, 2 or both).
+    wheel_angles : sequence of float, optional
+        Initial wheel shaft angles [rad]; default zeros.
+    progress : callable, optional
+        Called with a message before each long step.
+    force : bool
+        Replace files in ``out`` that the toolbox did not write.
+
+    Returns
+    -------
+    list of Path
+        The files written.
+    """
+    if not isinstance(params, RobotParameters):
+        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    cases = tuple(cases)
+    if not cases or any(c not in (1, 2) for c in cases) or len(set(cases)) != len(cases):
+        raise ValueError(f"cases must be distinct values among 1 and 2; got {list(cases)}")
+    if wheel_angles is not None:
+        wa = np.asarray(wheel_angles, dtype=float)
+        if wa.shape != (params.n_wheels,) or not np.all(np.isfinite(wa)):
+            raise ValueError(
+                f"wheel_angles must be {params.n_wheels} finite angles [rad]; got {wheel_angles!r}"
+            )
+    folder = ReportFolder(out, force=force)
+    planned = report_files(cases)
+    folder.check(planned)
+    say = progress or (lambda msg: None)
+    with folder:  # staging exists from here on: an unwritable folder fails before computing
+        results = _analyse(params, cases, wheel_angles, say)
+        say(f"writing {folder.out}/")
+        _render(folder, params, results)
+        assert folder.staged == planned, f"report_files() is out of date: {folder.staged}"
+        return folder.commit()
+
+
+def _analyse(
+    params: RobotParameters,
+    cases: tuple[int, ...],
+    wheel_angles: Sequence[float] | None,
+    say: Callable[[str], None],
+) -> dict[str, Any]:
+    """Run every analysis the reports show."""
+    say(f"open-loop study, cases {', '.join(map(str, cases))}")
+    studies = {str(c): open_loop_study(params, c, wheel_angles=wheel_angles) for c in cases}
+    checks: tuple[StatementCheck, ...] = ()
+    if set(cases) == {1, 2}:
+        say("checking the paper's statements")
+        checks = check_paper_statements(params, studies["1"], studies["2"])
+    say("switching analysis (and other switch-wheel mechanisms)")
+    analyses = {k: switching_analysis(s) for k, s in studies.items()}
+    spt = switches_per_turn_study(params, cases[0], wheel_angles=wheel_angles)
+    v_max, w_max = default_envelope(params, 24.0)
+    rm_speeds = np.linspace(0.0, v_max, 5)
+    rm_omegas = np.linspace(0.0, w_max, 5)
+    rate_map = (rm_speeds, rm_omegas, switching_rate_map(params, rm_speeds, rm_omegas))
+    say("perturbation term and bound")
+    bound = perturbation_bound(params)
+    traces = {k: perturbation_trace(s, bound) for k, s in studies.items()}
+    case_bounds = {}
+    for k, s in studies.items():
+        d = s.detailed
+        case_bounds[k] = float(
+            bound(
+                np.hypot(d.states[3], d.states[4]).max(),
+                np.abs(d.states[5]).max(),
+                np.linalg.norm(d.inputs, axis=0).max(),
+            )
+        )
+    say("LMI certificates of linear models")
+    stab = stability_checks(params)
+    dwell = minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)])
+    return dict(
+        studies=studies,
+        checks=checks,
+        analyses=analyses,
+        spt=spt,
+        rate_map=rate_map,
+        bound=bound,
+        traces=traces,
+        case_bounds=case_bounds,
+        stab=stab,
+        dwell=dwell,
+    )
+
+
+def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) -> None:
+    """Stage every file of the reports into ``folder``."""
+    studies, analyses, traces = r["studies"], r["analyses"], r["traces"]
+
+    def figure(fig: Figure, rel: str) -> str:
+        folder.stage(rel, lambda path: fig.savefig(path, dpi=110, metadata={"Software": None}))
+        return rel
+
+    text, model = model_report(params)
+    folder.write_text("model.md", text)
+    ol_figs: dict[str, dict[str, str]] = {}
+    sw_figs: dict[str, dict[str, str]] = {}
+    pt_figs: dict[str, str] = {}
+    for key, study in studies.items():
+        ol_figs[key] = {
+            title: figure(plot(study), f"figures/case{key}_{name}.png")
+            for name, (title, plot) in FIGURES.items()
+        }
+        sw_figs[key] = {
+            "active subsystem, first 10 s": figure(
+                plot_mode_sequence(analyses[key], t_max=10.0), f"figures/case{key}_modes.png"
+            ),
+            "dwell-time histogram": figure(
+                plot_dwell_histogram(analyses[key]), f"figures/case{key}_dwell.png"
+            ),
+        }
+        pt_figs[key] = figure(
+            plot_perturbation(traces[key], title=f"g(t), {study.name}"),
+            f"figures/case{key}_perturbation.png",
+        )
+    sw_figs["spt"] = {
+        "switching frequency against switches per turn": figure(
+            plot_switches_per_turn(r["spt"]), "figures/switches_per_turn.png"
+        )
+    }
+    checks = r["checks"]
+    folder.write_text("open_loop.md", open_loop_report(studies, checks, ol_figs))
+    folder.write_text(
+        "switching.md", switching_report(analyses, r["spt"], r["dwell"], sw_figs, r["rate_map"])
+    )
+    pcheck = [
+        c for c in checks if c.statement.startswith("IV: the average") or "rotates" in c.statement
+    ]
+    folder.write_text(
+        "perturbation.md",
+        perturbation_report(traces, studies, r["bound"], r["case_bounds"], pcheck, pt_figs),
+    )
+    folder.write_text("stability.md", stability_report(r["stab"]))
+    folder.write_text("README.md", _index(params, studies, r["stab"]))
+    folder.write_text("summary.json", _summary_json(params, model, r))
+
+
+def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, Any]) -> str:
+    """``summary.json``: strict JSON, validated against the schema."""
+    traces, analyses, dwell = r["traces"], r["analyses"], r["dwell"]
+    summary: dict[str, Any] = {
+        "schema": "omni_analysis.summary/2",
+        "parameters": params.to_dict(),
+        "model": model,
+        "cases": {
+            k: {
+                **s.summary(),
+                "max_perturbation_norm": traces[k].max_norm,
+                "max_perturbation_component": traces[k].max_component.tolist(),
+                "perturbation_bound": r["case_bounds"][k],
+                "perturbation_bound_ratio_min": traces[k].bound_ratio,
+                "switching": analyses[k].summary(),
+            }
+            for k, s in r["studies"].items()
+        },
+        "switches_per_turn": r["spt"].summary(),
+        "paper_statements": [
+            {"statement": c.statement, "measured": c.measured, "verdict": c.verdict}
+            for c in r["checks"]
+        ],
+        "stability": _strip_timings(r["stab"]),
+        "minimum_dwell_time": {
+            "bound": dwell.bound,
+            "verified": dwell.verified,
+            "convention": dwell.convention,
+        },
+    }
+    summary = strict_json(summary)
+    validate_summary(summary)
+    return json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n"
+
+
+def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dict[str, Any]) -> str:
+    return (
+        "\n".join(
+            [
+                "# Reports",
+                "",
+                "Written by `omni-analysis report` for the robot in [model.md](model.md) "
+                f"({params.n_wheels} wheels, {params.switches_per_turn} switches per wheel turn).",
+                "",
+                "- [model.md](model.md): parameters, derived constants, Table I's contact modes",
+                "- [open_loop.md](open_loop.md): the open-loop study (Figs. 6–10), measured, "
+                "and the paper's statements checked",
+                "- [switching.md](switching.md): switching frequency, modes, dwell times, "
+                "sliding; other switch-wheel mechanisms (Remark 1)",
+                "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
+                "- [stability.md](stability.md): LMI certificates of linear models of the "
+                "robot (not of the nonlinear switched robot) — "
+                + ("all verified" if stab["all_verified"] else "NOT all verified"),
+                "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
+                "keys "
+                "documented in `omni_analysis.reporting.SUMMARY_SCHEMA` and the project README)",
+                "",
+                "Cases: " + ", ".join(s.name for s in studies.values()) + ".",
+            ]
+        )
+        + "\n"
+    )

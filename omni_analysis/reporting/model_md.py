@@ -1,0 +1,108 @@
+"""``model.md``: the parameters, derived constants and Table I's contact modes."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from ..contact import contact_modes
+from ..dynamics import moving_frame_matrices
+from ..parameters import SCALAR_FIELDS, RobotParameters
+
+__all__ = ["model_report"]
+
+_UNITS = {
+    "m": "kg",
+    "Iv": "kg·m²",
+    "R": "m",
+    "D_in": "m",
+    "D_out": "m",
+    "I0": "kg·m²",
+    "kt": "N·m/A",
+    "kb": "V·s/rad",
+    "n": "–",
+    "b0": "N·m·s/rad",
+    "Ra": "Ω",
+}
+
+
+def _fmt(x: float) -> str:
+    return f"{x:.6g}"
+
+
+def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
+    """The model report: parameters, derived constants, contact modes and their time constants.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+
+    Returns the Markdown text and a JSON-ready dict.
+    """
+    modes = contact_modes(params)
+    lines = [
+        "# Robot model",
+        "",
+        "The detailed model (eq. 9 of the paper) in each contact mode, and the average model "
+        "(eq. 11). All values SI; `kb` is the back-emf constant in V·s/rad "
+        f"(the paper's 328 rpm/V gives {params.kb:.6g}).",
+        "",
+        "## Parameters",
+        "",
+        "| parameter | value | unit |",
+        "|---|---:|---|",
+    ]
+    lines += [f"| `{k}` | {_fmt(getattr(params, k))} | {_UNITS[k]} |" for k in SCALAR_FIELDS]
+    psi_deg = ", ".join(f"{np.degrees(a):.1f}°" for a in params.psi)
+    lines += [
+        f"| `psi` (traction directions) | {psi_deg} | – |",
+        f"| switches per shaft turn | {params.switches_per_turn} | – |",
+        "",
+        "## Derived constants (eq. 9)",
+        "",
+        "| constant | formula | value | unit |",
+        "|---|---|---:|---|",
+        f"| `p0` | n² I0 / R² | {_fmt(params.p0)} | kg |",
+        f"| `p1` | (n²/R²)(b0 + kt kb / Ra) | {_fmt(params.p1)} | N·s/m |",
+        f"| `p2` | n kt / (R Ra) | {_fmt(params.p2)} | N/V |",
+        f"| `L_a` | (D_in + D_out)/2 | {_fmt(params.L_average)} | m |",
+        "",
+        "## Contact modes (Table I order)",
+        "",
+        "Time constants are those of the non-rotating velocity dynamics "
+        "`V' = -M2⁻¹ C2 V` (ω = 0) of each mode: `1/λ` for the eigenvalues `λ` of `M2⁻¹ C2`.",
+        "",
+        "| mode | "
+        + " | ".join(f"L{i} [m]" for i in range(1, params.n_wheels + 1))
+        + " | time constants [ms] |",
+        "|---|" + "---:|" * params.n_wheels + "---|",
+    ]
+    table = []
+    entries = [(f"{m.index}", m.radii) for m in modes]
+    entries.append(("average", (params.L_average,) * params.n_wheels))
+    for label, radii in entries:
+        M2, C2, _ = moving_frame_matrices(radii, 0.0, params)
+        lam = np.sort(np.linalg.eigvals(np.linalg.solve(M2, C2)).real)
+        tau_ms = 1e3 / lam
+        table.append({"mode": label, "radii": list(radii), "time_constants_s": list(1 / lam)})
+        lines.append(
+            f"| {label} | "
+            + " | ".join(_fmt(r) for r in radii)
+            + " | "
+            + ", ".join(f"{t:.2f}" for t in tau_ms)
+            + " |"
+        )
+    lines.append("")
+    data = {
+        "parameters": params.to_dict(),
+        "derived": {
+            "p0": params.p0,
+            "p1": params.p1,
+            "p2": params.p2,
+            "L_average": params.L_average,
+        },
+        "modes": table,
+    }
+    return "\n".join(lines), data

@@ -1,0 +1,107 @@
+"""``stability.md``: the LMI certificates of linear models, and what each proves."""
+
+from __future__ import annotations
+
+from typing import Any
+
+__all__ = ["stability_report"]
+
+
+def stability_report(res: dict[str, Any]) -> str:
+    """The LMI stability report (Markdown) from :func:`stability_checks`.
+
+    Parameters
+    ----------
+    res : dict
+        The output of :func:`omni_analysis.stability.stability_checks`.
+
+    Returns
+    -------
+    str
+        Markdown: what each certificate proves, the table, the grid map, the LQR by heading.
+    """
+    grid = res["rotating_linearisation_grid"]
+    lqr = res["lqr_heading0_linearisation"]
+    lines = [
+        "# Stability certificates of linear models (LMIs)",
+        "",
+        "Common quadratic Lyapunov functions found with cvxpy and Clarabel and checked "
+        "independently with `numpy.linalg.eigvalsh`. Convention: " + res["convention"] + ".",
+        "",
+        "**Scope.** Every certificate below is a certificate of *linear models* of the robot "
+        "— LTI modes, or linearisations at grid points — and none is a certificate of the "
+        "nonlinear switched robot: not for rotation between grid points, not for other "
+        "headings, not for sliding wheels.",
+        "",
+        "| check | verified | certified common decay rate [1/s] |",
+        "|---|---|---:|",
+    ]
+    labels = {
+        "nonrotating_velocity_modes": "non-rotating LTI velocity models, all modes",
+        "lqr_heading0_linearisation": "LQR (average model) × every mode, linearised at heading 0",
+        "rotating_linearisation_grid": "rotating linearisations at the grid points (minimum)",
+    }
+    for key, label in labels.items():
+        r = res[key]
+        rate = r["decay_rate"]
+        lines.append(
+            f"| {label} | {'**yes**' if r['verified'] else '**NO**'} | "
+            + (f"{rate:.6g}" if rate is not None else "none verified")
+            + " |"
+        )
+    lines += ["", "What each certificate proves:", ""]
+    for key, label in labels.items():
+        lines.append(f"- *{label}*: {res[key]['proves']}")
+    by_heading = lqr["closed_loop_abscissa_by_heading"]
+    unstable = [h for h in by_heading if h["max_abscissa"] >= 0]
+    lines += [
+        "",
+        "## The LQR gain at other headings",
+        "",
+        "The gain feeds back the world-frame pose error, so the closed loop depends on the "
+        "heading. Largest spectral abscissa over the modes (linearised at rest about each "
+        "heading; > 0 means unstable there):",
+        "",
+        "| heading [rad] | " + " | ".join(f"{h['heading']:.3f}" for h in by_heading) + " |",
+        "|---|" + "---:|" * len(by_heading),
+        "| max Re λ [1/s] | " + " | ".join(f"{h['max_abscissa']:.3f}" for h in by_heading) + " |",
+        "",
+        (
+            f"It is unstable at {len(unstable)} of these {len(by_heading)} headings: the "
+            "certificate holds about heading 0 only, and both paper cases rotate through "
+            "many headings."
+            if unstable
+            else "It is stable at each of these headings (linearised), certified at 0 only."
+        ),
+        "",
+        "## The rotating linearisations, grid point by grid point",
+        "",
+        f"Speeds up to {max(grid['speeds']):.3g} m/s and rotation rates up to "
+        f"{max(grid['omegas']):.3g} rad/s (what u_max = {grid['u_max']:g} V allows the average "
+        f"model), {len(grid['directions'])} travel directions and every mode at each point, "
+        "each mode linearised about its own trim. Each cell is the common decay rate [1/s] of "
+        "one certificate for that point alone:",
+        "",
+        "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.3g}" for v in grid["speeds"]) + " |",
+        "|---|" + "---:|" * len(grid["speeds"]),
+    ]
+    for w, row_, adm in zip(grid["omegas"], grid["map"], grid["admissible"], strict=True):
+        cells = [
+            (f"{r:.3f}" if r is not None else "none") + ("" if a else " (beyond u_max)")
+            for r, a in zip(row_, adm, strict=True)
+        ]
+        lines.append(f"| {w:.3g} | " + " | ".join(cells) + " |")
+    every = all(r is not None for row_ in grid["map"] for r in row_)
+    lines += [
+        "",
+        (
+            "A common quadratic function was verified at every grid point."
+            if every
+            else "At the points marked *none* no common quadratic function was verified."
+        ),
+        "",
+        "Overall: **"
+        + ("all certificates verified" if res["all_verified"] else "NOT all verified")
+        + "**.",
+    ]
+    return "\n".join(lines)

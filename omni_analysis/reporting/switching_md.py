@@ -1,0 +1,181 @@
+"""``switching.md``: switching frequency, modes, dwell times, sliding; Remark 1."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+import numpy as np
+
+from ..lmi import DwellTimeResult
+from ..openloop import format_vector as _vec
+from ..switching import SwitchesPerTurnStudy, SwitchingAnalysis
+
+__all__ = ["switching_report"]
+
+
+def switching_report(
+    analyses: dict[str, SwitchingAnalysis],
+    spt: SwitchesPerTurnStudy | None,
+    dwell: DwellTimeResult,
+    figures: dict[str, dict[str, str]],
+    rate_map: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None,
+) -> str:
+    """The switching-frequency report (Markdown).
+
+    Parameters
+    ----------
+    analyses : dict of str to SwitchingAnalysis
+        Per case key.
+    spt : SwitchesPerTurnStudy or None
+        Remark 1 comparison.
+    dwell : DwellTimeResult
+        Minimum-dwell-time bound of the non-rotating modes.
+    figures : dict
+        Per case key (and ``"spt"``), figure title to relative PNG path.
+    rate_map : (speeds, omegas, table), optional
+        Predicted switching rate in steady motion (:func:`switching_rate_map`).
+    """
+    first = next(iter(analyses.values()))
+    n_modes = 2 ** len(first.switch_counts)
+    lines = [
+        "# Switching frequency",
+        "",
+        "How often the detailed model changes subsystem in the paper's open-loop cases, against "
+        "the analytic prediction: a wheel crosses `k` switching angles per shaft turn (k = 8 "
+        "for MY wheel-II), so it switches `k |φ̇_i| / 2π` times per second — `4 |φ̇_i| / π` — "
+        "with the shaft rate `φ̇_i` of the average model along the reference.",
+        "",
+        "## Per case",
+        "",
+        "| quantity | " + " | ".join(a.name for a in analyses.values()) + " |",
+        "|---|" + "---:|" * len(analyses),
+    ]
+
+    def row(label: str, fn: Callable[[SwitchingAnalysis], str]) -> None:
+        lines.append(f"| {label} | " + " | ".join(fn(a) for a in analyses.values()) + " |")
+
+    row("switches per wheel (simulated)", lambda a: ", ".join(map(str, a.switch_counts)))
+    row(
+        "switches per wheel (predicted, 4·∫abs(φ̇_i)dt/π)",
+        lambda a: ", ".join(f"{x:.1f}" for x in a.predicted_counts),
+    )
+    row(
+        "switching frequency per wheel [Hz]",
+        lambda a: _vec(a.switching_frequency, "{:.2f}"),
+    )
+    row("subsystem changes per second [Hz]", lambda a: f"{a.subsystem_frequency:.2f}")
+    row(
+        f"Table I modes visited (of {n_modes})",
+        lambda a: ", ".join(str(m) for m in a.modes_visited if m > 0),
+    )
+    row(
+        "dwell time min / median / max [ms]",
+        lambda a: "{:.1f} / {:.1f} / {:.1f}".format(
+            *(1e3 * a.dwell_statistics()[k] for k in ("min", "median", "max"))
+        ),
+    )
+    row("sliding episodes", lambda a: str(a.sliding_durations.size))
+    row(
+        "sliding durations [ms]",
+        lambda a: ", ".join(f"{1e3 * d:.0f}" for d in a.sliding_durations) or "–",
+    )
+    lines += [
+        "",
+        _modes_sentence(analyses, n_modes),
+        "",
+        "## How the rate scales with speed and rotation rate",
+        "",
+        "Predicted contact switches per second of all wheels together in steady motion "
+        "(mean over travel directions), `Σ_i k abs(d_i·v + L_a ω) / 2πR`:",
+        "",
+    ]
+    if rate_map is not None:
+        speeds, omegas, table = rate_map
+        lines += [
+            "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.2g}" for v in speeds) + " |",
+            "|---|" + "---:|" * len(speeds),
+        ]
+        for w, r in zip(omegas, table, strict=True):
+            lines.append(f"| {w:.2g} | " + " | ".join(f"{x:.1f}" for x in r) + " |")
+        lines += [
+            "",
+            "Translation alone and rotation alone each give a rate proportional to their "
+            "size. Together the rate is close to the larger of the two, not their sum: the "
+            "mean over directions of abs(a cos χ + b) is abs(b) while abs(b) ≥ abs(a), so "
+            "while `L_a abs(ω)` exceeds the speed, translating adds no switches on average.",
+        ]
+    lines += [
+        "",
+        "## Dwell-time bounds of the LMI layer",
+        "",
+    ]
+    if dwell.verified and dwell.bound == 0.0:
+        lines.append(
+            "The non-rotating velocity dynamics of all modes share a common quadratic Lyapunov "
+            "function (see [stability.md](stability.md)), so the minimum dwell time "
+            "(Geromel–Colaneri) is **0**: switching between them at any rate is stable, and "
+            "the shortest dwell times above cannot destabilise the linear velocity dynamics."
+        )
+    elif dwell.verified:
+        lines.append(
+            f"Minimum dwell time (Geromel–Colaneri): {dwell.bound:.4g} s, against a "
+            "shortest simulated dwell of "
+            f"{1e3 * min(a.dwell_statistics()['min'] for a in analyses.values()):.2f} ms."
+        )
+    else:
+        lines.append("No dwell-time bound could be certified for the non-rotating modes.")
+    if spt is not None:
+        lines += [
+            "",
+            "## Other switch-wheel mechanisms (Remark 1)",
+            "",
+            "The same robot and input with contact laws of `k` switches per wheel turn (only "
+            f"the contact law changes), {spt.t_final:g} s of Case 1:",
+            "",
+            "| switches per turn k | switches per wheel (simulated) | predicted | subsystem "
+            "changes [Hz] | sliding episodes | max pose error x, y [mm]; θ [mrad] |",
+            "|---:|---|---|---:|---:|---|",
+        ]
+        for i, k in enumerate(spt.switches_per_turn):
+            lines.append(
+                f"| {k} | {', '.join(map(str, spt.switch_counts[i]))} | "
+                f"{', '.join(f'{x:.1f}' for x in spt.predicted_counts[i])} | "
+                f"{spt.subsystem_frequency[i]:.2f} | {spt.sliding_episodes[i]} | "
+                f"{_vec(1e3 * spt.max_pose_error[i], '{:.1f}')} |"
+            )
+        lines += [
+            "",
+            "The switching frequency grows linearly with `k` as predicted; the model error does "
+            "not fall monotonically with it (see the last column): more, smaller switches "
+            "average better, but where they fall against the wheel reversals matters too.",
+        ]
+    for key, a in analyses.items():
+        lines += ["", f"## Figures, {a.name}", ""]
+        lines += [f"![{t}]({rel})\n" for t, rel in figures[key].items()]
+    if "spt" in figures:
+        lines += ["", "## Figure, switches per turn", ""]
+        lines += [f"![{t}]({rel})\n" for t, rel in figures["spt"].items()]
+    return "\n".join(lines)
+
+
+def _modes_sentence(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> str:
+    """A sentence on the modes visited that follows the data (all, or which are missing)."""
+    parts = []
+    for key, a in analyses.items():
+        seen = {m for m in a.modes_visited if m > 0}
+        missing = sorted(set(range(1, n_modes + 1)) - seen)
+        parts.append(
+            f"case {key}: all {n_modes}"
+            if not missing
+            else f"case {key}: {len(seen)} of {n_modes} (never {', '.join(map(str, missing))})"
+        )
+    every = all(
+        {m for m in a.modes_visited if m > 0} == set(range(1, n_modes + 1))
+        for a in analyses.values()
+    )
+    tail = (
+        "every mode appears here, although the paper rightly notes that not all need to"
+        if every
+        else "not every mode appears, as the paper notes can happen"
+    )
+    return f"Table I modes visited — {'; '.join(parts)}: {tail}."

@@ -45,7 +45,8 @@ _EPILOG = """exit codes:
   2    bad arguments or input file, or output that would overwrite a user's file
        (found before computing; nothing written)
   3    I/O failure writing the output (nothing left half-written)
-  130  interrupted (Ctrl-C), 143 terminated (SIGTERM): partial output removed
+  130  interrupted (Ctrl-C): partial output removed
+  143  terminated (SIGTERM): partial output removed
 """
 
 

@@ -103,6 +103,11 @@ def mode_index(outer: tuple[bool, ...] | list[bool] | np.ndarray) -> int:
     outer : sequence of bool
         ``outer[i]`` is true when wheel ``i+1`` touches on ``D_out``.
 
+    Returns
+    -------
+    int
+        The 1-based Table I mode number.
+
     Examples
     --------
     >>> mode_index((False, True, False))
@@ -119,6 +124,11 @@ def contact_modes(params: RobotParameters) -> tuple[ContactMode, ...]:
     ----------
     params : RobotParameters
         Robot parameters; ``params.n_wheels`` sets N.
+
+    Returns
+    -------
+    tuple of ContactMode
+        The ``2**N`` modes, mode 1 first.
 
     Examples
     --------
@@ -148,6 +158,11 @@ def contact_mode(mode: int | str | ContactMode, params: RobotParameters) -> Cont
         Table I number ``1..2**N``, ``"mode:K"``, or a mode of these parameters.
     params : RobotParameters
         The robot (number of wheels, radii).
+
+    Returns
+    -------
+    ContactMode
+        The mode of these parameters.
 
     Raises ``ValueError`` for a number outside ``1..2**N`` or a mode of another geometry.
     """
@@ -246,6 +261,11 @@ def switching_angle(sector: int | np.ndarray, side: int, params: RobotParameters
         Lower or upper end of the sector.
     params : RobotParameters
         Supplies ``switches_per_turn``.
+
+    Returns
+    -------
+    ndarray
+        The switching angle(s) [rad], with the shape of ``sector``.
     """
     if side not in (-1, 1):
         raise ValueError(f"side must be -1 or +1; got {side!r}")

@@ -79,6 +79,11 @@ def wheel_jacobian(radii: Radii, params: RobotParameters) -> np.ndarray:
     params : RobotParameters
         Supplies the traction directions ``psi``.
 
+    Returns
+    -------
+    ndarray, shape (N, 3)
+        Rows ``[cos psi_i, sin psi_i, L_i]``.
+
     Examples
     --------
     >>> p = RobotParameters.paper()
@@ -102,6 +107,11 @@ def rigid_body_matrices(radii: Radii, omega: float, params: RobotParameters) -> 
         Rotation rate [rad/s].
     params : RobotParameters
         Robot parameters.
+
+    Returns
+    -------
+    ModelMatrices
+        ``M1`` (3, 3), ``C1`` (3, 3), ``B1 = J_M^T`` (3, N).
     """
     omega = _finite_scalar("omega", omega)
     M1 = np.diag([params.m, params.m, params.Iv])
@@ -170,6 +180,11 @@ def rotation(theta: float) -> np.ndarray:
     ----------
     theta : float
         Heading [rad].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``R(theta)``.
     """
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -184,6 +199,11 @@ def rotation_rate(theta: float, theta_dot: float) -> np.ndarray:
         Heading [rad].
     theta_dot : float
         Rotation rate [rad/s].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        ``dR/dt`` at ``theta`` and ``omega`` [1/s].
     """
     c, s = np.cos(theta), np.sin(theta)
     return theta_dot * np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]])
@@ -204,6 +224,11 @@ def world_frame_matrices(
         Heading [rad] and rotation rate [rad/s].
     params : RobotParameters
         Robot parameters.
+
+    Returns
+    -------
+    ModelMatrices
+        ``M``, ``C``, ``B`` of eq. (10) in the world frame.
     """
     theta = _finite_scalar("theta", theta)
     theta_dot = _finite_scalar("theta_dot", theta_dot)
@@ -227,6 +252,11 @@ def average_matrices(
     frame : {"world", "moving"}
         ``"world"`` gives ``(M_a, C_a, B_a)`` of eq. (11); ``"moving"`` gives
         ``(M2a, C2a, B_a)``.
+
+    Returns
+    -------
+    ModelMatrices
+        ``M2``, ``C2``, ``B2`` of eq. (11) at the average radius.
     """
     radii = np.full(params.n_wheels, params.L_average)
     if frame == "world":
@@ -254,6 +284,11 @@ def velocity_derivative(
         Motor voltages [V].
     params : RobotParameters
         Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        ``Vdot`` [m/s^2, m/s^2, rad/s^2].
     """
     V = np.asarray(velocity, dtype=float)
     if V.shape != (3,):

@@ -37,6 +37,11 @@ def mode_radii(mode: int | str | ContactMode, params: RobotParameters) -> tuple[
         Table I mode (``3``, ``"mode:3"``, a :class:`ContactMode`) or ``"average"``.
     params : RobotParameters
         The robot.
+
+    Returns
+    -------
+    tuple of float
+        The contact radius of each wheel [m].
     """
     if isinstance(mode, str) and mode == "average":
         return (params.L_average,) * params.n_wheels
@@ -75,6 +80,11 @@ def trim_input(
         The robot.
     velocity : array_like, shape (3,)
         ``(vx, vy, omega)`` [m/s, m/s, rad/s].
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The trim voltages ``u0`` [V].
     """
     V0 = _velocity(velocity)
     _, C2, B2 = moving_frame_matrices(mode_radii(mode, params), V0[2], params)

@@ -16,6 +16,7 @@ stable. A margin <= 0 and a negative requested decay rate are rejected: they pro
 
 from __future__ import annotations
 
+import functools
 import math
 import time
 import warnings
@@ -234,8 +235,35 @@ def verify_certificate(
     return ok, float(eP.min()), lmis
 
 
+@dataclass
+class _CompiledLMI:
+    """``P >= I``, ``P <= t I``, ``A_i^T P + P A_i + 2 alpha P <= -margin I``, min ``t``.
+
+    The matrices ``A_i`` and ``alpha`` are DPP parameters, so one compiled problem serves
+    every set of ``k`` matrices of size ``n`` (an envelope map re-solves it at each point).
+    """
+
+    problem: cp.Problem
+    P: cp.Variable
+    alpha: cp.Parameter
+    A: tuple[cp.Parameter, ...]
+    loaded: object = None  # the _CommonLMI whose matrices the parameters hold
+
+
+@functools.lru_cache(maxsize=16)
+def _compiled(n: int, k: int, margin: float) -> _CompiledLMI:
+    P = cp.Variable((n, n), symmetric=True)
+    t = cp.Variable()
+    alpha = cp.Parameter()
+    A = tuple(cp.Parameter((n, n)) for _ in range(k))
+    eye = np.eye(n)
+    cons = [P >> eye, P << t * eye]
+    cons += [Ai.T @ P + P @ Ai + 2.0 * alpha * P << -margin * eye for Ai in A]
+    return _CompiledLMI(cp.Problem(cp.Minimize(t), cons), P, alpha, A)
+
+
 class _CommonLMI:
-    """The scaled common-Lyapunov problem, compiled once; ``alpha`` is a DPP parameter.
+    """The scaled common-Lyapunov problem of one set of matrices; ``alpha`` varies.
 
     ``D`` (powers of two, from LAPACK's balancing) makes ``D^-1 A D`` and ``D^T P D`` exact
     in floating point, so checking the inequalities in these balanced coordinates is an exact
@@ -247,17 +275,16 @@ class _CommonLMI:
         self.D, self.s = _scaling(mats)
         self.Dinv = np.diag(1.0 / np.diag(self.D))
         self.balanced = [self.Dinv @ A @ self.D for A in mats]
-        scaled = [A / self.s for A in self.balanced]
-        n = mats[0].shape[0]
-        self.P = cp.Variable((n, n), symmetric=True)
-        self.t = cp.Variable()
-        self.alpha = cp.Parameter()
-        eye = np.eye(n)
-        cons = [self.P >> eye, self.P << self.t * eye]
-        for A in scaled:
-            cons.append(A.T @ self.P + self.P @ A + 2.0 * self.alpha * self.P << -margin * eye)
-        self.problem = cp.Problem(cp.Minimize(self.t), cons)
+        self.lmi = _compiled(mats[0].shape[0], len(mats), margin)
         self.margin = margin
+
+    def _load(self) -> None:
+        """Put this set's scaled matrices into the shared compiled problem (once)."""
+        if self.lmi.loaded is self:
+            return
+        for par, A in zip(self.lmi.A, self.balanced, strict=True):
+            par.value = A / self.s
+        self.lmi.loaded = self
 
     def certificate(
         self, Pb: np.ndarray, alpha: float, status: str, solver: str, elapsed: float
@@ -283,15 +310,16 @@ class _CommonLMI:
         )
 
     def solve(self, alpha: float, solver: str) -> LyapunovCertificate:
-        self.alpha.value = alpha / self.s
+        self._load()
+        self.lmi.alpha.value = alpha / self.s
         t0 = time.perf_counter()
         try:
-            _solve(self.problem, solver)
-            status = str(self.problem.status)
+            _solve(self.lmi.problem, solver)
+            status = str(self.lmi.problem.status)
         except cp.error.SolverError as exc:
             status = f"solver_error: {exc}"
         elapsed = time.perf_counter() - t0
-        P_scaled = self.P.value
+        P_scaled = self.lmi.P.value
         if P_scaled is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             return LyapunovCertificate(
                 False,

@@ -44,6 +44,11 @@ def sample(res: SimulationResult, timepts: np.ndarray) -> np.ndarray:
         A result simulated with ``timepts`` among its output times.
     timepts : array_like
         Times [s] to pick.
+
+    Returns
+    -------
+    ndarray
+        The signal on the grid.
     """
     index = {}
     for k, t in enumerate(res.time.tolist()):
@@ -173,6 +178,11 @@ def open_loop_study(
     reset, sliding : str
         Passed to :func:`simulate`.
 
+    Returns
+    -------
+    OpenLoopStudy
+        Both models' simulations and the measured differences.
+
     Examples
     --------
     >>> study = open_loop_study(RobotParameters.paper(), 1, t_final=3.0)
@@ -279,6 +289,11 @@ def check_paper_statements(
         The robot.
     case1, case2 : OpenLoopStudy
         The studies of the paper's Cases 1 and 2.
+
+    Returns
+    -------
+    tuple of StatementCheck
+        Each statement, what was measured, and the verdict.
     """
     out = []
     worse = all(case1.pose_error_max < case2.pose_error_max) and all(
@@ -371,6 +386,11 @@ def format_vector(v: np.ndarray | Sequence[float], fmt: str = "{:.3g}") -> str:
         The numbers.
     fmt : str
         Format of one entry.
+
+    Returns
+    -------
+    str
+        The entries formatted and joined, in parentheses.
     """
     return "(" + ", ".join(fmt.format(x) for x in np.asarray(v).tolist()) + ")"
 

@@ -160,6 +160,11 @@ def perturbation_bound(params: RobotParameters, *, grid: int = 5) -> Perturbatio
     grid : int
         Radii per wheel on ``[D_in, D_out]`` (``grid >= 2``; 2 means the ``2^N`` modes only).
         Intermediate radii cover wheels sliding with their equivalent radius.
+
+    Returns
+    -------
+    PerturbationBound
+        The bound as a function of speed, rotation rate and input norm.
     """
     if isinstance(grid, bool) or not isinstance(grid, int) or grid < 2:
         raise ValueError(f"grid must be an integer >= 2; got {grid!r}")
@@ -192,6 +197,11 @@ def perturbation_trace(
         that produced it (``result.sliding_model``).
     bound : PerturbationBound, optional
         The bound to evaluate alongside; default :func:`perturbation_bound` of its robot.
+
+    Returns
+    -------
+    PerturbationTrace
+        ``g(t)``, its norm and the bound at every output time.
     """
     res = result.detailed if isinstance(result, OpenLoopStudy) else result
     p = res.params
@@ -221,6 +231,11 @@ def plot_perturbation(
         Where to draw; default a new figure.
     title : str
         Figure title.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, axes = _axes(ax, 2, title or "Perturbation g(t) of eq. (12)", (9, 6))
     t = trace.time

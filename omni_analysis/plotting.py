@@ -53,6 +53,11 @@ def plot_pose(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None) -> 
         The study to draw.
     ax : Axes or sequence of Axes, optional
         Where to draw; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, axes = _axes(ax, 3, f"Pose of both models, {study.name}", (8, 7))
     t = study.timepts
@@ -85,6 +90,11 @@ def plot_path(study: OpenLoopStudy, ax: Axes | None = None) -> Figure:
         The study to draw.
     ax : Axes or sequence of Axes, optional
         Where to draw; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, (a,) = _axes(ax, 1, f"Path in the plane, {study.name}", (6, 6))
     t = study.timepts
@@ -111,6 +121,11 @@ def plot_velocity(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None)
         The study to draw.
     ax : Axes or sequence of Axes, optional
         Where to draw; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, axes = _axes(ax, 3, f"Velocity in the moving frame, {study.name}", (8, 7))
     d, avg = study.detailed, study.average
@@ -132,6 +147,11 @@ def plot_inputs(study: OpenLoopStudy, ax: Axes | None = None) -> Figure:
         The study to draw.
     ax : Axes or sequence of Axes, optional
         Where to draw; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, (a,) = _axes(ax, 1, f"Applied motor voltages, {study.name}", (8, 4))
     t = study.timepts
@@ -160,6 +180,11 @@ def plot_contact_radius(
         One axes per wheel; default a new figure.
     t_max : float, optional
         Last time to draw [s].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     d = study.detailed
     N = d.params.n_wheels

@@ -257,6 +257,11 @@ def paper_case(case: int) -> CircleReference:
     case : {1, 2}
         The paper's case number.
 
+    Returns
+    -------
+    CircleReference
+        The reference of that case.
+
     Examples
     --------
     >>> ref = paper_case(2)

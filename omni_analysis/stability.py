@@ -17,6 +17,8 @@ Three checks, each certified by :mod:`omni_analysis.lmi`. Every one is a certifi
 
 from __future__ import annotations
 
+import copy
+import functools
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -33,6 +35,8 @@ __all__ = [
     "SCOPES",
     "EnvelopeMap",
     "LQRHeading0Check",
+    "apply_requirement",
+    "certify",
     "default_envelope",
     "envelope_map",
     "heading_abscissa",
@@ -352,18 +356,15 @@ def heading_abscissa(
 
 
 def _check_entry(
-    key: str, res: DecayRateResult | None, rate: float, verified: bool, min_rate: float
+    key: str, res: DecayRateResult | None, rate: float, verified: bool
 ) -> dict[str, object]:
-    """One check's JSON entry: the certificate (verified) and the requirement (passed)."""
+    """One check's JSON entry: what it proves and its certificate."""
     cert = res.certificate if res is not None else None
-    meets = bool(verified and rate >= min_rate)
     entry: dict[str, object] = {
         "proves": SCOPES[key],
         "feasible": bool(cert is not None and cert.feasible) if res is not None else verified,
         "verified": bool(verified),
         "decay_rate": rate if verified else None,
-        "meets_min_decay_rate": meets,
-        "passed": meets,
     }
     if not verified:
         entry["decay_rate_reason"] = "no certificate was verified"
@@ -382,6 +383,38 @@ def _check_entry(
     return entry
 
 
+def apply_requirement(certificates: dict[str, object], min_decay_rate: float) -> dict[str, object]:
+    """Judge certificates against a required decay rate, separately from their validity.
+
+    Parameters
+    ----------
+    certificates : dict
+        The output of :func:`certify` (not modified).
+    min_decay_rate : float
+        Smallest acceptable certified decay rate [1/s].
+
+    Returns
+    -------
+    dict
+        A copy with ``min_decay_rate``, and per check ``meets_min_decay_rate`` and ``passed``
+        (verified and rate >= ``min_decay_rate``), and ``all_passed``. ``verified`` is
+        unchanged: a valid certificate stays verified whatever the requirement.
+    """
+    if not np.isfinite(min_decay_rate):
+        raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
+    out = copy.deepcopy(certificates)
+    out["min_decay_rate"] = float(min_decay_rate)
+    for key in CHECKS:
+        entry = out[key]
+        assert isinstance(entry, dict)
+        rate = entry["decay_rate"]
+        meets = bool(entry["verified"] and rate is not None and rate >= min_decay_rate)
+        entry["meets_min_decay_rate"] = meets
+        entry["passed"] = meets
+    out["all_passed"] = all(bool(out[k]["passed"]) for k in CHECKS)  # type: ignore[index]
+    return out
+
+
 def stability_checks(
     params: RobotParameters,
     *,
@@ -390,7 +423,7 @@ def stability_checks(
     u_max: float = 24.0,
     envelope_points: int = 5,
 ) -> dict[str, object]:
-    """Run the three checks and return a JSON-ready report (the ``omni-analysis lmi`` check).
+    """The ``omni-analysis lmi`` check: :func:`certify`, then :func:`apply_requirement`.
 
     Each check is ``verified`` when its certificate was verified independently, and
     ``passed`` when, in addition, its certified common decay rate is at least
@@ -418,6 +451,44 @@ def stability_checks(
     """
     if not np.isfinite(min_decay_rate):
         raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
+    certs = certify(params, solver=solver, u_max=u_max, envelope_points=envelope_points)
+    return apply_requirement(certs, min_decay_rate)
+
+
+def certify(
+    params: RobotParameters,
+    *,
+    solver: str = "CLARABEL",
+    u_max: float = 24.0,
+    envelope_points: int = 5,
+) -> dict[str, object]:
+    """Run the three certificates of linear models (no requirement applied).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    u_max : float
+        Motor voltage limit of the operating envelope [V].
+    envelope_points : int
+        Grid points per axis of the envelope map.
+
+    Returns
+    -------
+    dict
+        One entry per check (:data:`CHECKS`) and ``all_verified``. The certificates are a
+        pure function of these (immutable) arguments and are memoised per process: a second
+        call with the same robot returns a copy of the first result at once.
+    """
+    return copy.deepcopy(_certify(params, solver, float(u_max), envelope_points))
+
+
+@functools.lru_cache(maxsize=8)
+def _certify(
+    params: RobotParameters, solver: str, u_max: float, envelope_points: int
+) -> dict[str, object]:
     if (
         isinstance(envelope_points, bool)
         or not isinstance(envelope_points, int)
@@ -440,7 +511,6 @@ def stability_checks(
         tr.decay,
         tr.decay.decay_rate,
         bool(tr.certificate.verified and tr.decay.verified),
-        min_decay_rate,
     )
     lqr["K"] = tr.K.tolist()
     lqr["closed_loop_abscissa"] = list(tr.closed_loop_abscissa)
@@ -448,13 +518,7 @@ def stability_checks(
         {"heading": float(h), "max_abscissa": a}
         for h, a in zip(headings, heading_abscissa(params, tr.K, headings), strict=True)
     ]
-    grid = _check_entry(
-        "rotating_linearisation_grid",
-        None,
-        env.min_decay_rate,
-        env.all_certified,
-        min_decay_rate,
-    )
+    grid = _check_entry("rotating_linearisation_grid", None, env.min_decay_rate, env.all_certified)
     grid.update(
         {
             "u_max": env.u_max,
@@ -470,18 +534,16 @@ def stability_checks(
     out: dict[str, object] = {
         "schema": "omni_analysis.lmi/2",
         "solver": solver,
-        "min_decay_rate": min_decay_rate,
         "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
         "scope": (
             "Certificates of linear models of the robot (LTI modes, linearisations at grid "
             "points); none of them is a certificate of the nonlinear switched robot."
         ),
         "nonrotating_velocity_modes": _check_entry(
-            "nonrotating_velocity_modes", nr, nr.decay_rate, nr.verified, min_decay_rate
+            "nonrotating_velocity_modes", nr, nr.decay_rate, nr.verified
         ),
         "lqr_heading0_linearisation": lqr,
         "rotating_linearisation_grid": grid,
     }
     out["all_verified"] = all(bool(out[k]["verified"]) for k in CHECKS)  # type: ignore[index]
-    out["all_passed"] = all(bool(out[k]["passed"]) for k in CHECKS)  # type: ignore[index]
     return out

@@ -49,6 +49,11 @@ def predicted_switching_rate(
         The robot.
     velocity : array_like, shape (3,) or (3, M)
         ``V_M`` [m/s, m/s, rad/s].
+
+    Returns
+    -------
+    ndarray
+        Predicted switches per second [Hz].
     """
     V = np.asarray(velocity, dtype=float)
     if V.shape[0] != 3:
@@ -79,6 +84,11 @@ def switching_rate_map(
         Rotation rates [rad/s].
     n_directions : int
         Travel directions averaged over.
+
+    Returns
+    -------
+    ndarray, shape (len(omegas), len(speeds))
+        Predicted switches per second of all wheels [Hz].
     """
     sp = np.asarray(speeds, dtype=float)
     om = np.asarray(omegas, dtype=float)
@@ -106,6 +116,11 @@ def predicted_switch_counts(
         Length [s].
     n : int
         Quadrature points (trapezoidal rule).
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Predicted switches of each wheel.
     """
     t = np.linspace(0.0, t_final, n)
     rate = predicted_switching_rate(params, reference.body_velocity(t))
@@ -182,6 +197,11 @@ def switching_analysis(study: OpenLoopStudy) -> SwitchingAnalysis:
     ----------
     study : OpenLoopStudy
         The case (its detailed simulation and reference).
+
+    Returns
+    -------
+    SwitchingAnalysis
+        Counts, frequencies, modes, dwell times and sliding.
     """
     d = study.detailed
     return SwitchingAnalysis(
@@ -266,6 +286,11 @@ def switches_per_turn_study(
         Switches per shaft turn to compare (even, >= 2).
     wheel_angles : sequence of float, optional
         Initial shaft angles [rad].
+
+    Returns
+    -------
+    SwitchesPerTurnStudy
+        The run for each contact law.
     """
     rows = []
     for k in switches:
@@ -297,6 +322,11 @@ def plot_mode_sequence(
         Where to draw; default a new figure.
     t_max : float, optional
         Last time to draw [s].
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, (a,) = _axes(ax, 1, f"Active subsystem, {analysis.name}", (9, 3.2))
     t, m = [], []
@@ -323,6 +353,11 @@ def plot_dwell_histogram(analysis: SwitchingAnalysis, ax: Axes | None = None) ->
         The case.
     ax : Axes, optional
         Where to draw; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, (a,) = _axes(ax, 1, f"Dwell times between subsystem changes, {analysis.name}", (7, 4))
     d = analysis.dwell_times * 1e3
@@ -344,6 +379,11 @@ def plot_switches_per_turn(study: SwitchesPerTurnStudy, ax: Axes | None = None) 
         The comparison.
     ax : Axes, optional
         Where to draw; default a new figure.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
     """
     fig, (a,) = _axes(ax, 1, "Switch-wheel mechanisms: switching frequency", (7, 4))
     k = np.array(study.switches_per_turn)

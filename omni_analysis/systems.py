@@ -48,6 +48,11 @@ def state_names(n_wheels: int = 3) -> list[str]:
     ----------
     n_wheels : int
         Number of wheels N.
+
+    Returns
+    -------
+    list of str
+        ``x, y, theta, vx, vy, omega, phi1..phiN``.
     """
     return ["x", "y", "theta", "vx", "vy", "omega"] + [f"phi{i}" for i in range(1, n_wheels + 1)]
 
@@ -59,6 +64,11 @@ def input_names(n_wheels: int = 3) -> list[str]:
     ----------
     n_wheels : int
         Number of wheels N.
+
+    Returns
+    -------
+    list of str
+        ``u1..uN``.
     """
     return [f"u{i}" for i in range(1, n_wheels + 1)]
 
@@ -70,6 +80,11 @@ def output_names(n_wheels: int = 3) -> list[str]:
     ----------
     n_wheels : int
         Number of wheels N.
+
+    Returns
+    -------
+    list of str
+        The state names followed by ``L1..LN``.
     """
     return state_names(n_wheels) + [f"L{i}" for i in range(1, n_wheels + 1)]
 
@@ -94,6 +109,11 @@ def robot_from_params(params: Mapping[str, Any]) -> RobotParameters:
     params : mapping
         A system's parameter dict: the fields of :class:`RobotParameters` (extra keys are
         ignored).
+
+    Returns
+    -------
+    RobotParameters
+        ``base`` with the overrides in ``params`` applied (validated).
     """
     names = (*SCALAR_FIELDS, "psi", "switches_per_turn")
     try:
@@ -232,6 +252,11 @@ def average_system(params: RobotParameters, *, name: str = "average") -> control
     name : str
         System name.
 
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The average model, named signals.
+
     Examples
     --------
     >>> sys = average_system(RobotParameters.paper())
@@ -263,6 +288,11 @@ def switched_system(
         Robot parameters.
     name : str
         System name.
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        The switched model, named signals.
 
     Examples
     --------

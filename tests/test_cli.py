@@ -1,16 +1,16 @@
 """The command line: reports written atomically, bad parameter files fail cleanly."""
 
 import json
+import shutil
 
 import pytest
 
 from omni_analysis.cli import main
-from omni_analysis.reporting import validate_summary
+from omni_analysis.reporting import MANIFEST, report_files, validate_summary
 
 
-def test_report_end_to_end(tmp_path, capsys):
-    out = tmp_path / "rep"
-    assert main(["report", "--out", str(out)]) == 0
+def test_report_end_to_end(paper_report):
+    out, stdout, stderr = paper_report
     text = (out / "model.md").read_text()
     assert "| `p0` | n² I0 / R² | 2.425 | kg |" in text
     assert text.count("\n| ") >= 8 + 11
@@ -43,7 +43,9 @@ def test_report_end_to_end(tmp_path, capsys):
         "stability.md",
     ):
         assert (out / name).stat().st_size > 200
-    assert not list(tmp_path.glob(".omni-report-*")), "no temporary folder left behind"
+    assert not list(out.parent.glob(".omni-report-*")), "no temporary folder left behind"
+    assert not list(out.glob(".omni-report-*")), "no staging folder left behind"
+    assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == sorted(report_files((1, 2)))
     for png in (out / "figures").glob("*.png"):
         assert png.stat().st_size > 10_000
     assert len(list((out / "figures").glob("*.png"))) == 17
@@ -60,9 +62,12 @@ def test_report_end_to_end(tmp_path, capsys):
             rows = [r for r in block.splitlines() if r.startswith("|")]
             if rows:
                 assert len({r.count("|") - r.count("\\|") for r in rows}) == 1, (md, block)
-    captured = capsys.readouterr()
-    assert "wrote" in captured.out
-    assert "LMI certificates of linear models ..." in captured.err  # progress on the terminal
+    assert "wrote" in stdout
+    assert "LMI certificates of linear models ..." in stderr  # progress on the terminal
+    # strict JSON (no NaN or Infinity)
+    json.loads(
+        (out / "summary.json").read_text(), parse_constant=lambda c: pytest.fail(f"non-strict {c}")
+    )
 
 
 @pytest.mark.slow
@@ -82,14 +87,22 @@ def test_validate_summary_rejects_missing_keys():
         validate_summary([])
 
 
-def test_report_one_case_with_wheel_angles(tmp_path):
+def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_report, tmp_path):
+    """A second run into an earlier report folder: the toolbox's unchanged files are
+    replaced, the case-2 files it no longer writes are removed, a user's file stays."""
     out = tmp_path / "rep"
-    assert (
-        main(["report", "--out", str(out), "--cases", "1", "--wheel-angles", "0.1", "0.2", "0.3"])
-        == 0
-    )
+    shutil.copytree(paper_report[0], out)
+    (out / "notes.txt").write_text("mine")
+    args = ["report", "--out", str(out), "--cases", "1", "--wheel-angles", "0.1", "0.2", "0.3"]
+    assert main([*args, "--quiet"]) == 0
     data = json.loads((out / "summary.json").read_text())
     assert set(data["cases"]) == {"1"} and data["paper_statements"] == []
+    assert data["cases"]["1"]["switching"]  # a fresh case-1 run
+    assert not list((out / "figures").glob("case2_*")), "stale case-2 figures removed"
+    assert (out / "notes.txt").read_text() == "mine"
+    manifest = json.loads((out / MANIFEST).read_text())["files"]
+    assert sorted(manifest) == sorted(report_files((1,)))
+    assert not list(out.glob(".omni-report-*"))
 
 
 def test_bad_wheel_angles_fail_cleanly(tmp_path, capsys):

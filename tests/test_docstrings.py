@@ -7,21 +7,42 @@ import pytest
 
 import omni_analysis
 from omni_analysis import (
+    cli,
+    contact,
+    dynamics,
     linearization,
+    lmi,
     openloop,
+    parameters,
     perturbation,
     plotting,
-    report,
+    references,
+    reporting,
+    simulation,
     stability,
     switching,
+    systems,
 )
 
+MODULES = (
+    cli,
+    contact,
+    dynamics,
+    linearization,
+    lmi,
+    openloop,
+    parameters,
+    perturbation,
+    plotting,
+    references,
+    reporting,
+    simulation,
+    stability,
+    switching,
+    systems,
+)
 PUBLIC = [getattr(omni_analysis, n) for n in omni_analysis.__all__]
-PUBLIC += [
-    getattr(m, n)
-    for m in (linearization, openloop, perturbation, plotting, report, stability, switching)
-    for n in m.__all__
-]
+PUBLIC += [getattr(m, n) for m in MODULES for n in m.__all__]
 
 
 def _callables():
@@ -45,3 +66,4 @@ def test_documented(name, obj, doc_of):
             continue
         pattern = rf"^(\w+, )*{pname}(, \w+)* :"
         assert re.search(pattern, doc, flags=re.M), f"{name}: argument {pname!r} is not documented"
+    assert re.search(r"^Returns\n-------$", doc, flags=re.M), f"{name} has no Returns section"

@@ -18,8 +18,8 @@ P = RobotParameters.paper()
 
 
 @pytest.fixture(scope="module")
-def studies():
-    return open_loop_study(P, 1), open_loop_study(P, 2)
+def studies(paper_studies):
+    return paper_studies[1], paper_studies[2]
 
 
 def test_metrics_are_what_they_say(studies):

@@ -4,15 +4,14 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, contact_modes, moving_frame_matrices, rotation
-from omni_analysis.openloop import open_loop_study
 from omni_analysis.perturbation import perturbation_bound, perturbation_trace, plot_perturbation
 
 P = RobotParameters.paper()
 
 
 @pytest.fixture(scope="module")
-def study2():
-    return open_loop_study(P, 2)
+def study2(paper_studies):
+    return paper_studies[2]
 
 
 def test_g_is_the_world_frame_acceleration_difference(study2):
@@ -84,17 +83,17 @@ def test_trace_uses_the_vector_field_of_the_sliding_model(sliding):
 
     p = RobotParameters.paper()
     ref = LineReference((0.0, 0.0, 0.0), (0.125, 0.0, 0.5))  # wheel 3 slides near t = 6 s
-    grid = np.concatenate([[0.0], np.linspace(6.0, 7.0, 20001)])
-    res = simulate(p, inverse_dynamics_input(ref, p), 7.0, sliding=sliding, timepts=grid)
+    grid = np.concatenate([[0.0], np.linspace(6.3, 6.6, 6001)])
+    res = simulate(p, inverse_dynamics_input(ref, p), 6.6, sliding=sliding, timepts=grid)
     assert res.sliding_model == sliding
     other = velocity_derivative if sliding == "filippov" else filippov_velocity_derivative
     trace = perturbation_trace(res)
     La = np.full(3, p.L_average)
     events = np.array([e.time for e in res.events])
     checked = 0
-    for k in range(1, res.time.size - 1, 7):
+    for k in range(1, res.time.size - 1, 3):
         t_prev, t_next = res.time[k - 1], res.time[k + 1]
-        if res.mode[k] != 0 or t_prev < 6.0 or np.any((events >= t_prev) & (events <= t_next)):
+        if res.mode[k] != 0 or t_prev < 6.3 or np.any((events >= t_prev) & (events <= t_next)):
             continue
         V, u, L = res.states[3:6, k], res.inputs[:, k], res.contact_radius[:, k]
         detailed = rotation(res.states[2, k]).T @ trace.g[:, k] + velocity_derivative(La, V, u, p)

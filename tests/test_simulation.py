@@ -218,7 +218,9 @@ def test_average_and_fixed_mode_models():
     avg = simulate(P, u, 10.0, model="average")
     assert avg.events == () and avg.model == "average"
     np.testing.assert_allclose(avg.states[:3], ref.pose(avg.time), atol=1e-8)
-    T = np.linspace(0.0, 10.0, 10001)  # python-control holds the input linearly in between
+    # python-control on the same average system for 0.5 s (it holds the input linearly between
+    # the samples, so the same sampled input is simulated here too)
+    T = np.linspace(0.0, 0.5, 251)
     resp = control.input_output_response(
         average_system(P),
         T,
@@ -226,7 +228,10 @@ def test_average_and_fixed_mode_models():
         avg.states[:, 0],
         solve_ivp_kwargs=dict(rtol=1e-11, atol=1e-13, method="DOP853"),
     )
-    np.testing.assert_allclose(resp.states[:, -1], avg.states[:, -1], atol=1e-6)
+    sampled = simulate(P, u(T), 0.5, model="average", timepts=T, initial_state=avg.states[:, 0])
+    np.testing.assert_allclose(resp.states[:, -1], sampled.states[:, -1], atol=1e-8)
+    k = np.searchsorted(avg.time, 2.0)
+    np.testing.assert_allclose(avg.states[:3, k], ref.pose(avg.time[k]), atol=1e-8)
     m3 = simulate(P, u, 2.0, model="mode:3")
     sys = mode_system(3, P)
     sol = solve_ivp(

@@ -182,8 +182,8 @@ def test_accumulating_discontinuities_raise_instead_of_hanging():
         gains = np.array([6.0, -6.0, 3.0])
         return v * gains[:, None] if t.ndim else v * gains
 
-    with pytest.raises(SimulationError, match=r"max_steps=20000 exhausted at t = 0\.9") as info:
-        simulate(P, chirp, 1.0, max_steps=20_000)
+    with pytest.raises(SimulationError, match=r"max_steps=5000 exhausted at t = 0\.9") as info:
+        simulate(P, chirp, 1.0, max_steps=5_000)
     assert "breakpoints=" in str(info.value)
 
 

@@ -72,7 +72,7 @@ def test_rotating_linearisation_is_hurwitz_in_envelope():
         assert np.all(np.linalg.eigvals(A).real < 0)
 
 
-def test_lmi_command_passes_and_writes_json(tmp_path, capsys):
+def test_lmi_command_passes_and_writes_json(tmp_path, capsys, certify_once):
     out = tmp_path / "lmi.json"
     assert main(["lmi", "--json", str(out)]) == 0
     data = json.loads(out.read_text())
@@ -85,7 +85,7 @@ def test_lmi_command_passes_and_writes_json(tmp_path, capsys):
     assert "all certificates verified" in out and "not for the nonlinear switched robot" in out
 
 
-def test_lmi_command_fails_when_a_rate_is_not_certified(tmp_path, capsys):
+def test_lmi_command_fails_when_a_rate_is_not_certified(tmp_path, capsys, certify_once):
     out = tmp_path / "lmi.json"
     assert main(["lmi", "--json", str(out), "--min-decay-rate", "13.5"]) == 1
     captured = capsys.readouterr()
@@ -115,7 +115,7 @@ def test_lqr_certificate_is_about_heading_0_only():
     assert np.linalg.eigvals(closed).real.max() <= a_pi + 1e-12
 
 
-def test_lmi_json_is_strict_and_says_what_is_proven(tmp_path):
+def test_lmi_json_is_strict_and_says_what_is_proven(tmp_path, certify_once):
     out = tmp_path / "lmi.json"
     main(["lmi", "--json", str(out)])
     text = out.read_text()

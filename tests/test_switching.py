@@ -27,8 +27,8 @@ def test_prediction_formula():
 
 
 @pytest.mark.parametrize("case", [1, 2])
-def test_simulated_counts_match_the_prediction(case):
-    st = open_loop_study(P, case)
+def test_simulated_counts_match_the_prediction(case, paper_studies):
+    st = paper_studies[case]
     sa = switching_analysis(st)
     pred = predicted_switch_counts(P, paper_case(case), 30.0)
     np.testing.assert_allclose(sa.predicted_counts, pred)
@@ -69,7 +69,6 @@ def test_switching_report_sentences_follow_the_data():
     """Regression (issue 8, 1.7): with a 2 m wheel Case 1 visits only some modes, and the
     report said "here they all do"; with four wheels the labels follow 2^N."""
     from omni_analysis.lmi import minimum_dwell_time
-    from omni_analysis.openloop import open_loop_study
     from omni_analysis.reporting import open_loop_report, switching_report
     from omni_analysis.switching import switching_analysis
 

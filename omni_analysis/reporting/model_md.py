@@ -40,6 +40,11 @@ def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
         The robot.
 
     Returns the Markdown text and a JSON-ready dict.
+
+    Returns
+    -------
+    (str, dict)
+        The Markdown and the JSON-ready model summary.
     """
     modes = contact_modes(params)
     lines = [

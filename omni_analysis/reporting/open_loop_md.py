@@ -26,6 +26,11 @@ def open_loop_report(
         The paper's statements, checked.
     figures : dict
         For each case key, figure title to relative PNG path.
+
+    Returns
+    -------
+    str
+        Markdown.
     """
     first = next(iter(studies.values()))
     d = first.detailed

@@ -35,6 +35,11 @@ def perturbation_report(
         The paper's statements (Case 1 vs 2, non-rotating claim).
     figures : dict
         Per case key, relative PNG path.
+
+    Returns
+    -------
+    str
+        Markdown.
     """
     lines = [
         "# Perturbation term g(t) and its bound",

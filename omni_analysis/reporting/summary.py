@@ -47,6 +47,11 @@ def validate_summary(data: Any, schema: Any = None, path: str = "summary") -> No
         Sub-schema (internal recursion).
     path : str
         Location for error messages.
+
+    Returns
+    -------
+    None
+        Raises ``ValueError`` naming the first missing or mistyped key.
     """
     schema = SUMMARY_SCHEMA if schema is None else schema
     if isinstance(schema, dict):

@@ -34,6 +34,11 @@ def switching_report(
         Per case key (and ``"spt"``), figure title to relative PNG path.
     rate_map : (speeds, omegas, table), optional
         Predicted switching rate in steady motion (:func:`switching_rate_map`).
+
+    Returns
+    -------
+    str
+        Markdown.
     """
     first = next(iter(analyses.values()))
     n_modes = 2 ** len(first.switch_counts)

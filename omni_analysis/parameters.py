@@ -24,6 +24,23 @@ __all__ = ["MAX_WHEELS", "RobotParameters", "speed_constant_to_back_emf"]
 #: Most wheels a robot may have: the toolbox builds the ``2**N`` contact modes (Table I) in
 #: many places, and 2**12 = 4096 modes is the largest table that stays quick to build.
 MAX_WHEELS = 12
+#: Largest parameter file read [bytes].
+_MAX_FILE_BYTES = 1 << 20
+
+
+class _DuplicateKeyError(ValueError):
+    pass
+
+
+def _no_duplicate_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    out: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in out:
+            raise _DuplicateKeyError(f"key {key!r} appears twice")
+        out[key] = value
+    return out
+
+
 #: A kinematic matrix ``J_M`` whose smallest singular value is below this fraction of its
 #: largest, in any contact mode, counts as singular (the wheels cannot drive the robot there).
 _MIN_RELATIVE_SINGULAR_VALUE = 1e-8
@@ -269,19 +286,34 @@ class RobotParameters:
         path : path
             The file; its suffix chooses the format (anything but ``.toml`` is read as JSON).
 
-        Raises ``ValueError`` naming the file (and the field) for unreadable files, a
-        non-table, unknown keys or bad values.
+        Raises ``ValueError`` naming the file (and the field) for unreadable, oversized or
+        non-UTF-8 files, duplicate JSON keys, a non-table, unknown keys or bad values.
+
+        Returns
+        -------
+        RobotParameters
+            The validated parameters.
         """
         name = os.fspath(path)
         try:
+            if os.path.getsize(path) > _MAX_FILE_BYTES:
+                raise ValueError(
+                    f"parameter file {name!r} is larger than {_MAX_FILE_BYTES // 1024} KiB; "
+                    "a robot's parameters fit in a few hundred bytes"
+                )
+            with open(path, "rb") as fb:
+                raw = fb.read()
+            text = raw.decode("utf-8")
             if name.lower().endswith(".toml"):
-                with open(path, "rb") as fb:
-                    data = tomllib.load(fb)
+                data = tomllib.loads(text)
             else:
-                with open(path, encoding="utf-8") as fh:
-                    data = json.load(fh)
+                data = json.loads(text, object_pairs_hook=_no_duplicate_keys)
         except OSError as exc:
             raise ValueError(f"cannot read parameter file {name!r}: {exc}") from exc
+        except UnicodeDecodeError as exc:
+            raise ValueError(f"parameter file {name!r} is not UTF-8 text: {exc}") from exc
+        except _DuplicateKeyError as exc:
+            raise ValueError(f"parameter file {name!r}: {exc}") from exc
         except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
             kind = "TOML" if name.lower().endswith(".toml") else "JSON"
             raise ValueError(f"parameter file {name!r} is not valid {kind}: {exc}") from exc

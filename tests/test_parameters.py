@@ -172,3 +172,23 @@ def test_from_toml(tmp_path):
     f.write_text("D_out = 0.1\n")
     with pytest.raises(ValueError, match=r"robot\.toml.*D_in must be smaller than D_out"):
         RobotParameters.from_file(f)
+
+
+def test_parameter_file_defects_name_the_file(tmp_path):
+    """Regression (issue 8, 4): non-UTF-8 files and duplicate JSON keys."""
+    latin = tmp_path / "latin.json"
+    latin.write_bytes('{"m": 33.0, "note": "caf\u00e9"}'.encode("latin-1"))
+    with pytest.raises(ValueError, match=r"latin\.json.*is not UTF-8 text"):
+        RobotParameters.from_file(latin)
+    toml = tmp_path / "latin.toml"
+    toml.write_bytes("m = 33.0 # caf\u00e9\n".encode("latin-1"))
+    with pytest.raises(ValueError, match=r"latin\.toml.*is not UTF-8 text"):
+        RobotParameters.from_file(toml)
+    dup = tmp_path / "dup.json"
+    dup.write_text('{"m": 33.0, "m": 40.0}')
+    with pytest.raises(ValueError, match=r"dup\.json.*key 'm' appears twice"):
+        RobotParameters.from_file(dup)
+    big = tmp_path / "big.json"
+    big.write_text('{"m": 33.0, "pad": "' + "x" * (2 << 20) + '"}')
+    with pytest.raises(ValueError, match=r"big\.json.*larger than 1024 KiB"):
+        RobotParameters.from_file(big)

@@ -209,3 +209,33 @@ def _sliding_consistent_any(res, p=P):
         assert np.all((L >= p.D_in - 1e-9) & (L <= p.D_out + 1e-9))
     times = [e.time for e in res.events]
     assert times == sorted(times)
+
+
+# --- small API defects (issue 8, section 4) ---------------------------------------------
+
+
+@pytest.mark.parametrize(
+    ("inputs", "match"),
+    [
+        (lambda t: np.array([1.0, 1.0, 1j]), r"complex values \(dtype complex128\) at t = 0"),
+        (lambda t: "volts", r"non-numeric values \(dtype <U5\)"),
+        (lambda t: np.ones((3, 1)), r"wrong shape; expected \(3,\) instead of \(3, 1\)"),
+        (
+            lambda t: np.ones(3) * (1.0 + (1j if np.ndim(t) == 0 and t > 0.05 else 0.0)),
+            r"complex values .* at t = 0\.05",
+        ),
+    ],
+)
+def test_input_callable_defects_are_named(inputs, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(P, inputs, 0.2)
+
+
+def test_result_repr_is_one_short_line_and_eq_is_identity():
+    res = simulate(P, inverse_dynamics_input(CircleReference(1.0, 0.2, 0.3), P), 2.0)
+    text = repr(res)
+    assert "\n" not in text and len(text) < 200
+    assert text.startswith("<SimulationResult model='detailed' t_final=2 s, ")
+    assert f"{len(res.events)} events" in text and "modes visited" in text
+    other = simulate(P, inverse_dynamics_input(CircleReference(1.0, 0.2, 0.3), P), 2.0)
+    assert res == res and res != other  # identity: no elementwise array comparison

@@ -43,9 +43,30 @@ class InputSignal:
         return self.at(np.array([float(t)]))[:, 0]
 
 
+def _real_array(value: object, where: str) -> np.ndarray:
+    """``value`` as a float array; complex, boolean-free non-numeric values are refused."""
+    arr = np.asarray(value)
+    if arr.dtype.kind == "c":
+        raise ValueError(
+            f"input u(t) returned complex values (dtype {arr.dtype}) {where}; expected real "
+            "voltages [V]"
+        )
+    if arr.dtype.kind not in "biuf":
+        raise ValueError(
+            f"input u(t) returned non-numeric values (dtype {arr.dtype}) {where}; expected "
+            "real voltages [V]"
+        )
+    return arr.astype(float, copy=False)
+
+
 def _checked(fn: Callable[[np.ndarray], np.ndarray], n: int) -> Callable[[np.ndarray], np.ndarray]:
     def at(times: np.ndarray) -> np.ndarray:
         U = fn(times)
+        if U.shape != (n, np.size(times)):
+            raise ValueError(
+                f"input u(t) has the wrong shape for {np.size(times)} times; expected "
+                f"({n}, {np.size(times)}) instead of {U.shape}"
+            )
         if not np.isfinite(U).all():
             bad = times[~np.all(np.isfinite(U), axis=0)]
             raise ValueError(
@@ -144,18 +165,19 @@ def as_input_signal(
 
 def _callable_signal(fn: Callable[..., object], N: int) -> InputSignal:
     try:
-        u0 = np.asarray(fn(0.0), dtype=float)
+        raw = fn(0.0)
     except (TypeError, ValueError) as exc:
         raise ValueError(f"input u(t) failed at t = 0: {exc}") from exc
+    u0 = _real_array(raw, "at t = 0")
     if u0.shape != (N,):
         raise ValueError(f"input u(t) has the wrong shape; expected ({N},) instead of {u0.shape}")
     # Use a vectorised call when the callable supports one and agrees with scalar calls.
     probe = np.array([0.0, 0.5, 1.0])
     vectorised = False
     try:
-        Up = np.asarray(fn(probe), dtype=float)
+        Up = _real_array(fn(probe), "for an array of times")
         if Up.shape == (N, probe.size):
-            scalar = np.column_stack([np.asarray(fn(t), dtype=float) for t in probe])
+            scalar = np.column_stack([_real_array(fn(t), "") for t in probe])
             vectorised = bool(np.allclose(Up, scalar, rtol=1e-12, atol=1e-12, equal_nan=True))
     except Exception:
         vectorised = False
@@ -163,13 +185,13 @@ def _callable_signal(fn: Callable[..., object], N: int) -> InputSignal:
     if vectorised:
 
         def at(times: np.ndarray) -> np.ndarray:
-            return np.asarray(fn(times), dtype=float)
+            return _real_array(fn(times), "for an array of times")
     else:
 
         def at(times: np.ndarray) -> np.ndarray:
             out = np.empty((N, np.size(times)))
             for k, t in enumerate(np.asarray(times).reshape(-1)):
-                uk = np.asarray(fn(float(t)), dtype=float)
+                uk = _real_array(fn(float(t)), f"at t = {t:g} s")
                 if uk.shape != (N,):
                     raise ValueError(
                         f"input u(t) has the wrong shape at t = {t:g} s; expected ({N},) "

@@ -84,9 +84,11 @@ class SlidingInterval:
         return self.end - self.start
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, eq=False, repr=False)
 class SimulationResult:
     """The response of one simulation (see :func:`omni_analysis.simulate`).
+
+    Compared by identity (arrays have no single truth value); its ``repr`` is one line.
 
     Attributes
     ----------
@@ -138,6 +140,14 @@ class SimulationResult:
         for name in ("time", "states", "inputs", "contact_radius", "mode"):
             arr = getattr(self, name)
             arr.setflags(write=False)
+
+    def __repr__(self) -> str:
+        modes = sorted({int(m) for m in self.mode if m > 0})
+        return (
+            f"<SimulationResult model={self.model!r} t_final={self.t_final:g} s, "
+            f"{len(self.events)} events, {len(self.sliding)} sliding episodes, "
+            f"{len(modes)} modes visited, {self.time.size} output times>"
+        )
 
     # ---------------------------------------------------------------- derived views
     @property

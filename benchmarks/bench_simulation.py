@@ -106,7 +106,7 @@ def main() -> None:
     U = u(GRID)
     exact = oa.simulate(p, U, T_FINAL, timepts=GRID, initial_state=x0, rtol=1e-13, atol=1e-15)
     # A chattering integrator tends to the Filippov continuation on sliding surfaces, not to
-    # the equivalent-radius one (MODEL_NOTES §6): measure against both.
+    # the equivalent-radius one (docs/model.md §6): measure against both.
     filippov = oa.simulate(
         p, U, T_FINAL, timepts=GRID, initial_state=x0, rtol=1e-13, atol=1e-15, sliding="filippov"
     )

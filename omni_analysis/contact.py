@@ -1,6 +1,6 @@
 """Contact law of switch wheels: sectors, switching angles and the contact modes of Table I.
 
-The paper's law (Section II-A, MODEL_NOTES §3): ``L_i = D_out`` for ``phi_i`` in
+The paper's law (Section II-A, docs/model.md §3): ``L_i = D_out`` for ``phi_i`` in
 ``(-pi/8 + k*pi/2, pi/8 + k*pi/2]`` and ``L_i = D_in`` for ``phi_i`` in
 ``(pi/8 + k*pi/2, 3*pi/8 + k*pi/2]``. With ``w = 2*pi/switches_per_turn`` (``pi/4`` for the
 paper's MY wheel-II) the outer sectors are ``(-w/2 + 2kw, w/2 + 2kw]`` and the inner ones
@@ -73,7 +73,7 @@ class ContactMode:
     ----------
     index : int
         1-based mode number in Table I order: ``1 + sum_i b_i * 2**(N - i)`` with ``b_i = 1``
-        when wheel i is on ``D_out`` (MODEL_NOTES §3).
+        when wheel i is on ``D_out`` (docs/model.md §3).
     outer : tuple of bool
         ``outer[i]`` is true when wheel ``i+1`` is on its outer contact.
     radii : tuple of float

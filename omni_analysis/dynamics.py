@@ -1,7 +1,7 @@
 """Model matrices of the paper: eqs. (1), (5), (7), (9), (10) and (11), for N wheels.
 
 Row i of the kinematic matrix ``J_M`` (eq. 7) is ``[cos(psi_i), sin(psi_i), L_i]``
-(MODEL_NOTES §2); ``B1 = J_M^T`` (force and kinematics are power-conjugate). Eliminating the
+(docs/model.md §2); ``B1 = J_M^T`` (force and kinematics are power-conjugate). Eliminating the
 traction forces ``T`` between (5) and the motor model (6) with ``omega_motor = (n/R) J_M V_M``
 (eqs. 7-8) gives eq. (9)::
 

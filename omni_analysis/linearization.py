@@ -1,4 +1,4 @@
-"""Linearisation of the contact modes (eq. 9) and the non-rotating LTI models (MODEL_NOTES §7).
+"""Linearisation of the contact modes (eq. 9) and the non-rotating LTI models (docs/model.md §7).
 
 In the moving frame the velocity dynamics of one mode are ``V_dot = f(V, u) =
 M2^-1 (B2 u - C2(omega) V)`` with ``C2(omega) V = p1 J^T J V + m*omega*S V``. A steady motion
@@ -151,7 +151,7 @@ def nonrotating_lti(
     form: str = "velocity",
     heading: float = 0.0,
 ) -> control.StateSpace:
-    """The LTI model of a mode without rotation (MODEL_NOTES §7).
+    """The LTI model of a mode without rotation (docs/model.md §7).
 
     Parameters
     ----------

@@ -1,6 +1,6 @@
 """Common and multiple quadratic Lyapunov functions by LMIs (cvxpy, Clarabel), verified.
 
-Conventions (MODEL_NOTES §10): a decay rate ``alpha`` means ``A^T P + P A <= -2*alpha*P``, so
+Conventions (docs/model.md §10): a decay rate ``alpha`` means ``A^T P + P A <= -2*alpha*P``, so
 ``||x(t)|| <= k exp(-alpha t) ||x0||``. The average-dwell-time bound uses
 ``V_p_dot <= -2*lambda0*V_p`` and ``V_p <= mu*V_q``: stability for ``tau_a > ln(mu)/(2*lambda0)``.
 

@@ -1,6 +1,6 @@
 """The paper's open-loop study (Section IV, Figs. 6-10), reproduced and quantified.
 
-The input is the average model's inverse dynamics along a reference (MODEL_NOTES §9), given
+The input is the average model's inverse dynamics along a reference (docs/model.md §9), given
 unchanged to the detailed switched model and to the average model. :func:`open_loop_study`
 simulates both on a common time grid and measures what the paper only shows: the pose
 difference between the models, the velocity ripple, the switching and the sliding.
@@ -281,7 +281,7 @@ def check_paper_statements(
     """Check the paper's claims about its open-loop study against the simulations.
 
     Runs two more open-loop studies without rotation (an accelerating circle and a steady
-    line) for the claim that switching matters only when the robot rotates (MODEL_NOTES §7).
+    line) for the claim that switching matters only when the robot rotates (docs/model.md §7).
 
     Parameters
     ----------

@@ -2,7 +2,7 @@
 
 Everything inside the toolbox is SI. The paper (seed paper, Section IV) quotes the motor
 back-emf constant as a *speed* constant, ``k_b = 328 rpm/V``; :func:`speed_constant_to_back_emf`
-turns that into the SI back-emf constant in V*s/rad (MODEL_NOTES §1).
+turns that into the SI back-emf constant in V*s/rad (docs/model.md §1).
 """
 
 from __future__ import annotations
@@ -127,11 +127,11 @@ class RobotParameters:
     Ra : float
         Armature resistance [Ohm].
     psi : tuple of float
-        Traction direction of each wheel in the moving frame [rad] (MODEL_NOTES §2); the number
+        Traction direction of each wheel in the moving frame [rad] (docs/model.md §2); the number
         of entries is the number of wheels N >= 3. Default: the paper's (120°, 240°, 0°).
     switches_per_turn : int
         Contact switches per shaft turn (even, >= 2): 8 for MY wheel-II (the paper); the sector
-        law of MODEL_NOTES §3 is generalised to sectors of width ``2*pi/switches_per_turn``.
+        law of docs/model.md §3 is generalised to sectors of width ``2*pi/switches_per_turn``.
 
     Examples
     --------

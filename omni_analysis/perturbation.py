@@ -2,7 +2,7 @@
 
 Eq. (12) writes the detailed model as the average model plus ``g``. With both models evaluated
 at the same state and input, ``g`` is the difference of the world-frame accelerations, and a
-rotation preserves the Euclidean norm (MODEL_NOTES §8)::
+rotation preserves the Euclidean norm (docs/model.md §8)::
 
     g = R(theta) (V_dot_detailed - V_dot_average),    ||g|| = ||V_dot_d - V_dot_a||
     V_dot_s - V_dot_a = -(M2_s^-1 C2_s(omega) - M2_a^-1 C2_a(omega)) V

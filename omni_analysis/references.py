@@ -5,7 +5,7 @@ analytically; :meth:`Reference.body_velocity` gives ``V_M(t) = R(theta)^T q_dot`
 :meth:`Reference.body_acceleration` its derivative. :func:`inverse_dynamics_input` solves
 eq. (9) (or (11) for the average model) for the voltages that make a model follow the reference
 exactly: ``u = B2^+ (M2 V_dot + C2 V)`` — the open-loop input of the paper's Section IV
-(MODEL_NOTES §9).
+(docs/model.md §9).
 """
 
 from __future__ import annotations

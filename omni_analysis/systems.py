@@ -1,6 +1,6 @@
 """The paper's models as python-control nonlinear I/O systems (:func:`control.nlsys`).
 
-All systems share one state layout (MODEL_NOTES §4)::
+All systems share one state layout (docs/model.md §4)::
 
     x, y, theta, vx, vy, omega, phi1, ..., phiN
 
@@ -273,12 +273,12 @@ def switched_system(
     """The detailed switched model, eqs. (2), (7), (9): ``L_i`` chosen from ``phi_i`` each call.
 
     The right-hand side is discontinuous: the contact radius of wheel i jumps when ``phi_i``
-    crosses a switching angle ``pi/8 + k*pi/4`` (MODEL_NOTES §3). It works with every
+    crosses a switching angle ``pi/8 + k*pi/4`` (docs/model.md §3). It works with every
     python-control tool (``input_output_response``, ``linearize`` away from a switching angle,
     interconnections), but a variable-step integrator handed a discontinuous right-hand side
     cannot locate the switches: it rejects steps around each one until the step is tiny, so it
     is slow and its accuracy is limited near switches. Where a switching surface is attractive
-    (a wheel reversing while the robot rotates, MODEL_NOTES §6) no crossing solution exists and
+    (a wheel reversing while the robot rotates, docs/model.md §6) no crossing solution exists and
     it grinds through a chattering sequence. For simulation use :func:`omni_analysis.simulate`,
     which locates every switch by root finding and slides on attractive surfaces.
 

@@ -1,4 +1,4 @@
-"""Contact sectors (MODEL_NOTES §3) and the Table I mode order."""
+"""Contact sectors (docs/model.md §3) and the Table I mode order."""
 
 import math
 

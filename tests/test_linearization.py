@@ -48,7 +48,7 @@ def test_nonrotating_models():
         np.testing.assert_allclose(v.B, np.linalg.solve(M2, B2))
         # equals the rotating linearisation at rest
         np.testing.assert_allclose(v.A, linearize_mode(m, P).A, atol=1e-12)
-        # translational rows independent of L (MODEL_NOTES §7), coupling terms not
+        # translational rows independent of L (docs/model.md §7), coupling terms not
         assert np.all(np.linalg.eigvals(v.A).real < 0)
     full = nonrotating_lti("average", P, form="full", heading=0.3)
     assert full.state_labels == ["x", "y", "theta", "vx", "vy", "omega"]

@@ -27,7 +27,7 @@ def test_paper_values_and_kb_conversion():
 
 def test_derived_constants_match_model_notes():
     p = RobotParameters.paper()
-    # MODEL_NOTES §1, computed by hand from the formulas under eq. (9).
+    # docs/model.md §1, computed by hand from the formulas under eq. (9).
     assert_allclose(p.p0, 30**2 * 9.7e-6 / 0.06**2, rtol=1e-14)
     assert_allclose(p.p1, 30**2 / 0.06**2 * (6e-5 + 0.0292 * p.kb / 0.61), rtol=1e-14)
     assert_allclose(p.p2, 30 * 0.0292 / (0.06 * 0.61), rtol=1e-14)

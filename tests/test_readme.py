@@ -27,3 +27,28 @@ def test_readme_open_loop_table_is_the_committed_report():
     start = report.index("| quantity |")
     table = report[start : report.index("\n\n", start)]
     assert table in README.read_text(), "refresh the README table from reports/open_loop.md"
+
+
+def test_project_cites_its_own_model_document():
+    """The package, tests and README cite docs/model.md, never a file outside the project."""
+    root = README.parent
+    model = (root / "docs" / "model.md").read_text()
+    for n in range(1, 12):
+        assert f"\n## §{n} " in model, f"docs/model.md lacks §{n}"
+    texts = [README] + sorted((root / "omni_analysis").rglob("*.py"))
+    texts += sorted((root / "tests").rglob("*.py")) + sorted((root / "benchmarks").rglob("*.py"))
+    outside = ("MODEL" + "_NOTES", "../" + "shared")  # spelled apart: this file is read too
+    cited = set()
+    for path in texts:
+        text = path.read_text()
+        assert not any(word in text for word in outside), path
+        cited |= {int(m) for m in re.findall(r"docs/model\.md`? §(\d+)", text)}
+    assert cited and max(cited) <= 11
+
+
+def test_packaging_ships_types_and_license():
+    root = README.parent
+    assert (root / "omni_analysis" / "py.typed").exists()
+    assert "BSD 3-Clause" in (root / "LICENSE").read_text()
+    pyproject = (root / "pyproject.toml").read_text()
+    assert 'license = "BSD-3-Clause"' in pyproject and "Typing :: Typed" in pyproject

@@ -160,7 +160,7 @@ def _chatter(sys, u, x, t0, t1, h):
 def test_filippov_sliding_is_the_limit_of_fine_chattering():
     """Ever finer fixed-step chattering of the discontinuous model converges to the Filippov
     continuation (an independent check of sliding entry and exit), and the equivalent-radius
-    continuation of MODEL_NOTES §6 is a different solution: eq. (9) is nonlinear in L."""
+    continuation of docs/model.md §6 is a different solution: eq. (9) is nonlinear in L."""
     _ref, u = _sliding_case()
     t0, t1 = 5.3, 6.7
     x0 = simulate(P, u, t0).states[:, -1]  # just before wheel 3 begins to slide

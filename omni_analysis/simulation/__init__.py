@@ -7,12 +7,12 @@ mode with an 8th-order Dormand–Prince method, watches linear event functions o
 conditions), locates their zeros by root finding on the 7th-order continuous extension, and
 restarts in the new mode exactly there.
 
-Switching surfaces (MODEL_NOTES §6). When wheel i reaches a switching angle ``b``, the shaft
+Switching surfaces (docs/model.md §6). When wheel i reaches a switching angle ``b``, the shaft
 rate with the radius of the sector it is entering, ``(d_i·v + L_new*omega)/R``, decides:
 
 - it still points onward: a ``"switch"``; the mode flips and the velocity is kept
   (``reset="continuous"``, the paper's assumption) or mapped by the plastic impact
-  ``M2(L+) V+ = M1 V- + p0 J(L+)^T J(L-) V-`` (``reset="impact"``, MODEL_NOTES §5; wheels
+  ``M2(L+) V+ = M1 V- + p0 J(L+)^T J(L-) V-`` (``reset="impact"``, docs/model.md §5; wheels
   that slide meanwhile enter it with their equivalent radius on both sides, and their ``L*``
   follows the new velocity);
 - it points back while the rate in the sector it leaves points into the surface: both sides

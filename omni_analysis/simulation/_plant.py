@@ -159,7 +159,7 @@ def _shaft_and_pose_rates(
 def _impact(
     p: RobotParameters, radii_old: np.ndarray, radii_new: np.ndarray, V: np.ndarray
 ) -> np.ndarray:
-    """Plastic impact at the new contact (MODEL_NOTES §5)."""
+    """Plastic impact at the new contact (docs/model.md §5)."""
     J_old = wheel_jacobian(radii_old, p)
     J_new = wheel_jacobian(radii_new, p)
     M2_new = moving_frame_matrices(radii_new, float(V[2]), p).M

@@ -120,17 +120,17 @@ def simulate(
         ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), or one fixed
         mode (``"mode:3"``, ``3`` or a :class:`ContactMode`).
     wheel_angles : array_like, shape (N,), optional
-        Initial shaft angles [rad]; default zeros (MODEL_NOTES §9).
+        Initial shaft angles [rad]; default zeros (docs/model.md §9).
     initial_state : array_like, shape (6 + N,), optional
         Full initial state. Default: the reference's pose and velocity at ``t = 0`` when the
         input came from a reference (the paper starts at ``(1 m, 0, 0)``), else rest at the
         origin; the wheel angles from ``wheel_angles``.
     reset : {"continuous", "impact"}
         Velocity at a switch: continuous (the paper's model (9)), or the plastic impact map of
-        MODEL_NOTES §5.
+        docs/model.md §5.
     sliding : {"equivalent", "filippov"}
         Continuation on an attractive switching surface. ``"equivalent"`` (default,
-        MODEL_NOTES §6): eq. (9) with the equivalent radius ``L*`` of each sliding wheel.
+        docs/model.md §6): eq. (9) with the equivalent radius ``L*`` of each sliding wheel.
         ``"filippov"``: the convex combination of the two sectors' vector fields whose shaft
         rate vanishes — the limit of ever finer chattering. Both put ``L*`` at the same place
         and leave the surface at the same conditions, but differ in the velocity rate because

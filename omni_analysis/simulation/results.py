@@ -61,7 +61,7 @@ class Event:
 
 @dataclass(frozen=True)
 class SlidingInterval:
-    """A wheel held on a switching angle with its equivalent radius (MODEL_NOTES §6).
+    """A wheel held on a switching angle with its equivalent radius (docs/model.md §6).
 
     Attributes
     ----------

@@ -26,9 +26,11 @@ from .simulation import simulate
 from .simulation.results import SimulationResult
 
 __all__ = [
+    "ROUND_OFF_FLOOR",
     "OpenLoopStudy",
     "StatementCheck",
     "check_paper_statements",
+    "format_small",
     "format_vector",
     "open_loop_study",
     "sample",
@@ -328,7 +330,7 @@ def check_paper_statements(
             f"{format_vector(case1.velocity_ripple_rms)}, case 2 "
             f"{format_vector(case2.velocity_ripple_rms)}; the average model follows the "
             "reference to "
-            f"{max(case1.average_tracking_error, case2.average_tracking_error):.1e}",
+            + format_small(max(case1.average_tracking_error, case2.average_tracking_error)),
             _verdict(ripple > 0.0),
         )
     )
@@ -364,8 +366,9 @@ def check_paper_statements(
         StatementCheck(
             "II-B: nonlinearity and switching are introduced only when the robot rotates",
             "steady translation: the detailed model keeps its heading (max abs θ = "
-            f"{theta_line:.1e} rad) and stays on the average model's path "
-            f"(max error {line.pose_error_max[:2].max():.1e} m); accelerating translation on a "
+            f"{format_small(theta_line)} rad) and stays on the average model's path "
+            f"(max error {format_small(line.pose_error_max[:2].max())} m); accelerating "
+            "translation on a "
             f"circle without rotation: it switches {sum(circle.switch_counts)} times, turns by up "
             f"to {theta_circle:.2e} rad and leaves the average path by "
             f"{circle.pose_error_max[:2].max() * 1e3:.2f} mm",
@@ -393,6 +396,32 @@ def format_vector(v: np.ndarray | Sequence[float], fmt: str = "{:.3g}") -> str:
         The entries formatted and joined, in parentheses.
     """
     return "(" + ", ".join(fmt.format(x) for x in np.asarray(v).tolist()) + ")"
+
+
+#: Numbers below this magnitude are round-off in the reports (they differ between BLAS builds).
+ROUND_OFF_FLOOR = 1e-9
+
+
+def format_small(x: float, fmt: str = "{:.1e}") -> str:
+    """``x`` for a report, or ``"< 1e-9"`` when it is at round-off level.
+
+    Results such as the heading error of steady translation (6.8e-12 rad here, 1.5e-11 on
+    another BLAS) are zero up to round-off; printing them as a bound keeps the reports the same
+    on every machine.
+
+    Parameters
+    ----------
+    x : float
+        The number (its magnitude is compared with :data:`ROUND_OFF_FLOOR`).
+    fmt : str
+        Format when it is larger.
+
+    Returns
+    -------
+    str
+        The formatted number or the bound.
+    """
+    return "< 1e-9" if abs(x) < ROUND_OFF_FLOOR else fmt.format(x)
 
 
 def _verdict(ok: bool) -> str:

@@ -1,5 +1,7 @@
 """The open-loop study (paper Section IV) and its figures."""
 
+import re
+
 import numpy as np
 import pytest
 from matplotlib.figure import Figure
@@ -114,3 +116,16 @@ def test_bad_study_arguments():
         open_loop_study(P, "circle")  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"dt must be in \(0, t_final\]"):
         open_loop_study(P, paper_case(1), dt=-0.1)
+
+
+def test_round_off_numbers_are_printed_as_a_bound(studies):
+    """Regression (issue 8, 4): 6.8e-12 rad here was 1.5e-11 on another BLAS; the reports
+    must not depend on it."""
+    from omni_analysis.openloop import format_small
+
+    assert format_small(6.8e-12) == "< 1e-9" and format_small(-1.5e-11) == "< 1e-9"
+    assert format_small(1.45e-3, "{:.2e}") == "1.45e-03"
+    checks = check_paper_statements(P, *studies)
+    text = " ".join(c.measured for c in checks)
+    assert "< 1e-9" in text
+    assert not re.search(r"\de-1\d", text), text  # no round-off-level number printed

@@ -35,7 +35,7 @@ def test_project_cites_its_own_model_document():
     model = (root / "docs" / "model.md").read_text()
     for n in range(1, 12):
         assert f"\n## §{n} " in model, f"docs/model.md lacks §{n}"
-    texts = [README] + sorted((root / "omni_analysis").rglob("*.py"))
+    texts = [README, *sorted((root / "omni_analysis").rglob("*.py"))]
     texts += sorted((root / "tests").rglob("*.py")) + sorted((root / "benchmarks").rglob("*.py"))
     outside = ("MODEL" + "_NOTES", "../" + "shared")  # spelled apart: this file is read too
     cited = set()

@@ -365,9 +365,9 @@ def check_paper_statements(
     out.append(
         StatementCheck(
             "II-B: nonlinearity and switching are introduced only when the robot rotates",
-            "steady translation: the detailed model keeps its heading (max abs θ = "
-            f"{format_small(theta_line)} rad) and stays on the average model's path "
-            f"(max error {format_small(line.pose_error_max[:2].max())} m); accelerating "
+            "steady translation: the detailed model keeps its heading "
+            f"(max abs θ: {format_small(theta_line)} rad) and stays on the average model's path "
+            f"(max error: {format_small(line.pose_error_max[:2].max())} m); accelerating "
             "translation on a "
             f"circle without rotation: it switches {sum(circle.switch_counts)} times, turns by up "
             f"to {theta_circle:.2e} rad and leaves the average path by "

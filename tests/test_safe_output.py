@@ -275,3 +275,14 @@ def test_a_signal_cleans_up_and_exits_with_one_line(tmp_path, sig, code):
     assert not out.exists(), "the folder it created is gone"
     assert list(tmp_path.iterdir()) == []
     os.sync()
+
+
+def test_atomic_files_get_ordinary_permissions(tmp_path):
+    target = tmp_path / "r.json"
+    write_text_atomic(target, "{}\n")
+    umask = os.umask(0)
+    os.umask(umask)
+    assert target.stat().st_mode & 0o777 == 0o666 & ~umask  # not mkstemp's 0600
+    target.chmod(0o640)
+    write_text_atomic(target, "{}\n")
+    assert target.stat().st_mode & 0o777 == 0o640  # a replaced file keeps its mode

@@ -80,7 +80,7 @@ def test_switching_report_sentences_follow_the_data():
     dwell = minimum_dwell_time([-np.eye(2)])
     text = switching_report({"1": analysis}, None, dwell, {"1": {}})
     missing = sorted(set(range(1, 9)) - seen)
-    assert f"{len(seen)} of 8 (never {', '.join(map(str, missing))})" in text
+    assert f"{len(seen)} of 8 in case 1 (never {', '.join(map(str, missing))})" in text
     assert "they all do" not in text and "every mode appears here" not in text
 
     p4 = RobotParameters.paper(psi=(0.0, np.pi / 2, np.pi, 3 * np.pi / 2))

@@ -166,21 +166,19 @@ def switching_report(
 def _modes_sentence(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> str:
     """A sentence on the modes visited that follows the data (all, or which are missing)."""
     parts = []
+    every = True
     for key, a in analyses.items():
         seen = {m for m in a.modes_visited if m > 0}
         missing = sorted(set(range(1, n_modes + 1)) - seen)
+        every &= not missing
         parts.append(
-            f"case {key}: all {n_modes}"
+            f"all {n_modes} in case {key}"
             if not missing
-            else f"case {key}: {len(seen)} of {n_modes} (never {', '.join(map(str, missing))})"
+            else f"{len(seen)} of {n_modes} in case {key} (never {', '.join(map(str, missing))})"
         )
-    every = all(
-        {m for m in a.modes_visited if m > 0} == set(range(1, n_modes + 1))
-        for a in analyses.values()
-    )
     tail = (
         "every mode appears here, although the paper rightly notes that not all need to"
         if every
         else "not every mode appears, as the paper notes can happen"
     )
-    return f"Table I modes visited — {'; '.join(parts)}: {tail}."
+    return f"Table I modes visited: {', '.join(parts)} — {tail}."

@@ -1,9 +1,12 @@
 """Benchmark: the largest common decay rate of the non-rotating contact modes, run by hand.
 
-``omni_analysis.max_common_decay_rate`` (one compiled cvxpy problem, the rate a DPP
-parameter, bisection with certified jumps) against the naive loop that builds and solves a
-new cvxpy problem at every bisection step, both with Clarabel to a relative tolerance of 1e-6;
-then the growth with the number of modes (4, 5, 6 wheels: 16, 32, 64 modes).
+``omni_analysis.max_common_decay_rate`` (one compiled cvxpy problem whose matrices and rate
+are DPP parameters, bisection with certified jumps) against the naive loop that builds and
+solves a new cvxpy problem at every bisection step, both with Clarabel to a relative
+tolerance of 1e-6. The compiled problem is shared by every call with the same size and number
+of matrices, so the first call ("cold", compiling) and later ones ("warm") are timed apart.
+Then the growth with the number of modes (4, 5, 6 wheels: 16, 32, 64 modes, cold), and the
+5 x 5 envelope map of the rotating linearisations (25 sets of 32 matrices, one compilation).
 
 Usage::
 
@@ -14,15 +17,16 @@ from __future__ import annotations
 
 import argparse
 import json
-import time
 from pathlib import Path
 
 import cvxpy as cp
 import numpy as np
+from _timing import timed
 
 import omni_analysis as oa
 from omni_analysis.linearization import nonrotating_lti
-from omni_analysis.lmi import max_common_decay_rate
+from omni_analysis.lmi import _compiled, max_common_decay_rate
+from omni_analysis.stability import envelope_map
 
 
 def modes_of(n_wheels: int) -> list[np.ndarray]:
@@ -55,12 +59,8 @@ def naive(mats: list[np.ndarray], tol: float = 1e-6, margin: float = 1e-7) -> tu
 
 
 def best_of(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), out
+    best, _, out = timed(fn, repeats)
+    return best, out
 
 
 def main() -> None:
@@ -71,41 +71,65 @@ def main() -> None:
 
     mats8 = modes_of(3)
     max_common_decay_rate(mats8)  # warm imports
+
+    def cold(mats):
+        _compiled.cache_clear()
+        return max_common_decay_rate(mats, tol=1e-6)
+
+    t_cold, ours = best_of(lambda: cold(mats8), args.repeats)
     t_ours, ours = best_of(lambda: max_common_decay_rate(mats8, tol=1e-6), args.repeats)
     t_naive, (rate_naive, n_naive) = best_of(lambda: naive(mats8), args.repeats)
+
+    def row(method, modes, t, rate, solves, verified):
+        return dict(
+            method=method, modes=modes, time=t, decay_rate=rate, solves=solves, verified=verified
+        )
+
     rows = [
-        {
-            "method": "max_common_decay_rate (compiled once, DPP)",
-            "modes": 8,
-            "time": t_ours,
-            "decay_rate": ours.decay_rate,
-            "solves": ours.n_solves,
-            "verified": ours.verified,
-        },
-        {
-            "method": "naive loop (new problem every step)",
-            "modes": 8,
-            "time": t_naive,
-            "decay_rate": rate_naive,
-            "solves": n_naive,
-            "verified": False,
-        },
+        row(
+            "max_common_decay_rate, cold (compiles)",
+            8,
+            t_cold,
+            ours.decay_rate,
+            ours.n_solves,
+            ours.verified,
+        ),
+        row(
+            "max_common_decay_rate, warm (compiled problem reused)",
+            8,
+            t_ours,
+            ours.decay_rate,
+            ours.n_solves,
+            ours.verified,
+        ),
+        row("naive loop (new problem every step)", 8, t_naive, rate_naive, n_naive, False),
     ]
     for n_wheels in (4, 5, 6):
         mats = modes_of(n_wheels)
-        t, res = best_of(
-            lambda mats=mats: max_common_decay_rate(mats, tol=1e-6), max(1, args.repeats // 2)
-        )
+        t, res = best_of(lambda mats=mats: cold(mats), max(1, args.repeats // 2))
         rows.append(
-            {
-                "method": "max_common_decay_rate (compiled once, DPP)",
-                "modes": len(mats),
-                "time": t,
-                "decay_rate": res.decay_rate,
-                "solves": res.n_solves,
-                "verified": res.verified,
-            }
+            row(
+                "max_common_decay_rate, cold (compiles)",
+                len(mats),
+                t,
+                res.decay_rate,
+                res.n_solves,
+                res.verified,
+            )
         )
+    p = oa.RobotParameters.paper()
+    _compiled.cache_clear()
+    t_env, env = best_of(lambda: envelope_map(p), 1)
+    rows.append(
+        row(
+            "envelope_map 5 x 5 (25 points x 32 matrices, first call)",
+            32,
+            t_env,
+            env.min_decay_rate,
+            env.n_solves,
+            env.all_certified,
+        )
+    )
 
     print("| method | modes | time [s] | solves | decay rate [1/s] | verified |")
     print("|---|---:|---:|---:|---:|---|")
@@ -115,7 +139,8 @@ def main() -> None:
             f"{r['decay_rate']:.7g} | {'yes' if r['verified'] else 'not checked'} |"
         )
     print(
-        f"\nspeed-up on the 8 modes: {t_naive / t_ours:.1f}x; rates agree to "
+        f"\nspeed-up on the 8 modes: {t_naive / t_ours:.1f}x warm, {t_naive / t_cold:.1f}x cold; "
+        "rates agree to "
         f"{abs(ours.decay_rate - rate_naive) / ours.decay_rate:.1e} relative"
     )
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -22,13 +22,13 @@ from __future__ import annotations
 
 import argparse
 import json
-import statistics
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 import numpy as np
+from _timing import timed
 
 import omni_analysis as oa
 
@@ -44,12 +44,7 @@ def _problem():
 
 
 def _timed(fn, repeats):
-    times, out = [], None
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        out = fn()
-        times.append(time.perf_counter() - t0)
-    return min(times), statistics.median(times), out
+    return timed(fn, repeats)
 
 
 def worker_ioresp(rtol: float) -> None:

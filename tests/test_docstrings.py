@@ -1,46 +1,33 @@
 """Every public function documents every argument (as python-control's docstrings test does)."""
 
+import importlib
 import inspect
 import re
 
 import pytest
 
 import omni_analysis
-from omni_analysis import (
-    cli,
-    contact,
-    dynamics,
-    linearization,
-    lmi,
-    openloop,
-    parameters,
-    perturbation,
-    plotting,
-    references,
-    reporting,
-    simulation,
-    stability,
-    switching,
-    systems,
-)
 
-MODULES = (
-    cli,
-    contact,
-    dynamics,
-    linearization,
-    lmi,
-    openloop,
-    parameters,
-    perturbation,
-    plotting,
-    references,
-    reporting,
-    simulation,
-    stability,
-    switching,
-    systems,
-)
+MODULES = [
+    importlib.import_module(f"omni_analysis.{name}")
+    for name in (
+        "cli",
+        "contact",
+        "dynamics",
+        "linearization",
+        "lmi",
+        "openloop",
+        "parameters",
+        "perturbation",
+        "plotting",
+        "references",
+        "reporting",
+        "simulation",
+        "stability",
+        "switching",
+        "systems",
+    )
+]
 PUBLIC = [getattr(omni_analysis, n) for n in omni_analysis.__all__]
 PUBLIC += [getattr(m, n) for m in MODULES for n in m.__all__]
 

@@ -22,6 +22,8 @@ class _Hybrid:
         self.rebuild()
 
     # ------------------------------------------------------------------ views
+    # (valid from one rebuild() to the next: the event handler changes sectors and sliding,
+    # then calls rebuild())
     def base_radii(self) -> np.ndarray:
         return np.array([self.plant.radius_of_sector(s) for s in self.sectors])
 
@@ -29,19 +31,19 @@ class _Hybrid:
         return np.array([s is not None for s in self.sliding])
 
     def mode(self) -> int:
-        if any(s is not None for s in self.sliding):
-            return 0
-        return mode_index([s % 2 == 0 for s in self.sectors])
+        return self._mode
 
     def radii_at(self, y: np.ndarray) -> np.ndarray:
-        mask = self.sliding_mask()
-        base = self.base_radii()
-        return self.plant.equivalent_radii(y, base, mask) if mask.any() else base
+        if self._any_sliding:
+            return self.plant.equivalent_radii(y, self._base, self._mask)
+        return self._base
 
     def rebuild(self) -> None:
         plant = self.plant
         mask = self.sliding_mask()
         base = self.base_radii()
+        self._mask, self._base, self._any_sliding = mask, base, bool(mask.any())
+        self._mode = 0 if self._any_sliding else mode_index([s % 2 == 0 for s in self.sectors])
         if mask.any() and self.sliding_model == "filippov":
             lows = [s for s in self.sliding if s is not None]
             L_lo = np.array([plant.radius_of_sector(s) for s in lows])

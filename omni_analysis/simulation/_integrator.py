@@ -98,17 +98,23 @@ class _Integrator:
         if tp is None:
             return
         j = self.next_tp
-        while j < tp.size and (tp[j] < t_end or (inclusive and tp[j] == t_end)):
-            tj = float(tp[j])
-            if tj == t_end:
-                self._record(tj, y_end)
-            elif tj == self.t:
-                self._record(tj, self.y)
+        k = j
+        while k < tp.size and (tp[k] < t_end or (inclusive and tp[k] == t_end)):
+            k += 1
+        if k == j:
+            return
+        ts = tp[j:k]
+        self.next_tp = k
+        inner = (ts > self.t) & (ts < t_end)
+        Ys = dense.many(ts[inner]) if inner.any() and dense is not None else None
+        col = 0
+        for tj, is_inner in zip(ts.tolist(), inner.tolist(), strict=True):
+            if is_inner:
+                assert Ys is not None
+                self._record(tj, Ys[:, col])
+                col += 1
             else:
-                assert dense is not None
-                self._record(tj, dense(tj))
-            j += 1
-        self.next_tp = j
+                self._record(tj, y_end if tj == t_end else self.y)
 
     # ------------------------------------------------------------------ main loop
     def run(self) -> None:

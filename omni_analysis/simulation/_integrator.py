@@ -341,7 +341,8 @@ class _Integrator:
             radii_new[i] = plant.radius_of_sector(new)
             V_new = y[3:6].copy()
             if self.reset == "impact":
-                V_new = self._impact_reset(radii_old, radii_new, y)
+                # sliding wheels take part at their L* on both sides (docs/model.md §5)
+                V_new = _impact(plant.p, radii_old, radii_new, y[3:6])
             direction = 1.0 if kind == _UP else -1.0  # sign of a shaft rate toward the surface
             rate_here = plant.dirs[i] @ y[3:5] + radii_old[i] * y[5]
             rate_there = plant.dirs[i] @ V_new[:2] + radii_new[i] * V_new[2]
@@ -406,12 +407,6 @@ class _Integrator:
         f = self.sys.rhs(self.t, y, self.signal(self.t))
         self.n_rhs += 1
         return bool(direction * (d @ f[3:5] + radii[i] * f[5]) < 0.0)
-
-    def _impact_reset(
-        self, radii_old: np.ndarray, radii_new: np.ndarray, y: np.ndarray
-    ) -> np.ndarray:
-        """The plastic impact map, with sliding wheels at their equivalent radius on both sides."""
-        return _impact(self.plant.p, radii_old, radii_new, y[3:6])
 
     def _check_equivalent_radius(self, i: int, y: np.ndarray, lower: int) -> None:
         """A slide starts only where ``L*`` lies between the two sectors' radii (model §6)."""

@@ -239,3 +239,35 @@ def test_result_repr_is_one_short_line_and_eq_is_identity():
     assert f"{len(res.events)} events" in text and "modes visited" in text
     other = simulate(P, inverse_dynamics_input(CircleReference(1.0, 0.2, 0.3), P), 2.0)
     assert res == res and res != other  # identity: no elementwise array comparison
+
+
+def test_an_impact_that_pushes_a_sliding_wheel_off_its_surface_ends_the_slide_at_once():
+    """Found by fuzzing: wheel 1 switches (impact reset) while wheel 3 slides and the impact
+    moves wheel 3's L* beyond D_out; the slide went on with L* = 0.372 > D_out = 0.366."""
+    p = RobotParameters.from_dict(
+        {
+            "m": 60.74358569737595,
+            "Iv": 1.3023949677153217,
+            "R": 0.05836716443985121,
+            "D_in": 0.20111068747342797,
+            "D_out": 0.36630397865675535,
+            "I0": 8.441047535110027e-06,
+            "kt": 0.04668143585590592,
+            "kb": 0.02704330556282888,
+            "n": 46.369067325963385,
+            "b0": 8.313681364820873e-05,
+            "Ra": 0.6828955028754856,
+        }
+    )
+    u = np.array([-611.2443531738628, 461.145021378744, -148.8524574607376])
+    angles = [-3.5342917352885173, 1.9634954084936207, 8.246680715673207]
+    res = simulate(p, u, 0.08, wheel_angles=angles, reset="impact")
+    slid = [s for s in res.sliding if s.wheel == 3]
+    assert slid
+    for s in slid:
+        inside = (res.time > s.start) & (res.time < s.end)
+        L = res.contact_radius[2, inside]
+        assert np.all((L >= p.D_in - 1e-9) & (L <= p.D_out + 1e-9)), (s, L.max())
+    switch = next(e for e in res.events if e.kind == "switch" and e.wheel == 1 and e.time > 0.067)
+    ends = [e for e in res.events if e.kind == "slide_end" and e.wheel == 3]
+    assert any(e.time == switch.time for e in ends), "the slide ends at the impact"

@@ -85,6 +85,7 @@ class _Hybrid:
         self.G = np.array(rows)
         self.g0 = np.array(offs)
         self.meta = meta
+        self.exit_rows = np.array([kind in (_EXIT_LO, _EXIT_UP) for _, kind in meta], dtype=bool)
 
 
 class _FixedModel:
@@ -97,6 +98,7 @@ class _FixedModel:
         self.G = np.zeros((0, plant.n))
         self.g0 = np.zeros(0)
         self.meta: list[tuple[int, int]] = []
+        self.exit_rows = np.zeros(0, dtype=bool)
 
     def mode(self) -> int:
         return self._mode

@@ -305,7 +305,11 @@ class _Integrator:
             g = sys.G @ self.y + sys.g0
             s = sys.G @ self.f
             tol = 1e-10 * (1.0 + np.abs(sys.G) @ np.abs(self.f))
-            due = [r for r in np.nonzero((g <= 0.0) & (s < -tol))[0] if r not in touched]
+            # a velocity jump (impact) can put a sliding wheel's L* beyond an exit radius at
+            # once: that slide ends now, whichever way L* moves next
+            beyond = sys.exit_rows & (g < -1e-12 * (1.0 + np.abs(sys.G) @ np.abs(self.y)))
+            due_now = ((g <= 0.0) & (s < -tol)) | beyond
+            due = [r for r in np.nonzero(due_now)[0] if r not in touched]
             if not due:
                 return
             if self._handle(int(due[0])):

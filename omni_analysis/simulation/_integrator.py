@@ -14,6 +14,7 @@ from . import _dop853 as rk
 from ._hybrid import _EXIT_LO, _LO, _UP, _FixedModel, _Hybrid
 from ._plant import _impact, _Plant
 from .errors import SimulationError, ZenoError
+from .feedback import FeedbackLaw, time_saturated
 from .inputs import InputSignal
 from .results import Event, EventKind, SimulationResult
 
@@ -57,10 +58,13 @@ class _Integrator:
         settings: _Settings,
         timepts: np.ndarray | None,
         breakpoints: np.ndarray,
+        law: FeedbackLaw,
     ) -> None:
         self.plant, self.sys, self.signal = plant, system, signal
         self.sliding_model = system.sliding_model if isinstance(system, _Hybrid) else "equivalent"
         self.settings = settings
+        self.law = law
+        self._closed: tuple[object, Callable[..., np.ndarray]] | None = None
         self.t_final, self.reset, self.timepts = settings.t_final, settings.reset, timepts
         self.rtol, self.atol, self.max_step = settings.rtol, settings.atol, settings.max_step
         self.max_steps = settings.max_steps
@@ -82,6 +86,15 @@ class _Integrator:
         self.next_tp = 0  # index of the next output time to record
         self._slope: np.ndarray | None = None  # G @ f at the current point, when known
         self._slope_next: np.ndarray | None = None
+
+    def rhs(self) -> Callable[..., np.ndarray]:
+        """The right-hand side ``f(t, x, u_ff)`` of the current mode, with the loop closed."""
+        raw = self.sys.rhs
+        if self.law.is_open_loop:
+            return raw
+        if self._closed is None or self._closed[0] is not raw:
+            self._closed = (raw, self.law.wrap(raw))
+        return self._closed[1]
 
     # ------------------------------------------------------------------ output
     def _record(self, t: float, y: np.ndarray) -> None:
@@ -159,7 +172,7 @@ class _Integrator:
                 if last and t_stop in self.breaks:  # the input's left limit at the jump
                     times = np.minimum(times, t_stop - _LIMIT_NUDGE * h_try)
                 U = u_at(times)
-                y1, f1 = rk.rk_step(sys.rhs, t, y, f, h_try, U, self.ws)
+                y1, f1 = rk.rk_step(self.rhs(), t, y, f, h_try, U, self.ws)
                 self.n_rhs += 12
                 scale = self.atol + self.rtol * np.maximum(np.abs(y), np.abs(y1))
                 err = rk.error_norm(self.ws, h_try, scale)
@@ -194,7 +207,7 @@ class _Integrator:
                     continue
             if self.timepts is not None:
                 if dense is None and self._grid_in(t, t1):
-                    dense = rk.dense_step(sys.rhs, t, h_try, y, y1, f, f1, self.ws, u_at)
+                    dense = rk.dense_step(self.rhs(), t, h_try, y, y1, f, f1, self.ws, u_at)
                     self.n_rhs += 3
                 self._record_grid(t1, dense, y1, inclusive=True)
             else:
@@ -206,7 +219,7 @@ class _Integrator:
                 gap = float(self.stops[min(stop_idx + 1, self.stops.size - 1)]) - t1
                 u_right = self.signal(t1 + _LIMIT_NUDGE * max(gap, 0.0))
                 self.n_rhs += 1
-                self.f = sys.rhs(t1, y1, u_right)
+                self.f = self.rhs()(t1, y1, u_right)
                 self._slope = None
                 self._immediate_events()
         if self.timepts is not None and (not self.out_t or self.out_t[-1] != t_final):
@@ -220,7 +233,7 @@ class _Integrator:
 
     def _f(self, t: float, y: np.ndarray) -> np.ndarray:
         self.n_rhs += 1
-        return self.sys.rhs(t, y, self.signal(t))
+        return self.rhs()(t, y, self.signal(t))
 
     # ------------------------------------------------------------------ events
     def _find_event(
@@ -255,7 +268,7 @@ class _Integrator:
         flagged |= dip
         if not flagged.any():
             return None, None
-        dense = rk.dense_step(self.sys.rhs, t, h, y, y1, f, f1, self.ws, self.signal.at)
+        dense = rk.dense_step(self.rhs(), t, h, y, y1, f, f1, self.ws, self.signal.at)
         self.n_rhs += 3
         rows = np.nonzero(flagged)[0]
         ts = t + _SAMPLES * (t1 - t)
@@ -408,7 +421,7 @@ class _Integrator:
         scale = abs(float(d @ y[3:5])) + plant.p.D_out * abs(float(y[5]))
         if rate_here > _TOUCH_TOL * scale:
             return False
-        f = self.sys.rhs(self.t, y, self.signal(self.t))
+        f = self.rhs()(self.t, y, self.signal(self.t))
         self.n_rhs += 1
         return bool(direction * (d @ f[3:5] + radii[i] * f[5]) < 0.0)
 
@@ -444,7 +457,12 @@ class _Integrator:
     def result(self, label: str) -> SimulationResult:
         time = np.array(self.out_t)
         states = np.array(self.out_y).T
-        inputs = self.signal.at(time) if time.size else np.zeros((self.plant.N, 0))
+        feedforward = self.signal.at(time) if time.size else np.zeros((self.plant.N, 0))
+        inputs = feedforward
+        if not self.law.is_open_loop:
+            inputs = np.column_stack(
+                [self.law(t, states[:, k], feedforward[:, k]) for k, t in enumerate(time.tolist())]
+            )
         return SimulationResult(
             time=time,
             states=states,
@@ -457,6 +475,8 @@ class _Integrator:
             reset=self.reset,
             t_final=self.t_final,
             sliding_model=self.sliding_model,
+            feedforward=None if self.law.is_open_loop else feedforward,
+            time_saturated=time_saturated(time, self.law.saturated(inputs)),
             stats={
                 "n_steps": self.n_steps,
                 "n_rejected": self.n_rejected,

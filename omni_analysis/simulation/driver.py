@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
@@ -13,6 +13,7 @@ from ..parameters import RobotParameters
 from ._hybrid import _FixedModel, _Hybrid
 from ._integrator import _Integrator, _Settings
 from ._plant import _Plant
+from .feedback import FeedbackLaw
 from .inputs import InputSignal, as_input_signal
 from .results import SimulationResult
 
@@ -101,6 +102,8 @@ def simulate(
     zeno_events: int = 200,
     zeno_window: float = 1e-9,
     breakpoints: Sequence[float] | np.ndarray | None = None,
+    controller: Callable[[float, np.ndarray], object] | None = None,
+    saturation: float | Sequence[float] | np.ndarray | None = None,
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
@@ -108,8 +111,9 @@ def simulate(
     ----------
     params : RobotParameters
         The robot.
-    inputs : callable, Reference or array_like
-        Motor voltages [V]: ``u(t) -> (N,)`` (e.g. :func:`inverse_dynamics_input`; called with
+    inputs : callable, Reference, array_like or None
+        Motor voltages [V] (the feedforward when a ``controller`` is given; None: zero):
+        ``u(t) -> (N,)`` (e.g. :func:`inverse_dynamics_input`; called with
         an array of times when it supports that, which is faster); a :class:`Reference`, whose
         average-model inverse dynamics is used (the paper's open-loop input); a constant
         ``(N,)`` array; or an ``(N, len(timepts))`` array sampled on ``timepts``, linearly
@@ -158,6 +162,14 @@ def simulate(
         Times [s] at which the input is discontinuous (PWM edges, steps): the integrator
         steps onto each one and restarts there with ``u(t_b)``, instead of hunting the jump
         with rejected steps. Times outside ``(0, t_final)`` are ignored.
+    controller : callable, optional
+        Memoryless state feedback ``k(t, x) -> (N,)`` volts on the plant state
+        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``. The applied voltage is
+        ``u(t) + k(t, x)``, evaluated at every integrator stage: the closed loop is integrated
+        as one system, with events and sliding handled as in open loop.
+    saturation : float or sequence of float, optional
+        Limit of the applied voltage per motor [V] (clipped to ``±saturation``); the result's
+        ``time_saturated`` says how long some motor sat on it.
 
     Returns
     -------
@@ -199,10 +211,15 @@ def simulate(
         raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
     tp = _check_timepts(timepts, t_final)
     plant = _Plant(params)
+    law = FeedbackLaw(controller, plant.N, saturation)
+    if inputs is None:
+        if controller is None:
+            raise ValueError("inputs may be None only with a controller (zero feedforward)")
+        inputs = np.zeros(plant.N)
     signal = as_input_signal(inputs, params, t_final, tp)
     x0 = _initial_state(plant, signal, wheel_angles, initial_state)
     label, system = _resolve_model(model, plant, x0, sliding)
-    sim = _Integrator(plant, system, signal, x0, settings, tp, _check_breakpoints(breakpoints))
+    sim = _Integrator(plant, system, signal, x0, settings, tp, _check_breakpoints(breakpoints), law)
     sim.run()
     return sim.result(label)
 

@@ -121,6 +121,11 @@ class SimulationResult:
         Continuation on attractive switching surfaces that produced the result:
         ``"equivalent"`` (eq. (9) at ``L*``) or ``"filippov"`` (convex combination of the two
         sectors' fields); :meth:`velocity_derivative` evaluates the matching vector field.
+    feedforward : ndarray, shape (N, M), or None
+        With a controller in the loop: the feedforward part ``u(t)`` of the voltage
+        (``inputs`` holds the applied, saturated voltage). None in open loop.
+    time_saturated : float
+        Time [s] with some motor on its ``saturation`` limit, on the output grid.
     """
 
     time: np.ndarray
@@ -135,11 +140,14 @@ class SimulationResult:
     t_final: float
     stats: dict[str, int] = field(default_factory=dict)
     sliding_model: str = "equivalent"
+    feedforward: np.ndarray | None = None
+    time_saturated: float = 0.0
 
     def __post_init__(self) -> None:
-        for name in ("time", "states", "inputs", "contact_radius", "mode"):
+        for name in ("time", "states", "inputs", "contact_radius", "mode", "feedforward"):
             arr = getattr(self, name)
-            arr.setflags(write=False)
+            if arr is not None:
+                arr.setflags(write=False)
 
     def __repr__(self) -> str:
         modes = sorted({int(m) for m in self.mode if m > 0})
@@ -276,6 +284,7 @@ class SimulationResult:
             "model": self.model,
             "reset": self.reset,
             "sliding_model": self.sliding_model,
+            "time_saturated": self.time_saturated,
             "t_final": self.t_final,
             "switch_counts": list(self.switch_counts),
             "sliding_episodes": len(self.sliding),

@@ -2,6 +2,7 @@
 
 import math
 
+import control
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
@@ -40,7 +41,9 @@ def test_zero_controller_reproduces_the_open_loop_run_exactly():
     ]
     np.testing.assert_allclose(closed.time, open_loop.time, rtol=0, atol=1e-12)
     np.testing.assert_allclose(closed.states, open_loop.states, rtol=0, atol=1e-12)
-    np.testing.assert_array_equal(closed.inputs, open_loop.inputs)
+    # closed loop records u(t) one output time at a time, open loop vectorised: last-ulp
+    # differences only
+    np.testing.assert_allclose(closed.inputs, open_loop.inputs, rtol=0, atol=1e-12)
     np.testing.assert_array_equal(closed.feedforward, open_loop.inputs)
     assert open_loop.feedforward is None and closed.time_saturated == 0.0
 
@@ -124,3 +127,141 @@ def test_bad_controllers_get_clear_errors(kwargs, match):
     inputs = args.pop("inputs")
     with pytest.raises(ValueError, match=match):
         simulate(P, inputs, 0.5, **args)
+
+
+# --- python-control controllers -------------------------------------------------------
+
+
+def _linear_controller(dt=0, feedthrough=-5.0, c_scale=1.0):
+    """A two-state linear controller from (vx, vy, omega) to (u1, u2, u3)."""
+    rng = np.random.default_rng(0)
+    A = np.array([[-2.0, 0.5], [0.0, -3.0]])
+    if dt:
+        A = np.eye(2) + dt * A  # a stable discrete counterpart
+    return control.ss(
+        A,
+        0.5 * rng.normal(size=(2, 3)),
+        c_scale * rng.normal(size=(3, 2)),
+        feedthrough * np.eye(3),
+        dt,
+        inputs=["vx", "vy", "omega"],
+        outputs=["u1", "u2", "u3"],
+        states=["c1", "c2"],
+        name="ctrl",
+    )
+
+
+def test_continuous_linear_controller_equals_python_controls_interconnection():
+    """Around the average model: interconnect + input_output_response, tight tolerances."""
+    ctrl = _linear_controller()
+    avg = average_system(P)
+    closed = control.interconnect([avg, ctrl], inputs=[], outputs=avg.output_labels)
+    x0 = np.array([0.0, 0.0, 0.2, 0.5, -0.3, 1.0, 0.0, 0.0, 0.0, 0.1, -0.2])
+    T = np.linspace(0.0, 2.0, 201)
+    ref = control.input_output_response(
+        closed, T, 0, x0, solve_ivp_kwargs=dict(rtol=1e-12, atol=1e-14, method="DOP853")
+    )
+    res = simulate(
+        P,
+        None,
+        2.0,
+        model="average",
+        initial_state=x0[:9],
+        controller=ctrl,
+        controller_state0=x0[9:],
+        rtol=1e-12,
+        timepts=T,
+    )
+    np.testing.assert_allclose(res.states, ref.states[:9], rtol=0, atol=1e-8)
+    np.testing.assert_allclose(res.controller_states, ref.states[9:], rtol=0, atol=1e-8)
+
+
+def test_outputs_matched_by_name_and_transfer_functions_converted():
+    """Outputs named u3, u1, u2 go to the plant's motors by name; a MIMO TransferFunction is
+    realised without slycot. Rows -2, -1, -3 over (s + 4) from omega, named (u3, u1, u2):
+    the applied voltages are (-1, -3, -2) q with q' = -4 q + omega, q(0) = 0."""
+    tf = control.tf([[[-2.0]], [[-1.0]], [[-3.0]]], [[[1.0, 4.0]], [[1.0, 4.0]], [[1.0, 4.0]]])
+    tf = control.tf(tf, inputs="omega", outputs=["u3", "u1", "u2"])
+    x0 = np.array([0.0, 0.0, 0.0, 0.0, 0.0, 1.5, 0.0, 0.0, 0.0])
+    T = np.linspace(0.0, 0.5, 5001)
+    res = simulate(P, None, 0.5, model="average", initial_state=x0, controller=tf, timepts=T)
+    u = res.inputs[:, -1]
+    np.testing.assert_allclose(u / u[0], [1.0, 3.0, 2.0], rtol=1e-10)
+    omega = res.states[5]
+    q = np.zeros_like(T)  # the filter by hand: trapezoidal rule on the fine grid
+    for k in range(1, T.size):
+        h = T[k] - T[k - 1]
+        q[k] = (q[k - 1] * (1 - 2 * h) + 0.5 * h * (omega[k] + omega[k - 1])) / (1 + 2 * h)
+    np.testing.assert_allclose(u[0], -q[-1], rtol=1e-5)
+
+
+def _chained(u_ff, ctrl, x0, t_final, dt):
+    """The discrete controller by hand: simulate each sample period with the output held."""
+    x, xd = x0.copy(), np.zeros(ctrl.nstates)
+    sliding, events = [], []
+    n = round(t_final / dt)
+    for k in range(n):
+        tk = k * dt
+        uc = x[[3, 4, 5]]
+        held = np.asarray(ctrl.output(tk, xd, uc)).reshape(-1)
+        xd = np.asarray(ctrl.dynamics(tk, xd, uc)).reshape(-1)
+        seg = simulate(P, lambda t, tk=tk, held=held: u_ff(t + tk) + held, dt, initial_state=x)
+        sliding += [(s.wheel, s.start + tk, s.end + tk, s.angle) for s in seg.sliding]
+        events += [(e.time + tk, e.wheel, e.kind) for e in seg.events]
+        x = seg.states[:, -1]
+    merged = []
+    for s in sliding:  # a restart splits an episode: join the pieces
+        if merged and merged[-1][0] == s[0] and abs(merged[-1][2] - s[1]) < 1e-12:
+            merged[-1] = (s[0], merged[-1][1], s[2], s[3])
+        else:
+            merged.append(s)
+    return x, merged, events
+
+
+def test_discrete_controller_equals_chaining_simulate_per_sample():
+    """100 Hz, the paper's Case 2 feedforward: the same state to 1e-9, and sliding episodes
+    not fragmented by the sample instants (the chained run's pieces merged give the list)."""
+    dt, t_final = 0.01, 2.5
+    ctrl = _linear_controller(dt, feedthrough=-2.0)
+    u_ff = inverse_dynamics_input(paper_case(2), P)
+    x0 = paper_case(2).initial_state(np.zeros(3))
+    res = simulate(P, u_ff, t_final, controller=ctrl)
+    x_chain, slides, events = _chained(u_ff, ctrl, x0, t_final, dt)
+    np.testing.assert_allclose(res.states[:, -1], x_chain, rtol=0, atol=1e-9)
+    assert res.sliding, "this run should slide"
+    assert len(res.sliding) == len(slides)
+    for a, b in zip(res.sliding, slides, strict=True):
+        assert (a.wheel, a.angle) == (b[0], b[3])
+        assert abs(a.start - b[1]) < 1e-9 and abs(a.end - b[2]) < 1e-9
+    switches = [(e.time, e.wheel) for e in res.events if e.kind == "switch"]
+    chained = [(t, w) for t, w, kind in events if kind == "switch"]
+    assert len(switches) == len(chained)
+    samples = res.controller_samples
+    assert samples.time.size == round(t_final / dt)
+    np.testing.assert_allclose(samples.time, dt * np.arange(samples.time.size), atol=1e-15)
+    assert samples.states.shape == (2, samples.time.size)
+    assert samples.outputs.shape == (3, samples.time.size)
+
+
+@pytest.mark.parametrize(
+    ("controller", "match"),
+    [
+        (
+            control.ss(-1, [[1]], [[1], [1], [1]], 0, inputs=["speed"], outputs=3),
+            r"input\(s\) \['speed'\] that the plant does not output",
+        ),
+        (control.ss(-1, [[1]], [[1], [1]], 0, inputs=["vx"], outputs=2), "has 2 output"),
+        (control.ss(0.5, [[1]], [[1], [1], [1]], 0, True, inputs=["vx"]), "needs a sample time"),
+        (
+            control.nlsys(
+                None, lambda t, x, u, p: np.full(3, np.nan), inputs=["vx"], outputs=3, name="bad"
+            ),
+            r"controller 'bad': its output 'y\[0\]' is not finite",
+        ),
+    ],
+)
+def test_bad_python_control_controllers(controller, match):
+    with pytest.raises(ValueError, match=match):
+        simulate(P, np.zeros(3), 0.2, controller=controller)
+    with pytest.raises(ValueError, match="controller_state0"):
+        simulate(P, np.zeros(3), 0.2, controller=_linear_controller(), controller_state0=[1.0])

@@ -19,6 +19,12 @@ class _Hybrid:
         self.sliding_model = sliding_model
         self.sectors = [int(s) for s in sectors]
         self.sliding: list[int | None] = [None] * plant.N  # lower sector while sliding
+        self.width = plant.n  # columns of the event rows: the plant's states, or more
+        self.rebuild()
+
+    def set_width(self, width: int) -> None:
+        """Event rows over an augmented state (the plant's, then a controller's)."""
+        self.width = width
         self.rebuild()
 
     # ------------------------------------------------------------------ views
@@ -59,12 +65,12 @@ class _Hybrid:
             lower = self.sliding[i]
             if lower is None:
                 s = self.sectors[i]
-                g = np.zeros(plant.n)
+                g = np.zeros(self.width)
                 g[6 + i] = -1.0
                 rows.append(g)
                 offs.append((s + 0.5) * w)
                 meta.append((i, _UP))
-                g = np.zeros(plant.n)
+                g = np.zeros(self.width)
                 g[6 + i] = 1.0
                 rows.append(g)
                 offs.append(-(s - 0.5) * w)
@@ -72,12 +78,12 @@ class _Hybrid:
             else:
                 r_lo = plant.radius_of_sector(lower)
                 r_up = plant.radius_of_sector(lower + 1)
-                g = np.zeros(plant.n)
+                g = np.zeros(self.width)
                 g[3:5], g[5] = plant.dirs[i], r_lo
                 rows.append(g)
                 offs.append(0.0)
                 meta.append((i, _EXIT_LO))
-                g = np.zeros(plant.n)
+                g = np.zeros(self.width)
                 g[3:5], g[5] = -plant.dirs[i], -r_up
                 rows.append(g)
                 offs.append(0.0)
@@ -99,6 +105,10 @@ class _FixedModel:
         self.g0 = np.zeros(0)
         self.meta: list[tuple[int, int]] = []
         self.exit_rows = np.zeros(0, dtype=bool)
+
+    def set_width(self, width: int) -> None:
+        """Event rows (none) over an augmented state."""
+        self.G = np.zeros((0, width))
 
     def mode(self) -> int:
         return self._mode

@@ -71,8 +71,11 @@ class _Integrator:
         self.zeno: deque[float] = deque(maxlen=settings.zeno_events)
         self.zeno_window = settings.zeno_window
         self.t = 0.0
-        self.y = x0.copy()
-        self.ws = rk.Workspace(plant.n)
+        self.n_total = plant.n + law.n_extra  # plant states, then a controller's states
+        system.set_width(self.n_total)
+        self.y = np.concatenate([x0, law.x0]) if law.n_extra else x0.copy()
+        self.ws = rk.Workspace(self.n_total)
+        self.out_u: list[np.ndarray] = []  # applied voltage, recorded in closed loop
         self.out_t: list[float] = []
         self.out_y: list[np.ndarray] = []
         self.out_r: list[np.ndarray] = []
@@ -81,8 +84,15 @@ class _Integrator:
         self.n_steps = self.n_rejected = 0
         self.n_rhs = 0
         user = breakpoints[(breakpoints > 0.0) & (breakpoints < self.t_final)]
-        self.stops = np.unique(np.concatenate([[self.t_final], signal.breakpoints, user]))
-        self.breaks = set(user.tolist())  # input discontinuities: restart with u(t_b)
+        samples: np.ndarray = np.zeros(0)
+        if law.sample_time is not None:  # a sampled controller: its instants are time events
+            dt = law.sample_time
+            samples = dt * np.arange(1, math.floor(self.t_final / dt * (1 + 1e-12)) + 1)
+            samples = samples[samples < self.t_final]
+        self.sample_times = set(samples.tolist())
+        self.stops = np.unique(np.concatenate([[self.t_final], signal.breakpoints, user, samples]))
+        # input discontinuities: restart with the right-hand limit
+        self.breaks = set(user.tolist()) | self.sample_times
         self.next_tp = 0  # index of the next output time to record
         self._slope: np.ndarray | None = None  # G @ f at the current point, when known
         self._slope_next: np.ndarray | None = None
@@ -93,15 +103,18 @@ class _Integrator:
         if self.law.is_open_loop:
             return raw
         if self._closed is None or self._closed[0] is not raw:
-            self._closed = (raw, self.law.wrap(raw))
+            self._closed = (raw, self.law.wrap(raw, self.sys.radii_at))
         return self._closed[1]
 
     # ------------------------------------------------------------------ output
     def _record(self, t: float, y: np.ndarray) -> None:
         self.out_t.append(t)
         self.out_y.append(y.copy())
-        self.out_r.append(np.array(self.sys.radii_at(y), dtype=float))
+        radii = np.array(self.sys.radii_at(y), dtype=float)
+        self.out_r.append(radii)
         self.out_m.append(self.sys.mode())
+        if not self.law.is_open_loop:
+            self.out_u.append(self.law.applied(t, y, self.signal(t), self.sys.radii_at))
 
     def _record_grid(
         self, t_end: float, dense: rk.DenseStep | None, y_end: np.ndarray, inclusive: bool
@@ -134,6 +147,8 @@ class _Integrator:
         sys, _plant = self.sys, self.plant
         u_at = self.signal.at
         t_final = self.t_final
+        if self.law.sample_time is not None:
+            self.law.sample(0.0, self.y, self.sys.radii_at(self.y))
         if self.timepts is None:
             self._record(0.0, self.y)
         self._record_grid(0.0, None, self.y, inclusive=True)
@@ -215,6 +230,10 @@ class _Integrator:
             self.t, self.y, self.f = t1, y1, f1
             self._slope = self._slope_next
             if last and t1 in self.breaks:
+                if t1 in self.sample_times:  # the sampled controller updates its output
+                    self.law.sample(t1, y1, self.sys.radii_at(y1))
+                    if self.timepts is None:
+                        self._record(t1, y1)  # the held output's right-hand value
                 # restart with the input's right limit (a jump may sit an ulp to either side)
                 gap = float(self.stops[min(stop_idx + 1, self.stops.size - 1)]) - t1
                 u_right = self.signal(t1 + _LIMIT_NUDGE * max(gap, 0.0))
@@ -456,16 +475,13 @@ class _Integrator:
 
     def result(self, label: str) -> SimulationResult:
         time = np.array(self.out_t)
-        states = np.array(self.out_y).T
+        Y = np.array(self.out_y).T
+        n = self.plant.n
         feedforward = self.signal.at(time) if time.size else np.zeros((self.plant.N, 0))
-        inputs = feedforward
-        if not self.law.is_open_loop:
-            inputs = np.column_stack(
-                [self.law(t, states[:, k], feedforward[:, k]) for k, t in enumerate(time.tolist())]
-            )
+        inputs = feedforward if self.law.is_open_loop else np.array(self.out_u).T
         return SimulationResult(
             time=time,
-            states=states,
+            states=Y[:n],
             inputs=inputs,
             contact_radius=np.array(self.out_r).T,
             mode=np.array(self.out_m, dtype=int),
@@ -477,6 +493,8 @@ class _Integrator:
             sliding_model=self.sliding_model,
             feedforward=None if self.law.is_open_loop else feedforward,
             time_saturated=time_saturated(time, self.law.saturated(inputs)),
+            controller_states=Y[n:] if self.law.n_extra else None,
+            controller_samples=self.law.samples(),
             stats={
                 "n_steps": self.n_steps,
                 "n_rejected": self.n_rejected,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -102,8 +102,9 @@ def simulate(
     zeno_events: int = 200,
     zeno_window: float = 1e-9,
     breakpoints: Sequence[float] | np.ndarray | None = None,
-    controller: Callable[[float, np.ndarray], object] | None = None,
+    controller: object = None,
     saturation: float | Sequence[float] | np.ndarray | None = None,
+    controller_state0: Sequence[float] | np.ndarray | None = None,
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
@@ -162,14 +163,22 @@ def simulate(
         Times [s] at which the input is discontinuous (PWM edges, steps): the integrator
         steps onto each one and restarts there with ``u(t_b)``, instead of hunting the jump
         with rejected steps. Times outside ``(0, t_final)`` are ignored.
-    controller : callable, optional
-        Memoryless state feedback ``k(t, x) -> (N,)`` volts on the plant state
-        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``. The applied voltage is
-        ``u(t) + k(t, x)``, evaluated at every integrator stage: the closed loop is integrated
-        as one system, with events and sliding handled as in open loop.
+    controller : callable or control.InputOutputSystem, optional
+        In the loop; the applied voltage is ``u(t)`` plus its output. A callable
+        ``k(t, x) -> (N,)`` volts is memoryless state feedback on the plant state
+        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``. A python-control system
+        (``NonlinearIOSystem``, ``StateSpace``, ``TransferFunction``) has its inputs matched
+        by name to the plant's outputs ``x .. phiN, L1..LN`` and its N outputs are the
+        voltages (by name ``u1..uN``, else in order). A continuous one is evaluated at every
+        integrator stage and its states are integrated with the plant's (the closed loop is
+        one system, events and sliding handled as in open loop); a discrete-time one
+        (``dt > 0``) is a zero-order hold updated at ``k*dt``: the sample instants are time
+        events, not switching events.
     saturation : float or sequence of float, optional
         Limit of the applied voltage per motor [V] (clipped to ``±saturation``); the result's
         ``time_saturated`` says how long some motor sat on it.
+    controller_state0 : array_like, optional
+        Initial state of a python-control controller (default zeros).
 
     Returns
     -------
@@ -211,7 +220,7 @@ def simulate(
         raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
     tp = _check_timepts(timepts, t_final)
     plant = _Plant(params)
-    law = FeedbackLaw(controller, plant.N, saturation)
+    law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)
     if inputs is None:
         if controller is None:
             raise ValueError("inputs may be None only with a controller (zero feedforward)")

@@ -126,6 +126,10 @@ class SimulationResult:
         (``inputs`` holds the applied, saturated voltage). None in open loop.
     time_saturated : float
         Time [s] with some motor on its ``saturation`` limit, on the output grid.
+    controller_states : ndarray, shape (nc, M), or None
+        A continuous-time python-control controller's states on the output grid.
+    controller_samples : ControllerSamples or None
+        A discrete-time controller's states and held outputs at its sample instants.
     """
 
     time: np.ndarray
@@ -142,9 +146,19 @@ class SimulationResult:
     sliding_model: str = "equivalent"
     feedforward: np.ndarray | None = None
     time_saturated: float = 0.0
+    controller_states: np.ndarray | None = None
+    controller_samples: Any = None
 
     def __post_init__(self) -> None:
-        for name in ("time", "states", "inputs", "contact_radius", "mode", "feedforward"):
+        for name in (
+            "time",
+            "states",
+            "inputs",
+            "contact_radius",
+            "mode",
+            "feedforward",
+            "controller_states",
+        ):
             arr = getattr(self, name)
             if arr is not None:
                 arr.setflags(write=False)

@@ -79,6 +79,7 @@ _EXPORTS: dict[str, str] = {
     "EventKind": ".simulation.results",
     "SimulationResult": ".simulation.results",
     "SlidingInterval": ".simulation.results",
+    "concatenate": ".simulation.results",
     "average_system": ".systems",
     "input_names": ".systems",
     "mode_system": ".systems",
@@ -108,6 +109,7 @@ __all__ = [
     "average_matrices",
     "average_system",
     "common_lyapunov",
+    "concatenate",
     "contact_mode",
     "contact_modes",
     "contact_radius",
@@ -181,6 +183,7 @@ if TYPE_CHECKING:  # the static view of the same names
     from .simulation.results import EventKind as EventKind
     from .simulation.results import SimulationResult as SimulationResult
     from .simulation.results import SlidingInterval as SlidingInterval
+    from .simulation.results import concatenate as concatenate
     from .systems import average_system as average_system
     from .systems import input_names as input_names
     from .systems import mode_system as mode_system

@@ -103,12 +103,27 @@ class Reference(abc.ABC):
         """``(V_M(t), d/dt V_M(t))`` together (what the inverse dynamics needs)."""
         return self.body_velocity(t), self.body_acceleration(t)
 
-    def initial_state(self, wheel_angles: Sequence[float] | np.ndarray) -> np.ndarray:
-        """State ``(q(0), V_M(0), phi)`` of the systems at ``t = 0``, with given shaft angles."""
+    def initial_state(
+        self, wheel_angles: Sequence[float] | np.ndarray, t: float = 0.0
+    ) -> np.ndarray:
+        """State ``(q(t), V_M(t), phi)`` of the systems at time ``t``, with given shaft angles.
+
+        Parameters
+        ----------
+        wheel_angles : array_like, shape (N,)
+            Shaft angles [rad].
+        t : float
+            Time [s] (default 0).
+
+        Returns
+        -------
+        ndarray, shape (6 + N,)
+            The state on the reference.
+        """
         phi = np.asarray(wheel_angles, dtype=float).reshape(-1)
         if not np.all(np.isfinite(phi)):
             raise ValueError("wheel_angles must be finite [rad]")
-        return np.concatenate([self.pose(0.0), self.body_velocity(0.0), phi])
+        return np.concatenate([self.pose(float(t)), self.body_velocity(float(t)), phi])
 
 
 @dataclass(frozen=True)

@@ -1,5 +1,6 @@
 """State feedback in the loop of the event-accurate simulator (issue 9, first part)."""
 
+import itertools
 import math
 
 import control
@@ -10,6 +11,7 @@ from scipy.integrate import solve_ivp
 from omni_analysis import (
     RobotParameters,
     average_system,
+    concatenate,
     inverse_dynamics_input,
     mode_system,
     paper_case,
@@ -265,3 +267,59 @@ def test_bad_python_control_controllers(controller, match):
         simulate(P, np.zeros(3), 0.2, controller=controller)
     with pytest.raises(ValueError, match="controller_state0"):
         simulate(P, np.zeros(3), 0.2, controller=_linear_controller(), controller_state0=[1.0])
+
+
+# --- t0 and concatenation ---------------------------------------------------------------
+
+
+def test_t0_starts_the_clock_and_pieces_concatenate_into_the_whole_run():
+    """Case 2 in three pieces (t0 = 0, 4, 7.5 s) equals the one run: events, sliding
+    intervals (one across a seam when a wheel slides there) and the final state."""
+    u = inverse_dynamics_input(paper_case(2), P)
+    whole = simulate(P, u, 12.0)
+    seams = [0.0, 4.0, 7.5, 12.0]
+    pieces, x = [], None
+    for a, b in itertools.pairwise(seams):
+        piece = simulate(P, u, b, t0=a, **({} if x is None else {"initial_state": x}))
+        assert piece.t0 == a and piece.time[0] == a and piece.time[-1] == b
+        pieces.append(piece)
+        x = piece.states[:, -1]
+    joined = pieces[0].concatenate(*pieces[1:])
+    assert joined.t0 == 0.0 and joined.t_final == 12.0
+    np.testing.assert_allclose(joined.states[:, -1], whole.states[:, -1], rtol=0, atol=1e-8)
+    assert [(e.kind, e.wheel) for e in joined.events] == [(e.kind, e.wheel) for e in whole.events]
+    np.testing.assert_allclose(
+        [e.time for e in joined.events], [e.time for e in whole.events], atol=1e-8
+    )
+    assert len(joined.sliding) == len(whole.sliding)
+    assert concatenate(pieces).switch_counts == whole.switch_counts
+    assert sum(joined.mode_occupancy.values()) == pytest.approx(1.0)
+
+
+def test_a_slide_across_a_seam_stays_one_interval():
+    u = inverse_dynamics_input(paper_case(2), P)
+    whole = simulate(P, u, 12.0)
+    s = max(whole.sliding, key=lambda s: s.duration)
+    seam = 0.5 * (s.start + s.end)  # cut in the middle of the longest slide
+    first = simulate(P, u, seam)
+    second = simulate(P, u, 12.0, t0=seam, initial_state=first.states[:, -1])
+    assert any(e.kind == "slide_start" and e.time == seam for e in second.events)
+    joined = concatenate([first, second])
+    match = [j for j in joined.sliding if j.wheel == s.wheel and j.start <= seam <= j.end]
+    assert len(match) == 1
+    assert abs(match[0].start - s.start) < 1e-8 and abs(match[0].end - s.end) < 1e-6
+
+
+def test_concatenate_refuses_pieces_that_do_not_continue():
+    u = inverse_dynamics_input(paper_case(1), P)
+    a = simulate(P, u, 1.0)
+    with pytest.raises(ValueError, match="starts at t0 = 0"):
+        concatenate([a, simulate(P, u, 2.0)])
+    with pytest.raises(ValueError, match="does not start in the state"):
+        concatenate([a, simulate(P, u, 2.0, t0=1.0)])
+    with pytest.raises(ValueError, match="different reset"):
+        concatenate([a, simulate(P, u, 2.0, t0=1.0, initial_state=a.states[:, -1], reset="impact")])
+    with pytest.raises(ValueError, match="non-empty sequence"):
+        concatenate([])
+    with pytest.raises(ValueError, match=r"t_final must be after t0 = 2\.0"):
+        simulate(P, u, 1.0, t0=2.0)

@@ -347,7 +347,7 @@ def _nan_after_one(t):
         (dict(rtol=0.0), "rtol must be finite and positive"),
         (dict(rtol=1e-16), "rtol must be at least 1e-14"),
         (dict(timepts=[0.0, 2.0, 1.0]), "strictly increasing"),
-        (dict(timepts=[0.0, 20.0]), r"timepts must lie in \[0, t_final\]"),
+        (dict(timepts=[0.0, 20.0]), r"timepts must lie in \[t0, t_final\] = \[0, 2\] s"),
         (dict(max_steps=0), "max_steps must be an integer >= 1"),
         (dict(max_events=0), "max_events must be an integer >= 1"),
         (dict(zeno_events=1), "zeno_events must be an integer >= 2"),

@@ -43,6 +43,7 @@ from .results import Event as Event
 from .results import EventKind as EventKind
 from .results import SimulationResult as SimulationResult
 from .results import SlidingInterval as SlidingInterval
+from .results import concatenate as concatenate
 
 __all__ = [
     "Event",
@@ -51,5 +52,6 @@ __all__ = [
     "SimulationResult",
     "SlidingInterval",
     "ZenoError",
+    "concatenate",
     "simulate",
 ]

@@ -36,6 +36,7 @@ class _Settings:
     """The validated options of one simulation."""
 
     t_final: float
+    t0: float
     reset: str
     rtol: float
     atol: float
@@ -70,7 +71,8 @@ class _Integrator:
         self.max_steps = settings.max_steps
         self.zeno: deque[float] = deque(maxlen=settings.zeno_events)
         self.zeno_window = settings.zeno_window
-        self.t = 0.0
+        self.t0 = settings.t0
+        self.t = settings.t0
         self.n_total = plant.n + law.n_extra  # plant states, then a controller's states
         system.set_width(self.n_total)
         self.y = np.concatenate([x0, law.x0]) if law.n_extra else x0.copy()
@@ -83,11 +85,12 @@ class _Integrator:
         self.events: list[Event] = []
         self.n_steps = self.n_rejected = 0
         self.n_rhs = 0
-        user = breakpoints[(breakpoints > 0.0) & (breakpoints < self.t_final)]
+        user = breakpoints[(breakpoints > self.t0) & (breakpoints < self.t_final)]
         samples: np.ndarray = np.zeros(0)
         if law.sample_time is not None:  # a sampled controller: its instants are time events
             dt = law.sample_time
-            samples = dt * np.arange(1, math.floor(self.t_final / dt * (1 + 1e-12)) + 1)
+            count = math.floor((self.t_final - self.t0) / dt * (1 + 1e-12))
+            samples = self.t0 + dt * np.arange(1, count + 1)
             samples = samples[samples < self.t_final]
         self.sample_times = set(samples.tolist())
         self.stops = np.unique(np.concatenate([[self.t_final], signal.breakpoints, user, samples]))
@@ -148,13 +151,13 @@ class _Integrator:
         u_at = self.signal.at
         t_final = self.t_final
         if self.law.sample_time is not None:
-            self.law.sample(0.0, self.y, self.sys.radii_at(self.y))
+            self.law.sample(self.t0, self.y, self.sys.radii_at(self.y))
         if self.timepts is None:
-            self._record(0.0, self.y)
-        self._record_grid(0.0, None, self.y, inclusive=True)
+            self._record(self.t0, self.y)
+        self._record_grid(self.t0, None, self.y, inclusive=True)
         self.f = self._f(self.t, self.y)
         self._immediate_events()
-        h = min(1e-3, t_final, self.max_step)
+        h = min(1e-3, t_final - self.t0, self.max_step)
         stop_idx = 0
         nodes = rk.STAGE_NODES
         while self.t < t_final:
@@ -490,6 +493,7 @@ class _Integrator:
             model=label,
             reset=self.reset,
             t_final=self.t_final,
+            t0=self.t0,
             sliding_model=self.sliding_model,
             feedforward=None if self.law.is_open_loop else feedforward,
             time_saturated=time_saturated(time, self.law.saturated(inputs)),

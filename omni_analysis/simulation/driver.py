@@ -20,13 +20,18 @@ from .results import SimulationResult
 __all__ = ["simulate"]
 
 
-def _check_time(t_final: float) -> float:
-    if isinstance(t_final, bool) or not isinstance(t_final, (int, float, np.integer, np.floating)):
-        raise ValueError(f"t_final must be a number of seconds; got {t_final!r}")
-    t = float(t_final)
-    if not math.isfinite(t) or t <= 0.0:
-        raise ValueError(f"t_final must be finite and positive [s]; got {t_final!r}")
-    return t
+def _check_time(t_final: float, t0: float = 0.0) -> tuple[float, float]:
+    for name, value in (("t_final", t_final), ("t0", t0)):
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+            raise ValueError(f"{name} must be a number of seconds; got {value!r}")
+        if not math.isfinite(float(value)):
+            qualifier = "finite and positive" if name == "t_final" and t0 == 0.0 else "finite"
+            raise ValueError(f"{name} must be {qualifier} [s]; got {value!r}")
+    if float(t_final) <= float(t0):
+        if float(t0) == 0.0:
+            raise ValueError(f"t_final must be finite and positive [s]; got {t_final!r}")
+        raise ValueError(f"t_final must be after t0 = {t0!r} s; got {t_final!r}")
+    return float(t_final), float(t0)
 
 
 def _positive(name: str, value: float) -> float:
@@ -41,6 +46,7 @@ def _initial_state(
     signal: InputSignal,
     wheel_angles: Sequence[float] | np.ndarray | None,
     initial_state: Sequence[float] | np.ndarray | None,
+    t0: float = 0.0,
 ) -> np.ndarray:
     N = plant.N
     if initial_state is not None:
@@ -65,7 +71,7 @@ def _initial_state(
         )
     check_shaft_angles(phi, "wheel_angles")
     if signal.reference is not None:
-        return signal.reference.initial_state(phi)
+        return signal.reference.initial_state(phi, t0)
     return np.concatenate([np.zeros(6), phi])
 
 
@@ -105,6 +111,7 @@ def simulate(
     controller: object = None,
     saturation: float | Sequence[float] | np.ndarray | None = None,
     controller_state0: Sequence[float] | np.ndarray | None = None,
+    t0: float = 0.0,
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
@@ -120,7 +127,7 @@ def simulate(
         ``(N,)`` array; or an ``(N, len(timepts))`` array sampled on ``timepts``, linearly
         interpolated (the integrator steps onto every sample time).
     t_final : float
-        End time [s], > 0. The simulation starts at 0.
+        End time [s], after ``t0``.
     model : str, int or ContactMode
         ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), or one fixed
         mode (``"mode:3"``, ``3`` or a :class:`ContactMode`).
@@ -179,6 +186,9 @@ def simulate(
         ``time_saturated`` says how long some motor sat on it.
     controller_state0 : array_like, optional
         Initial state of a python-control controller (default zeros).
+    t0 : float
+        Start time [s] (default 0): the clock, the input, the reference's default initial
+        state and a sampled controller's instants ``t0 + k*dt`` start there.
 
     Returns
     -------
@@ -198,13 +208,14 @@ def simulate(
     """
     if not isinstance(params, RobotParameters):
         raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
-    t_final = _check_time(t_final)
+    t_final, t0 = _check_time(t_final, t0)
     if reset not in ("continuous", "impact"):
         raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
     if sliding not in ("equivalent", "filippov"):
         raise ValueError(f"sliding must be 'equivalent' or 'filippov'; got {sliding!r}")
     settings = _Settings(
         t_final=t_final,
+        t0=t0,
         reset=reset,
         rtol=_positive("rtol", rtol),
         atol=_positive("atol", atol),
@@ -218,15 +229,15 @@ def simulate(
         raise ValueError(f"rtol must be at least 1e-14 (double precision); got {rtol!r}")
     if not settings.max_step > 0.0:
         raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
-    tp = _check_timepts(timepts, t_final)
+    tp = _check_timepts(timepts, t_final, t0)
     plant = _Plant(params)
     law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)
     if inputs is None:
         if controller is None:
             raise ValueError("inputs may be None only with a controller (zero feedforward)")
         inputs = np.zeros(plant.N)
-    signal = as_input_signal(inputs, params, t_final, tp)
-    x0 = _initial_state(plant, signal, wheel_angles, initial_state)
+    signal = as_input_signal(inputs, params, t_final, tp, t0)
+    x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
     label, system = _resolve_model(model, plant, x0, sliding)
     sim = _Integrator(plant, system, signal, x0, settings, tp, _check_breakpoints(breakpoints), law)
     sim.run()
@@ -240,7 +251,7 @@ def _count(name: str, value: int, least: int) -> int:
 
 
 def _check_timepts(
-    timepts: Sequence[float] | np.ndarray | None, t_final: float
+    timepts: Sequence[float] | np.ndarray | None, t_final: float, t0: float = 0.0
 ) -> np.ndarray | None:
     if timepts is None:
         return None
@@ -249,8 +260,8 @@ def _check_timepts(
         raise ValueError("timepts must be a non-empty 1-D array of times [s]")
     if not np.all(np.isfinite(tp)) or np.any(np.diff(tp) <= 0):
         raise ValueError("timepts must be finite and strictly increasing [s]")
-    if tp[0] < 0.0 or tp[-1] > t_final:
-        raise ValueError(f"timepts must lie in [0, t_final] = [0, {t_final:g}] s")
+    if tp[0] < t0 or tp[-1] > t_final:
+        raise ValueError(f"timepts must lie in [t0, t_final] = [{t0:g}, {t_final:g}] s")
     return tp
 
 

@@ -83,6 +83,7 @@ def as_input_signal(
     params: RobotParameters,
     t_final: float,
     timepts: np.ndarray | None = None,
+    t0: float = 0.0,
 ) -> InputSignal:
     """Normalise ``inputs`` (callable, reference, constant or sampled array) to an InputSignal.
 
@@ -98,6 +99,8 @@ def as_input_signal(
         End of the simulation [s]; a sampled input must cover ``[0, t_final]``.
     timepts : ndarray, optional
         Sample times of an array input [s].
+    t0 : float
+        Start of the simulation [s]; a sampled input must cover ``[t0, t_final]``.
     """
     N = params.n_wheels
     if isinstance(inputs, Reference):
@@ -151,15 +154,15 @@ def as_input_signal(
         )
     if not np.all(np.isfinite(T)) or np.any(np.diff(T) <= 0):
         raise ValueError("timepts must be finite and strictly increasing [s]")
-    if T[0] > 0.0 or T[-1] < t_final:
+    if T[0] > t0 or T[-1] < t_final:
         raise ValueError(
-            f"timepts must cover [0, t_final] = [0, {t_final:g}] s; got [{T[0]:g}, {T[-1]:g}]"
+            f"timepts must cover [t0, t_final] = [{t0:g}, {t_final:g}] s; got [{T[0]:g}, {T[-1]:g}]"
         )
 
     def interp(times: np.ndarray) -> np.ndarray:
         return np.vstack([np.interp(times, T, row) for row in U])
 
-    inner = T[(T > 0.0) & (T < t_final)]
+    inner = T[(T > t0) & (T < t_final)]
     return InputSignal(interp, N, inner, None, "sampled voltages (linear interpolation)")
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
 from typing import Any
@@ -14,7 +15,7 @@ from ..dynamics import filippov_velocity_derivative, velocity_derivative
 from ..parameters import RobotParameters
 from ..systems import input_names, output_names, state_names
 
-__all__ = ["Event", "EventKind", "SimulationResult", "SlidingInterval"]
+__all__ = ["Event", "EventKind", "SimulationResult", "SlidingInterval", "concatenate"]
 
 
 class EventKind(StrEnum):
@@ -115,6 +116,8 @@ class SimulationResult:
         Velocity map at a switch: ``"continuous"`` or ``"impact"``.
     t_final : float
         End time [s].
+    t0 : float
+        Start time [s] (0 unless the simulation started elsewhere).
     stats : dict
         Integrator statistics: ``n_steps``, ``n_rejected``, ``n_rhs``, ``n_events``.
     sliding_model : str
@@ -143,6 +146,7 @@ class SimulationResult:
     reset: str
     t_final: float
     stats: dict[str, int] = field(default_factory=dict)
+    t0: float = 0.0
     sliding_model: str = "equivalent"
     feedforward: np.ndarray | None = None
     time_saturated: float = 0.0
@@ -226,7 +230,7 @@ class SimulationResult:
     @property
     def mode_segments(self) -> tuple[tuple[float, float, int], ...]:
         """``(start, end, mode)`` of each interval between subsystem changes (0: sliding)."""
-        edges = np.concatenate([[0.0], self.mode_change_times, [self.t_final]])
+        edges = np.concatenate([[self.t0], self.mode_change_times, [self.t_final]])
         out = []
         for a, b in itertools.pairwise(edges.tolist()):
             if b > a:
@@ -239,16 +243,16 @@ class SimulationResult:
         """Fraction of the time spent in each Table I mode (key 0: a wheel sliding)."""
         occ: dict[int, float] = {}
         for a, b, m in self.mode_segments:
-            occ[m] = occ.get(m, 0.0) + (b - a) / self.t_final
+            occ[m] = occ.get(m, 0.0) + (b - a) / (self.t_final - self.t0)
         return dict(sorted(occ.items()))
 
     @property
     def dwell_times(self) -> np.ndarray:
         """Time spent in each subsystem between consecutive changes [s].
 
-        Includes the first interval (from 0) and the last (to ``t_final``).
+        Includes the first interval (from ``t0``) and the last (to ``t_final``).
         """
-        edges = np.concatenate([[0.0], self.mode_change_times, [self.t_final]])
+        edges = np.concatenate([[self.t0], self.mode_change_times, [self.t_final]])
         return np.diff(edges)
 
     def velocity_derivative(self) -> np.ndarray:
@@ -273,6 +277,21 @@ class SimulationResult:
                 self.contact_radius[:, k], self.states[3:6, k], self.inputs[:, k], self.params
             )
         return out
+
+    def concatenate(self, *others: SimulationResult) -> SimulationResult:
+        """This result followed by ``others`` (see :func:`concatenate`).
+
+        Parameters
+        ----------
+        *others : SimulationResult
+            Results that continue this one, in order.
+
+        Returns
+        -------
+        SimulationResult
+            One result over the whole time span.
+        """
+        return concatenate([self, *others])
 
     def to_time_response(self) -> control.TimeResponseData:
         """The response as a :class:`control.TimeResponseData` with named signals.
@@ -306,3 +325,106 @@ class SimulationResult:
             "final_state": self.states[:, -1].tolist(),
             "stats": dict(self.stats),
         }
+
+
+def _check_seam(a: SimulationResult, b: SimulationResult) -> None:
+    for name in ("params", "model", "reset", "sliding_model"):
+        if getattr(a, name) != getattr(b, name):
+            raise ValueError(f"cannot concatenate results with different {name}")
+    if b.t0 != a.t_final:
+        raise ValueError(
+            f"cannot concatenate: a result ends at t = {a.t_final!r} s and the next starts at "
+            f"t0 = {b.t0!r} s; start the next with simulate(..., t0=<end of the previous>)"
+        )
+    xa, xb = a.states[:, -1], b.states[:, 0]
+    if not np.allclose(xa, xb, rtol=1e-12, atol=1e-12):
+        raise ValueError(
+            f"cannot concatenate: the next result does not start in the state where the previous "
+            f"ends (max difference {float(np.abs(xa - xb).max()):.3g}); pass "
+            "initial_state=previous.states[:, -1]"
+        )
+    if (a.controller_states is None) != (b.controller_states is None):
+        raise ValueError("cannot concatenate results with and without controller states")
+
+
+def concatenate(results: Sequence[SimulationResult]) -> SimulationResult:
+    """Join results that continue one another into one (``simulate(..., t0=...)`` pieces).
+
+    Each result must start at the previous one's ``t_final`` in its final state, with the same
+    robot, model, reset and sliding model. The seam appears twice in the time grid (as an event
+    time does); events are merged, and a wheel that slides across the seam keeps one sliding
+    interval (the restart's ``slide_start`` at the seam is dropped). Integrator statistics and
+    the saturated time add up.
+
+    Parameters
+    ----------
+    results : sequence of SimulationResult
+        The pieces, in time order.
+
+    Returns
+    -------
+    SimulationResult
+        One result from the first ``t0`` to the last ``t_final``.
+    """
+    parts = list(results)
+    if not parts or not all(isinstance(r, SimulationResult) for r in parts):
+        raise ValueError("concatenate needs a non-empty sequence of SimulationResult")
+    for a, b in itertools.pairwise(parts):
+        _check_seam(a, b)
+    events: list[Event] = []
+    sliding_now: dict[int, float] = {}  # wheel -> angle of a slide not ended yet
+    for k, part in enumerate(parts):
+        for e in part.events:
+            if (
+                k > 0
+                and e.kind == EventKind.SLIDE_START.value
+                and e.time == part.t0
+                and sliding_now.get(e.wheel) == e.angle
+            ):
+                continue  # the restart re-detects a slide that goes on across the seam
+            events.append(e)
+            if e.kind == EventKind.SLIDE_START.value:
+                sliding_now[e.wheel] = e.angle
+            elif e.kind == EventKind.SLIDE_END.value:
+                sliding_now.pop(e.wheel, None)
+
+    def cat(name: str) -> np.ndarray:
+        return np.concatenate([getattr(r, name) for r in parts], axis=-1)
+
+    def cat_optional(name: str) -> np.ndarray | None:
+        arrays = [getattr(r, name) for r in parts]
+        return None if any(a is None for a in arrays) else np.concatenate(arrays, axis=-1)
+
+    samples = [r.controller_samples for r in parts]
+    joined_samples = samples[0]
+    if all(s is not None for s in samples) and len(samples) > 1:
+        joined_samples = type(samples[0])(
+            np.concatenate([s.time for s in samples]),
+            np.concatenate([s.states for s in samples], axis=1),
+            np.concatenate([s.outputs for s in samples], axis=1),
+        )
+    stats: dict[str, int] = {}
+    for r in parts:
+        for key, value in r.stats.items():
+            stats[key] = stats.get(key, 0) + value
+    stats["n_events"] = len(events)
+    first = parts[0]
+    return SimulationResult(
+        time=cat("time"),
+        states=cat("states"),
+        inputs=cat("inputs"),
+        contact_radius=cat("contact_radius"),
+        mode=cat("mode"),
+        events=tuple(events),
+        params=first.params,
+        model=first.model,
+        reset=first.reset,
+        t_final=parts[-1].t_final,
+        stats=stats,
+        t0=first.t0,
+        sliding_model=first.sliding_model,
+        feedforward=cat_optional("feedforward"),
+        time_saturated=float(sum(r.time_saturated for r in parts)),
+        controller_states=cat_optional("controller_states"),
+        controller_samples=joined_samples,
+    )

@@ -20,7 +20,10 @@ Public surface (see each object's docstring):
 - LMIs: :func:`common_lyapunov`, :func:`max_common_decay_rate`, :func:`average_dwell_time`,
   :func:`minimum_dwell_time`, :func:`verify_certificate` (robot analyses in
   :mod:`omni_analysis.stability`)
-- simulation: :func:`simulate` (event-accurate, with sliding), :class:`SimulationResult`,
+- tracking controllers: :func:`computed_torque` (average-model or switching-aware),
+  :func:`tracking_gains`, :class:`TrackingGains`
+- simulation: :func:`simulate` (event-accurate, with sliding, controllers in the loop),
+  :func:`concatenate`, :class:`SimulationResult`,
   :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
   :class:`ZenoError`
 
@@ -80,6 +83,9 @@ _EXPORTS: dict[str, str] = {
     "SimulationResult": ".simulation.results",
     "SlidingInterval": ".simulation.results",
     "concatenate": ".simulation.results",
+    "TrackingGains": ".tracking",
+    "computed_torque": ".tracking",
+    "tracking_gains": ".tracking",
     "average_system": ".systems",
     "input_names": ".systems",
     "mode_system": ".systems",
@@ -104,11 +110,13 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SlidingInterval",
+    "TrackingGains",
     "ZenoError",
     "average_dwell_time",
     "average_matrices",
     "average_system",
     "common_lyapunov",
+    "computed_torque",
     "concatenate",
     "contact_mode",
     "contact_modes",
@@ -133,6 +141,7 @@ __all__ = [
     "state_names",
     "switched_system",
     "switching_angle",
+    "tracking_gains",
     "trim_input",
     "velocity_derivative",
     "verify_certificate",
@@ -190,6 +199,9 @@ if TYPE_CHECKING:  # the static view of the same names
     from .systems import output_names as output_names
     from .systems import state_names as state_names
     from .systems import switched_system as switched_system
+    from .tracking import TrackingGains as TrackingGains
+    from .tracking import computed_torque as computed_torque
+    from .tracking import tracking_gains as tracking_gains
 
 
 def __getattr__(name: str) -> Any:

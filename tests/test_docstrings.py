@@ -26,6 +26,7 @@ MODULES = [
         "stability",
         "switching",
         "systems",
+        "tracking",
     )
 ]
 PUBLIC = [getattr(omni_analysis, n) for n in omni_analysis.__all__]

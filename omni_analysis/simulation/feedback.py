@@ -269,12 +269,12 @@ class FeedbackLaw:
         """
         if self.io is None or not self.io.discrete:
             return None
-        nc = self.io.nstates
-        return ControllerSamples(
-            np.array([s[0] for s in self._samples]),
-            np.array([s[1] for s in self._samples]).T.reshape(nc, -1),
-            np.array([s[2] for s in self._samples]).T.reshape(self.n, -1),
-        )
+        nc, k = self.io.nstates, len(self._samples)
+        states = np.zeros((nc, k))
+        outputs = np.zeros((self.n, k))
+        for j, (_, xd, held) in enumerate(self._samples):
+            states[:, j], outputs[:, j] = xd, held
+        return ControllerSamples(np.array([s[0] for s in self._samples]), states, outputs)
 
     def saturated(self, u: np.ndarray) -> np.ndarray:
         """Which columns of an applied-voltage trace ``u`` (N, M) sit on a limit.

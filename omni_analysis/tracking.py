@@ -1,0 +1,267 @@
+"""Tracking controllers for the robot: computed torque, with or without the switching.
+
+:func:`computed_torque` returns a python-control ``NonlinearIOSystem`` (continuous, or sampled
+with ``dt``) that drives the robot along a :class:`~omni_analysis.references.Reference`. It
+reads the plant's outputs by name and outputs the motor voltages ``u1..uN``, so it plugs into
+``simulate(..., controller=...)`` and into ``control.interconnect``.
+
+The law is feedback linearisation of eq. (9) in the world frame (docs/model.md §2):
+
+- the pose error ``e = q_ref − q`` (heading error wrapped to ``(−π, π]``) and its rate
+  ``ė = q̇_ref − R(θ) V`` are world-frame quantities, so the gains mean the same at **any
+  heading**;
+- the commanded world acceleration ``a = q̈_ref + K_d ė + K_p e`` becomes the body
+  acceleration ``V̇ = R(θ)ᵀ (a − Ṙ(θ, ω) V)`` and the voltages ``u = B2⁺ (M2 V̇ + C2(ω) V)``;
+- ``model="average"`` evaluates ``M2, C2, B2`` at the average radius (what a designer who
+  ignores the switching would do); ``model="switching"`` at the contact radii the encoders
+  imply, ``L_i(φ_i)``, and the equivalent radius ``L*`` while a wheel slides — the plant's
+  outputs ``L1..LN`` — the switching compensation the paper suggests. With exact measurements
+  it makes every pose error obey ``ë + K_d ė + K_p e = 0`` on the switched robot. A sampled
+  controller with ``encoder_counts`` reads the shaft angles quantised instead, and takes a wheel
+  within half a count of a switching angle to slide (``L*``, clipped to ``[D_in, D_out]``).
+
+Reading the radii signal rather than the angles keeps the continuous closed loop smooth between
+the plant's events (the law changes exactly when the plant's mode does), so the integrator
+locates the switches instead of grinding through a law that jumps inside its steps.
+
+The gains come from LQR on that linear error dynamics (:func:`tracking_gains`).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import control
+import numpy as np
+
+from .contact import check_shaft_angles, contact_radius
+from .dynamics import moving_frame_from_jacobian, rotation, rotation_rate
+from .parameters import RobotParameters
+from .references import Reference
+from .systems import input_names
+
+__all__ = ["TrackingGains", "computed_torque", "tracking_gains"]
+
+MODELS = ("average", "switching")
+
+
+class TrackingGains:
+    """Proportional and derivative gains of the world-frame pose error, per axis.
+
+    Parameters
+    ----------
+    kp : array_like, shape (3,)
+        ``K_p`` for x, y, theta [1/s^2].
+    kd : array_like, shape (3,)
+        ``K_d`` for x, y, theta [1/s].
+    """
+
+    def __init__(self, kp: Sequence[float] | np.ndarray, kd: Sequence[float] | np.ndarray) -> None:
+        kp_arr = np.asarray(kp, dtype=float).reshape(-1)
+        kd_arr = np.asarray(kd, dtype=float).reshape(-1)
+        for name, arr in (("kp", kp_arr), ("kd", kd_arr)):
+            if arr.shape != (3,) or not np.all(np.isfinite(arr)) or np.any(arr <= 0):
+                raise ValueError(
+                    f"{name} must be 3 finite positive gains (x, y, theta); got {arr.tolist()}"
+                )
+        self.kp, self.kd = kp_arr, kd_arr
+
+    @property
+    def poles(self) -> np.ndarray:
+        """Poles of ``ë + K_d ė + K_p e = 0`` per axis, shape (3, 2) [1/s].
+
+        Returns
+        -------
+        ndarray
+            The two roots of ``s^2 + K_d s + K_p`` for each axis.
+        """
+        return np.array([np.roots([1.0, d, p]) for p, d in zip(self.kp, self.kd, strict=True)])
+
+    def __repr__(self) -> str:
+        return f"TrackingGains(kp={self.kp.tolist()}, kd={self.kd.tolist()})"
+
+
+def tracking_gains(
+    position: float = 0.01,
+    speed: float = 0.05,
+    acceleration: float = 1.0,
+    heading: float = 0.02,
+    rate: float = 0.2,
+    angular_acceleration: float = 5.0,
+) -> TrackingGains:
+    """LQR gains of the error dynamics ``ë = v`` per axis, with Bryson's weights.
+
+    Each axis is a double integrator (the error dynamics once the robot is linearised); the
+    weights are the acceptable error, error rate and commanded acceleration.
+
+    Parameters
+    ----------
+    position, speed, acceleration : float
+        Acceptable x/y error [m], its rate [m/s], and the acceleration correction [m/s^2].
+    heading, rate, angular_acceleration : float
+        The same for theta [rad], [rad/s], [rad/s^2].
+
+    Returns
+    -------
+    TrackingGains
+        ``K_p``, ``K_d`` for (x, y, theta).
+    """
+    values = (position, speed, acceleration, heading, rate, angular_acceleration)
+    if not all(isinstance(v, (int, float)) and math.isfinite(v) and v > 0 for v in values):
+        raise ValueError(f"the weights must be finite and positive; got {values}")
+    A = np.array([[0.0, 1.0], [0.0, 0.0]])
+    B = np.array([[0.0], [1.0]])
+    gains = []
+    for e, de, a in ((position, speed, acceleration), (heading, rate, angular_acceleration)):
+        K, _, _ = control.lqr(A, B, np.diag([1.0 / e**2, 1.0 / de**2]), np.array([[1.0 / a**2]]))
+        gains.append(np.asarray(K).reshape(-1))
+    (kp_t, kd_t), (kp_r, kd_r) = gains
+    return TrackingGains([kp_t, kp_t, kp_r], [kd_t, kd_t, kd_r])
+
+
+def _wrap(angle: float) -> float:
+    return math.remainder(angle, 2.0 * math.pi)
+
+
+class _Law:
+    """The computed-torque law; a callable ``u(t, measurements)``."""
+
+    def __init__(
+        self,
+        params: RobotParameters,
+        reference: Reference,
+        model: str,
+        gains: TrackingGains,
+        encoder_counts: int | None,
+    ) -> None:
+        self.p, self.ref, self.model, self.gains = params, reference, model, gains
+        self.dirs = np.asarray(params.directions)
+        self.N = params.n_wheels
+        self.La = np.full(self.N, params.L_average)
+        self.w = params.sector_width
+        self.quantum = None if encoder_counts is None else 2.0 * math.pi / encoder_counts
+
+    def radii(self, phi: np.ndarray, V: np.ndarray) -> np.ndarray:
+        """Contact radii from the measured shaft angles (``L*`` on a switching angle)."""
+        if self.quantum is not None:
+            phi = np.round(phi / self.quantum) * self.quantum
+        check_shaft_angles(phi)
+        L = np.asarray(contact_radius(phi, self.p), dtype=float)
+        # a wheel on a switching angle (within the measurement's resolution) slides: L*
+        k = np.round(phi / self.w - 0.5)
+        boundary = (k + 0.5) * self.w
+        tol = 0.5 * self.quantum if self.quantum is not None else 1e-12 * np.maximum(1.0, abs(phi))
+        on = np.abs(phi - boundary) <= tol
+        if np.any(on) and V[2] != 0.0:
+            L_star = -(self.dirs[on] @ V[:2]) / V[2]
+            L[on] = np.clip(L_star, self.p.D_in, self.p.D_out)
+        return L
+
+    def __call__(self, t: float, meas: np.ndarray) -> np.ndarray:
+        """Voltages from the measurements ``(x, y, theta, vx, vy, omega[, L or phi])``."""
+        q, V = meas[:3], meas[3:6]
+        ref, g = self.ref, self.gains
+        R = rotation(float(q[2]))
+        e = ref.pose(t) - q
+        e[2] = _wrap(float(e[2]))
+        de = ref.pose_rate(t) - R @ V
+        a = ref.pose_acceleration(t) + g.kd * de + g.kp * e
+        Vdot = R.T @ (a - rotation_rate(float(q[2]), float(V[2])) @ V)
+        if self.model == "average":
+            L = self.La
+        elif self.quantum is None:
+            L = meas[6 : 6 + self.N]  # the plant's contact radii (L* while sliding)
+        else:
+            L = self.radii(meas[6 : 6 + self.N], V)  # from the quantised shaft angles
+        J = np.column_stack([self.dirs, L])
+        M2, C2, B2 = moving_frame_from_jacobian(J, float(V[2]), self.p)
+        wrench = M2 @ Vdot + C2 @ V
+        if self.N == 3:
+            return np.linalg.solve(B2, wrench)
+        return np.linalg.lstsq(B2, wrench, rcond=None)[0]  # least-norm voltages
+
+
+def computed_torque(
+    params: RobotParameters,
+    reference: Reference,
+    *,
+    model: str = "average",
+    gains: TrackingGains | None = None,
+    dt: float | None = None,
+    encoder_counts: int | None = None,
+    name: str | None = None,
+) -> control.NonlinearIOSystem:
+    """A computed-torque tracking controller for ``reference`` as a python-control system.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot the controller is designed for.
+    reference : Reference
+        The motion to track (pose, rate and acceleration as functions of time).
+    model : {"average", "switching"}
+        Radii in the inverse dynamics: the average radius, or the contact radii (the plant's
+        outputs ``L1..LN``: ``L_i(phi_i)``, and ``L*`` while a wheel slides).
+    gains : TrackingGains, optional
+        Pose-error gains; default :func:`tracking_gains` (LQR, Bryson's weights).
+    dt : float, optional
+        Sample time [s] of a discrete-time (zero-order hold) controller; default continuous.
+    encoder_counts : int, optional
+        Counts per shaft turn of the encoders a sampled switching controller reads: it then
+        takes ``phi1..phiN``, quantised, and classifies the contact itself.
+    name : str, optional
+        System name (default ``"ct_average"`` or ``"ct_switching"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static (no states); inputs ``x, y, theta, vx, vy, omega`` (and ``L1..LN``, or
+        ``phi1..phiN`` with encoders, for the switching model), outputs ``u1..uN``.
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> ctrl = computed_torque(p, paper_case(1), model="switching")
+    >>> ctrl.input_labels[-1], ctrl.output_labels
+    ('L3', ['u1', 'u2', 'u3'])
+    """
+    if not isinstance(params, RobotParameters):
+        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    if not isinstance(reference, Reference):
+        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}; got {model!r}")
+    gains = tracking_gains() if gains is None else gains
+    if not isinstance(gains, TrackingGains):
+        raise ValueError(f"gains must be TrackingGains; got {type(gains).__name__}")
+    if dt is not None and not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive sample time [s]; got {dt!r}")
+    if encoder_counts is not None:
+        if isinstance(encoder_counts, bool) or not isinstance(encoder_counts, int):
+            raise ValueError(f"encoder_counts must be an integer >= 2; got {encoder_counts!r}")
+        if encoder_counts < 2:
+            raise ValueError(f"encoder_counts must be an integer >= 2; got {encoder_counts!r}")
+        if dt is None or model != "switching":
+            raise ValueError(
+                "encoder_counts needs a sampled (dt > 0) switching controller: a quantised "
+                "angle in a continuous law would jump inside the integrator's steps"
+            )
+    law = _Law(params, reference, model, gains, encoder_counts)
+    N = params.n_wheels
+    inputs = ["x", "y", "theta", "vx", "vy", "omega"]
+    if model == "switching":
+        signal = "phi" if encoder_counts is not None else "L"
+        inputs += [f"{signal}{i + 1}" for i in range(N)]
+
+    def output(t: float, x: np.ndarray, u: np.ndarray, p: object = None) -> np.ndarray:
+        return law(float(t), np.asarray(u, dtype=float))
+
+    return control.nlsys(
+        None,
+        output,
+        inputs=inputs,
+        outputs=input_names(N),
+        dt=0 if dt is None else float(dt),
+        name=name or f"ct_{model}",
+    )

@@ -157,11 +157,13 @@ def main(argv: Sequence[str] | None = None) -> int:
         The exit code (see the module docstring).
     """
     args = _parser().parse_args(argv)
-    previous: Any = None
+    previous: dict[int, Any] = {}
     try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+        previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, _on_sigterm)
+        # a process started in the background inherits SIGINT ignored: Ctrl-C must still clean up
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, signal.default_int_handler)
     except ValueError:  # not the main thread: leave signals alone
-        previous = None
+        pass
     try:
         return _dispatch(args)
     except KeyboardInterrupt:
@@ -171,8 +173,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("omni-analysis: terminated; partial output removed", file=sys.stderr)
         return EXIT_TERMINATED
     finally:
-        if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+        for signum, handler in previous.items():
+            signal.signal(signum, handler)
 
 
 def _dispatch(args: argparse.Namespace) -> int:

@@ -103,6 +103,21 @@ class Reference(abc.ABC):
         """``(V_M(t), d/dt V_M(t))`` together (what the inverse dynamics needs)."""
         return self.body_velocity(t), self.body_acceleration(t)
 
+    def pose_derivatives(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q, q_dot, q_ddot)`` at one time ``t`` (what a tracking controller needs).
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+
+        Returns
+        -------
+        tuple of ndarray, shape (3,) each
+            Pose, its rate and its acceleration in the world frame.
+        """
+        return self.pose(t), self.pose_rate(t), self.pose_acceleration(t)
+
     def initial_state(
         self, wheel_angles: Sequence[float] | np.ndarray, t: float = 0.0
     ) -> np.ndarray:
@@ -176,6 +191,31 @@ class CircleReference(Reference):
 
     def _angle(self, t: np.ndarray) -> np.ndarray:
         return self.alpha * t + self.phase
+
+    def pose_derivatives(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(q, q_dot, q_ddot)`` at one time, in closed form (scalar fast path).
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+
+        Returns
+        -------
+        tuple of ndarray, shape (3,) each
+            Pose, its rate and its acceleration in the world frame.
+        """
+        t = float(t)
+        if not math.isfinite(t):
+            raise ValueError("time must be finite [s]")
+        a = self.alpha * t + self.phase
+        c, s = math.cos(a), math.sin(a)
+        r, al = self.radius, self.alpha
+        return (
+            np.array([self.center[0] + r * c, self.center[1] + r * s, self.theta0 + self.beta * t]),
+            np.array([-r * al * s, r * al * c, self.beta]),
+            np.array([-r * al * al * c, -r * al * al * s, 0.0]),
+        )
 
     def pose(self, t: float | np.ndarray) -> np.ndarray:
         t = _time(t)

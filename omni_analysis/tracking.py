@@ -36,7 +36,6 @@ import control
 import numpy as np
 
 from .contact import check_shaft_angles, contact_radius
-from .dynamics import moving_frame_from_jacobian, rotation, rotation_rate
 from .parameters import RobotParameters
 from .references import Reference
 from .systems import input_names
@@ -141,6 +140,7 @@ class _Law:
         self.La = np.full(self.N, params.L_average)
         self.w = params.sector_width
         self.quantum = None if encoder_counts is None else 2.0 * math.pi / encoder_counts
+        self.M1 = np.array([params.m, params.m, params.Iv])
 
     def radii(self, phi: np.ndarray, V: np.ndarray) -> np.ndarray:
         """Contact radii from the measured shaft angles (``L*`` on a switching angle)."""
@@ -160,26 +160,40 @@ class _Law:
 
     def __call__(self, t: float, meas: np.ndarray) -> np.ndarray:
         """Voltages from the measurements ``(x, y, theta, vx, vy, omega[, L or phi])``."""
-        q, V = meas[:3], meas[3:6]
-        ref, g = self.ref, self.gains
-        R = rotation(float(q[2]))
-        e = ref.pose(t) - q
+        g, p = self.gains, self.p
+        th, vx, vy, w = float(meas[2]), float(meas[3]), float(meas[4]), float(meas[5])
+        c, s = math.cos(th), math.sin(th)
+        q_ref, qd_ref, qdd_ref = self.ref.pose_derivatives(t)
+        # world-frame error and its rate (q_dot = R(theta) V)
+        e = q_ref - meas[:3]
         e[2] = _wrap(float(e[2]))
-        de = ref.pose_rate(t) - R @ V
-        a = ref.pose_acceleration(t) + g.kd * de + g.kp * e
-        Vdot = R.T @ (a - rotation_rate(float(q[2]), float(V[2])) @ V)
+        de = qd_ref - np.array([c * vx - s * vy, s * vx + c * vy, w])
+        a = qdd_ref + g.kd * de + g.kp * e
+        # q_ddot = R V_dot + R_dot V, with R_dot V = omega (-(s vx + c vy), c vx - s vy, 0)
+        ax, ay = a[0] + w * (s * vx + c * vy), a[1] - w * (c * vx - s * vy)
+        Vdot = np.array([c * ax + s * ay, -s * ax + c * ay, a[2]])
+        V = meas[3:6]
         if self.model == "average":
             L = self.La
         elif self.quantum is None:
             L = meas[6 : 6 + self.N]  # the plant's contact radii (L* while sliding)
         else:
             L = self.radii(meas[6 : 6 + self.N], V)  # from the quantised shaft angles
-        J = np.column_stack([self.dirs, L])
-        M2, C2, B2 = moving_frame_from_jacobian(J, float(V[2]), self.p)
-        wrench = M2 @ Vdot + C2 @ V
+        J = np.empty((self.N, 3))
+        J[:, :2] = self.dirs
+        J[:, 2] = L
+        JtJ = J.T @ J
+        # M2 Vdot + C2 V with M2 = M1 + p0 J^T J, C2 = m w S + p1 J^T J
+        wrench = self.M1 * Vdot + JtJ @ (p.p0 * Vdot + p.p1 * V)
+        wrench[0] -= p.m * w * vy
+        wrench[1] += p.m * w * vx
+        # B2 u = p2 J^T u = wrench
         if self.N == 3:
-            return np.linalg.solve(B2, wrench)
-        return np.linalg.lstsq(B2, wrench, rcond=None)[0]  # least-norm voltages
+            try:
+                return np.linalg.solve(J.T, wrench) / p.p2
+            except np.linalg.LinAlgError:  # radii that are no contact (e.g. all zero)
+                pass
+        return np.linalg.lstsq(p.p2 * J.T, wrench, rcond=None)[0]  # least-norm voltages
 
 
 def computed_torque(

@@ -41,6 +41,7 @@ def test_report_end_to_end(paper_report):
         "switching.md",
         "perturbation.md",
         "stability.md",
+        "closed_loop.md",
     ):
         assert (out / name).stat().st_size > 200
     assert not list(out.parent.glob(".omni-report-*")), "no temporary folder left behind"
@@ -48,7 +49,7 @@ def test_report_end_to_end(paper_report):
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == sorted(report_files((1, 2)))
     for png in (out / "figures").glob("*.png"):
         assert png.stat().st_size > 10_000
-    assert len(list((out / "figures").glob("*.png"))) == 17
+    assert len(list((out / "figures").glob("*.png"))) == 17 + 6  # + closed loop: 3 x 2
     ol = (out / "open_loop.md").read_text()
     for key in ("1", "2"):
         for name in ("pose", "path", "velocity", "voltages", "contact_radius"):
@@ -62,6 +63,19 @@ def test_report_end_to_end(paper_report):
             rows = [r for r in block.splitlines() if r.startswith("|")]
             if rows:
                 assert len({r.count("|") - r.count("\\|") for r in rows}) == 1, (md, block)
+    cl = (out / "closed_loop.md").read_text()
+    for name in ("case1", "case2", "line"):
+        for kind in ("error", "radii"):
+            assert f"figures/closed_loop_{name}_{kind}.png" in cl
+    closed = data["closed_loop"]
+    assert set(closed) == {"case 1", "case 2", "line, rotating"}
+    for study in closed.values():
+        runs = {(r["controller"], r["timing"]): r for r in study["runs"]}
+        assert len(runs) == 5
+        for timing in ("continuous", "sampled"):
+            avg = runs[("average-model controller", timing)]["pose_error_rms"]
+            sw = runs[("switching-aware controller", timing)]["pose_error_rms"]
+            assert all(s_ < a for s_, a in zip(sw, avg, strict=True))  # the compensation helps
     assert "wrote" in stdout
     assert "LMI certificates of linear models ..." in stderr  # progress on the terminal
     # strict JSON (no NaN or Infinity)

@@ -12,6 +12,7 @@ MODULES = [
     importlib.import_module(f"omni_analysis.{name}")
     for name in (
         "cli",
+        "closedloop",
         "contact",
         "dynamics",
         "linearization",

@@ -6,7 +6,8 @@ What it offers:
   ``model.md``, ``open_loop.md``, ``switching.md``, ``perturbation.md``, ``stability.md``,
   the figures and ``summary.json`` (the ``omni-analysis report`` command);
 - one renderer per report (``model_md``, ``open_loop_md``, ``switching_md``,
-  ``perturbation_md``, ``stability_md``), each a function of analysis results to Markdown;
+  ``perturbation_md``, ``stability_md``, ``closed_loop_md``), each a function of analysis
+  results to Markdown;
 - ``summary.json``'s schema, validator and strict-JSON conversion (``summary``);
 - the safe writer (``safe_output``): never overwrites a user's file, stages inside the
   output folder, moves files into place atomically, cleans up after any failure.
@@ -14,6 +15,7 @@ What it offers:
 
 from .build import report_files as report_files
 from .build import write_reports as write_reports
+from .closed_loop_md import closed_loop_report as closed_loop_report
 from .model_md import model_report as model_report
 from .open_loop_md import open_loop_report as open_loop_report
 from .perturbation_md import perturbation_report as perturbation_report
@@ -34,6 +36,7 @@ __all__ = [
     "OutputWriteError",
     "ReportFolder",
     "UnsafeOutputError",
+    "closed_loop_report",
     "model_report",
     "open_loop_report",
     "perturbation_report",

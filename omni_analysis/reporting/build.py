@@ -11,12 +11,20 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..closedloop import (
+    closed_loop_study,
+    offset_convergence,
+    plot_closed_loop_error,
+    plot_closed_loop_radii,
+    study_references,
+)
 from ..contact import contact_modes
 from ..linearization import nonrotating_lti
 from ..lmi import minimum_dwell_time
 from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
 from ..parameters import RobotParameters
 from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
+from ..references import Reference
 from ..stability import default_envelope, stability_checks
 from ..switching import (
     plot_dwell_histogram,
@@ -26,6 +34,7 @@ from ..switching import (
     switching_analysis,
     switching_rate_map,
 )
+from .closed_loop_md import closed_loop_report, closed_loop_summary
 from .model_md import model_report
 from .open_loop_md import FIGURES, open_loop_report
 from .perturbation_md import perturbation_report
@@ -55,8 +64,21 @@ def report_files(cases: Sequence[int]) -> list[str]:
         names += [f"figures/case{c}_{name}.png" for name in FIGURES]
         names += [f"figures/case{c}_{name}.png" for name in ("modes", "dwell", "perturbation")]
     names += ["figures/switches_per_turn.png"]
-    names += ["open_loop.md", "switching.md", "perturbation.md", "stability.md", "README.md"]
+    names += ["open_loop.md", "switching.md", "perturbation.md", "stability.md"]
+    for slug in _closed_loop_slugs(cases):
+        names += [f"figures/closed_loop_{slug}_error.png", f"figures/closed_loop_{slug}_radii.png"]
+    names += ["closed_loop.md", "README.md"]
     return [*names, "summary.json"]
+
+
+def _closed_loop_slugs(cases: Sequence[int]) -> list[str]:
+    """File-name tags of the closed-loop study's references: the cases run, and the line."""
+    return [f"case{c}" for c in cases] + ["line"]
+
+
+def _closed_loop_references(cases: Sequence[int]) -> list[Reference]:
+    refs = study_references()
+    return [refs[c - 1] for c in cases] + [refs[2]]
 
 
 def write_reports(
@@ -116,7 +138,7 @@ def write_reports(
         results = _analyse(params, cases, wheel_angles, say)
         say(f"writing {folder.out}/")
         _render(folder, params, results)
-        assert folder.staged == planned, f"report_files() is out of date: {folder.staged}"
+        assert sorted(folder.staged) == sorted(planned), f"report_files() is stale: {folder.staged}"
         return folder.commit()
 
 
@@ -153,6 +175,12 @@ def _analyse(
                 np.linalg.norm(d.inputs, axis=0).max(),
             )
         )
+    say("closed loop: open loop and two tracking controllers, continuous and sampled")
+    closed = [
+        closed_loop_study(params, ref, wheel_angles=wheel_angles)
+        for ref in _closed_loop_references(cases)
+    ]
+    offsets = offset_convergence(params, cases[0])
     say("LMI certificates of linear models")
     stab = stability_checks(params)
     dwell = minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)])
@@ -167,6 +195,9 @@ def _analyse(
         case_bounds=case_bounds,
         stab=stab,
         dwell=dwell,
+        closed=closed,
+        offsets=offsets,
+        cases=cases,
     )
 
 
@@ -218,6 +249,17 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
         perturbation_report(traces, studies, r["bound"], r["case_bounds"], pcheck, pt_figs),
     )
     folder.write_text("stability.md", stability_report(r["stab"]))
+    cl_figs: dict[str, dict[str, str]] = {}
+    for slug, st in zip(_closed_loop_slugs(r["cases"]), r["closed"], strict=True):
+        cl_figs[st.name] = {
+            "tracking error of the three (sampled controllers)": figure(
+                plot_closed_loop_error(st), f"figures/closed_loop_{slug}_error.png"
+            ),
+            "contact radii under each (first 10 s)": figure(
+                plot_closed_loop_radii(st), f"figures/closed_loop_{slug}_radii.png"
+            ),
+        }
+    folder.write_text("closed_loop.md", closed_loop_report(r["closed"], r["offsets"], cl_figs))
     folder.write_text("README.md", _index(params, studies, r["stab"]))
     folder.write_text("summary.json", _summary_json(params, model, r))
 
@@ -246,6 +288,7 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
             for c in r["checks"]
         ],
         "stability": _strip_timings(r["stab"]),
+        "closed_loop": closed_loop_summary(r["closed"]),
         "minimum_dwell_time": {
             "bound": dwell.bound,
             "verified": dwell.verified,
@@ -272,6 +315,8 @@ def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dic
                 "- [switching.md](switching.md): switching frequency, modes, dwell times, "
                 "sliding; other switch-wheel mechanisms (Remark 1)",
                 "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
+                "- [closed_loop.md](closed_loop.md): open loop against a tracking controller "
+                "designed on the average model and a switching-aware one",
                 "- [stability.md](stability.md): LMI certificates of linear models of the "
                 "robot (not of the nonlinear switched robot) — "
                 + ("all verified" if stab["all_verified"] else "NOT all verified"),

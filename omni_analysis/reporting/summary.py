@@ -25,6 +25,7 @@ SUMMARY_SCHEMA: dict[str, Any] = {
         }
     },
     "switches_per_turn": (dict, type(None)),
+    "closed_loop": dict,
     "paper_statements": list,
     "stability": {
         "nonrotating_velocity_modes": dict,

@@ -60,12 +60,12 @@ _EXPORTS: dict[str, str] = {
     "nonrotating_lti": ".linearization",
     "trim_input": ".linearization",
     "DecayRateResult": ".lmi",
-    "DwellTimeResult": ".lmi",
+    "DwellTimeResult": ".dwell",
     "LyapunovCertificate": ".lmi",
-    "average_dwell_time": ".lmi",
+    "average_dwell_time": ".dwell",
     "common_lyapunov": ".lmi",
     "max_common_decay_rate": ".lmi",
-    "minimum_dwell_time": ".lmi",
+    "minimum_dwell_time": ".dwell",
     "verify_certificate": ".lmi",
     "RobotParameters": ".parameters",
     "speed_constant_to_back_emf": ".parameters",
@@ -157,6 +157,9 @@ if TYPE_CHECKING:  # the static view of the same names
     from .contact import mode_index as mode_index
     from .contact import sector_index as sector_index
     from .contact import switching_angle as switching_angle
+    from .dwell import DwellTimeResult as DwellTimeResult
+    from .dwell import average_dwell_time as average_dwell_time
+    from .dwell import minimum_dwell_time as minimum_dwell_time
     from .dynamics import ModelMatrices as ModelMatrices
     from .dynamics import average_matrices as average_matrices
     from .dynamics import moving_frame_matrices as moving_frame_matrices
@@ -170,12 +173,9 @@ if TYPE_CHECKING:  # the static view of the same names
     from .linearization import nonrotating_lti as nonrotating_lti
     from .linearization import trim_input as trim_input
     from .lmi import DecayRateResult as DecayRateResult
-    from .lmi import DwellTimeResult as DwellTimeResult
     from .lmi import LyapunovCertificate as LyapunovCertificate
-    from .lmi import average_dwell_time as average_dwell_time
     from .lmi import common_lyapunov as common_lyapunov
     from .lmi import max_common_decay_rate as max_common_decay_rate
-    from .lmi import minimum_dwell_time as minimum_dwell_time
     from .lmi import verify_certificate as verify_certificate
     from .parameters import RobotParameters as RobotParameters
     from .parameters import speed_constant_to_back_emf as speed_constant_to_back_emf

@@ -14,6 +14,7 @@ MODULES = [
         "cli",
         "closedloop",
         "contact",
+        "dwell",
         "dynamics",
         "linearization",
         "lmi",

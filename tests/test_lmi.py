@@ -4,13 +4,8 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from omni_analysis.lmi import (
-    average_dwell_time,
-    common_lyapunov,
-    max_common_decay_rate,
-    minimum_dwell_time,
-    verify_certificate,
-)
+from omni_analysis.dwell import average_dwell_time, minimum_dwell_time
+from omni_analysis.lmi import common_lyapunov, max_common_decay_rate, verify_certificate
 
 # Hurwitz pair without a common quadratic Lyapunov function (the example).
 A1 = np.array([[-0.1, 1.0], [-2.0, -0.1]])

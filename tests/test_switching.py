@@ -68,7 +68,7 @@ def test_rate_map_scaling():
 def test_switching_report_sentences_follow_the_data():
     """Regression (issue 8, 1.7): with a 2 m wheel Case 1 visits only some modes, and the
     report said "here they all do"; with four wheels the labels follow 2^N."""
-    from omni_analysis.lmi import minimum_dwell_time
+    from omni_analysis.dwell import minimum_dwell_time
     from omni_analysis.reporting import open_loop_report, switching_report
     from omni_analysis.switching import switching_analysis
 

@@ -19,8 +19,8 @@ from ..closedloop import (
     study_references,
 )
 from ..contact import contact_modes
+from ..dwell import minimum_dwell_time
 from ..linearization import nonrotating_lti
-from ..lmi import minimum_dwell_time
 from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
 from ..parameters import RobotParameters
 from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation

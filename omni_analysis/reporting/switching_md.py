@@ -6,7 +6,7 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..lmi import DwellTimeResult
+from ..dwell import DwellTimeResult
 from ..openloop import format_vector as _vec
 from ..switching import SwitchesPerTurnStudy, SwitchingAnalysis
 

@@ -323,3 +323,28 @@ def test_concatenate_refuses_pieces_that_do_not_continue():
         concatenate([])
     with pytest.raises(ValueError, match=r"t_final must be after t0 = 2\.0"):
         simulate(P, u, 1.0, t0=2.0)
+
+
+def test_concatenated_sampled_runs_join_their_controller_samples():
+    ctrl = _linear_controller(0.01)
+    x0 = np.array([0.0, 0.0, 0.2, 0.5, -0.3, 1.0, 0.0, 0.0, 0.0])
+    whole = simulate(P, None, 2.0, model="average", initial_state=x0, controller=ctrl)
+    a = simulate(P, None, 1.0, model="average", initial_state=x0, controller=ctrl)
+    b = simulate(
+        P,
+        None,
+        2.0,
+        t0=1.0,
+        model="average",
+        initial_state=a.states[:, -1],
+        controller=ctrl,
+        controller_state0=a.controller_samples.states[:, -1],
+    )
+    joined = concatenate([a, b])
+    assert joined.controller_samples.time.size == whole.controller_samples.time.size == 200
+    np.testing.assert_allclose(joined.controller_samples.time, whole.controller_samples.time)
+    np.testing.assert_allclose(joined.states[:, -1], whole.states[:, -1], rtol=0, atol=1e-9)
+    open_loop = simulate(
+        P, np.zeros(3), 2.0, t0=1.0, model="average", initial_state=a.states[:, -1]
+    )
+    assert concatenate([a, open_loop]).controller_samples is None

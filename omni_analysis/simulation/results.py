@@ -396,8 +396,8 @@ def concatenate(results: Sequence[SimulationResult]) -> SimulationResult:
         return None if any(a is None for a in arrays) else np.concatenate(arrays, axis=-1)
 
     samples = [r.controller_samples for r in parts]
-    joined_samples = samples[0]
-    if all(s is not None for s in samples) and len(samples) > 1:
+    joined_samples = None if any(s is None for s in samples) else samples[0]
+    if joined_samples is not None and len(samples) > 1:
         joined_samples = type(samples[0])(
             np.concatenate([s.time for s in samples]),
             np.concatenate([s.states for s in samples], axis=1),

@@ -31,3 +31,11 @@ def test_ci_stability_example_runs(tmp_path):
     )
     assert out.returncode == 0, out.stderr
     assert (tmp_path / "stability.json").exists()
+
+
+def test_closed_loop_example(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["closed_loop.py", str(tmp_path)])
+    runpy.run_path(str(EXAMPLES / "closed_loop.py"), run_name="__main__")
+    assert (tmp_path / "case2_tracking_error.png").stat().st_size > 10_000
+    lines = capsys.readouterr().out.splitlines()
+    assert lines[0].startswith("average") and lines[1].startswith("switching")

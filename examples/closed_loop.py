@@ -14,6 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import omni_analysis as oa
+from omni_analysis.closedloop import pose_error
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "closed_loop_figures")
 out.mkdir(parents=True, exist_ok=True)
@@ -29,8 +30,7 @@ for model in ("average", "switching"):
     ctrl = oa.computed_torque(p, ref, model=model, dt=0.01)
     res = oa.simulate(p, None, 10.0, initial_state=x0, controller=ctrl, saturation=24.0, timepts=T)
     k = np.searchsorted(res.time, T)  # the grid times (events are recorded in between)
-    e = res.states[:3, k] - ref.pose(T)
-    e[2] = np.remainder(e[2] + np.pi, 2 * np.pi) - np.pi
+    e = pose_error(ref, T, res.states[:, k])
     late = T > 2.0
     rms = np.sqrt(np.mean(e[:, late] ** 2, axis=1))
     print(

@@ -41,6 +41,7 @@ __all__ = [
     "offset_convergence",
     "plot_closed_loop_error",
     "plot_closed_loop_radii",
+    "pose_error",
     "study_references",
 ]
 
@@ -170,6 +171,28 @@ class ClosedLoopStudy:
         return avg / np.maximum(sw, 1e-15)
 
 
+def pose_error(reference: Reference, time: np.ndarray, states: np.ndarray) -> np.ndarray:
+    """``q - q_ref`` at ``time`` (x, y [m], theta [rad] wrapped to ``[-pi, pi)``).
+
+    Parameters
+    ----------
+    reference : Reference
+        The motion.
+    time : ndarray, shape (M,)
+        Times [s].
+    states : ndarray, shape (>= 3, M)
+        States whose first rows are the pose.
+
+    Returns
+    -------
+    ndarray, shape (3, M)
+        The pose error.
+    """
+    e = states[:3] - reference.pose(time)
+    e[2] = np.remainder(e[2] + math.pi, 2 * math.pi) - math.pi
+    return e
+
+
 def _grid(t0: float, t_final: float) -> np.ndarray:
     return np.linspace(t0, t_final, round((t_final - t0) / 0.01) + 1)
 
@@ -181,8 +204,7 @@ def _measure(
     k = np.searchsorted(res.time, grid)  # the simulation recorded every grid time exactly
     assert np.array_equal(res.time[k], grid)
     states, inputs = res.states[:, k], res.inputs[:, k]
-    e = states[:3] - ref.pose(grid)
-    e[2] = np.remainder(e[2] + math.pi, 2 * math.pi) - math.pi
+    e = pose_error(ref, grid, states)
     dv = states[3:6] - ref.body_velocity(grid)
     du = inputs - np.asarray(u_ff(grid))  # type: ignore[operator]
     sliding = float(sum(s.duration for s in res.sliding))
@@ -305,11 +327,9 @@ def offset_convergence(
     for name, model in zip(CONTROLLERS[1:], ("average", "switching"), strict=True):
         ctrl = computed_torque(params, ref, model=model, dt=dt)
         res = simulate(params, None, float(T[-1]), initial_state=x0, controller=ctrl, timepts=T)
-        k = np.searchsorted(res.time, T)
-        e = ref.pose(T) - res.states[:3, k]
-        heading = np.remainder(e[2] + math.pi, 2 * math.pi) - math.pi
+        e = pose_error(ref, T, res.states[:, np.searchsorted(res.time, T)])
         out[name] = [
-            (float(t), float(np.hypot(e[0, j], e[1, j])), float(abs(heading[j])))
+            (float(t), float(np.hypot(e[0, j], e[1, j])), float(abs(e[2, j])))
             for j, t in enumerate(T)
         ]
     return out
@@ -354,8 +374,7 @@ def plot_closed_loop_error(
         if r.timing not in (timing, "open loop"):
             continue
         res = r.result
-        e = res.states[:3] - study.reference.pose(res.time)
-        e[2] = np.remainder(e[2] + math.pi, 2 * math.pi) - math.pi
+        e = pose_error(study.reference, res.time, res.states)
         pos = np.hypot(e[0], e[1])
         axes[0].semilogy(res.time, np.maximum(pos, 1e-12) * 1e3, lw=0.9, label=r.controller)
         axes[1].semilogy(res.time, np.maximum(np.abs(e[2]), 1e-12) * 1e3, lw=0.9)

@@ -26,8 +26,7 @@ def _offset_start(ref, dx=0.05):
 
 def test_lqr_gains_of_the_error_dynamics():
     g = tracking_gains()
-    # independently: LQR of a double integrator with Q = diag(1/e^2, 1/de^2), R = 1/a^2 gives
-    # kp = 1/(e r) with r = 1/a ... here compared with control.lqr on the same problem
+    # independently: control.lqr on the double integrator of the x axis, Bryson's weights
     K, _, _ = control.lqr(
         [[0, 1], [0, 0]], [[0], [1]], np.diag([1 / 0.01**2, 1 / 0.05**2]), [[1.0]]
     )

@@ -198,9 +198,10 @@ class FeedbackLaw:
             The applied voltage [V].
         """
         u = u_ff if (self.k is None and self.io is None) else u_ff + self.feedback(t, Y, radii_at)
-        if self.limits is not None:
-            u = np.clip(u, -self.limits, self.limits)
-        return u
+        return self._saturate(u)
+
+    def _saturate(self, u: np.ndarray) -> np.ndarray:
+        return u if self.limits is None else np.clip(u, -self.limits, self.limits)
 
     def wrap(self, rhs: Callable[..., np.ndarray], radii_at: RadiiAt) -> Callable[..., np.ndarray]:
         """The closed loop's right-hand side ``f(t, Y, u_ff)`` from the plant's ``rhs(t, x, u)``.
@@ -225,9 +226,7 @@ class FeedbackLaw:
             def augmented(t: float, Y: np.ndarray, u_ff: np.ndarray) -> np.ndarray:
                 uc = io.plant_outputs(Y, radii_at(Y))
                 xc = Y[n:]
-                u = u_ff + io.output(t, xc, uc)
-                if self.limits is not None:
-                    u = np.clip(u, -self.limits, self.limits)
+                u = self._saturate(u_ff + io.output(t, xc, uc))
                 return np.concatenate([rhs(t, Y, u), io.derivative(t, xc, uc)])
 
             return augmented

@@ -379,6 +379,29 @@ class InverseDynamicsInput:
             harmonic = (np.column_stack([u0, uc, us]), ref.alpha - ref.beta, phase)
         object.__setattr__(self, "_harmonic", harmonic)
 
+    @property
+    def gains(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(K_acc, K_damp, K_cor)``: ``u = K_acc Vdot + K_damp V + omega K_cor V``.
+
+        Returns
+        -------
+        tuple of ndarray, shape (N, 3) each
+            The three constant gains of the inversion.
+        """
+        return self._gains  # type: ignore[attr-defined,no-any-return]
+
+    @property
+    def harmonic(self) -> tuple[np.ndarray, float, float] | None:
+        """A circle's input in closed form ``(coef, rate, phase)``, else None.
+
+        Returns
+        -------
+        tuple or None
+            ``u(t) = coef @ [1, cos chi, sin chi]`` with ``chi = rate t + phase``; None when
+            the reference is not a circle.
+        """
+        return self._harmonic  # type: ignore[attr-defined,no-any-return]
+
     def __call__(self, t: float | np.ndarray) -> np.ndarray:
         t_arr = _time(t)
         if t_arr.ndim == 0:

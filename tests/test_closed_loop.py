@@ -36,7 +36,8 @@ def _velocity_feedback(gain):
 
 def test_zero_controller_reproduces_the_open_loop_run_exactly():
     u = inverse_dynamics_input(paper_case(1), P)
-    open_loop = simulate(P, u, 30.0)
+    # the same (interpreted) core: a zero controller must change nothing at all
+    open_loop = simulate(P, u, 30.0, core="python")
     closed = simulate(P, u, 30.0, controller=lambda t, x: np.zeros(3))
     assert [(e.kind, e.wheel, e.mode_after) for e in closed.events] == [
         (e.kind, e.wheel, e.mode_after) for e in open_loop.events

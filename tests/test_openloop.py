@@ -78,7 +78,9 @@ def test_translation_along_a_wheel_normal_visits_half_the_modes():
 def test_steady_translation_does_not_rotate():
     st = open_loop_study(P, LineReference((0, 0, 0), (0.15, -0.1, 0.0)), t_final=5.0)
     assert np.abs(st.detailed.states[2]).max() < 1e-9
-    assert st.pose_error_max.max() < 1e-9
+    # integration error only (rtol 1e-9 on a 0.9 m path; the compiled core takes steps of
+    # over a second on this exactly trimmed motion): a switching effect would be > 1e-3 m
+    assert st.pose_error_max.max() < 5e-9
     assert sum(st.switch_counts) > 0
 
 

@@ -47,6 +47,44 @@ class _Settings:
     zeno_window: float
 
 
+def time_stops(
+    settings: _Settings,
+    signal_breaks: np.ndarray,
+    user_breaks: np.ndarray,
+    sample_time: float | None,
+) -> tuple[np.ndarray, set[float], set[float]]:
+    """The times the integrator steps onto, which of them are input jumps, which are samples.
+
+    Parameters
+    ----------
+    settings : _Settings
+        ``t0`` and ``t_final``.
+    signal_breaks : ndarray
+        Kinks of the input (grid points of a sampled input).
+    user_breaks : ndarray
+        Declared input jumps (``breakpoints=``); those outside ``(t0, t_final)`` are ignored.
+    sample_time : float or None
+        ``dt`` of a sampled controller: its instants ``t0 + k*dt`` are time events.
+
+    Returns
+    -------
+    tuple
+        ``(stops, breaks, sample_times)``: sorted stop times ending with ``t_final``, the stops
+        at which the integrator restarts with the input's right-hand limit, the sample
+        instants.
+    """
+    t0, t_final = settings.t0, settings.t_final
+    user = user_breaks[(user_breaks > t0) & (user_breaks < t_final)]
+    samples: np.ndarray = np.zeros(0)
+    if sample_time is not None:
+        count = math.floor((t_final - t0) / sample_time * (1 + 1e-12))
+        samples = t0 + sample_time * np.arange(1, count + 1)
+        samples = samples[samples < t_final]
+    sample_times = set(samples.tolist())
+    stops = np.unique(np.concatenate([[t_final], signal_breaks, user, samples]))
+    return stops, set(user.tolist()) | sample_times, sample_times
+
+
 class _Integrator:
     """The event loop. One instance per simulation; not part of the public API."""
 
@@ -85,17 +123,9 @@ class _Integrator:
         self.events: list[Event] = []
         self.n_steps = self.n_rejected = 0
         self.n_rhs = 0
-        user = breakpoints[(breakpoints > self.t0) & (breakpoints < self.t_final)]
-        samples: np.ndarray = np.zeros(0)
-        if law.sample_time is not None:  # a sampled controller: its instants are time events
-            dt = law.sample_time
-            count = math.floor((self.t_final - self.t0) / dt * (1 + 1e-12))
-            samples = self.t0 + dt * np.arange(1, count + 1)
-            samples = samples[samples < self.t_final]
-        self.sample_times = set(samples.tolist())
-        self.stops = np.unique(np.concatenate([[self.t_final], signal.breakpoints, user, samples]))
-        # input discontinuities: restart with the right-hand limit
-        self.breaks = set(user.tolist()) | self.sample_times
+        self.stops, self.breaks, self.sample_times = time_stops(
+            settings, signal.breakpoints, breakpoints, law.sample_time
+        )
         self.next_tp = 0  # index of the next output time to record
         self._slope: np.ndarray | None = None  # G @ f at the current point, when known
         self._slope_next: np.ndarray | None = None
@@ -169,12 +199,8 @@ class _Integrator:
             rejected = False
             while True:
                 if self.n_steps + self.n_rejected >= self.max_steps:
-                    raise SimulationError(
-                        f"work budget max_steps={self.max_steps} exhausted at t = {t:.9g} s of "
-                        f"{self.t_final:g} s ({self.n_steps} steps accepted, {self.n_rejected} "
-                        f"rejected, {len(self.events)} events); an input with many jumps "
-                        "can be declared with breakpoints=, else raise max_steps or loosen "
-                        "rtol/atol"
+                    raise work_budget_error(
+                        self.settings, t, self.n_steps, self.n_rejected, len(self.events)
                     )
                 h_try = min(h, self.max_step)
                 last = t + h_try >= t_stop
@@ -182,10 +208,7 @@ class _Integrator:
                     h_try = t_stop - t
                 min_h = 16.0 * np.spacing(max(abs(t), 1.0))
                 if h_try < min_h and not last:
-                    raise SimulationError(
-                        f"step size underflow at t = {t:.12g} s (h = {h_try:.3g} s); the "
-                        "solution may be non-finite or the tolerances too tight"
-                    )
+                    raise underflow_error(t, h_try)
                 times = t + nodes * h_try
                 if last and t_stop in self.breaks:  # the input's left limit at the jump
                     times = np.minimum(times, t_stop - _LIMIT_NUDGE * h_try)
@@ -351,10 +374,7 @@ class _Integrator:
                 touched.clear()  # the rows were rebuilt
             else:
                 touched.add(int(due[0]))  # a grazing touch: this row has been decided
-        raise ZenoError(
-            f"events keep falling due at t = {self.t:.12g} s without the state moving on; "
-            "no consistent continuation was found"
-        )
+        raise stuck_error(self.t)
 
     def _handle(self, row: int) -> bool:
         """Apply the event of constraint ``row`` at the current time and state.
@@ -425,12 +445,7 @@ class _Integrator:
         self._record(t, y)
         self._zeno_check(t)
         if len(self.events) > self.settings.max_events:
-            raise SimulationError(
-                f"event budget max_events={self.settings.max_events} exhausted at t = {t:.9g} s "
-                f"of {self.t_final:g} s ({self.events[-1].kind} of wheel {i + 1}); the motion "
-                "switches contact too often for this horizon (very large inputs?): shorten "
-                "t_final or raise max_events"
-            )
+            raise event_budget_error(self.settings, t, self.events[-1])
         return True
 
     def _turning_back(self, i: int, y: np.ndarray, radii: np.ndarray, direction: float) -> bool:
@@ -455,26 +470,12 @@ class _Integrator:
             L_star = -float(plant.dirs[i] @ y[3:5]) / float(y[5])
         slack = 1e-9 * (b - a)
         if not (a - slack <= L_star <= b + slack):
-            raise SimulationError(
-                f"wheel {i + 1} would slide at t = {self.t:.12g} s with the equivalent radius "
-                f"L* = {L_star:.6g} m outside [{a:g}, {b:g}] m; no consistent continuation"
-            )
+            raise equivalent_radius_error(i + 1, self.t, L_star, a, b)
 
     def _zeno_check(self, t: float) -> None:
         self.zeno.append(t)
         if len(self.zeno) == self.zeno.maxlen and t - self.zeno[0] < self.zeno_window:
-            recent = self.events[-len(self.zeno) :]
-            kinds = ", ".join(
-                f"{k} x{sum(e.kind == k for e in recent)}"
-                for k in dict.fromkeys(e.kind for e in recent)
-            )
-            wheels = sorted({e.wheel for e in recent})
-            raise ZenoError(
-                f"{self.zeno.maxlen} events ({kinds}; wheels {wheels}) within "
-                f"{t - self.zeno[0]:.3g} s at t = {t:.12g} s: a Zeno-like pile-up with no "
-                "consistent continuation; check the parameters and inputs, or raise "
-                "zeno_events/lower zeno_window if this is intended"
-            )
+            raise zeno_error(self.events[-len(self.zeno) :], t - self.zeno[0], t)
 
     def result(self, label: str) -> SimulationResult:
         time = np.array(self.out_t)
@@ -504,8 +505,72 @@ class _Integrator:
                 "n_rejected": self.n_rejected,
                 "n_rhs": self.n_rhs,
                 "n_events": len(self.events),
+                "compiled": 0,
             },
         )
+
+
+def work_budget_error(
+    settings: _Settings, t: float, n_steps: int, n_rejected: int, n_events: int
+) -> SimulationError:
+    """The work budget ran out at ``t``."""
+    return SimulationError(
+        f"work budget max_steps={settings.max_steps} exhausted at t = {t:.9g} s of "
+        f"{settings.t_final:g} s ({n_steps} steps accepted, {n_rejected} "
+        f"rejected, {n_events} events); an input with many jumps "
+        "can be declared with breakpoints=, else raise max_steps or loosen "
+        "rtol/atol"
+    )
+
+
+def underflow_error(t: float, h: float) -> SimulationError:
+    """The step size fell below round-off at ``t``."""
+    return SimulationError(
+        f"step size underflow at t = {t:.12g} s (h = {h:.3g} s); the "
+        "solution may be non-finite or the tolerances too tight"
+    )
+
+
+def stuck_error(t: float) -> ZenoError:
+    """Events keep falling due at ``t``."""
+    return ZenoError(
+        f"events keep falling due at t = {t:.12g} s without the state moving on; "
+        "no consistent continuation was found"
+    )
+
+
+def event_budget_error(settings: _Settings, t: float, last: Event) -> SimulationError:
+    """The event budget ran out at ``t`` (``last`` is the event that exceeded it)."""
+    return SimulationError(
+        f"event budget max_events={settings.max_events} exhausted at t = {t:.9g} s "
+        f"of {settings.t_final:g} s ({last.kind} of wheel {last.wheel}); the motion "
+        "switches contact too often for this horizon (very large inputs?): shorten "
+        "t_final or raise max_events"
+    )
+
+
+def equivalent_radius_error(
+    wheel: int, t: float, L_star: float, a: float, b: float
+) -> SimulationError:
+    """A slide would start with ``L*`` outside the two sectors' radii."""
+    return SimulationError(
+        f"wheel {wheel} would slide at t = {t:.12g} s with the equivalent radius "
+        f"L* = {L_star:.6g} m outside [{a:g}, {b:g}] m; no consistent continuation"
+    )
+
+
+def zeno_error(recent: list[Event], span: float, t: float) -> ZenoError:
+    """``recent`` events piled up within ``span`` seconds before ``t``."""
+    kinds = ", ".join(
+        f"{k} x{sum(e.kind == k for e in recent)}" for k in dict.fromkeys(e.kind for e in recent)
+    )
+    wheels = sorted({e.wheel for e in recent})
+    return ZenoError(
+        f"{len(recent)} events ({kinds}; wheels {wheels}) within "
+        f"{span:.3g} s at t = {t:.12g} s: a Zeno-like pile-up with no "
+        "consistent continuation; check the parameters and inputs, or raise "
+        "zeno_events/lower zeno_window if this is intended"
+    )
 
 
 def _hermite_min(g0: float, s0: float, g1: float, s1: float) -> float:

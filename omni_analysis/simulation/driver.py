@@ -112,6 +112,7 @@ def simulate(
     saturation: float | Sequence[float] | np.ndarray | None = None,
     controller_state0: Sequence[float] | np.ndarray | None = None,
     t0: float = 0.0,
+    core: str = "auto",
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
@@ -189,6 +190,13 @@ def simulate(
     t0 : float
         Start time [s] (default 0): the clock, the input, the reference's default initial
         state and a sampled controller's instants ``t0 + k*dt`` start there.
+    core : {"auto", "compiled", "python"}
+        The integrator: ``"compiled"`` is the numba core (open loop with a built-in input:
+        a reference's inverse dynamics, constant or sampled voltages), ``"python"`` the
+        interpreted reference core (everything, including callables and controllers).
+        ``"auto"`` (default) takes the compiled core whenever it applies. Both give the same
+        events and states within round-off. The first compiled run on a machine compiles
+        the core (tens of seconds, once: it is cached on disk).
 
     Returns
     -------
@@ -239,9 +247,36 @@ def simulate(
     signal = as_input_signal(inputs, params, t_final, tp, t0)
     x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
     label, system = _resolve_model(model, plant, x0, sliding)
-    sim = _Integrator(plant, system, signal, x0, settings, tp, _check_breakpoints(breakpoints), law)
+    bps = _check_breakpoints(breakpoints)
+    if _use_compiled(core, law, signal, settings, tp, plant.N):
+        from ._compiled import simulate_compiled
+        from ._compiled.bridge import input_arrays
+
+        inp = input_arrays(signal, plant.N)
+        return simulate_compiled(plant, system, signal, inp, x0, settings, tp, bps, label)
+    sim = _Integrator(plant, system, signal, x0, settings, tp, bps, law)
     sim.run()
     return sim.result(label)
+
+
+def _use_compiled(
+    core: str,
+    law: FeedbackLaw,
+    signal: InputSignal,
+    settings: _Settings,
+    tp: np.ndarray | None,
+    n_wheels: int,
+) -> bool:
+    if core not in ("auto", "compiled", "python"):
+        raise ValueError(f"core must be 'auto', 'compiled' or 'python'; got {core!r}")
+    if core == "python":
+        return False
+    from ._compiled import unsupported_reason
+
+    reason = unsupported_reason(law, signal, settings, tp, n_wheels)
+    if reason is not None and core == "compiled":
+        raise ValueError(f"core='compiled' cannot run this simulation: {reason}")
+    return reason is None
 
 
 def _count(name: str, value: int, least: int) -> int:

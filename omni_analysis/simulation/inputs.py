@@ -4,11 +4,12 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from ..parameters import RobotParameters
-from ..references import InverseDynamicsInput, Reference, inverse_dynamics_input
+from ..references import InverseDynamicsInput, LineReference, Reference, inverse_dynamics_input
 
 __all__ = ["InputSignal", "as_input_signal"]
 
@@ -30,6 +31,11 @@ class InputSignal:
         The reference the input came from, if any (sets the default initial state).
     description : str
         What the signal is, for reports.
+    builtin : tuple or None
+        The signal in closed form for the compiled core: ``("harmonic", coef, rate, phase)``
+        (a circle's inverse dynamics, ``coef @ [1, cos chi, sin chi]`` with
+        ``chi = rate t + phase``), ``("line", (K_acc, K_damp, K_cor), start, rate)`` (a
+        line's), ``("constant", u)`` or ``("sampled", T, U)``; None for a user's callable.
     """
 
     at: Callable[[np.ndarray], np.ndarray]
@@ -37,6 +43,7 @@ class InputSignal:
     breakpoints: np.ndarray
     reference: Reference | None
     description: str
+    builtin: tuple[Any, ...] | None = None
 
     def __call__(self, t: float) -> np.ndarray:
         """Input at one time, shape (N,)."""
@@ -118,6 +125,7 @@ def as_input_signal(
             np.empty(0),
             inputs.reference,
             f"inverse dynamics of the {inputs.model} model along {inputs.reference.name}",
+            _closed_form(inputs),
         )
     if callable(inputs):
         return _callable_signal(inputs, N)
@@ -138,6 +146,7 @@ def as_input_signal(
             np.empty(0),
             None,
             "constant voltages",
+            ("constant", const),
         )
     if U.ndim != 2 or U.shape[0] != N:
         raise ValueError(
@@ -163,7 +172,21 @@ def as_input_signal(
         return np.vstack([np.interp(times, T, row) for row in U])
 
     inner = T[(T > t0) & (T < t_final)]
-    return InputSignal(interp, N, inner, None, "sampled voltages (linear interpolation)")
+    return InputSignal(
+        interp, N, inner, None, "sampled voltages (linear interpolation)", ("sampled", T, U)
+    )
+
+
+def _closed_form(inputs: InverseDynamicsInput) -> tuple[Any, ...] | None:
+    """The inverse-dynamics input in the compiled core's closed form, if it has one."""
+    harmonic = inputs.harmonic
+    if harmonic is not None:
+        coef, rate, phase = harmonic
+        return ("harmonic", coef, rate, phase)
+    ref = inputs.reference
+    if type(ref) is LineReference:
+        return ("line", inputs.gains, ref.start, ref.rate)
+    return None
 
 
 def _callable_signal(fn: Callable[..., object], N: int) -> InputSignal:

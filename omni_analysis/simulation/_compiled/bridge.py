@@ -1,0 +1,280 @@
+"""Python side of the compiled core: packs a simulation into arrays, runs it, unpacks it."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .._hybrid import _FixedModel, _Hybrid
+from .._integrator import (
+    _Settings,
+    equivalent_radius_error,
+    event_budget_error,
+    stuck_error,
+    time_stops,
+    underflow_error,
+    work_budget_error,
+    zeno_error,
+)
+from .._plant import _Plant
+from ..errors import SimulationError
+from ..inputs import InputSignal
+from ..results import Event, EventKind, SimulationResult
+from . import events as ev
+from .discrete import new_discrete_state
+from .kernels import CONSTANT, HARMONIC, LINE, SAMPLED
+from .loop import run
+
+_KINDS = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
+
+
+def robot_arrays(plant: _Plant) -> tuple[np.ndarray, np.ndarray]:
+    """``(prm, dirs)`` of a robot, as the kernels read them.
+
+    Parameters
+    ----------
+    plant : _Plant
+        The robot's precomputed data.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``prm = (m, Iv, p0, p1, p2, R, D_in, D_out, sector_width)`` and ``dirs`` (N, 2).
+    """
+    p = plant.p
+    prm = np.array([p.m, p.Iv, p.p0, p.p1, p.p2, p.R, p.D_in, p.D_out, plant.w], dtype=float)
+    return prm, np.ascontiguousarray(plant.dirs, dtype=float)
+
+
+def input_arrays(signal: InputSignal, N: int) -> tuple[object, ...] | None:
+    """The compiled form of a built-in input, or None when it must stay in Python.
+
+    Parameters
+    ----------
+    signal : InputSignal
+        The normalised input.
+    N : int
+        Number of wheels.
+
+    Returns
+    -------
+    tuple or None
+        ``(kind, fpar, coef, K_acc, K_damp, K_cor, T, Us)`` for :func:`.kernels.input_at`.
+    """
+    spec = signal.builtin
+    if spec is None:
+        return None
+    z3 = np.zeros((N, 3))
+    fpar = np.zeros(6)
+    coef, T, Us = z3, np.zeros(1), np.zeros((N, 1))
+    gains: tuple[np.ndarray, ...] = (z3, z3, z3)
+    name = spec[0]
+    if name == "harmonic":
+        kind = HARMONIC
+        coef = np.ascontiguousarray(spec[1], dtype=float)
+        fpar[0], fpar[1] = spec[2], spec[3]
+    elif name == "line":
+        kind = LINE
+        gains = tuple(np.ascontiguousarray(g, dtype=float) for g in spec[1])
+        fpar[:3], fpar[3:] = spec[2], spec[3]
+    elif name == "constant":
+        kind = CONSTANT
+        Us = np.ascontiguousarray(np.asarray(spec[1], dtype=float).reshape(N, 1))
+    elif name == "sampled":
+        kind = SAMPLED
+        T = np.ascontiguousarray(spec[1], dtype=float)
+        Us = np.ascontiguousarray(spec[2], dtype=float)
+    else:  # pragma: no cover - a new closed form without a kernel
+        return None
+    return (np.array([kind], dtype=np.int64), fpar, coef, *gains, T, Us)
+
+
+#: Largest output buffer [bytes] the compiled core reserves (virtual memory, touched only where
+#: written); a budget that could need more runs in the interpreted core.
+MAX_BUFFER_BYTES = 1 << 30
+
+
+def record_capacity(settings: _Settings, timepts: np.ndarray | None) -> int:
+    """Output rows the budgets allow at most: one per accepted step (or output time), two
+    per event, the first and the last.
+
+    Parameters
+    ----------
+    settings : _Settings
+        ``max_steps`` and ``max_events``.
+    timepts : ndarray or None
+        Requested output times.
+
+    Returns
+    -------
+    int
+        The worst-case number of output rows.
+    """
+    per_step = settings.max_steps if timepts is None else timepts.size
+    return per_step + 2 * (settings.max_events + 1) + 4
+
+
+def fits(settings: _Settings, timepts: np.ndarray | None, n_wheels: int) -> bool:
+    """Whether the worst-case output buffer stays within :data:`MAX_BUFFER_BYTES`.
+
+    Parameters
+    ----------
+    settings : _Settings
+        The budgets.
+    timepts : ndarray or None
+        Requested output times.
+    n_wheels : int
+        Number of wheels N (a row holds ``2 + 6 + 2N`` numbers).
+
+    Returns
+    -------
+    bool
+        True when the compiled core can take the run.
+    """
+    return record_capacity(settings, timepts) * (8 + 2 * n_wheels) * 8 <= MAX_BUFFER_BYTES
+
+
+def simulate_compiled(
+    plant: _Plant,
+    system: _Hybrid | _FixedModel,
+    signal: InputSignal,
+    inp: tuple[object, ...],
+    x0: np.ndarray,
+    settings: _Settings,
+    timepts: np.ndarray | None,
+    breakpoints: np.ndarray,
+    label: str,
+) -> SimulationResult:
+    """Run one open-loop simulation in the compiled core.
+
+    Parameters
+    ----------
+    plant, system, signal : _Plant, _Hybrid or _FixedModel, InputSignal
+        The robot, the model (its initial discrete state) and the input.
+    inp : tuple
+        :func:`input_arrays` of ``signal``.
+    x0 : ndarray
+        Initial state.
+    settings : _Settings
+        Validated options.
+    timepts : ndarray or None
+        Output times.
+    breakpoints : ndarray
+        Declared input jumps.
+    label : str
+        Model label of the result.
+
+    Returns
+    -------
+    SimulationResult
+        As the interpreted core's, with ``stats["compiled"] = 1``.
+    """
+    prm, dirs = robot_arrays(plant)
+    N, n = plant.N, plant.n
+    if isinstance(system, _Hybrid):
+        disc = new_discrete_state(
+            prm, dirs, np.array(system.sectors), None, 0, system.sliding_model == "filippov", n
+        )
+    else:
+        disc = new_discrete_state(
+            prm, dirs, np.zeros(N, dtype=np.int64), system.radii_at(x0), system.mode(), False, n
+        )
+    stops, breaks, _ = time_stops(settings, signal.breakpoints, breakpoints, None)
+    stop_break = np.array([s in breaks for s in stops.tolist()], dtype=np.bool_)
+    tp = np.zeros(0) if timepts is None else np.ascontiguousarray(timepts, dtype=float)
+    rec = np.empty((record_capacity(settings, timepts), 2 + n + N))
+    evs = np.empty((settings.max_events + 1, 8))
+    cnt = np.zeros(6, dtype=np.int64)
+    info = np.zeros(8)
+    iset = np.array(
+        [
+            settings.max_steps,
+            settings.max_events,
+            settings.zeno_events,
+            1 if settings.reset == "impact" else 0,
+        ],
+        dtype=np.int64,
+    )
+    fset = np.array(
+        [
+            settings.t0,
+            settings.t_final,
+            settings.rtol,
+            settings.atol,
+            settings.max_step,
+            settings.zeno_window,
+        ]
+    )
+    ctx = (prm, dirs, disc, inp)
+    status = run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
+    events = _events(evs[: cnt[ev.C_EVENTS]])
+    if status != ev.S_OK:
+        raise _error(status, info, settings, cnt, events)
+    rec = rec[: cnt[ev.C_RECORDS]]
+    time = rec[:, 0].copy()
+    states = np.ascontiguousarray(rec[:, 1 : 1 + n].T)
+    return SimulationResult(
+        time=time,
+        states=states,
+        inputs=signal.at(time) if time.size else np.zeros((N, 0)),
+        contact_radius=np.ascontiguousarray(rec[:, 1 + n : 1 + n + N].T),
+        mode=rec[:, 1 + n + N].astype(int),
+        events=events,
+        params=plant.p,
+        model=label,
+        reset=settings.reset,
+        t_final=settings.t_final,
+        t0=settings.t0,
+        sliding_model=system.sliding_model if isinstance(system, _Hybrid) else "equivalent",
+        stats={
+            "n_steps": int(cnt[ev.C_STEPS]),
+            "n_rejected": int(cnt[ev.C_REJECTED]),
+            "n_rhs": int(cnt[ev.C_RHS]),
+            "n_events": len(events),
+            "compiled": 1,
+        },
+    )
+
+
+def _events(rows: np.ndarray) -> tuple[Event, ...]:
+    return tuple(
+        Event(
+            float(r[0]),
+            int(r[1]),
+            _KINDS[int(r[2])],
+            float(r[3]),
+            float(r[4]),
+            float(r[5]),
+            int(r[6]),
+            int(r[7]),
+        )
+        for r in rows
+    )
+
+
+def _error(
+    status: int,
+    info: np.ndarray,
+    settings: _Settings,
+    cnt: np.ndarray,
+    events: tuple[Event, ...],
+) -> Exception:
+    """The exception the interpreted core raises for the same outcome."""
+    t = float(info[0])
+    if status == ev.S_WORK:
+        return work_budget_error(
+            settings, t, int(cnt[ev.C_STEPS]), int(cnt[ev.C_REJECTED]), len(events)
+        )
+    if status == ev.S_UNDERFLOW:
+        return underflow_error(t, float(info[1]))
+    if status == ev.S_EVENTS:
+        return event_budget_error(settings, t, events[-1])
+    if status == ev.S_ZENO:
+        return zeno_error(list(events[-settings.zeno_events :]), float(info[1]), t)
+    if status == ev.S_STUCK:
+        return stuck_error(t)
+    if status == ev.S_LSTAR:
+        return equivalent_radius_error(int(info[1]), t, float(info[2]), info[3], info[4])
+    return SimulationError(
+        f"root location of an event failed in the step from t = {t:.12g} s (no sign change "
+        "on the continuous extension); no consistent continuation"
+    )

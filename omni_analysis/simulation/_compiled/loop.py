@@ -1,0 +1,210 @@
+"""The compiled event loop: steps, step-size control, stops, events and output times.
+
+Mirrors ``_Integrator.run`` and ``_record_grid``. ``fset = (t0, t_final, rtol, atol,
+max_step, zeno_window)``; ``iset = (max_steps, max_events, zeno_events, impact reset,
+has output times)``; ``stops`` are the times the integrator steps onto and ``stop_break`` says
+which of them are input jumps (restart with the right-hand limit).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from .discrete import n_rows, rhs
+from .events import (
+    C_NEXT_TP,
+    C_RECORDS,
+    C_REJECTED,
+    C_RHS,
+    C_STEPS,
+    S_EVENT,
+    S_OK,
+    S_ROOT,
+    S_TOUCH,
+    S_UNDERFLOW,
+    S_WORK,
+    derivative,
+    find_event,
+    handle,
+    immediate_events,
+    record,
+)
+from .kernels import copy_into, input_at, kernel
+from .stepper import STAGE_NODES, dense_at, dense_step, error_norm, rk_step
+
+RESTART_FACTOR = 0.35
+LIMIT_NUDGE = 1e-9
+
+
+@kernel
+def record_grid(ctx, rec, cnt, tp, t, y, t_end, F, h, have_dense, y_end, inclusive):  # type: ignore[no-untyped-def]
+    """Record the requested output times in (t, t_end] (or [t, t_end) when not inclusive)."""
+    if tp.size == 0:
+        return
+    j = cnt[C_NEXT_TP]
+    k = j
+    while k < tp.size and (tp[k] < t_end or (inclusive and tp[k] == t_end)):
+        k += 1
+    if k == j:
+        return
+    cnt[C_NEXT_TP] = k
+    point = np.empty(y.size)
+    for q in range(j, k):
+        tq = tp[q]
+        if tq > t and tq < t_end and have_dense:
+            dense_at(F, t, h, y, tq, point)
+            record(ctx, rec, cnt, tq, point)
+        elif tq == t_end:
+            record(ctx, rec, cnt, tq, y_end)
+        else:
+            record(ctx, rec, cnt, tq, y)
+
+
+@kernel
+def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # type: ignore[no-untyped-def]
+    """Integrate from ``fset[0]`` to ``fset[1]``; returns a status (0: done)."""
+    prm, dirs, disc, inp = ctx
+    t0, t_final, rtol, atol, max_step = fset[0], fset[1], fset[2], fset[3], fset[4]
+    max_steps = iset[0]
+    has_tp = tp.size > 0
+    n, N = y0.size, dirs.shape[0]
+    t = t0
+    y = np.empty(n)
+    copy_into(y, y0)
+    f = np.empty(n)
+    y1 = np.empty(n)
+    f1 = np.empty(n)
+    W = np.empty((17, n))
+    F = np.empty((7, n))
+    z = np.empty(6 + N)
+    U = np.empty((STAGE_NODES.size, N))
+    slopes = np.empty((2, 2 * N))
+    known = np.zeros(2, dtype=np.bool_)  # known[0]: slopes[0] valid; known[1]: slopes[1]
+    found = np.empty(2)
+    scale = np.empty(n)
+    S = np.empty((5, 2 * N))
+    Ys = np.empty((32, n))
+    times = np.empty(STAGE_NODES.size)
+    if not has_tp:
+        record(ctx, rec, cnt, t, y)
+    yes, no = np.bool_(True), np.bool_(False)  # not literals: one compiled record_grid
+    first = np.int64(0)
+    record_grid(ctx, rec, cnt, tp, t, y, t, F, 1.0, no, y, yes)
+    derivative(ctx, cnt, t, y, f)
+    status = immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f)
+    if status != S_OK:
+        return status
+    h = min(1e-3, t_final - t0, max_step)
+    stop_idx = 0
+    while t < t_final:
+        while stops[stop_idx] <= t:
+            stop_idx += 1
+        t_stop = stops[stop_idx]
+        rejected = False
+        while True:
+            if cnt[C_STEPS] + cnt[C_REJECTED] >= max_steps:
+                info[0] = t
+                return S_WORK
+            h_try = min(h, max_step)
+            last = t + h_try >= t_stop
+            if last:
+                h_try = t_stop - t
+            at = max(abs(t), 1.0)
+            min_h = 16.0 * (np.nextafter(at, np.inf) - at)
+            if h_try < min_h and not last:
+                info[0], info[1] = t, h_try
+                return S_UNDERFLOW
+            cap = t_stop - LIMIT_NUDGE * h_try if last and stop_break[stop_idx] else np.inf
+            for q in range(STAGE_NODES.size):
+                times[q] = min(t + STAGE_NODES[q] * h_try, cap)
+            input_at(inp, times, U)
+            rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z)
+            for j in range(n):
+                f1[j] = W[13, j]
+            cnt[C_RHS] += 12
+            for j in range(n):
+                scale[j] = atol + rtol * max(abs(y[j]), abs(y1[j]))
+            err = error_norm(W, h_try, scale)
+            if not math.isfinite(err):
+                cnt[C_REJECTED] += 1
+                h = 0.2 * h_try
+                continue
+            if err <= 1.0:
+                factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+                if rejected:
+                    factor = min(1.0, factor)
+                h = max(h_try * factor, h) if last else h_try * factor
+                break
+            cnt[C_REJECTED] += 1
+            rejected = True
+            h = h_try * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+        cnt[C_STEPS] += 1
+        t1 = t_stop if last else t + h_try
+        have_dense = False
+        if n_rows(disc) > 0:
+            outcome = find_event(
+                ctx, cnt, t, y, f, t1, y1, f1, h_try, W, F, slopes, known, found, S, Ys
+            )
+            known[1] = True
+            if outcome < 0:
+                info[0] = t
+                return S_ROOT
+            have_dense = outcome >= 1
+            if outcome == 2:
+                t_ev, row = found[0], int(found[1])
+                y_ev = np.empty(n)
+                copy_into(y_ev, y1)
+                if t_ev != t1:
+                    dense_at(F, t, h_try, y, t_ev, y_ev)
+                record_grid(ctx, rec, cnt, tp, t, y, t_ev, F, h_try, yes, y_ev, no)
+                record(ctx, rec, cnt, t_ev, y_ev)
+                t = t_ev
+                copy_into(y, y_ev)
+                status = handle(ctx, rec, evs, cnt, info, iset, fset, t, row, y, f)
+                if status != S_EVENT and status != S_TOUCH:
+                    return status
+                status = immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f)
+                if status != S_OK:
+                    return status
+                h *= RESTART_FACTOR
+                known[0] = False
+                continue
+        if has_tp:
+            j = cnt[C_NEXT_TP]
+            if not have_dense and j < tp.size and tp[j] <= t1:
+                dense_step(prm, dirs, disc, inp, t, h_try, y, y1, f, f1, W, F, z)
+                cnt[C_RHS] += 3
+                have_dense = True
+            record_grid(ctx, rec, cnt, tp, t, y, t1, F, h_try, have_dense, y1, yes)
+        else:
+            record(ctx, rec, cnt, t1, y1)
+        t = t1
+        copy_into(y, y1)
+        copy_into(f, f1)
+        if n_rows(disc) > 0:
+            for r in range(2 * N):
+                slopes[0, r] = slopes[1, r]
+            known[0] = known[1]
+        if last and stop_break[stop_idx]:
+            nxt = stops[min(stop_idx + 1, stops.size - 1)]
+            gap = nxt - t1
+            u_right = np.empty((1, N))
+            when = np.empty(1)
+            when[0] = t1 + LIMIT_NUDGE * max(gap, 0.0)
+            input_at(inp, when, u_right)
+            cnt[C_RHS] += 1
+            OUT = np.empty((1, n))
+            rhs(prm, dirs, disc, y, u_right, first, OUT, first, z)
+            for j in range(n):
+                f[j] = OUT[0, j]
+            known[0] = False
+            status = immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f)
+            if status != S_OK:
+                return status
+    if has_tp:
+        k = cnt[C_RECORDS]
+        if k == 0 or rec[k - 1, 0] != t_final:
+            record(ctx, rec, cnt, t_final, y)
+    return S_OK

@@ -33,7 +33,10 @@ step budget raises :class:`SimulationError`, so a simulation never hangs.
 
 The package: :func:`simulate` (``driver``), the result objects (``results``), the input
 signals (``inputs``) and the errors; the integrator, its right-hand sides and its discrete
-state are private modules.
+state are private modules. The integrator exists twice: interpreted (``_integrator``,
+``_plant``, ``_hybrid``, ``_dop853``: the reference, runs everything) and compiled with numba
+(``_compiled``: open loop with built-in inputs, the same events and states within round-off);
+``simulate(core=...)`` chooses, by default the compiled one where it applies.
 """
 
 from .driver import simulate as simulate

@@ -271,7 +271,7 @@ def computed_torque(
     def output(t: float, x: np.ndarray, u: np.ndarray, p: object = None) -> np.ndarray:
         return law(float(t), np.asarray(u, dtype=float))
 
-    return control.nlsys(
+    system = control.nlsys(
         None,
         output,
         inputs=inputs,
@@ -279,3 +279,14 @@ def computed_torque(
         dt=0 if dt is None else float(dt),
         name=name or f"ct_{model}",
     )
+    # what the compiled simulator core needs to run this law itself (plain data)
+    system.compiled_law = {
+        "law": "computed_torque",
+        "params": params,
+        "reference": reference,
+        "model": model,
+        "kp": gains.kp.copy(),
+        "kd": gains.kd.copy(),
+        "encoder_counts": encoder_counts,
+    }
+    return system

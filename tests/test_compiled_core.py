@@ -22,6 +22,7 @@ from omni_analysis import (
     paper_case,
     simulate,
 )
+from omni_analysis.tracking import computed_torque
 
 P = RobotParameters.paper()
 TOL = 1e-9
@@ -34,20 +35,20 @@ def _both(params, inputs, t_final, **kw):
     return ref, fast
 
 
-def _assert_same(ref, fast):
+def _assert_same(ref, fast, tol=TOL):
     assert ref.stats["compiled"] == 0 and fast.stats["compiled"] == 1
     assert [(e.kind, e.wheel, e.mode_before, e.mode_after) for e in fast.events] == [
         (e.kind, e.wheel, e.mode_before, e.mode_after) for e in ref.events
     ]
     if ref.events:
         times = np.array([[e.time for e in r.events] for r in (ref, fast)])
-        np.testing.assert_allclose(times[1], times[0], rtol=0, atol=TOL)
+        np.testing.assert_allclose(times[1], times[0], rtol=0, atol=tol)
         angles = np.array([[e.angle for e in r.events] for r in (ref, fast)])
         np.testing.assert_array_equal(angles[1], angles[0])
     assert fast.time.shape == ref.time.shape
-    np.testing.assert_allclose(fast.time, ref.time, rtol=0, atol=TOL)
-    np.testing.assert_allclose(fast.states, ref.states, rtol=0, atol=TOL)
-    np.testing.assert_allclose(fast.contact_radius, ref.contact_radius, rtol=0, atol=TOL)
+    np.testing.assert_allclose(fast.time, ref.time, rtol=0, atol=tol)
+    np.testing.assert_allclose(fast.states, ref.states, rtol=0, atol=tol)
+    np.testing.assert_allclose(fast.contact_radius, ref.contact_radius, rtol=0, atol=tol)
     np.testing.assert_array_equal(fast.mode, ref.mode)
     assert [(s.wheel, s.angle) for s in fast.sliding] == [(s.wheel, s.angle) for s in ref.sliding]
     assert fast.sliding_model == ref.sliding_model and fast.reset == ref.reset
@@ -139,18 +140,63 @@ def test_budget_failures_raise_the_reference_core_errors():
         assert str(got.value) == str(expected.value)
 
 
+@pytest.mark.parametrize("model", ["average", "switching"])
+@pytest.mark.parametrize("dt", [None, 0.01])
+def test_computed_torque_in_the_loop_matches_continuous_and_sampled(model, dt):
+    ref = paper_case(1)
+    x0 = ref.initial_state(np.zeros(3))
+    x0[0] += 0.05  # start 5 cm off: the law works, and saturates at first
+    ctrl = computed_torque(P, ref, model=model, dt=dt)
+    ref_run, fast = _both(P, None, 12.0, initial_state=x0, controller=ctrl, saturation=5.0)
+    # The clipped voltage has kinks inside steps: there each core is ~2e-9 off a converged
+    # (rtol=1e-13) run, so the cores agree to integration accuracy (1e-8), not round-off.
+    _assert_same(ref_run, fast, tol=10 * TOL)
+    # the voltage is the law of the state: its gains (tens of V per m or m/s) scale the
+    # state's difference
+    np.testing.assert_allclose(fast.inputs, ref_run.inputs, rtol=0, atol=200 * TOL)
+    np.testing.assert_allclose(fast.feedforward, ref_run.feedforward, rtol=0, atol=TOL)
+    assert ref_run.time_saturated > 0.0
+    assert fast.time_saturated == pytest.approx(ref_run.time_saturated, abs=TOL)
+    if dt is None:
+        assert fast.controller_samples is None and ref_run.controller_samples is None
+    else:
+        a, b = ref_run.controller_samples, fast.controller_samples
+        np.testing.assert_allclose(b.time, a.time, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(b.outputs, a.outputs, rtol=0, atol=200 * TOL)
+        assert b.states.shape == a.states.shape == (0, a.time.size)
+
+
+def test_tracking_a_line_with_four_wheels_matches():
+    params = RobotParameters.paper(psi=np.deg2rad([45, 135, 225, 315]))
+    line = LineReference((0.0, 0.0, 0.0), (0.2, 0.1, 0.4))
+    x0 = line.initial_state(np.zeros(4))
+    x0[1] -= 0.03
+    ctrl = computed_torque(params, line, model="switching", dt=0.02)
+    ref_run, fast = _both(params, line, 6.0, initial_state=x0, controller=ctrl)
+    _assert_same(ref_run, fast)
+    np.testing.assert_allclose(fast.inputs, ref_run.inputs, rtol=0, atol=20 * TOL)
+
+
 def test_auto_takes_the_compiled_core_only_where_it_applies():
     assert simulate(P, paper_case(1), 1.0).stats["compiled"] == 1
+    assert simulate(P, paper_case(1), 1.0, saturation=12.0).stats["compiled"] == 1
+    ct = computed_torque(P, paper_case(1), dt=0.01)
+    assert simulate(P, None, 1.0, controller=ct).stats["compiled"] == 1
     assert simulate(P, lambda t: np.ones(3), 1.0).stats["compiled"] == 0
     ctrl = simulate(P, paper_case(1), 1.0, controller=lambda t, x: np.zeros(3))
     assert ctrl.stats["compiled"] == 0
+    enc = computed_torque(P, paper_case(1), model="switching", dt=0.01, encoder_counts=4096)
+    assert simulate(P, None, 1.0, controller=enc).stats["compiled"] == 0
 
 
 def test_compiled_core_refuses_what_it_cannot_run_and_unknown_cores():
     with pytest.raises(ValueError, match="user's callable"):
         simulate(P, lambda t: np.ones(3), 1.0, core="compiled")
-    with pytest.raises(ValueError, match="controller or saturation"):
-        simulate(P, paper_case(1), 1.0, core="compiled", saturation=12.0)
+    with pytest.raises(ValueError, match="other than a computed_torque law"):
+        simulate(P, paper_case(1), 1.0, core="compiled", controller=lambda t, x: np.zeros(3))
+    other = computed_torque(P.replace(m=20.0), paper_case(1))
+    with pytest.raises(ValueError, match="for these parameters"):
+        simulate(P, None, 1.0, core="compiled", controller=other)
     with pytest.raises(ValueError, match="1 GiB"):
         simulate(P, paper_case(1), 1.0, core="compiled", max_steps=10**9)
     with pytest.raises(ValueError, match="core must be 'auto', 'compiled' or 'python'"):

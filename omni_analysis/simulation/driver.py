@@ -191,9 +191,11 @@ def simulate(
         Start time [s] (default 0): the clock, the input, the reference's default initial
         state and a sampled controller's instants ``t0 + k*dt`` start there.
     core : {"auto", "compiled", "python"}
-        The integrator: ``"compiled"`` is the numba core (open loop with a built-in input:
-        a reference's inverse dynamics, constant or sampled voltages), ``"python"`` the
-        interpreted reference core (everything, including callables and controllers).
+        The integrator: ``"compiled"`` is the numba core (built-in inputs: a reference's
+        inverse dynamics, constant or sampled voltages; open loop, saturated, or with a
+        :func:`~omni_analysis.tracking.computed_torque` controller without encoders),
+        ``"python"`` the interpreted reference core (everything, including callables and
+        other controllers).
         ``"auto"`` (default) takes the compiled core whenever it applies. Both give the same
         events and states within round-off. The first compiled run on a machine compiles
         the core (tens of seconds, once: it is cached on disk).
@@ -248,35 +250,37 @@ def simulate(
     x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
     label, system = _resolve_model(model, plant, x0, sliding)
     bps = _check_breakpoints(breakpoints)
-    if _use_compiled(core, law, signal, settings, tp, plant.N):
+    ctl = _compiled_plan(core, law, signal, settings, tp, plant)
+    if ctl is not None:
         from ._compiled import simulate_compiled
         from ._compiled.bridge import input_arrays
 
         inp = input_arrays(signal, plant.N)
-        return simulate_compiled(plant, system, signal, inp, x0, settings, tp, bps, label)
+        return simulate_compiled(plant, system, signal, inp, x0, settings, tp, bps, label, law, ctl)
     sim = _Integrator(plant, system, signal, x0, settings, tp, bps, law)
     sim.run()
     return sim.result(label)
 
 
-def _use_compiled(
+def _compiled_plan(
     core: str,
     law: FeedbackLaw,
     signal: InputSignal,
     settings: _Settings,
     tp: np.ndarray | None,
-    n_wheels: int,
-) -> bool:
+    plant: _Plant,
+) -> tuple[Any, ...] | None:
+    """The compiled core's controller arrays when it runs this simulation, else None."""
     if core not in ("auto", "compiled", "python"):
         raise ValueError(f"core must be 'auto', 'compiled' or 'python'; got {core!r}")
     if core == "python":
-        return False
-    from ._compiled import unsupported_reason
+        return None
+    from ._compiled import plan
 
-    reason = unsupported_reason(law, signal, settings, tp, n_wheels)
+    reason, ctl = plan(law, signal, settings, tp, plant)
     if reason is not None and core == "compiled":
         raise ValueError(f"core='compiled' cannot run this simulation: {reason}")
-    return reason is None
+    return ctl
 
 
 def _count(name: str, value: int, least: int) -> int:

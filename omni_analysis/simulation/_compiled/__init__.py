@@ -1,18 +1,21 @@
 """The compiled simulator core (numba): the event loop of ``_integrator.py`` in machine code.
 
-What it offers: :func:`unsupported_reason` (whether a simulation can run here, and why not)
-and :func:`simulate_compiled` (run it and return the same :class:`SimulationResult` as the
+What it offers: :func:`plan` (whether a simulation can run here, and why not) and
+:func:`simulate_compiled` (run it and return the same :class:`SimulationResult` as the
 interpreted core). It covers the detailed model (both resets, both sliding models), the average
-model and fixed modes, with the built-in inputs: the inverse dynamics of circle and line
-references, constant and sampled voltages. A user's callable input or controller, and
-python-control controllers, stay in the interpreted core, which is also the reference the
-compiled one is tested against (same events, states within round-off; docs/model.md §10).
+model and fixed modes, with the built-in inputs (the inverse dynamics of circle and line
+references, constant and sampled voltages), saturation, and the built-in tracking controllers
+(:func:`omni_analysis.tracking.computed_torque`, continuous or sampled). A user's callable
+input or controller, other python-control controllers and encoder quantisation stay in the
+interpreted core, which is also the reference the compiled one is tested against (same events,
+states within round-off; docs/model.md §11).
 
 The modules: ``kernels`` (model matrices, vector fields, inputs), ``discrete`` (sectors,
 sliding wheels, event rows), ``stepper`` (DOP853 step, continuous extension, Brent's method),
-``events`` (event location and handling), ``loop`` (the integration loop) and ``bridge``
-(packing a simulation into arrays and the result back). Functions are compiled on first use
-and cached on disk (``cache=True``), so a machine compiles them once.
+``events`` (event location and handling), ``loop`` (the integration loop), ``tracking`` (the
+computed-torque law in the loop) and ``bridge`` (packing a simulation into arrays and the
+result back). Functions are compiled on first use and cached on disk (``cache=True``), so a
+machine compiles them once.
 """
 
 from __future__ import annotations
@@ -23,10 +26,11 @@ if TYPE_CHECKING:
     import numpy as np
 
     from .._integrator import _Settings
+    from .._plant import _Plant
     from ..feedback import FeedbackLaw
     from ..inputs import InputSignal
 
-__all__ = ["simulate_compiled", "unsupported_reason"]
+__all__ = ["plan", "simulate_compiled"]
 
 
 def _numba_missing() -> str | None:
@@ -37,48 +41,58 @@ def _numba_missing() -> str | None:
     return None
 
 
-def unsupported_reason(
+def plan(
     law: FeedbackLaw,
     signal: InputSignal,
     settings: _Settings,
     timepts: np.ndarray | None,
-    n_wheels: int,
-) -> str | None:
-    """Why the compiled core cannot run this simulation, or None when it can.
+    plant: _Plant,
+) -> tuple[str | None, tuple[Any, ...] | None]:
+    """Whether the compiled core can run this simulation, and its controller arrays.
 
     Parameters
     ----------
     law : FeedbackLaw
-        The controller in the loop (the compiled core runs open loop only).
+        The loop: open (perhaps saturated), or a computed-torque law of
+        :func:`omni_analysis.tracking.computed_torque` (continuous or sampled, no encoders,
+        designed for the simulated parameters, tracking a circle or a line).
     signal : InputSignal
         The input (a built-in closed form is needed).
     settings : _Settings
         Budgets (they size the output buffer).
     timepts : ndarray or None
         Requested output times.
-    n_wheels : int
-        Number of wheels.
+    plant : _Plant
+        The robot.
 
     Returns
     -------
-    str or None
-        A sentence for an error message, or None.
+    tuple
+        ``(reason, ctl)``: why not (a sentence for an error message) and None, or None and
+        the controller arrays.
     """
     missing = _numba_missing()
     if missing is not None:
-        return missing
-    if not law.is_open_loop:
-        return "a controller or saturation is in the loop (the interpreted core runs it)"
+        return missing, None
     if signal.builtin is None:
         return (
             "the input is a user's callable (the compiled core evaluates references' inverse "
-            "dynamics, constant and sampled voltages)"
+            "dynamics, constant and sampled voltages)",
+            None,
         )
-    from .bridge import fits
+    from .bridge import controller_arrays, fits
 
-    if not fits(settings, timepts, n_wheels):
-        return "the budgets max_steps/max_events would need an output buffer above 1 GiB"
-    return None
+    ctl = controller_arrays(law, plant)
+    if ctl is None:
+        return (
+            "the controller is a callable or a python-control system other than a "
+            "computed_torque law without encoders for these parameters (the interpreted "
+            "core runs it)",
+            None,
+        )
+    if not fits(settings, timepts, plant.N):
+        return "the budgets max_steps/max_events would need an output buffer above 1 GiB", None
+    return None, ctl
 
 
 def simulate_compiled(*args: Any, **kwargs: Any) -> Any:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...references import CircleReference, LineReference
 from .._hybrid import _FixedModel, _Hybrid
 from .._integrator import (
     _Settings,
@@ -17,12 +18,16 @@ from .._integrator import (
 )
 from .._plant import _Plant
 from ..errors import SimulationError
+from ..feedback import ControllerSamples, FeedbackLaw, time_saturated
 from ..inputs import InputSignal
 from ..results import Event, EventKind, SimulationResult
 from . import events as ev
 from .discrete import new_discrete_state
-from .kernels import CONSTANT, HARMONIC, LINE, SAMPLED
+from .kernels import CONSTANT, HARMONIC
+from .kernels import LINE as LINE_INPUT
+from .kernels import SAMPLED as SAMPLED_INPUT
 from .loop import run
+from .tracking import CIRCLE, CONTINUOUS, LINE, SAMPLED
 
 _KINDS = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
 
@@ -73,14 +78,14 @@ def input_arrays(signal: InputSignal, N: int) -> tuple[object, ...] | None:
         coef = np.ascontiguousarray(spec[1], dtype=float)
         fpar[0], fpar[1] = spec[2], spec[3]
     elif name == "line":
-        kind = LINE
+        kind = LINE_INPUT
         gains = tuple(np.ascontiguousarray(g, dtype=float) for g in spec[1])
         fpar[:3], fpar[3:] = spec[2], spec[3]
     elif name == "constant":
         kind = CONSTANT
         Us = np.ascontiguousarray(np.asarray(spec[1], dtype=float).reshape(N, 1))
     elif name == "sampled":
-        kind = SAMPLED
+        kind = SAMPLED_INPUT
         T = np.ascontiguousarray(spec[1], dtype=float)
         Us = np.ascontiguousarray(spec[2], dtype=float)
     else:  # pragma: no cover - a new closed form without a kernel
@@ -93,9 +98,9 @@ def input_arrays(signal: InputSignal, N: int) -> tuple[object, ...] | None:
 MAX_BUFFER_BYTES = 1 << 30
 
 
-def record_capacity(settings: _Settings, timepts: np.ndarray | None) -> int:
+def record_capacity(settings: _Settings, timepts: np.ndarray | None, n_samples: int = 0) -> int:
     """Output rows the budgets allow at most: one per accepted step (or output time), two
-    per event, the first and the last.
+    per event, one per sample instant, the first and the last.
 
     Parameters
     ----------
@@ -103,6 +108,8 @@ def record_capacity(settings: _Settings, timepts: np.ndarray | None) -> int:
         ``max_steps`` and ``max_events``.
     timepts : ndarray or None
         Requested output times.
+    n_samples : int
+        Sample instants of a sampled controller.
 
     Returns
     -------
@@ -110,7 +117,7 @@ def record_capacity(settings: _Settings, timepts: np.ndarray | None) -> int:
         The worst-case number of output rows.
     """
     per_step = settings.max_steps if timepts is None else timepts.size
-    return per_step + 2 * (settings.max_events + 1) + 4
+    return per_step + 2 * (settings.max_events + 1) + n_samples + 4
 
 
 def fits(settings: _Settings, timepts: np.ndarray | None, n_wheels: int) -> bool:
@@ -133,6 +140,53 @@ def fits(settings: _Settings, timepts: np.ndarray | None, n_wheels: int) -> bool
     return record_capacity(settings, timepts) * (8 + 2 * n_wheels) * 8 <= MAX_BUFFER_BYTES
 
 
+def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...] | None:
+    """The compiled form of the loop (saturation, a computed-torque law), or None.
+
+    Parameters
+    ----------
+    law : FeedbackLaw
+        The controller in the loop.
+    plant : _Plant
+        The simulated robot.
+
+    Returns
+    -------
+    tuple or None
+        ``ctl = (ci, cf, limits, held, La)`` for :mod:`.tracking`; None when the loop must
+        stay in the interpreted core (a callable, another python-control system, encoder
+        quantisation, a law designed for other parameters or a reference without a kernel).
+    """
+    N = plant.N
+    ci = np.zeros(4, dtype=np.int64)
+    cf = np.zeros(13)
+    limits = np.zeros(N) if law.limits is None else law.limits.astype(float)
+    ci[2] = 0 if law.limits is None else 1
+    ctl = (ci, cf, limits, np.zeros(N), np.full(N, plant.p.L_average))
+    if law.k is not None:
+        return None
+    if law.io is None:
+        return ctl  # open loop, perhaps saturated
+    spec = getattr(law.io.system, "compiled_law", None)
+    if not isinstance(spec, dict) or spec.get("law") != "computed_torque":
+        return None
+    ref = spec["reference"]
+    if spec["encoder_counts"] is not None or spec["params"] != plant.p:
+        return None
+    if isinstance(ref, CircleReference):
+        ci[3] = CIRCLE
+        cf[6:13] = (*ref.center, ref.radius, ref.alpha, ref.beta, ref.phase, ref.theta0)
+    elif type(ref) is LineReference:
+        ci[3] = LINE
+        cf[6:12] = (*ref.start, ref.rate[0], ref.rate[1], ref.rate[2])
+    else:
+        return None
+    ci[0] = SAMPLED if law.io.discrete else CONTINUOUS
+    ci[1] = 1 if spec["model"] == "switching" else 0
+    cf[0:3], cf[3:6] = spec["kp"], spec["kd"]
+    return ctl
+
+
 def simulate_compiled(
     plant: _Plant,
     system: _Hybrid | _FixedModel,
@@ -143,6 +197,8 @@ def simulate_compiled(
     timepts: np.ndarray | None,
     breakpoints: np.ndarray,
     label: str,
+    law: FeedbackLaw,
+    ctl: tuple[np.ndarray, ...],
 ) -> SimulationResult:
     """Run one open-loop simulation in the compiled core.
 
@@ -162,6 +218,10 @@ def simulate_compiled(
         Declared input jumps.
     label : str
         Model label of the result.
+    law : FeedbackLaw
+        The loop (for the result's closed-loop fields).
+    ctl : tuple
+        :func:`controller_arrays` of ``law``.
 
     Returns
     -------
@@ -178,12 +238,15 @@ def simulate_compiled(
         disc = new_discrete_state(
             prm, dirs, np.zeros(N, dtype=np.int64), system.radii_at(x0), system.mode(), False, n
         )
-    stops, breaks, _ = time_stops(settings, signal.breakpoints, breakpoints, None)
-    stop_break = np.array([s in breaks for s in stops.tolist()], dtype=np.bool_)
+    stops, breaks, samples = time_stops(settings, signal.breakpoints, breakpoints, law.sample_time)
+    stop_break = np.array(
+        [2 if s in samples else 1 if s in breaks else 0 for s in stops.tolist()], dtype=np.int64
+    )
     tp = np.zeros(0) if timepts is None else np.ascontiguousarray(timepts, dtype=float)
-    rec = np.empty((record_capacity(settings, timepts), 2 + n + N))
+    rec = np.empty((record_capacity(settings, timepts, len(samples)), 2 + n + 2 * N))
+    smp = np.empty((len(samples) + 1, 1 + N))
     evs = np.empty((settings.max_events + 1, 8))
-    cnt = np.zeros(6, dtype=np.int64)
+    cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
     iset = np.array(
         [
@@ -204,18 +267,20 @@ def simulate_compiled(
             settings.zeno_window,
         ]
     )
-    ctx = (prm, dirs, disc, inp)
-    status = run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
+    ctx = (prm, dirs, disc, inp, ctl)
+    status = run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
     events = _events(evs[: cnt[ev.C_EVENTS]])
     if status != ev.S_OK:
         raise _error(status, info, settings, cnt, events)
     rec = rec[: cnt[ev.C_RECORDS]]
     time = rec[:, 0].copy()
     states = np.ascontiguousarray(rec[:, 1 : 1 + n].T)
+    feedforward = signal.at(time) if time.size else np.zeros((N, 0))
+    inputs = feedforward if law.is_open_loop else np.ascontiguousarray(rec[:, 2 + n + N :].T)
     return SimulationResult(
         time=time,
         states=states,
-        inputs=signal.at(time) if time.size else np.zeros((N, 0)),
+        inputs=inputs,
         contact_radius=np.ascontiguousarray(rec[:, 1 + n : 1 + n + N].T),
         mode=rec[:, 1 + n + N].astype(int),
         events=events,
@@ -225,6 +290,9 @@ def simulate_compiled(
         t_final=settings.t_final,
         t0=settings.t0,
         sliding_model=system.sliding_model if isinstance(system, _Hybrid) else "equivalent",
+        feedforward=None if law.is_open_loop else feedforward,
+        time_saturated=time_saturated(time, law.saturated(inputs)),
+        controller_samples=_samples(smp[: cnt[ev.C_SAMPLES]], law),
         stats={
             "n_steps": int(cnt[ev.C_STEPS]),
             "n_rejected": int(cnt[ev.C_REJECTED]),
@@ -233,6 +301,12 @@ def simulate_compiled(
             "compiled": 1,
         },
     )
+
+
+def _samples(rows: np.ndarray, law: FeedbackLaw) -> ControllerSamples | None:
+    if law.sample_time is None:
+        return None
+    return ControllerSamples(rows[:, 0].copy(), np.zeros((0, rows.shape[0])), rows[:, 1:].T.copy())
 
 
 def _events(rows: np.ndarray) -> tuple[Event, ...]:

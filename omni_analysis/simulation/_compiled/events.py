@@ -3,7 +3,7 @@
 Mirrors ``_Integrator._find_event``, ``_immediate_events``, ``_handle``, ``_turning_back``,
 ``_check_equivalent_radius`` and ``_zeno_check``. Outcomes are status codes (``S_*``); the
 Python bridge turns them into the same exceptions, with the same messages, as the interpreted
-core. ``ctx = (prm, dirs, disc, inp)``; ``cnt`` holds the counters (``C_*``), ``info`` the
+core. ``ctx = (prm, dirs, disc, inp, ctl)``; ``cnt`` holds the counters (``C_*``), ``info`` the
 numbers an error message needs; ``rec`` and ``evs`` are the output and event buffers, sized
 for the budgets' worst case (virtual memory: only the rows written are touched).
 """
@@ -34,12 +34,13 @@ from .kernels import (
     solve3,
 )
 from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, row_polynomial
+from .tracking import applied_input, is_closed
 
 # statuses
 S_OK, S_TOUCH, S_EVENT = 0, 1, 2
 S_WORK, S_UNDERFLOW, S_EVENTS, S_ZENO, S_STUCK, S_LSTAR, S_ROOT = range(3, 10)
 # counters
-C_STEPS, C_REJECTED, C_RHS, C_RECORDS, C_EVENTS, C_NEXT_TP = range(6)
+C_STEPS, C_REJECTED, C_RHS, C_RECORDS, C_EVENTS, C_NEXT_TP, C_SAMPLES = range(7)
 # event columns: t, wheel (1-based), kind (0 switch, 1 slide start, 2 slide end), angle,
 # radius before, radius after, mode before, mode after
 EV_SWITCH, EV_SLIDE_START, EV_SLIDE_END = range(3)
@@ -59,8 +60,8 @@ def push(buf, cnt, counter, row):  # type: ignore[no-untyped-def]
 
 @kernel
 def record(ctx, rec, cnt, t, y):  # type: ignore[no-untyped-def]
-    """Output row ``(t, y, radii, mode)``."""
-    _prm, dirs, disc, _inp = ctx
+    """Output row ``(t, y, radii, mode, applied voltage)`` (the voltage in closed loop)."""
+    prm, dirs, disc, inp, ctl = ctx
     n, N = y.size, dirs.shape[0]
     buf = rec
     k = cnt[C_RECORDS]
@@ -75,13 +76,22 @@ def record(ctx, rec, cnt, t, y):  # type: ignore[no-untyped-def]
         else:
             buf[k, 1 + n + i] = base[i]
     buf[k, 1 + n + N] = ist[I_MODE]
+    if is_closed(ctl):  # the applied voltage sat(u_ff(t) + law(t, y))
+        U = np.empty((1, N))
+        times = np.empty(1)
+        times[0] = t
+        input_at(inp, times, U)
+        Ua = np.empty((1, N))
+        applied_input(prm, dirs, disc, ctl, t, y, U, np.int64(0), Ua)
+        for i in range(N):
+            buf[k, 2 + n + N + i] = Ua[0, i]
     cnt[C_RECORDS] = k + 1
 
 
 @kernel
 def derivative(ctx, cnt, t, y, f):  # type: ignore[no-untyped-def]
     """``f = rhs(t, y, u(t))``, counted."""
-    prm, dirs, disc, inp = ctx
+    prm, dirs, disc, inp, ctl = ctx
     cnt[C_RHS] += 1
     U = np.empty((1, dirs.shape[0]))
     times = np.empty(1)
@@ -89,7 +99,12 @@ def derivative(ctx, cnt, t, y, f):  # type: ignore[no-untyped-def]
     input_at(inp, times, U)
     OUT = np.empty((1, y.size))
     first = np.int64(0)  # not a literal: one compiled rhs for every caller
-    rhs(prm, dirs, disc, y, U, first, OUT, first, np.empty(y.size))
+    if is_closed(ctl):
+        Ua = np.empty((1, dirs.shape[0]))
+        applied_input(prm, dirs, disc, ctl, t, y, U, first, Ua)
+        rhs(prm, dirs, disc, y, Ua, first, OUT, first, np.empty(y.size))
+    else:
+        rhs(prm, dirs, disc, y, U, first, OUT, first, np.empty(y.size))
     for j in range(y.size):
         f[j] = OUT[0, j]
 
@@ -123,7 +138,7 @@ def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, 
     extension), 1 (no event, extension built in ``F``) or 2 (event: ``found = (t_event,
     row)``); -1 when root location failed.
     """
-    prm, dirs, disc, inp = ctx
+    prm, dirs, disc, inp, ctl = ctx
     G, g0 = disc[6], disc[7]
     nr = n_rows(disc)
     n = y.size
@@ -167,7 +182,7 @@ def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, 
         any_flag = any_flag or flag
     if not any_flag:
         return 0
-    dense_step(prm, dirs, disc, inp, t, h, y, y1, f, f1, W, F, np.empty(n))
+    dense_step(prm, dirs, disc, inp, ctl, t, h, y, y1, f, f1, W, F, np.empty(n))
     cnt[C_RHS] += 3
     n_s = SAMPLES.size
     for k in range(n_s - 1):
@@ -242,7 +257,7 @@ def impact(prm, dirs, radii_old, radii_new, V):  # type: ignore[no-untyped-def]
 @kernel
 def turning_back(ctx, cnt, t, i, y, radii, direction):  # type: ignore[no-untyped-def]
     """A wheel at its turning point on the surface whose approach rate shrinks: a touch."""
-    prm, dirs, _disc, _inp = ctx
+    prm, dirs = ctx[0], ctx[1]
     dv = dirs[i, 0] * y[3] + dirs[i, 1] * y[4]
     rate_here = direction * (dv + radii[i] * y[5])
     scale = abs(dv) + prm[D_OUT] * abs(y[5])
@@ -259,7 +274,7 @@ def handle(ctx, rec, evs, cnt, info, iset, fset, t, row, y, f):  # type: ignore[
 
     Returns ``S_TOUCH`` (grazing touch, no event), ``S_EVENT`` or an error status.
     """
-    prm, dirs, disc, _inp = ctx
+    prm, dirs, disc = ctx[0], ctx[1], ctx[2]
     ist, sectors, sliding, lower = disc[0], disc[1], disc[2], disc[3]
     row_wheel, row_kind = disc[8], disc[9]
     N = dirs.shape[0]
@@ -339,7 +354,7 @@ def handle(ctx, rec, evs, cnt, info, iset, fset, t, row, y, f):  # type: ignore[
 @kernel
 def immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f):  # type: ignore[no-untyped-def]
     """Handle events due at the current instant (simultaneous crossings)."""
-    _prm, dirs, disc, _inp = ctx
+    dirs, disc = ctx[1], ctx[2]
     N = dirs.shape[0]
     touched = np.zeros(2 * N, dtype=np.bool_)
     g = np.empty(2 * N)

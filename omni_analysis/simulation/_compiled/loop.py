@@ -3,7 +3,8 @@
 Mirrors ``_Integrator.run`` and ``_record_grid``. ``fset = (t0, t_final, rtol, atol,
 max_step, zeno_window)``; ``iset = (max_steps, max_events, zeno_events, impact reset,
 has output times)``; ``stops`` are the times the integrator steps onto and ``stop_break`` says
-which of them are input jumps (restart with the right-hand limit).
+which of them are input jumps (1: restart with the right-hand limit) or sample instants of a
+sampled controller (2: update its held output, then restart).
 """
 
 from __future__ import annotations
@@ -18,6 +19,7 @@ from .events import (
     C_RECORDS,
     C_REJECTED,
     C_RHS,
+    C_SAMPLES,
     C_STEPS,
     S_EVENT,
     S_OK,
@@ -33,8 +35,25 @@ from .events import (
 )
 from .kernels import copy_into, input_at, kernel
 from .stepper import STAGE_NODES, dense_at, dense_step, error_norm, rk_step
+from .tracking import SAMPLED, applied_input, is_closed, sample_law
 
 RESTART_FACTOR = 0.35
+INPUT_JUMP, SAMPLE_INSTANT = 1, 2  # codes of stop_break
+
+
+@kernel
+def sample(ctx, smp, cnt, t, y):  # type: ignore[no-untyped-def]
+    """The sampled law's update at ``t``, recorded as ``(t, held)`` in ``smp``."""
+    prm, dirs, disc, _inp, ctl = ctx
+    sample_law(prm, dirs, disc, ctl, t, y)
+    k = cnt[C_SAMPLES]
+    smp[k, 0] = t
+    held = ctl[3]
+    for i in range(held.size):
+        smp[k, 1 + i] = held[i]
+    cnt[C_SAMPLES] = k + 1
+
+
 LIMIT_NUDGE = 1e-9
 
 
@@ -63,9 +82,9 @@ def record_grid(ctx, rec, cnt, tp, t, y, t_end, F, h, have_dense, y_end, inclusi
 
 
 @kernel
-def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # type: ignore[no-untyped-def]
+def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  # type: ignore[no-untyped-def]
     """Integrate from ``fset[0]`` to ``fset[1]``; returns a status (0: done)."""
-    prm, dirs, disc, inp = ctx
+    prm, dirs, disc, inp, ctl = ctx
     t0, t_final, rtol, atol, max_step = fset[0], fset[1], fset[2], fset[3], fset[4]
     max_steps = iset[0]
     has_tp = tp.size > 0
@@ -87,6 +106,9 @@ def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # typ
     S = np.empty((5, 2 * N))
     Ys = np.empty((32, n))
     times = np.empty(STAGE_NODES.size)
+    Ua = np.empty((1, N))
+    if ctl[0][0] == SAMPLED:
+        sample(ctx, smp, cnt, t, y)
     if not has_tp:
         record(ctx, rec, cnt, t, y)
     yes, no = np.bool_(True), np.bool_(False)  # not literals: one compiled record_grid
@@ -120,7 +142,7 @@ def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # typ
             for q in range(STAGE_NODES.size):
                 times[q] = min(t + STAGE_NODES[q] * h_try, cap)
             input_at(inp, times, U)
-            rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z)
+            rk_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua)
             for j in range(n):
                 f1[j] = W[13, j]
             cnt[C_RHS] += 12
@@ -174,7 +196,7 @@ def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # typ
         if has_tp:
             j = cnt[C_NEXT_TP]
             if not have_dense and j < tp.size and tp[j] <= t1:
-                dense_step(prm, dirs, disc, inp, t, h_try, y, y1, f, f1, W, F, z)
+                dense_step(prm, dirs, disc, inp, ctl, t, h_try, y, y1, f, f1, W, F, z)
                 cnt[C_RHS] += 3
                 have_dense = True
             record_grid(ctx, rec, cnt, tp, t, y, t1, F, h_try, have_dense, y1, yes)
@@ -188,6 +210,10 @@ def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # typ
                 slopes[0, r] = slopes[1, r]
             known[0] = known[1]
         if last and stop_break[stop_idx]:
+            if stop_break[stop_idx] == SAMPLE_INSTANT:  # the sampled law updates its output
+                sample(ctx, smp, cnt, t1, y1)
+                if not has_tp:
+                    record(ctx, rec, cnt, t1, y1)  # the held output's right-hand value
             nxt = stops[min(stop_idx + 1, stops.size - 1)]
             gap = nxt - t1
             u_right = np.empty((1, N))
@@ -196,7 +222,11 @@ def run(ctx, rec, evs, cnt, info, iset, fset, tp, stops, stop_break, y0):  # typ
             input_at(inp, when, u_right)
             cnt[C_RHS] += 1
             OUT = np.empty((1, n))
-            rhs(prm, dirs, disc, y, u_right, first, OUT, first, z)
+            if is_closed(ctl):
+                applied_input(prm, dirs, disc, ctl, t1, y, u_right, first, Ua)
+                rhs(prm, dirs, disc, y, Ua, first, OUT, first, z)
+            else:
+                rhs(prm, dirs, disc, y, u_right, first, OUT, first, z)
             for j in range(n):
                 f[j] = OUT[0, j]
             known[0] = False

@@ -14,6 +14,7 @@ import numpy as np
 from .. import _dop853 as rk
 from .discrete import is_fixed, rhs
 from .kernels import fixed_rhs, input_at, kernel
+from .tracking import applied_input, is_closed
 
 A_AUG = np.ascontiguousarray(rk._A_AUG)
 C_NODES = np.ascontiguousarray(rk._C)
@@ -26,8 +27,11 @@ N_STAGES = 12
 
 
 @kernel
-def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z):  # type: ignore[no-untyped-def]
-    """One DOP853 step: stages into ``W[1:]`` (row 13 = ``f_new``), ``y_new`` filled."""
+def rk_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua):  # type: ignore[no-untyped-def]
+    """One DOP853 step: stages into ``W[1:]`` (row 13 = ``f_new``), ``y_new`` filled.
+
+    In closed loop (``ctl``) each stage's input is ``sat(U[s] + law(t_s, y_s))`` (``Ua``).
+    """
     n = y.size
     for j in range(n):
         W[0, j] = y[j]
@@ -35,6 +39,7 @@ def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z):  # type: ignore[no-unt
     arg = np.empty(n)
     hA = np.empty(N_STAGES)
     fixed, P = is_fixed(disc), disc[5]
+    closed = is_closed(ctl)
     for s in range(1, N_STAGES + 1):
         for q in range(s):
             hA[q] = h * A_AUG[s, q + 1]
@@ -44,10 +49,18 @@ def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z):  # type: ignore[no-unt
             for q in range(s):
                 acc += hA[q] * W[q + 1, j]
             target[j] = acc
-        if fixed:
-            fixed_rhs(P, target, U, s, W, s + 1, z)
+        if closed:
+            t_s = t + C_NODES[s] * h if s < N_STAGES else t + h
+            applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
+            row = 0
+            src = Ua
         else:
-            rhs(prm, dirs, disc, target, U, s, W, s + 1, z)
+            row = s
+            src = U
+        if fixed:
+            fixed_rhs(P, target, src, row, W, s + 1, z)
+        else:
+            rhs(prm, dirs, disc, target, src, row, W, s + 1, z)
 
 
 @kernel
@@ -72,7 +85,7 @@ def error_norm(W, h, scale):  # type: ignore[no-untyped-def]
 
 
 @kernel
-def dense_step(prm, dirs, disc, inp, t0, h, y0, y1, f0, f1, W, F, z):  # type: ignore[no-untyped-def]
+def dense_step(prm, dirs, disc, inp, ctl, t0, h, y0, y1, f0, f1, W, F, z):  # type: ignore[no-untyped-def]
     """The 7th-order continuous extension of the step whose stages are in ``W`` (F: 7 rows)."""
     n = y0.size
     times = t0 + C_EXTRA * h
@@ -86,7 +99,12 @@ def dense_step(prm, dirs, disc, inp, t0, h, y0, y1, f0, f1, W, F, z):  # type: i
             for q in range(s):
                 acc += A_EXTRA[k, q] * W[q + 1, j]
             arg[j] = y0[j] + h * acc
-        rhs(prm, dirs, disc, arg, U, k, W, s + 1, z)
+        if is_closed(ctl):
+            Ua = np.empty((1, U.shape[1]))
+            applied_input(prm, dirs, disc, ctl, times[k], arg, U, k, Ua)
+            rhs(prm, dirs, disc, arg, Ua, 0, W, s + 1, z)
+        else:
+            rhs(prm, dirs, disc, arg, U, k, W, s + 1, z)
     for j in range(n):
         dy = y1[j] - y0[j]
         F[0, j] = dy

@@ -3,7 +3,8 @@
 The paper's Case 2 (30 s) with the switching-aware computed-torque controller, on one core:
 
 - ``simulate(..., controller=<discrete controller, dt = 0.01>)``: one event-located run, the
-  sample instants as time events;
+  sample instants as time events, in the compiled core (the default) and in the interpreted
+  one (``core="python"``);
 - chaining ``simulate`` per sample (3,000 calls, the output held in each): the obvious way
   without controller support — it must give the same answer (to 1e-9);
 - python-control: ``interconnect`` of ``switched_system`` with the *continuous* controller and
@@ -80,20 +81,40 @@ def main() -> None:
     t_sim, _, res = timed(
         lambda: oa.simulate(p, None, T_FINAL, initial_state=x0, controller=sampled), args.repeats
     )
+    t_sim_py, _, res_py = timed(
+        lambda: oa.simulate(p, None, T_FINAL, initial_state=x0, controller=sampled, core="python"),
+        1,
+    )
     t_chain, _, x_chain = timed(lambda: chained(p, ref, x0), 1)
     continuous = computed_torque(p, ref, model="switching")
     t_cont, _, res_c = timed(
         lambda: oa.simulate(p, None, T_FINAL, initial_state=x0, controller=continuous),
         args.repeats,
     )
+    t_cont_py, _, res_c_py = timed(
+        lambda: oa.simulate(
+            p, None, T_FINAL, initial_state=x0, controller=continuous, core="python"
+        ),
+        1,
+    )
     rows = [
         dict(method="simulate, 100 Hz controller in the loop", time=t_sim, diff=0.0),
+        dict(
+            method="simulate, 100 Hz controller, interpreted core",
+            time=t_sim_py,
+            diff=float(np.abs(res_py.states[:, -1] - res.states[:, -1]).max()),
+        ),
         dict(
             method="chaining simulate per sample (3,000 calls)",
             time=t_chain,
             diff=float(np.abs(x_chain - res.states[:, -1]).max()),
         ),
         dict(method="simulate, continuous controller in the loop", time=t_cont, diff=0.0),
+        dict(
+            method="simulate, continuous controller, interpreted core",
+            time=t_cont_py,
+            diff=float(np.abs(res_c_py.states[:, -1] - res_c.states[:, -1]).max()),
+        ),
     ]
     for rtol in ("default", "1e-6"):
         cmd = [sys.executable, __file__, "--worker", rtol]
@@ -119,7 +140,8 @@ def main() -> None:
         d = f"{r['diff']:.1e}" if r["diff"] is not None else "–"
         print(f"| {r['method']} | {t} | {d} |")
     print(f"\nsimulate vs chaining: {t_chain / t_sim:.1f}x")
-    for r in rows[3:]:
+    print(f"compiled vs interpreted: {t_sim_py / t_sim:.1f}x (100 Hz), {t_cont_py / t_cont:.1f}x")
+    for r in rows[5:]:
         if r["time"] is not None:
             print(f"continuous simulate vs {r['method']}: {r['time'] / t_cont:.1f}x")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -3,7 +3,8 @@
 In one run, on one core (pin it with ``taskset -c 0``):
 
 1. the paper's 30 s cases (detailed model, default tolerances) and the average model, with
-   ``core="python"`` (the interpreted reference core) and ``core="compiled"`` after warm-up;
+   ``core="python"`` (the interpreted reference core) and ``core="compiled"`` after warm-up,
+   interleaved (one interpreted run, ten compiled ones, repeated; best of each);
    each result's final-state error against a tightly converged (``rtol=1e-13``) run of the
    interpreted core, so the speed-up is at the same accuracy;
 2. the compiled core's first call: compiling into an empty cache (a fresh machine), and
@@ -22,6 +23,7 @@ from __future__ import annotations
 import argparse
 import json
 import os
+import statistics
 import subprocess
 import sys
 import tempfile
@@ -62,14 +64,20 @@ def bench_cores(repeats: int) -> list[dict]:
         inputs = kw.pop("inputs")
         tight = oa.simulate(p, inputs, 30.0, core="python", rtol=1e-13, atol=1e-15, **kw)
         oa.simulate(p, inputs, 30.0, core="compiled", **kw)  # warm-up (compile or load)
-        py_best, py_med, py = timed(
-            lambda: oa.simulate(p, inputs, 30.0, core="python", **kw),
-            repeats,  # noqa: B023
-        )
-        c_best, c_med, c = timed(
-            lambda: oa.simulate(p, inputs, 30.0, core="compiled", **kw),  # noqa: B023
-            10 * repeats,
-        )
+
+        def run(core, inputs=inputs, kw=kw):
+            return oa.simulate(p, inputs, 30.0, core=core, **kw)
+
+        # interleaved (one interpreted run, then ten compiled ones, repeated), so that a
+        # change in the machine's load affects both alike
+        py_times, c_times = [], []
+        for _ in range(repeats):
+            py_best_k, _, py = timed(lambda: run("python"), 1)
+            c_best_k, _, c = timed(lambda: run("compiled"), 10)
+            py_times.append(py_best_k)
+            c_times.append(c_best_k)
+        py_best, py_med = min(py_times), statistics.median(py_times)
+        c_best, c_med = min(c_times), statistics.median(c_times)
         same_events = [(e.kind, e.wheel, e.mode_after) for e in py.events] == [
             (e.kind, e.wheel, e.mode_after) for e in c.events
         ]

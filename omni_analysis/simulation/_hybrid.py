@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from ..contact import mode_index
@@ -115,3 +117,46 @@ class _FixedModel:
 
     def radii_at(self, y: np.ndarray) -> np.ndarray:
         return self._radii
+
+
+@dataclass(frozen=True)
+class ModelSpec:
+    """Which model a simulation integrates, before building its discrete state.
+
+    Attributes
+    ----------
+    label : str
+        ``"detailed"``, ``"average"`` or ``"mode:K"``.
+    sectors : ndarray or None
+        Initial sector of each wheel (the detailed model).
+    radii : tuple of float or None
+        Contact radii of a fixed model.
+    index : int
+        Table I mode reported for a fixed model (0 for the average model).
+    sliding_model : str
+        ``"equivalent"`` or ``"filippov"``.
+    """
+
+    label: str
+    sectors: np.ndarray | None
+    radii: tuple[float, ...] | None
+    index: int
+    sliding_model: str
+
+    def build(self, plant: _Plant) -> _Hybrid | _FixedModel:
+        """The interpreted core's discrete state of this model.
+
+        Parameters
+        ----------
+        plant : _Plant
+            The robot.
+
+        Returns
+        -------
+        _Hybrid or _FixedModel
+            Ready to integrate.
+        """
+        if self.sectors is not None:
+            return _Hybrid(plant, self.sectors, self.sliding_model)
+        assert self.radii is not None
+        return _FixedModel(plant, self.radii, self.index)

@@ -10,7 +10,7 @@ import numpy as np
 
 from ..contact import ContactMode, check_shaft_angles, contact_mode, sector_index
 from ..parameters import RobotParameters
-from ._hybrid import _FixedModel, _Hybrid
+from ._hybrid import ModelSpec
 from ._integrator import _Integrator, _Settings
 from ._plant import _Plant
 from .feedback import FeedbackLaw
@@ -77,16 +77,16 @@ def _initial_state(
 
 def _resolve_model(
     model: str | int | ContactMode, plant: _Plant, x0: np.ndarray, sliding: str
-) -> tuple[str, _Hybrid | _FixedModel]:
+) -> ModelSpec:
     p = plant.p
     if isinstance(model, str) and model == "detailed":
-        return "detailed", _Hybrid(plant, sector_index(x0[6:], p), sliding)
+        return ModelSpec("detailed", sector_index(x0[6:], p), None, 0, sliding)
     if isinstance(model, str) and model == "average":
-        return "average", _FixedModel(plant, (p.L_average,) * plant.N, 0)
+        return ModelSpec("average", None, (p.L_average,) * plant.N, 0, "equivalent")
     if isinstance(model, str) and not model.lower().startswith("mode:"):
         raise ValueError(f"model must be 'detailed', 'average' or 'mode:K'; got {model!r}")
     m = contact_mode(model, p)
-    return f"mode:{m.index}", _FixedModel(plant, m.radii, m.index)
+    return ModelSpec(f"mode:{m.index}", None, tuple(m.radii), m.index, "equivalent")
 
 
 def simulate(
@@ -248,7 +248,7 @@ def simulate(
         inputs = np.zeros(plant.N)
     signal = as_input_signal(inputs, params, t_final, tp, t0)
     x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
-    label, system = _resolve_model(model, plant, x0, sliding)
+    spec = _resolve_model(model, plant, x0, sliding)
     bps = _check_breakpoints(breakpoints)
     ctl = _compiled_plan(core, law, signal, settings, tp, plant)
     if ctl is not None:
@@ -256,10 +256,10 @@ def simulate(
         from ._compiled.bridge import input_arrays
 
         inp = input_arrays(signal, plant.N)
-        return simulate_compiled(plant, system, signal, inp, x0, settings, tp, bps, label, law, ctl)
-    sim = _Integrator(plant, system, signal, x0, settings, tp, bps, law)
+        return simulate_compiled(plant, spec, signal, inp, x0, settings, tp, bps, law, ctl)
+    sim = _Integrator(plant, spec.build(plant), signal, x0, settings, tp, bps, law)
     sim.run()
-    return sim.result(label)
+    return sim.result(spec.label)
 
 
 def _compiled_plan(

@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from ...references import CircleReference, LineReference
-from .._hybrid import _FixedModel, _Hybrid
+from .._hybrid import ModelSpec
 from .._integrator import (
     _Settings,
     equivalent_radius_error,
@@ -189,14 +189,13 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
 
 def simulate_compiled(
     plant: _Plant,
-    system: _Hybrid | _FixedModel,
+    spec: ModelSpec,
     signal: InputSignal,
     inp: tuple[object, ...],
     x0: np.ndarray,
     settings: _Settings,
     timepts: np.ndarray | None,
     breakpoints: np.ndarray,
-    label: str,
     law: FeedbackLaw,
     ctl: tuple[np.ndarray, ...],
 ) -> SimulationResult:
@@ -204,8 +203,8 @@ def simulate_compiled(
 
     Parameters
     ----------
-    plant, system, signal : _Plant, _Hybrid or _FixedModel, InputSignal
-        The robot, the model (its initial discrete state) and the input.
+    plant, spec, signal : _Plant, ModelSpec, InputSignal
+        The robot, the model (and its initial sectors) and the input.
     inp : tuple
         :func:`input_arrays` of ``signal``.
     x0 : ndarray
@@ -216,8 +215,6 @@ def simulate_compiled(
         Output times.
     breakpoints : ndarray
         Declared input jumps.
-    label : str
-        Model label of the result.
     law : FeedbackLaw
         The loop (for the result's closed-loop fields).
     ctl : tuple
@@ -230,13 +227,13 @@ def simulate_compiled(
     """
     prm, dirs = robot_arrays(plant)
     N, n = plant.N, plant.n
-    if isinstance(system, _Hybrid):
-        disc = new_discrete_state(
-            prm, dirs, np.array(system.sectors), None, 0, system.sliding_model == "filippov", n
-        )
+    filippov = spec.sliding_model == "filippov"
+    if spec.sectors is not None:
+        disc = new_discrete_state(prm, dirs, np.asarray(spec.sectors), None, 0, filippov, n)
     else:
+        radii = np.asarray(spec.radii, dtype=float)
         disc = new_discrete_state(
-            prm, dirs, np.zeros(N, dtype=np.int64), system.radii_at(x0), system.mode(), False, n
+            prm, dirs, np.zeros(N, dtype=np.int64), radii, spec.index, False, n
         )
     stops, breaks, samples = time_stops(settings, signal.breakpoints, breakpoints, law.sample_time)
     stop_break = np.array(
@@ -285,11 +282,11 @@ def simulate_compiled(
         mode=rec[:, 1 + n + N].astype(int),
         events=events,
         params=plant.p,
-        model=label,
+        model=spec.label,
         reset=settings.reset,
         t_final=settings.t_final,
         t0=settings.t0,
-        sliding_model=system.sliding_model if isinstance(system, _Hybrid) else "equivalent",
+        sliding_model=spec.sliding_model,
         feedforward=None if law.is_open_loop else feedforward,
         time_saturated=time_saturated(time, law.saturated(inputs)),
         controller_samples=_samples(smp[: cnt[ev.C_SAMPLES]], law),
@@ -310,19 +307,27 @@ def _samples(rows: np.ndarray, law: FeedbackLaw) -> ControllerSamples | None:
 
 
 def _events(rows: np.ndarray) -> tuple[Event, ...]:
-    return tuple(
-        Event(
-            float(r[0]),
-            int(r[1]),
-            _KINDS[int(r[2])],
-            float(r[3]),
-            float(r[4]),
-            float(r[5]),
-            int(r[6]),
-            int(r[7]),
+    """The event rows as :class:`Event` objects.
+
+    Built without the frozen dataclass's ``__init__`` (which sets each field through
+    ``object.__setattr__``, the larger part of a compiled run's Python time at 300 events):
+    the values come from the compiled core, already of the right types.
+    """
+    kinds, new, out = _KINDS, object.__new__, []
+    for t, w, k, angle, r0, r1, m0, m1 in rows.tolist():
+        e = new(Event)
+        e.__dict__.update(
+            time=t,
+            wheel=int(w),
+            kind=kinds[int(k)],
+            angle=angle,
+            radius_before=r0,
+            radius_after=r1,
+            mode_before=int(m0),
+            mode_after=int(m1),
         )
-        for r in rows
-    )
+        out.append(e)
+    return tuple(out)
 
 
 def _error(

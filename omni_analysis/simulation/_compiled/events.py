@@ -20,6 +20,7 @@ from .kernels import (
     I_ANY,
     I_FIXED,
     I_MODE,
+    I_ROWS,
     IV,
     LO,
     P0,
@@ -34,7 +35,7 @@ from .kernels import (
     solve3,
 )
 from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, row_polynomial
-from .tracking import applied_input, is_closed
+from .tracking import OPEN, applied_input, is_closed
 
 # statuses
 S_OK, S_TOUCH, S_EVENT = 0, 1, 2
@@ -61,14 +62,16 @@ def push(buf, cnt, counter, row):  # type: ignore[no-untyped-def]
 @kernel
 def record(ctx, rec, cnt, t, y):  # type: ignore[no-untyped-def]
     """Output row ``(t, y, radii, mode, applied voltage)`` (the voltage in closed loop)."""
-    prm, dirs, disc, inp, ctl = ctx
+    # read single arrays, not whole tuples: every array taken out of a tuple costs reference
+    # counting, and this runs at every step
+    dirs = ctx[1]
+    ist, sliding, base = ctx[2][0], ctx[2][2], ctx[2][4]
     n, N = y.size, dirs.shape[0]
     buf = rec
     k = cnt[C_RECORDS]
     buf[k, 0] = t
     for j in range(n):
         buf[k, 1 + j] = y[j]
-    ist, sliding, base = disc[0], disc[2], disc[4]
     any_sliding = ist[I_ANY] and not ist[I_FIXED]
     for i in range(N):
         if any_sliding and sliding[i]:
@@ -76,16 +79,25 @@ def record(ctx, rec, cnt, t, y):  # type: ignore[no-untyped-def]
         else:
             buf[k, 1 + n + i] = base[i]
     buf[k, 1 + n + N] = ist[I_MODE]
-    if is_closed(ctl):  # the applied voltage sat(u_ff(t) + law(t, y))
-        U = np.empty((1, N))
-        times = np.empty(1)
-        times[0] = t
-        input_at(inp, times, U)
-        Ua = np.empty((1, N))
-        applied_input(prm, dirs, disc, ctl, t, y, U, np.int64(0), Ua)
-        for i in range(N):
-            buf[k, 2 + n + N + i] = Ua[0, i]
+    ci = ctx[4][0]
+    if ci[0] != OPEN or ci[2] == 1:  # closed loop
+        record_applied(ctx, t, y, buf, k)
     cnt[C_RECORDS] = k + 1
+
+
+@kernel
+def record_applied(ctx, t, y, buf, k):  # type: ignore[no-untyped-def]
+    """The applied voltage ``sat(u_ff(t) + law(t, y))`` into the last columns of row ``k``."""
+    prm, dirs, disc, inp, ctl = ctx
+    n, N = y.size, dirs.shape[0]
+    U = np.empty((1, N))
+    times = np.empty(1)
+    times[0] = t
+    input_at(inp, times, U)
+    Ua = np.empty((1, N))
+    applied_input(prm, dirs, disc, ctl, t, y, U, np.int64(0), Ua)
+    for i in range(N):
+        buf[k, 2 + n + N + i] = Ua[0, i]
 
 
 @kernel
@@ -138,9 +150,8 @@ def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, 
     extension), 1 (no event, extension built in ``F``) or 2 (event: ``found = (t_event,
     row)``); -1 when root location failed.
     """
-    prm, dirs, disc, inp, ctl = ctx
-    G, g0 = disc[6], disc[7]
-    nr = n_rows(disc)
+    G, g0 = ctx[2][6], ctx[2][7]  # single arrays (see record)
+    nr = 0 if ctx[2][0][I_FIXED] else ctx[2][0][I_ROWS]
     n = y.size
     GB, SA, SB, GA, FLAG = 0, 1, 2, 3, 4  # rows of S
     any_low = False
@@ -182,6 +193,7 @@ def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, 
         any_flag = any_flag or flag
     if not any_flag:
         return 0
+    prm, dirs, disc, inp, ctl = ctx
     dense_step(prm, dirs, disc, inp, ctl, t, h, y, y1, f, f1, W, F, np.empty(n))
     cnt[C_RHS] += 3
     n_s = SAMPLES.size

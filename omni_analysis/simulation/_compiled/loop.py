@@ -34,7 +34,7 @@ from .events import (
     record,
 )
 from .kernels import copy_into, input_at, kernel
-from .stepper import STAGE_NODES, dense_at, dense_step, error_norm, rk_step
+from .stepper import STAGE_NODES, closed_loop_step, dense_at, dense_step, error_norm, rk_step
 from .tracking import SAMPLED, applied_input, is_closed, sample_law
 
 RESTART_FACTOR = 0.35
@@ -107,6 +107,7 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
     Ys = np.empty((32, n))
     times = np.empty(STAGE_NODES.size)
     Ua = np.empty((1, N))
+    closed = is_closed(ctl)
     if ctl[0][0] == SAMPLED:
         sample(ctx, smp, cnt, t, y)
     if not has_tp:
@@ -142,7 +143,10 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
             for q in range(STAGE_NODES.size):
                 times[q] = min(t + STAGE_NODES[q] * h_try, cap)
             input_at(inp, times, U)
-            rk_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua)
+            if closed:
+                closed_loop_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua)
+            else:
+                rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z)
             for j in range(n):
                 f1[j] = W[13, j]
             cnt[C_RHS] += 12
@@ -222,7 +226,7 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
             input_at(inp, when, u_right)
             cnt[C_RHS] += 1
             OUT = np.empty((1, n))
-            if is_closed(ctl):
+            if closed:
                 applied_input(prm, dirs, disc, ctl, t1, y, u_right, first, Ua)
                 rhs(prm, dirs, disc, y, Ua, first, OUT, first, z)
             else:

@@ -13,7 +13,7 @@ import numpy as np
 
 from .. import _dop853 as rk
 from .discrete import is_fixed, rhs
-from .kernels import fixed_rhs, input_at, kernel
+from .kernels import fixed_rhs, inline_kernel, input_at, kernel
 from .tracking import applied_input, is_closed
 
 A_AUG = np.ascontiguousarray(rk._A_AUG)
@@ -27,10 +27,10 @@ N_STAGES = 12
 
 
 @kernel
-def rk_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua):  # type: ignore[no-untyped-def]
-    """One DOP853 step: stages into ``W[1:]`` (row 13 = ``f_new``), ``y_new`` filled.
+def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z):  # type: ignore[no-untyped-def]
+    """One open-loop DOP853 step: stages into ``W[1:]`` (row 13 = ``f_new``), ``y_new``.
 
-    In closed loop (``ctl``) each stage's input is ``sat(U[s] + law(t_s, y_s))`` (``Ua``).
+    The closed loop has its own :func:`closed_loop_step`, so this hot path stays small.
     """
     n = y.size
     for j in range(n):
@@ -39,7 +39,6 @@ def rk_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua):  # type: igno
     arg = np.empty(n)
     hA = np.empty(N_STAGES)
     fixed, P = is_fixed(disc), disc[5]
-    closed = is_closed(ctl)
     for s in range(1, N_STAGES + 1):
         for q in range(s):
             hA[q] = h * A_AUG[s, q + 1]
@@ -49,18 +48,36 @@ def rk_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua):  # type: igno
             for q in range(s):
                 acc += hA[q] * W[q + 1, j]
             target[j] = acc
-        if closed:
-            t_s = t + C_NODES[s] * h if s < N_STAGES else t + h
-            applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
-            row = 0
-            src = Ua
-        else:
-            row = s
-            src = U
         if fixed:
-            fixed_rhs(P, target, src, row, W, s + 1, z)
+            fixed_rhs(P, target, U, s, W, s + 1, z)
         else:
-            rhs(prm, dirs, disc, target, src, row, W, s + 1, z)
+            rhs(prm, dirs, disc, target, U, s, W, s + 1, z)
+
+
+@kernel
+def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua):  # type: ignore[no-untyped-def]
+    """:func:`rk_step` with the loop closed: stage ``s`` gets ``sat(U[s] + law(t_s, y_s))``."""
+    n = y.size
+    for j in range(n):
+        W[0, j] = y[j]
+        W[1, j] = f[j]
+    arg = np.empty(n)
+    for s in range(1, N_STAGES + 1):
+        target = arg if s < N_STAGES else y_new
+        stage_argument(y, W, h, s, target)
+        t_s = t + C_NODES[s] * h if s < N_STAGES else t + h
+        applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
+        rhs(prm, dirs, disc, target, Ua, 0, W, s + 1, z)
+
+
+@inline_kernel
+def stage_argument(y, W, h, s, out):  # type: ignore[no-untyped-def]
+    """``out = y + h * sum_q A[s, q] K_q``: stage ``s``'s argument (row 12: the solution)."""
+    for j in range(y.size):
+        acc = y[j]
+        for q in range(s):
+            acc += (h * A_AUG[s, q + 1]) * W[q + 1, j]
+        out[j] = acc
 
 
 @kernel

@@ -106,7 +106,7 @@ def is_closed(ctl):  # type: ignore[no-untyped-def]
     return ci[0] != OPEN or ci[2] == 1
 
 
-@inline_kernel
+@kernel
 def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-untyped-def]
     """``Ua[0] = sat(U[s] + law(t, y))``: the voltage the motors get."""
     ci, cf, limits, held, La = ctl

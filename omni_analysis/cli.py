@@ -1,4 +1,4 @@
-"""Command line: ``omni-analysis report`` (the reports) and ``omni-analysis lmi`` (a CI check).
+"""Command line: ``omni-analysis report`` (the reports), ``lmi`` (a CI check), ``sweep`` (studies).
 
 Exit codes (also in ``--help``):
 
@@ -106,6 +106,22 @@ def _parser() -> argparse.ArgumentParser:
         metavar="PHI",
         help="initial wheel shaft angles [rad], one per wheel (default: zeros)",
     )
+    swp = sub.add_parser(
+        "sweep",
+        parents=[common],
+        help="run a study of many simulations (TOML) into a CSV or Parquet table",
+        epilog=_EPILOG,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    swp.add_argument("study", help="study file (TOML: defaults, grid, random wheel angles)")
+    swp.add_argument("--out", required=True, help="results file, .csv or .parquet (resumable)")
+    swp.add_argument("--workers", type=int, default=None, help="local worker processes")
+    swp.add_argument(
+        "--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786"
+    )
+    swp.add_argument(
+        "--retry-failed", action="store_true", help="run again the tasks that failed before"
+    )
     lmi = sub.add_parser(
         "lmi",
         parents=[common],
@@ -189,8 +205,66 @@ def _dispatch(args: argparse.Namespace) -> int:
     except (ValueError, OSError) as exc:
         _error(str(exc) if isinstance(exc, ValueError) else f"cannot read {args.params}: {exc}")
         return EXIT_USAGE
-    run = _report if args.command == "report" else _lmi
+    run = {"report": _report, "lmi": _lmi, "sweep": _sweep}[args.command]
     return run(args, params)
+
+
+def _sweep(args: argparse.Namespace, params: Any) -> int:
+    from .sweep import load_study, normalise_tasks, run_sweep
+
+    try:
+        tasks = load_study(args.study, params)
+        normalise_tasks(tasks, params)  # every task valid before anything runs
+        if args.workers is not None and not 1 <= args.workers <= 512:
+            raise ValueError(f"--workers must be from 1 to 512; got {args.workers}")
+        out = Path(args.out)
+        if out.suffix.lower() not in (".csv", ".parquet"):
+            raise ValueError(f"--out must end in .csv or .parquet; got {args.out!r}")
+        if not out.parent.is_dir():
+            raise ValueError(f"the folder of --out does not exist: {out.parent}")
+    except ValueError as exc:
+        _error(str(exc))
+        return EXIT_USAGE
+    client = None
+    if args.scheduler is not None:
+        try:
+            from distributed import Client
+        except ImportError:
+            _error("--scheduler needs Dask: pip install 'omni_analysis[dask]'")
+            return EXIT_USAGE
+        client = Client(args.scheduler, timeout=30)
+    try:
+        df = run_sweep(
+            tasks,
+            params=params,
+            executor=None if client is None else client.get_executor(),
+            workers=args.workers,
+            out=out,
+            progress=None if not args.quiet else False,
+            retry_failed=args.retry_failed,
+        )
+    except ValueError as exc:
+        _error(str(exc))
+        return EXIT_USAGE
+    except OSError as exc:
+        _error(f"cannot write {out}: {exc}")
+        return EXIT_IO
+    finally:
+        if client is not None:
+            client.close()
+    info = df.attrs["sweep"]
+    if not args.quiet:
+        rate = info["runs_per_s"]
+        print(
+            f"{info['tasks']} tasks: {info['ok']} ok, {info['failed']} failed, "
+            f"{info['reused']} reused from {out}; {info['ran']} run in {info['elapsed_s']:.1f} s"
+            + (f" ({rate:.1f} runs/s)" if rate == rate else "")
+        )
+    if info["failed"]:
+        first = df.loc[df["status"] == "failed"].iloc[0]
+        _error(f"{info['failed']} task(s) failed, e.g. {first['task_id']}: {first['error']}")
+        return EXIT_FAILED
+    return EXIT_OK
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:

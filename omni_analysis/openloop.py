@@ -162,6 +162,8 @@ def open_loop_study(
     dt: float = 0.01,
     reset: str = "continuous",
     sliding: str = "equivalent",
+    max_steps: int = 500_000,
+    max_events: int = 100_000,
 ) -> OpenLoopStudy:
     """Run the paper's open-loop comparison for one reference.
 
@@ -179,6 +181,8 @@ def open_loop_study(
         Spacing of the common comparison grid [s].
     reset, sliding : str
         Passed to :func:`simulate`.
+    max_steps, max_events : int
+        Budgets of each simulation (:func:`simulate`).
 
     Returns
     -------
@@ -203,9 +207,26 @@ def open_loop_study(
     timepts = np.linspace(0.0, t_final, n + 1)
     u = inverse_dynamics_input(ref, params)
     det = simulate(
-        params, u, t_final, wheel_angles=wheel_angles, timepts=timepts, reset=reset, sliding=sliding
+        params,
+        u,
+        t_final,
+        wheel_angles=wheel_angles,
+        timepts=timepts,
+        reset=reset,
+        sliding=sliding,
+        max_steps=max_steps,
+        max_events=max_events,
     )
-    avg = simulate(params, u, t_final, wheel_angles=wheel_angles, timepts=timepts, model="average")
+    avg = simulate(
+        params,
+        u,
+        t_final,
+        wheel_angles=wheel_angles,
+        timepts=timepts,
+        model="average",
+        max_steps=max_steps,
+        max_events=max_events,
+    )
     Xd, Xa = sample(det, timepts), sample(avg, timepts)
     dpose = Xd[:3] - Xa[:3]
     dvel = Xd[3:6] - Xa[3:6]

@@ -1,0 +1,302 @@
+"""Running a sweep: one task's simulations and summary, many tasks on an executor.
+
+:func:`run_task` is a module-level function of plain data (picklable), so any
+:class:`concurrent.futures.Executor` runs it: serial, a process pool, or a Dask cluster
+(``distributed.Client(...).get_executor()``).
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable, Iterable, Mapping
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from ..closedloop import pose_error
+from ..openloop import open_loop_study
+from ..parameters import RobotParameters
+from ..references import inverse_dynamics_input
+from ..simulation import simulate
+from ..tracking import computed_torque
+from .store import read_results, write_results
+from .tasks import normalise_tasks, reference_of
+
+__all__ = ["run_sweep", "run_task"]
+
+_AXES = ("x", "y", "theta")
+_VEL = ("vx", "vy", "omega")
+
+
+def _vector(row: dict[str, Any], name: str, values: Iterable[float], axes: tuple[str, ...]) -> None:
+    for axis, v in zip(axes, values, strict=True):
+        row[f"{name}_{axis}"] = float(v)
+
+
+def _open_loop(task: Mapping[str, Any], params: RobotParameters) -> dict[str, Any]:
+    st = open_loop_study(
+        params,
+        reference_of(task),
+        t_final=task["t_final"],
+        wheel_angles=task["wheel_angles"],
+        reset=task["reset"],
+        sliding=task["sliding"],
+        max_steps=task["max_steps"],
+        max_events=task["max_events"],
+    )
+    det = st.detailed
+    row: dict[str, Any] = {"n_events": len(det.events), "n_switches": sum(st.switch_counts)}
+    for i, c in enumerate(st.switch_counts):
+        row[f"switches_{i + 1}"] = int(c)
+    row["n_sliding"] = len(det.sliding)
+    row["sliding_time"] = float(sum(s.duration for s in det.sliding))
+    _vector(row, "pose_error_max", st.pose_error_max, _AXES)
+    _vector(row, "pose_error_rms", st.pose_error_rms, _AXES)
+    _vector(row, "final_pose_error", st.final_pose_error, _AXES)
+    _vector(row, "velocity_ripple_rms", st.velocity_ripple_rms, _VEL)
+    row["position_error_max"] = float(np.hypot(*st.pose_error_max[:2]))
+    return row
+
+
+def _closed_loop(task: Mapping[str, Any], params: RobotParameters) -> dict[str, Any]:
+    ref = reference_of(task)
+    x0 = ref.initial_state(task["wheel_angles"])
+    x0[0] += task["offset"]
+    ctrl = computed_torque(params, ref, model=task["controller"], dt=task["dt"])
+    grid = np.linspace(0.0, task["t_final"], round(task["t_final"] / 0.01) + 1)
+    res = simulate(
+        params,
+        None,
+        task["t_final"],
+        initial_state=x0,
+        controller=ctrl,
+        saturation=task["saturation"],
+        timepts=grid,
+        reset=task["reset"],
+        sliding=task["sliding"],
+        max_steps=task["max_steps"],
+        max_events=task["max_events"],
+    )
+    k = np.searchsorted(res.time, grid)
+    e = pose_error(ref, grid, res.states[:, k])
+    u_ff = inverse_dynamics_input(ref, params)(grid)
+    row: dict[str, Any] = {
+        "n_events": len(res.events),
+        "n_switches": sum(res.switch_counts),
+        "n_sliding": len(res.sliding),
+        "sliding_time": float(sum(s.duration for s in res.sliding)),
+        "time_saturated": res.time_saturated,
+        "voltage_ripple_rms": float(np.sqrt(np.mean((res.inputs[:, k] - u_ff) ** 2))),
+    }
+    for i, c in enumerate(res.switch_counts):
+        row[f"switches_{i + 1}"] = int(c)
+    _vector(row, "pose_error_max", np.abs(e).max(axis=1), _AXES)
+    _vector(row, "pose_error_rms", np.sqrt(np.mean(e**2, axis=1)), _AXES)
+    _vector(row, "final_pose_error", e[:, -1], _AXES)
+    row["position_error_max"] = float(np.hypot(e[0], e[1]).max())
+    return row
+
+
+def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]:
+    """Simulate one task and summarise it; a failure is a row with its error, not a raise.
+
+    Parameters
+    ----------
+    task : mapping
+        A normalised task (:func:`~omni_analysis.sweep.tasks.normalise_tasks`).
+    base : mapping
+        The base robot as :meth:`RobotParameters.to_dict` (plain data, for any executor).
+
+    Returns
+    -------
+    dict
+        ``task_id``, ``task_hash``, ``status`` (``"ok"`` or ``"failed"``), ``error``,
+        ``elapsed_s``, the task's own settings (flattened) and the measures: event, switch
+        and sliding counts, sliding time, pose-error max/RMS/final (detailed minus average in
+        open loop, robot minus reference in closed loop), velocity ripple or voltage ripple
+        and saturated time.
+    """
+    t0 = time.perf_counter()
+    row: dict[str, Any] = {"task_id": task["task_id"], "task_hash": task["task_hash"]}
+    row.update(_settings(task))
+    try:
+        params = RobotParameters.from_dict(dict(base)).replace(**task["params"])
+        measures = _closed_loop(task, params) if task["controller"] else _open_loop(task, params)
+        row.update(status="ok", error="")
+        row.update(measures)
+    except Exception as exc:  # a task's failure is data: recorded, the sweep goes on
+        row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
+    row["elapsed_s"] = time.perf_counter() - t0
+    return row
+
+
+def _settings(task: Mapping[str, Any]) -> dict[str, Any]:
+    out: dict[str, Any] = {
+        "case": task.get("case"),
+        "reference": None if task.get("reference") is None else str(task["reference"]),
+        "t_final": task["t_final"],
+        "reset": task["reset"],
+        "sliding": task["sliding"],
+        "controller": task["controller"] or "open loop",
+        "dt": task["dt"],
+        "saturation": task["saturation"],
+    }
+    for i, a in enumerate(task["wheel_angles"]):
+        out[f"wheel_angle_{i + 1}"] = a
+    for key, value in sorted(task["params"].items()):
+        out[f"param_{key}"] = value if not isinstance(value, (list, tuple)) else str(value)
+    return out
+
+
+def _progress(total: int, enabled: bool | None) -> Any:
+    if enabled is False or (enabled is None and not sys.stderr.isatty()):
+        return None
+    from tqdm import tqdm
+
+    return tqdm(total=total, unit="run", desc="sweep", file=sys.stderr)
+
+
+def run_sweep(
+    tasks: Iterable[Mapping[str, Any]] | Any,
+    *,
+    params: RobotParameters | None = None,
+    executor: Executor | None = None,
+    workers: int | None = None,
+    out: str | os.PathLike[str] | None = None,
+    progress: bool | None = None,
+    checkpoint_s: float = 10.0,
+    retry_failed: bool = False,
+) -> Any:
+    """Run every task of a sweep and return one row per task as a pandas DataFrame.
+
+    Parameters
+    ----------
+    tasks : iterable of mapping or pandas.DataFrame
+        The task table (keys: :data:`~omni_analysis.sweep.tasks.TASK_KEYS`).
+    params : RobotParameters, optional
+        The robot the tasks' ``params`` override (default: the paper's).
+    executor : concurrent.futures.Executor, optional
+        Where the tasks run: e.g. ``distributed.Client(...).get_executor()`` for a Dask
+        cluster. Default: serial in this process, or a process pool with ``workers``.
+    workers : int, optional
+        Processes of a local pool (ignored with ``executor``).
+    out : path, optional
+        Results file (``.csv`` or ``.parquet``), written as tasks finish (every
+        ``checkpoint_s`` seconds and at the end, atomically). Re-running a sweep into the
+        same file keeps its finished tasks (same ``task_id`` and definition) and runs only
+        the others; a file that is not a sweep's results is refused.
+    progress : bool, optional
+        A progress bar on stderr (default: when stderr is a terminal).
+    checkpoint_s : float
+        Seconds between writes of ``out``.
+    retry_failed : bool
+        Run again the tasks that failed in ``out`` (default: keep them as finished).
+
+    Returns
+    -------
+    pandas.DataFrame
+        One row per task, in task order; ``df.attrs["sweep"]`` holds the counts (``ok``,
+        ``failed``, ``reused``, ``ran``), the wall time and the runs per second.
+    """
+
+    base = RobotParameters.paper() if params is None else params
+    table = normalise_tasks(tasks, base)
+    if workers is not None and (isinstance(workers, bool) or not 1 <= int(workers) <= 512):
+        raise ValueError(f"workers must be an integer from 1 to 512; got {workers!r}")
+    if not (math.isfinite(checkpoint_s) and checkpoint_s > 0):
+        raise ValueError(f"checkpoint_s must be positive; got {checkpoint_s!r}")
+    path = None if out is None else Path(out)
+    done = _finished(path, table, retry_failed)
+    todo = [t for t in table if t["task_id"] not in done]
+    rows: dict[str, dict[str, Any]] = dict(done)
+    t_start = time.perf_counter()
+    bar = _progress(len(todo), progress)
+    last = [time.perf_counter()]
+
+    def finished(row: dict[str, Any]) -> None:
+        rows[row["task_id"]] = row
+        if bar is not None:
+            bar.update(1)
+        if path is not None and time.perf_counter() - last[0] > checkpoint_s:
+            write_results(path, _frame(rows, table))
+            last[0] = time.perf_counter()
+
+    try:
+        _execute(todo, base.to_dict(), executor, workers, finished)
+    finally:
+        if bar is not None:
+            bar.close()
+        if path is not None and rows:
+            write_results(path, _frame(rows, table))
+    df = _frame(rows, table)
+    elapsed = time.perf_counter() - t_start
+    failed = int((df["status"] == "failed").sum())
+    df.attrs["sweep"] = {
+        "tasks": len(table),
+        "ran": len(todo),
+        "reused": len(done),
+        "ok": len(table) - failed,
+        "failed": failed,
+        "elapsed_s": elapsed,
+        "runs_per_s": len(todo) / elapsed if elapsed > 0 and todo else math.nan,
+    }
+    return df
+
+
+def _execute(
+    todo: list[dict[str, Any]],
+    base: dict[str, Any],
+    executor: Executor | None,
+    workers: int | None,
+    finished: Callable[[dict[str, Any]], None],
+) -> None:
+    if executor is None and (workers is None or int(workers) == 1):
+        for task in todo:
+            finished(run_task(task, base))
+        return
+    own = executor is None
+    pool = ProcessPoolExecutor(max_workers=int(workers or 1)) if own else executor
+    assert pool is not None
+    try:
+        futures: list[Future[dict[str, Any]]] = [pool.submit(run_task, t, base) for t in todo]
+        for fut in as_completed(futures):
+            finished(fut.result())
+    finally:
+        if own:
+            pool.shutdown(cancel_futures=True)
+
+
+def _finished(
+    path: Path | None, table: list[dict[str, Any]], retry_failed: bool
+) -> dict[str, dict[str, Any]]:
+    """Rows of ``path`` whose task is in ``table`` with the same definition."""
+    if path is None or not path.exists():
+        return {}
+    old = read_results(path)
+    wanted = {t["task_id"]: t["task_hash"] for t in table}
+    keep: dict[str, dict[str, Any]] = {}
+    for row in old.to_dict(orient="records"):
+        tid = str(row["task_id"])
+        if tid not in wanted:
+            continue
+        if row["task_hash"] != wanted[tid]:
+            raise ValueError(
+                f"{path} holds task {tid!r} with another definition than this sweep's; "
+                "write this sweep to another file (or give the task another task_id)"
+            )
+        if row["status"] == "failed" and retry_failed:
+            continue
+        keep[tid] = row
+    return keep
+
+
+def _frame(rows: Mapping[str, dict[str, Any]], table: list[dict[str, Any]]) -> Any:
+    import pandas as pd
+
+    ordered = [rows[t["task_id"]] for t in table if t["task_id"] in rows]
+    return pd.DataFrame(ordered)

@@ -1,0 +1,90 @@
+"""Results files of a sweep: CSV or Parquet, written atomically, recognised on re-runs."""
+
+from __future__ import annotations
+
+import contextlib
+import os
+import tempfile
+from pathlib import Path
+from typing import Any
+
+__all__ = ["FORMATS", "read_results", "write_results"]
+
+FORMATS = (".csv", ".parquet")
+#: Columns every sweep results file has (how a re-run recognises one).
+REQUIRED = ("task_id", "task_hash", "status", "error")
+
+
+def _format(path: Path) -> str:
+    suffix = path.suffix.lower()
+    if suffix not in FORMATS:
+        raise ValueError(f"results file must end in .csv or .parquet; got {path.name!r}")
+    return suffix
+
+
+def read_results(path: str | os.PathLike[str]) -> Any:
+    """A sweep's results file as a DataFrame; anything else is refused.
+
+    Parameters
+    ----------
+    path : path
+        A ``.csv`` or ``.parquet`` file written by :func:`write_results`.
+
+    Returns
+    -------
+    pandas.DataFrame
+        Its rows.
+    """
+    import pandas as pd
+
+    p = Path(path)
+    suffix = _format(p)
+    try:
+        if suffix == ".csv":
+            df = pd.read_csv(p, dtype={"task_id": str, "task_hash": str}, keep_default_na=False)
+        else:
+            df = pd.read_parquet(p)
+    except Exception as exc:
+        raise ValueError(
+            f"{p} exists and is not a sweep results file ({type(exc).__name__}); it is left "
+            "as it is: choose another output file"
+        ) from exc
+    missing = [c for c in REQUIRED if c not in df.columns]
+    if missing:
+        raise ValueError(
+            f"{p} exists and is not a sweep results file (no column(s) {missing}); it is "
+            "left as it is: choose another output file"
+        )
+    return df
+
+
+def write_results(path: str | os.PathLike[str], df: Any) -> None:
+    """Write ``df`` to ``path`` atomically (a temporary file in the same folder, then a rename).
+
+    Parameters
+    ----------
+    path : path
+        ``.csv`` or ``.parquet``.
+    df : pandas.DataFrame
+        The results.
+
+    Returns
+    -------
+    None
+    """
+    p = Path(path)
+    suffix = _format(p)
+    if not p.parent.is_dir():
+        raise ValueError(f"the folder of the results file does not exist: {p.parent}")
+    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
+    os.close(fd)
+    try:
+        if suffix == ".csv":
+            df.to_csv(tmp, index=False)
+        else:
+            df.to_parquet(tmp, index=False)
+        os.replace(tmp, p)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise

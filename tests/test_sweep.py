@@ -1,0 +1,182 @@
+"""Sweeps: task tables, executors, resumable result files, failures, the CLI."""
+
+from __future__ import annotations
+
+import concurrent.futures
+import math
+
+import numpy as np
+import pytest
+
+from omni_analysis import RobotParameters
+from omni_analysis.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, main
+from omni_analysis.openloop import open_loop_study
+from omni_analysis.sweep import (
+    expand_study,
+    normalise_tasks,
+    read_results,
+    run_sweep,
+)
+
+P = RobotParameters.paper()
+STUDY = {"seed": 4, "defaults": {"case": 2, "t_final": 4.0}, "random": {"count": 6}}
+MEASURES = ["n_events", "n_switches", "sliding_time", "pose_error_max_x", "position_error_max"]
+
+
+@pytest.fixture(scope="module")
+def serial():
+    return run_sweep(expand_study(STUDY, P), progress=False)
+
+
+def test_a_study_expands_to_seeded_draws_on_one_period_of_the_contact_law():
+    study = {**STUDY, "grid": {"params.D_in": [0.18, 0.2], "reset": ["continuous", "impact"]}}
+    tasks = expand_study(study, P)
+    assert len(tasks) == 2 * 2 * 6
+    assert {t["params"]["D_in"] for t in tasks} == {0.18, 0.2}
+    angles = np.array([t["wheel_angles"] for t in tasks])
+    assert angles.min() >= 0.0 and angles.max() < 2 * P.sector_width
+    assert angles.std() > 0.1  # really drawn
+    again = expand_study(study, P)
+    assert [t["wheel_angles"] for t in again] == [t["wheel_angles"] for t in tasks]
+    other = expand_study({**study, "seed": 5}, P)
+    assert [t["wheel_angles"] for t in other] != [t["wheel_angles"] for t in tasks]
+    assert len({t["task_id"] for t in tasks}) == len(tasks)
+
+
+@pytest.mark.parametrize(
+    ("task", "match"),
+    [
+        ({"case": 1, "colour": "red"}, "unknown key"),
+        ({"t_final": 3.0}, "exactly one of 'case'"),
+        ({"case": 1, "reference": {"kind": "line"}}, "exactly one of 'case'"),
+        ({"case": 3}, "paper case must be 1 or 2"),
+        ({"case": 1, "t_final": -1.0}, "t_final must be finite and positive"),
+        ({"case": 1, "t_final": 1e6}, "at most 3600 s"),
+        ({"case": 1, "wheel_angles": [0.0, 1.0]}, "3 finite angles"),
+        ({"case": 1, "params": {"mass": 3.0}}, "mass"),
+        ({"case": 1, "controller": "pid"}, "controller must be"),
+        ({"case": 1, "dt": 0.0}, "dt must be finite and positive"),
+        ({"reference": {"kind": "spiral"}}, "reference kind"),
+    ],
+)
+def test_bad_tasks_are_refused_before_anything_runs(task, match):
+    with pytest.raises(ValueError, match=match):
+        run_sweep([task], progress=False)
+
+
+def test_duplicate_ids_empty_tables_and_bad_options_are_refused():
+    with pytest.raises(ValueError, match="appears twice"):
+        normalise_tasks([{"case": 1, "task_id": "a"}, {"case": 2, "task_id": "a"}], P)
+    with pytest.raises(ValueError, match="no tasks"):
+        run_sweep([], progress=False)
+    with pytest.raises(ValueError, match="workers must be"):
+        run_sweep([{"case": 1, "t_final": 1.0}], workers=0, progress=False)
+    with pytest.raises(ValueError, match="random must be"):
+        expand_study({"defaults": {"case": 1}, "random": {"count": 10**7}}, P)
+    with pytest.raises(ValueError, match=r"\.csv or \.parquet"):
+        run_sweep([{"case": 1, "t_final": 1.0}], out="results.xlsx", progress=False)
+
+
+def test_each_row_is_the_open_loop_study_of_its_task(serial):
+    assert list(serial["status"]) == ["ok"] * 6
+    assert serial.attrs["sweep"]["ok"] == 6 and serial.attrs["sweep"]["ran"] == 6
+    row = serial.iloc[2]
+    phi = [row[f"wheel_angle_{i}"] for i in (1, 2, 3)]
+    st = open_loop_study(P, 2, t_final=4.0, wheel_angles=phi)  # computed independently
+    assert row["n_switches"] == sum(st.switch_counts)
+    assert row["pose_error_max_x"] == pytest.approx(st.pose_error_max[0], rel=1e-12)
+    assert row["sliding_time"] == pytest.approx(sum(s.duration for s in st.detailed.sliding))
+    assert row["switches_1"] + row["switches_2"] + row["switches_3"] == row["n_switches"]
+
+
+def test_a_failing_task_is_recorded_and_the_sweep_goes_on():
+    tasks = [
+        {"case": 1, "t_final": 30.0, "task_id": "over budget", "max_events": 5},
+        {"case": 1, "t_final": 2.0, "task_id": "fine"},
+    ]
+    df = run_sweep(tasks, progress=False)
+    assert list(df["status"]) == ["failed", "ok"]
+    assert df.loc[0, "error"].startswith("SimulationError: event budget max_events=5")
+    assert math.isnan(df.loc[0, "n_events"]) and df.attrs["sweep"]["failed"] == 1
+    with pytest.raises(ValueError, match="max_events must be a positive integer"):
+        run_sweep([dict(tasks[0], max_events=0)], progress=False)
+
+
+def test_a_closed_loop_task_measures_tracking_against_the_reference():
+    task = {"case": 1, "t_final": 3.0, "controller": "switching", "dt": 0.01, "offset": 0.05}
+    row = run_sweep([task], progress=False).iloc[0]
+    assert row["status"] == "ok" and row["controller"] == "switching"
+    assert 0.04 < row["pose_error_max_x"] < 0.06  # starts 5 cm off, then converges
+    assert abs(row["final_pose_error_x"]) < 1e-3
+
+
+@pytest.mark.parametrize("suffix", [".csv", ".parquet"])
+def test_a_rerun_into_the_same_file_reuses_finished_tasks(tmp_path, serial, suffix):
+    out = tmp_path / f"results{suffix}"
+    tasks = expand_study(STUDY, P)
+    first = run_sweep(tasks[:4], out=out, progress=False)
+    assert first.attrs["sweep"]["ran"] == 4
+    second = run_sweep(tasks, out=out, progress=False)
+    assert second.attrs["sweep"]["reused"] == 4 and second.attrs["sweep"]["ran"] == 2
+    np.testing.assert_allclose(second[MEASURES], serial[MEASURES], rtol=1e-12)
+    assert list(read_results(out)["task_id"]) == list(serial["task_id"])
+    changed = [dict(tasks[0], t_final=3.0), *tasks[1:]]
+    with pytest.raises(ValueError, match="another definition"):
+        run_sweep(changed, out=out, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]  # no debris
+
+
+def test_a_file_that_is_not_a_sweep_is_left_alone(tmp_path):
+    out = tmp_path / "notes.csv"
+    out.write_text("mine,not yours\n1,2\n")
+    with pytest.raises(ValueError, match="not a sweep results file"):
+        run_sweep([{"case": 1, "t_final": 1.0}], out=out, progress=False)
+    assert out.read_text() == "mine,not yours\n1,2\n"
+
+
+def test_failed_tasks_are_kept_unless_retried(tmp_path):
+    out = tmp_path / "r.csv"
+    bad = [{"case": 1, "t_final": 30.0, "task_id": "over", "max_events": 5}]
+    run_sweep(bad, out=out, progress=False)
+    assert run_sweep(bad, out=out, progress=False).attrs["sweep"]["ran"] == 0
+    assert run_sweep(bad, out=out, progress=False, retry_failed=True).attrs["sweep"]["ran"] == 1
+
+
+def test_a_process_pool_and_any_executor_give_the_serial_rows(serial):
+    tasks = expand_study(STUDY, P)
+    pooled = run_sweep(tasks, workers=2, progress=False)
+    np.testing.assert_array_equal(pooled[MEASURES].to_numpy(), serial[MEASURES].to_numpy())
+    with concurrent.futures.ThreadPoolExecutor(2) as ex:
+        threaded = run_sweep(tasks, executor=ex, progress=False)
+    np.testing.assert_array_equal(threaded[MEASURES].to_numpy(), serial[MEASURES].to_numpy())
+
+
+def test_a_dask_local_cluster_gives_the_serial_rows(serial):
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        df = run_sweep(expand_study(STUDY, P), executor=client.get_executor(), progress=False)
+    np.testing.assert_array_equal(df[MEASURES].to_numpy(), serial[MEASURES].to_numpy())
+
+
+def test_the_cli_runs_a_study_resumes_and_reports_failures(tmp_path, capsys):
+    study = tmp_path / "study.toml"
+    study.write_text("seed = 2\n[defaults]\ncase = 1\nt_final = 2.0\n[random]\ncount = 3\n")
+    out = tmp_path / "r.parquet"
+    assert main(["sweep", str(study), "--out", str(out)]) == EXIT_OK
+    assert "3 tasks: 3 ok, 0 failed, 0 reused" in capsys.readouterr().out
+    assert main(["sweep", str(study), "--out", str(out)]) == EXIT_OK
+    assert "3 reused" in capsys.readouterr().out
+    bad = tmp_path / "bad.toml"
+    bad.write_text("[defaults]\ncase = 1\nmax_events = 5\n")
+    assert main(["sweep", str(bad), "--out", str(tmp_path / "b.csv")]) == EXIT_FAILED
+    assert "1 task(s) failed" in capsys.readouterr().err
+    typo = tmp_path / "typo.toml"
+    typo.write_text("[defaults]\ncase = 1\ncolour = 'red'\n")
+    assert main(["sweep", str(typo), "--out", str(tmp_path / "t.csv")]) == EXIT_USAGE
+    assert not (tmp_path / "t.csv").exists()
+    assert main(["sweep", str(study), "--out", str(tmp_path / "nowhere" / "r.csv")]) == EXIT_USAGE

@@ -27,7 +27,7 @@ from ..tracking import computed_torque
 from .store import read_results, write_results
 from .tasks import normalise_tasks, reference_of
 
-__all__ = ["run_sweep", "run_task"]
+__all__ = ["chunk_size", "run_sweep", "run_task", "run_tasks"]
 
 _AXES = ("x", "y", "theta")
 _VEL = ("vx", "vy", "omega")
@@ -248,6 +248,44 @@ def run_sweep(
     return df
 
 
+def run_tasks(tasks: list[dict[str, Any]], base: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """:func:`run_task` on a chunk of tasks (one submission to an executor).
+
+    Parameters
+    ----------
+    tasks : list of mapping
+        Normalised tasks.
+    base : mapping
+        The base robot as plain data.
+
+    Returns
+    -------
+    list of dict
+        Their rows, in order.
+    """
+    return [run_task(t, base) for t in tasks]
+
+
+def chunk_size(n_tasks: int) -> int:
+    """Tasks per submission: about 64 submissions, at most 20 tasks each.
+
+    One submission costs an executor a few milliseconds (a Dask cluster more), a task of the
+    paper's size about 25 ms: chunks keep that overhead small while leaving enough pieces to
+    balance the workers.
+
+    Parameters
+    ----------
+    n_tasks : int
+        Tasks to run.
+
+    Returns
+    -------
+    int
+        The chunk size (>= 1).
+    """
+    return max(1, min(20, n_tasks // 64))
+
+
 def _execute(
     todo: list[dict[str, Any]],
     base: dict[str, Any],
@@ -262,10 +300,14 @@ def _execute(
     own = executor is None
     pool = ProcessPoolExecutor(max_workers=int(workers or 1)) if own else executor
     assert pool is not None
+    size = chunk_size(len(todo))
     try:
-        futures: list[Future[dict[str, Any]]] = [pool.submit(run_task, t, base) for t in todo]
+        futures: list[Future[list[dict[str, Any]]]] = [
+            pool.submit(run_tasks, todo[k : k + size], base) for k in range(0, len(todo), size)
+        ]
         for fut in as_completed(futures):
-            finished(fut.result())
+            for row in fut.result():
+                finished(row)
     finally:
         if own:
             pool.shutdown(cancel_futures=True)

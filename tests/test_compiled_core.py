@@ -106,9 +106,21 @@ def test_random_designs_angles_resets_and_sliding_models_match(n_wheels, seed):
     _assert_same(*_both(params, ref_motion, 8.0, **kw))
 
 
-@pytest.mark.parametrize("model", ["average", "mode:5"])
+@pytest.mark.parametrize("model", ["average", "mode:5", "constant:0.27"])
 def test_fixed_models_match(model):
     _assert_same(*_both(P, paper_case(2), 20.0, model=model))
+
+
+def test_a_constant_radius_model_at_the_average_radius_is_the_average_model():
+    avg = simulate(P, paper_case(1), 10.0, model="average")
+    const = simulate(P, paper_case(1), 10.0, model=f"constant:{P.L_average!r}")
+    assert const.model == f"constant:{P.L_average:g}"
+    np.testing.assert_array_equal(const.states, avg.states)
+    other = simulate(P, paper_case(1), 10.0, model="constant:0.3")
+    np.testing.assert_array_equal(other.contact_radius, 0.3)
+    for bad in ("constant:", "constant:abc", "constant:-0.1", "constant:inf"):
+        with pytest.raises(ValueError, match="constant"):
+            simulate(P, paper_case(1), 1.0, model=bad)
 
 
 def test_line_reference_constant_and_sampled_voltages_match():

@@ -336,7 +336,7 @@ def _nan_after_one(t):
         (dict(inputs=[1.0, np.inf, 0.0]), "input values must be finite"),
         (dict(inputs=np.ones((3, 5))), "needs timepts"),
         (dict(inputs="volts"), "inputs must be a callable"),
-        (dict(model="exact"), "model must be 'detailed', 'average' or 'mode:K'"),
+        (dict(model="exact"), "model must be 'detailed', 'average', 'constant:L' or 'mode:K'"),
         (dict(model="mode:9"), r"mode number must be in 1\.\.8"),
         (dict(reset="elastic"), "reset must be 'continuous' or 'impact'"),
         (dict(sliding="utkin"), "sliding must be 'equivalent' or 'filippov'"),

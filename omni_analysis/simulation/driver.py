@@ -75,6 +75,20 @@ def _initial_state(
     return np.concatenate([np.zeros(6), phi])
 
 
+def _constant_radius(model: str, plant: _Plant) -> tuple[str, None, tuple[float, ...]]:
+    """``"constant:0.26"``: every wheel on one contact radius [m] (the average model's form)."""
+    text = model.split(":", 1)[1].strip()
+    try:
+        L = float(text)
+    except ValueError:
+        raise ValueError(
+            f"model 'constant:L' needs a radius in m, e.g. 'constant:0.25'; got {model!r}"
+        ) from None
+    if not math.isfinite(L) or L <= 0.0:
+        raise ValueError(f"the constant contact radius must be finite and positive [m]; got {text}")
+    return f"constant:{L:g}", None, (L,) * plant.N
+
+
 def _resolve_model(
     model: str | int | ContactMode, plant: _Plant, x0: np.ndarray, sliding: str
 ) -> ModelSpec:
@@ -83,8 +97,12 @@ def _resolve_model(
         return ModelSpec("detailed", sector_index(x0[6:], p), None, 0, sliding)
     if isinstance(model, str) and model == "average":
         return ModelSpec("average", None, (p.L_average,) * plant.N, 0, "equivalent")
+    if isinstance(model, str) and model.lower().startswith("constant:"):
+        return ModelSpec(*_constant_radius(model, plant), 0, "equivalent")
     if isinstance(model, str) and not model.lower().startswith("mode:"):
-        raise ValueError(f"model must be 'detailed', 'average' or 'mode:K'; got {model!r}")
+        raise ValueError(
+            f"model must be 'detailed', 'average', 'constant:L' or 'mode:K'; got {model!r}"
+        )
     m = contact_mode(model, p)
     return ModelSpec(f"mode:{m.index}", None, tuple(m.radii), m.index, "equivalent")
 
@@ -130,8 +148,11 @@ def simulate(
     t_final : float
         End time [s], after ``t0``.
     model : str, int or ContactMode
-        ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), or one fixed
-        mode (``"mode:3"``, ``3`` or a :class:`ContactMode`).
+        ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), one fixed
+        mode (``"mode:3"``, ``3`` or a :class:`ContactMode`), or ``"constant:L"``: every
+        wheel on the constant contact radius ``L`` [m] (the average model is
+        ``constant:(D_in+D_out)/2``; another ``L`` asks which constant radius predicts the
+        robot best).
     wheel_angles : array_like, shape (N,), optional
         Initial shaft angles [rad]; default zeros (docs/model.md §9).
     initial_state : array_like, shape (6 + N,), optional

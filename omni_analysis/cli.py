@@ -106,6 +106,12 @@ def _parser() -> argparse.ArgumentParser:
         metavar="PHI",
         help="initial wheel shaft angles [rad], one per wheel (default: zeros)",
     )
+    rep.add_argument(
+        "--design-full",
+        action="store_true",
+        help="design studies at full size: 1000 wheel-angle draws per case, 12 x 12 maps "
+        "(default 64 draws and 6 x 6 maps, a few seconds)",
+    )
     swp = sub.add_parser(
         "sweep",
         parents=[common],
@@ -286,6 +292,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
             wheel_angles=args.wheel_angles,
             progress=say,
             force=args.force,
+            design="full" if args.design_full else "report",
         )
     except UnsafeOutputError as exc:
         _error(str(exc))

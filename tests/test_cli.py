@@ -49,7 +49,8 @@ def test_report_end_to_end(paper_report):
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == sorted(report_files((1, 2)))
     for png in (out / "figures").glob("*.png"):
         assert png.stat().st_size > 10_000
-    assert len(list((out / "figures").glob("*.png"))) == 17 + 6  # + closed loop: 3 x 2
+    # open loop and switching 17, closed loop 3 x 2, design studies 5
+    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 5
     ol = (out / "open_loop.md").read_text()
     for key in ("1", "2"):
         for name in ("pose", "path", "velocity", "voltages", "contact_radius"):
@@ -76,6 +77,17 @@ def test_report_end_to_end(paper_report):
             avg = runs[("average-model controller", timing)]["pose_error_rms"]
             sw = runs[("switching-aware controller", timing)]["pose_error_rms"]
             assert all(s_ < a for s_, a in zip(sw, avg, strict=True))  # the compensation helps
+    design = data["design"]
+    assert set(design["wheel_angles"]) == {"case 1", "case 2"}
+    for st in design["wheel_angles"].values():
+        assert st["draws"] == 64
+        e = st["position_error"]
+        assert e["min"] <= e["median"] <= e["p95"] <= e["max"]
+        assert st["robust_radius_p95"]["error"] <= st["robust_radius_p95"]["average_error"]
+    assert [len(m["position_error"]) for m in design["maps"]] == [6, 6, 6]
+    dg = (out / "design.md").read_text()
+    for tag in ("distribution", "radius", "map_ratio_speed", "map_rotation_speed", "map_spt"):
+        assert f"figures/design_{tag}.png" in dg
     assert "wrote" in stdout
     assert "LMI certificates of linear models ..." in stderr  # progress on the terminal
     # strict JSON (no NaN or Infinity)

@@ -19,6 +19,8 @@ from ..closedloop import (
     study_references,
 )
 from ..contact import contact_modes
+from ..design import paper_design_maps, wheel_angle_study
+from ..design_plots import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
 from ..dwell import minimum_dwell_time
 from ..linearization import nonrotating_lti
 from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
@@ -35,6 +37,7 @@ from ..switching import (
     switching_rate_map,
 )
 from .closed_loop_md import closed_loop_report, closed_loop_summary
+from .design_md import design_report, design_summary
 from .model_md import model_report
 from .open_loop_md import FIGURES, open_loop_report
 from .perturbation_md import perturbation_report
@@ -67,8 +70,17 @@ def report_files(cases: Sequence[int]) -> list[str]:
     names += ["open_loop.md", "switching.md", "perturbation.md", "stability.md"]
     for slug in _closed_loop_slugs(cases):
         names += [f"figures/closed_loop_{slug}_error.png", f"figures/closed_loop_{slug}_radii.png"]
-    names += ["closed_loop.md", "README.md"]
+    names += ["closed_loop.md"]
+    names += [f"figures/design_{name}.png" for name in DESIGN_FIGURES]
+    names += ["design.md", "README.md"]
     return [*names, "summary.json"]
+
+
+#: The design report's figures (file-name tags).
+DESIGN_FIGURES = ("distribution", "radius", "map_ratio_speed", "map_rotation_speed", "map_spt")
+
+#: Sizes of the design studies: draws of the wheel angles per case, points per map axis.
+DESIGN_SIZES = {"report": (64, 6), "full": (1000, 12)}
 
 
 def _closed_loop_slugs(cases: Sequence[int]) -> list[str]:
@@ -89,6 +101,7 @@ def write_reports(
     wheel_angles: Sequence[float] | None = None,
     progress: Callable[[str], None] | None = None,
     force: bool = False,
+    design: str = "report",
 ) -> list[Path]:
     """Write every report for ``params`` into the folder ``out``; return the files written.
 
@@ -113,6 +126,9 @@ def write_reports(
         Called with a message before each long step.
     force : bool
         Replace files in ``out`` that the toolbox did not write.
+    design : {"report", "full"}
+        Size of the design studies: 64 wheel-angle draws per case and 6 x 6 maps (the
+        default, a few seconds), or 1,000 draws and 12 x 12 maps.
 
     Returns
     -------
@@ -130,12 +146,14 @@ def write_reports(
             raise ValueError(
                 f"wheel_angles must be {params.n_wheels} finite angles [rad]; got {wheel_angles!r}"
             )
+    if design not in DESIGN_SIZES:
+        raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
     folder = ReportFolder(out, force=force)
     planned = report_files(cases)
     folder.check(planned)
     say = progress or (lambda msg: None)
     with folder:  # staging exists from here on: an unwritable folder fails before computing
-        results = _analyse(params, cases, wheel_angles, say)
+        results = _analyse(params, cases, wheel_angles, say, DESIGN_SIZES[design])
         say(f"writing {folder.out}/")
         _render(folder, params, results)
         assert sorted(folder.staged) == sorted(planned), f"report_files() is stale: {folder.staged}"
@@ -147,6 +165,7 @@ def _analyse(
     cases: tuple[int, ...],
     wheel_angles: Sequence[float] | None,
     say: Callable[[str], None],
+    design_size: tuple[int, int] = DESIGN_SIZES["report"],
 ) -> dict[str, Any]:
     """Run every analysis the reports show."""
     say(f"open-loop study, cases {', '.join(map(str, cases))}")
@@ -184,7 +203,13 @@ def _analyse(
     say("LMI certificates of linear models")
     stab = stability_checks(params)
     dwell = minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)])
+    draws, size = design_size
+    say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
+    wheel = [wheel_angle_study(params, c, draws=draws, seed=c) for c in cases]
+    maps = paper_design_maps(params, size)
     return dict(
+        wheel=wheel,
+        maps=maps,
         studies=studies,
         checks=checks,
         analyses=analyses,
@@ -260,6 +285,15 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
             ),
         }
     folder.write_text("closed_loop.md", closed_loop_report(r["closed"], r["offsets"], cl_figs))
+    dg_figs = {
+        "distribution": figure(
+            plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
+        ),
+        "radius": figure(plot_radius_choice(r["wheel"]), "figures/design_radius.png"),
+    }
+    for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
+        dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
+    folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
     folder.write_text("README.md", _index(params, studies, r["stab"]))
     folder.write_text("summary.json", _summary_json(params, model, r))
 
@@ -289,6 +323,7 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
         ],
         "stability": _strip_timings(r["stab"]),
         "closed_loop": closed_loop_summary(r["closed"]),
+        "design": design_summary(r["wheel"], r["maps"]),
         "minimum_dwell_time": {
             "bound": dwell.bound,
             "verified": dwell.verified,
@@ -317,6 +352,8 @@ def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dic
                 "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
                 "- [closed_loop.md](closed_loop.md): open loop against a tracking controller "
                 "designed on the average model and a switching-aware one",
+                "- [design.md](design.md): unknown initial wheel angles, the best constant "
+                "radius, design maps",
                 "- [stability.md](stability.md): LMI certificates of linear models of the "
                 "robot (not of the nonlinear switched robot) — "
                 + ("all verified" if stab["all_verified"] else "NOT all verified"),

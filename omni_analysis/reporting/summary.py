@@ -26,6 +26,7 @@ SUMMARY_SCHEMA: dict[str, Any] = {
     },
     "switches_per_turn": (dict, type(None)),
     "closed_loop": dict,
+    "design": {"wheel_angles": dict, "maps": list},
     "paper_statements": list,
     "stability": {
         "nonrotating_velocity_modes": dict,

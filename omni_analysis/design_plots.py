@@ -9,11 +9,22 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .design import DesignMap, WheelAngleStudy
 
 __all__ = ["plot_design_map", "plot_radius_choice", "plot_wheel_angle_distribution"]
+
+
+def _case_panels(studies: Sequence[WheelAngleStudy], sharex: bool) -> tuple[Figure, list[Axes]]:
+    """One panel per case, stacked."""
+    fig = Figure(figsize=(7.0, 2.6 * len(studies) + 0.6), layout="constrained")
+    return fig, list(fig.subplots(len(studies), 1, squeeze=False, sharex=sharex)[:, 0])
+
+
+def _legend_outside(ax: Axes) -> None:
+    ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
 
 
 def plot_wheel_angle_distribution(studies: Sequence[WheelAngleStudy]) -> Figure:
@@ -29,8 +40,7 @@ def plot_wheel_angle_distribution(studies: Sequence[WheelAngleStudy]) -> Figure:
     matplotlib.figure.Figure
         One panel per case, the paper's ``phi(0) = 0`` marked.
     """
-    fig = Figure(figsize=(7.0, 2.6 * len(studies) + 0.6), layout="constrained")
-    axes = fig.subplots(len(studies), 1, squeeze=False)[:, 0]
+    fig, axes = _case_panels(studies, sharex=False)
     for ax, st in zip(axes, studies, strict=True):
         err = st.position_error * 1e3
         ax.hist(err, bins=min(40, max(8, len(err) // 8)), color="C0", alpha=0.75, label="draws")
@@ -38,7 +48,7 @@ def plot_wheel_angle_distribution(studies: Sequence[WheelAngleStudy]) -> Figure:
         ax.axvline(np.percentile(err, 95), color="k", ls=":", lw=1.2, label="95th percentile")
         ax.set_title(f"{st.name}: {len(err)} random initial wheel angles", fontsize=10)
         ax.set_ylabel("draws")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        _legend_outside(ax)
     axes[-1].set_xlabel("largest position error, detailed - average model [mm]")
     fig.suptitle("How representative is the paper's phi(0) = 0?")
     return fig
@@ -57,8 +67,7 @@ def plot_radius_choice(studies: Sequence[WheelAngleStudy]) -> Figure:
     matplotlib.figure.Figure
         One panel per case, the average radius and the robust radii marked.
     """
-    fig = Figure(figsize=(7.0, 2.6 * len(studies) + 0.6), layout="constrained")
-    axes = fig.subplots(len(studies), 1, squeeze=False, sharex=True)[:, 0]
+    fig, axes = _case_panels(studies, sharex=True)
     for ax, st in zip(axes, studies, strict=True):
         L = st.radii * 1e3
         e = st.error_by_radius * 1e3
@@ -68,7 +77,7 @@ def plot_radius_choice(studies: Sequence[WheelAngleStudy]) -> Figure:
         ax.axvline(st.average_radius * 1e3, color="k", ls=":", lw=1.2, label="(D_in+D_out)/2")
         ax.set_title(st.name, fontsize=10)
         ax.set_ylabel("position error [mm]")
-        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+        _legend_outside(ax)
     axes[-1].set_xlabel("constant contact radius L of the compared model [mm]")
     fig.suptitle("Which constant radius predicts the switching robot best?")
     return fig

@@ -313,18 +313,22 @@ def _events(rows: np.ndarray) -> tuple[Event, ...]:
     ``object.__setattr__``, the larger part of a compiled run's Python time at 300 events):
     the values come from the compiled core, already of the right types.
     """
-    kinds, new, out = _KINDS, object.__new__, []
+    kinds, new, set_dict, out = _KINDS, object.__new__, object.__setattr__, []
     for t, w, k, angle, r0, r1, m0, m1 in rows.tolist():
         e = new(Event)
-        e.__dict__.update(
-            time=t,
-            wheel=int(w),
-            kind=kinds[int(k)],
-            angle=angle,
-            radius_before=r0,
-            radius_after=r1,
-            mode_before=int(m0),
-            mode_after=int(m1),
+        set_dict(
+            e,
+            "__dict__",
+            {
+                "time": t,
+                "wheel": int(w),
+                "kind": kinds[int(k)],
+                "angle": angle,
+                "radius_before": r0,
+                "radius_after": r1,
+                "mode_before": int(m0),
+                "mode_after": int(m1),
+            },
         )
         out.append(e)
     return tuple(out)

@@ -200,4 +200,4 @@ def rhs(prm, dirs, disc, y, U, s, OUT, r, z):  # type: ignore[no-untyped-def]
                 k += 1
         filippov_rhs(prm, dirs, base, sliding, Pst, idx, L_lo, L_up, k, y, U, s, OUT, r, z)
     else:
-        sliding_rhs(prm, dirs, base, sliding, y, U, s, OUT, r)
+        sliding_rhs(prm, dirs, base, sliding, y, U, s, OUT, r, z)

@@ -32,6 +32,7 @@ from .kernels import (
     input_at,
     kernel,
     radius_of_sector,
+    scratch_size,
     solve3,
 )
 from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, row_polynomial
@@ -114,11 +115,17 @@ def derivative(ctx, cnt, t, y, f):  # type: ignore[no-untyped-def]
     if is_closed(ctl):
         Ua = np.empty((1, dirs.shape[0]))
         applied_input(prm, dirs, disc, ctl, t, y, U, first, Ua)
-        rhs(prm, dirs, disc, y, Ua, first, OUT, first, np.empty(y.size))
+        rhs(prm, dirs, disc, y, Ua, first, OUT, first, np.empty(scratch_size(dirs.shape[0])))
     else:
-        rhs(prm, dirs, disc, y, U, first, OUT, first, np.empty(y.size))
+        rhs(prm, dirs, disc, y, U, first, OUT, first, np.empty(scratch_size(dirs.shape[0])))
     for j in range(y.size):
         f[j] = OUT[0, j]
+
+
+@kernel
+def new_work(n, N):  # type: ignore[no-untyped-def]
+    """Scratch of :func:`find_event`: ``(z, arg, Ud, times, coef)``."""
+    return (np.empty(scratch_size(N)), np.empty(n), np.empty((3, N)), np.empty(3), np.empty(7))
 
 
 @kernel
@@ -142,13 +149,13 @@ def row_slopes(G, f, out):  # type: ignore[no-untyped-def]
 
 
 @kernel
-def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, Ys):  # type: ignore[no-untyped-def]
+def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, Ys, work):  # type: ignore[no-untyped-def]
     """Earliest root of an event row in the step ``[t, t1]``.
 
     ``slopes[0]`` is ``G @ f`` at ``t`` when ``known[0]``; ``slopes[1]`` receives it at
-    ``t1``. ``S`` (6, 2N) and ``Ys`` (32, n) are scratch. Returns 0 (no event, no
-    extension), 1 (no event, extension built in ``F``) or 2 (event: ``found = (t_event,
-    row)``); -1 when root location failed.
+    ``t1``. ``S`` (6, 2N), ``Ys`` (32, n) and ``work`` (:func:`new_work`) are scratch.
+    Returns 0 (no event, no extension), 1 (no event, extension built in ``F``) or 2 (event:
+    ``found = (t_event, row)``); -1 when root location failed.
     """
     G, g0 = ctx[2][6], ctx[2][7]  # single arrays (see record)
     nr = 0 if ctx[2][0][I_FIXED] else ctx[2][0][I_ROWS]
@@ -194,14 +201,14 @@ def find_event(ctx, cnt, t, y, f, t1, y1, f1, h, W, F, slopes, known, found, S, 
     if not any_flag:
         return 0
     prm, dirs, disc, inp, ctl = ctx
-    dense_step(prm, dirs, disc, inp, ctl, t, h, y, y1, f, f1, W, F, np.empty(n))
+    z, arg, Ud, times, coef = work
+    dense_step(prm, dirs, disc, inp, ctl, t, h, y, y1, f, f1, W, F, z, arg, Ud, times)
     cnt[C_RHS] += 3
     n_s = SAMPLES.size
     for k in range(n_s - 1):
         dense_at(F, t, h, y, t + SAMPLES[k] * (t1 - t), Ys[k])
     for j in range(n):
         Ys[n_s - 1, j] = y1[j]
-    coef = np.empty(7)
     best_t = np.inf
     best_r = -1
     for r in range(nr):

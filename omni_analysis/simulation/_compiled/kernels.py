@@ -64,35 +64,41 @@ def frame_matrices(prm, dirs, radii, omega, M2, C2):  # type: ignore[no-untyped-
     C2[1, 0] += prm[M] * omega
 
 
-@kernel
+@inline_kernel
 def solve3(A, b, x):  # type: ignore[no-untyped-def]
-    """``x = A^-1 b`` for a 3x3 ``A``: LU with partial pivoting (LAPACK's gesv order)."""
-    a = np.empty((3, 3))
-    r = np.empty(3)
-    for i in range(3):
-        r[i] = b[i]
-        for j in range(3):
-            a[i, j] = A[i, j]
-    for k in range(3):
-        p = k
-        for i in range(k + 1, 3):
-            if abs(a[i, k]) > abs(a[p, k]):
-                p = i
-        if p != k:
-            for j in range(3):
-                a[k, j], a[p, j] = a[p, j], a[k, j]
-            r[k], r[p] = r[p], r[k]
-        for i in range(k + 1, 3):
-            f = a[i, k] / a[k, k]
-            a[i, k] = f
-            for j in range(k + 1, 3):
-                a[i, j] -= f * a[k, j]
-            r[i] -= f * r[k]
-    for k in range(2, -1, -1):
-        acc = r[k]
-        for j in range(k + 1, 3):
-            acc -= a[k, j] * x[j]
-        x[k] = acc / a[k, k]
+    """``x = A^-1 b`` for a 3x3 ``A``: LU with partial pivoting (LAPACK's gesv order).
+
+    In scalars (no temporary arrays: this runs at every stage while a wheel slides).
+    """
+    a00, a01, a02 = A[0, 0], A[0, 1], A[0, 2]
+    a10, a11, a12 = A[1, 0], A[1, 1], A[1, 2]
+    a20, a21, a22 = A[2, 0], A[2, 1], A[2, 2]
+    r0, r1, r2 = b[0], b[1], b[2]
+    # column 0: the first row of largest magnitude is the pivot
+    if abs(a10) > abs(a00) and abs(a10) >= abs(a20):
+        a00, a01, a02, a10, a11, a12 = a10, a11, a12, a00, a01, a02
+        r0, r1 = r1, r0
+    elif abs(a20) > abs(a00) and abs(a20) > abs(a10):
+        a00, a01, a02, a20, a21, a22 = a20, a21, a22, a00, a01, a02
+        r0, r2 = r2, r0
+    f = a10 / a00
+    a11 -= f * a01
+    a12 -= f * a02
+    r1 -= f * r0
+    f = a20 / a00
+    a21 -= f * a01
+    a22 -= f * a02
+    r2 -= f * r0
+    if abs(a21) > abs(a11):
+        a11, a12, a21, a22 = a21, a22, a11, a12
+        r1, r2 = r2, r1
+    f = a21 / a11
+    a22 -= f * a12
+    r2 -= f * r1
+    x2 = r2 / a22
+    x1 = (r1 - a12 * x2) / a11
+    x0 = (r0 - a01 * x1 - a02 * x2) / a00
+    x[0], x[1], x[2] = x0, x1, x2
 
 
 @kernel
@@ -196,28 +202,39 @@ def shaft_rates(prm, dirs, y, radii, sliding, OUT, r):  # type: ignore[no-untype
             OUT[r, 6 + i] = (dirs[i, 0] * y[3] + dirs[i, 1] * y[4] + radii[i] * y[5]) / prm[RW]
 
 
+@inline_kernel
+def scratch_size(n_wheels):  # type: ignore[no-untyped-def]
+    """Length of the scratch vector ``z`` the vector fields use (see :func:`sliding_rhs`)."""
+    return 30 + 2 * n_wheels
+
+
 @kernel
-def sliding_rhs(prm, dirs, base, sliding, y, U, s, OUT, r):  # type: ignore[no-untyped-def]
-    """Eq. (9) with the equivalent radius of each sliding wheel (NaN where it is not finite)."""
+def sliding_rhs(prm, dirs, base, sliding, y, U, s, OUT, r, z):  # type: ignore[no-untyped-def]
+    """Eq. (9) with the equivalent radius of each sliding wheel (NaN where it is not finite).
+
+    ``z`` (:func:`scratch_size`) holds, after the ``6 + N`` entries of ``[V, omega V, u]``,
+    the radii, ``M2``, ``C2``, the right-hand side and the solution: no temporary arrays.
+    """
     N = base.size
-    radii = np.empty(N)
+    o = 6 + N
+    radii = z[o : o + N]
     equivalent_radii(dirs, y, base, sliding, radii)
     for i in range(N):
         if not math.isfinite(radii[i]):
             for j in range(OUT.shape[1]):
                 OUT[r, j] = np.nan
             return
-    M2 = np.empty((3, 3))
-    C2 = np.empty((3, 3))
+    M2 = z[o + N : o + N + 9].reshape((3, 3))
+    C2 = z[o + N + 9 : o + N + 18].reshape((3, 3))
     frame_matrices(prm, dirs, radii, y[5], M2, C2)
-    rhs3 = np.empty(3)
+    rhs3 = z[o + N + 18 : o + N + 21]
     for a in range(3):
         acc = 0.0
         for i in range(N):
             ja = dirs[i, a] if a < 2 else radii[i]
             acc += prm[P2] * ja * U[s, i]
         rhs3[a] = acc - (C2[a, 0] * y[3] + C2[a, 1] * y[4] + C2[a, 2] * y[5])
-    vdot = np.empty(3)
+    vdot = z[o + N + 21 : o + N + 24]
     solve3(M2, rhs3, vdot)
     OUT[r, 3], OUT[r, 4], OUT[r, 5] = vdot[0], vdot[1], vdot[2]
     shaft_rates(prm, dirs, y, radii, sliding, OUT, r)
@@ -228,22 +245,25 @@ def sliding_rhs(prm, dirs, base, sliding, y, U, s, OUT, r):  # type: ignore[no-u
 def filippov_rhs(prm, dirs, base, sliding, Pst, idx, L_lo, L_up, k, y, U, s, OUT, r, z):  # type: ignore[no-untyped-def]
     """Filippov's convex combination of the corner modes whose shaft rates cancel."""
     N = base.size
-    radii = np.empty(N)
+    radii = z[6 + N : 6 + 2 * N]  # scratch (see sliding_rhs)
     equivalent_radii(dirs, y, base, sliding, radii)
     load_z(y, U, s, z)
-    acc3 = np.zeros(3)
+    acc0 = acc1 = acc2 = 0.0
     cols = Pst.shape[2]
     for c in range(1 << k):
         weight = 1.0
         for j in range(k):
             lam = (L_up[j] - radii[idx[j]]) / (L_up[j] - L_lo[j])
             weight *= (1.0 - lam) if (c >> (k - 1 - j)) & 1 else lam
-        for a in range(3):
-            acc = 0.0
-            for b in range(cols):
-                acc += Pst[c, a, b] * z[b]
-            acc3[a] += weight * acc
-    OUT[r, 3], OUT[r, 4], OUT[r, 5] = acc3[0], acc3[1], acc3[2]
+        v0 = v1 = v2 = 0.0
+        for b in range(cols):
+            v0 += Pst[c, 0, b] * z[b]
+            v1 += Pst[c, 1, b] * z[b]
+            v2 += Pst[c, 2, b] * z[b]
+        acc0 += weight * v0
+        acc1 += weight * v1
+        acc2 += weight * v2
+    OUT[r, 3], OUT[r, 4], OUT[r, 5] = acc0, acc1, acc2
     shaft_rates(prm, dirs, y, radii, sliding, OUT, r)
     pose_rates(y, OUT, r)
 

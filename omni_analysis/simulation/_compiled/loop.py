@@ -31,9 +31,10 @@ from .events import (
     find_event,
     handle,
     immediate_events,
+    new_work,
     record,
 )
-from .kernels import copy_into, input_at, kernel
+from .kernels import copy_into, input_at, kernel, scratch_size
 from .stepper import STAGE_NODES, closed_loop_step, dense_at, dense_step, error_norm, rk_step
 from .tracking import SAMPLED, applied_input, is_closed, sample_law
 
@@ -97,7 +98,10 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
     f1 = np.empty(n)
     W = np.empty((17, n))
     F = np.empty((7, n))
-    z = np.empty(6 + N)
+    z = np.empty(scratch_size(N))
+    arg = np.empty(n)
+    hA = np.empty(12)
+    work = new_work(n, N)
     U = np.empty((STAGE_NODES.size, N))
     slopes = np.empty((2, 2 * N))
     known = np.zeros(2, dtype=np.bool_)  # known[0]: slopes[0] valid; known[1]: slopes[1]
@@ -144,9 +148,9 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
                 times[q] = min(t + STAGE_NODES[q] * h_try, cap)
             input_at(inp, times, U)
             if closed:
-                closed_loop_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua)
+                closed_loop_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua, arg)
             else:
-                rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z)
+                rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z, arg, hA)
             for j in range(n):
                 f1[j] = W[13, j]
             cnt[C_RHS] += 12
@@ -171,7 +175,7 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
         have_dense = False
         if n_rows(disc) > 0:
             outcome = find_event(
-                ctx, cnt, t, y, f, t1, y1, f1, h_try, W, F, slopes, known, found, S, Ys
+                ctx, cnt, t, y, f, t1, y1, f1, h_try, W, F, slopes, known, found, S, Ys, work
             )
             known[1] = True
             if outcome < 0:
@@ -200,7 +204,10 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
         if has_tp:
             j = cnt[C_NEXT_TP]
             if not have_dense and j < tp.size and tp[j] <= t1:
-                dense_step(prm, dirs, disc, inp, ctl, t, h_try, y, y1, f, f1, W, F, z)
+                arg_d, Ud, times_d = work[1], work[2], work[3]
+                dense_step(
+                    prm, dirs, disc, inp, ctl, t, h_try, y, y1, f, f1, W, F, z, arg_d, Ud, times_d
+                )
                 cnt[C_RHS] += 3
                 have_dense = True
             record_grid(ctx, rec, cnt, tp, t, y, t1, F, h_try, have_dense, y1, yes)

@@ -27,17 +27,16 @@ N_STAGES = 12
 
 
 @kernel
-def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z):  # type: ignore[no-untyped-def]
+def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z, arg, hA):  # type: ignore[no-untyped-def]
     """One open-loop DOP853 step: stages into ``W[1:]`` (row 13 = ``f_new``), ``y_new``.
 
-    The closed loop has its own :func:`closed_loop_step`, so this hot path stays small.
+    The closed loop has its own :func:`closed_loop_step`, so this hot path stays small;
+    ``arg`` (n) and ``hA`` (12) are scratch.
     """
     n = y.size
     for j in range(n):
         W[0, j] = y[j]
         W[1, j] = f[j]
-    arg = np.empty(n)
-    hA = np.empty(N_STAGES)
     fixed, P = is_fixed(disc), disc[5]
     for s in range(1, N_STAGES + 1):
         for q in range(s):
@@ -55,13 +54,12 @@ def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z):  # type: ignore[no-unt
 
 
 @kernel
-def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua):  # type: ignore[no-untyped-def]
+def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg):  # type: ignore[no-untyped-def]
     """:func:`rk_step` with the loop closed: stage ``s`` gets ``sat(U[s] + law(t_s, y_s))``."""
     n = y.size
     for j in range(n):
         W[0, j] = y[j]
         W[1, j] = f[j]
-    arg = np.empty(n)
     for s in range(1, N_STAGES + 1):
         target = arg if s < N_STAGES else y_new
         stage_argument(y, W, h, s, target)
@@ -102,13 +100,16 @@ def error_norm(W, h, scale):  # type: ignore[no-untyped-def]
 
 
 @kernel
-def dense_step(prm, dirs, disc, inp, ctl, t0, h, y0, y1, f0, f1, W, F, z):  # type: ignore[no-untyped-def]
-    """The 7th-order continuous extension of the step whose stages are in ``W`` (F: 7 rows)."""
+def dense_step(prm, dirs, disc, inp, ctl, t0, h, y0, y1, f0, f1, W, F, z, arg, Ud, times):  # type: ignore[no-untyped-def]
+    """The 7th-order continuous extension of the step whose stages are in ``W`` (F: 7 rows).
+
+    ``arg`` (n), ``Ud`` (3, N) and ``times`` (3) are scratch.
+    """
     n = y0.size
-    times = t0 + C_EXTRA * h
-    U = np.empty((3, dirs.shape[0]))
+    for k in range(3):
+        times[k] = t0 + C_EXTRA[k] * h
+    U = Ud
     input_at(inp, times, U)
-    arg = np.empty(n)
     for k in range(3):
         s = N_STAGES + 1 + k
         for j in range(n):

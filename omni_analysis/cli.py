@@ -128,6 +128,13 @@ def _parser() -> argparse.ArgumentParser:
     swp.add_argument(
         "--retry-failed", action="store_true", help="run again the tasks that failed before"
     )
+    swp.add_argument(
+        "--checkpoint",
+        type=float,
+        default=10.0,
+        metavar="SECONDS",
+        help="seconds between writes of --out while the sweep runs (default 10)",
+    )
     lmi = sub.add_parser(
         "lmi",
         parents=[common],
@@ -189,14 +196,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return _dispatch(args)
     except KeyboardInterrupt:
-        print("omni-analysis: interrupted; partial output removed", file=sys.stderr)
+        print(f"omni-analysis: interrupted; {_partial(args)}", file=sys.stderr)
         return EXIT_INTERRUPTED
     except _Terminated:
-        print("omni-analysis: terminated; partial output removed", file=sys.stderr)
+        print(f"omni-analysis: terminated; {_partial(args)}", file=sys.stderr)
         return EXIT_TERMINATED
     finally:
         for signum, handler in previous.items():
             signal.signal(signum, handler)
+
+
+def _partial(args: argparse.Namespace) -> str:
+    """What an interruption leaves: a sweep keeps its finished tasks, a report nothing half."""
+    if args.command == "sweep":
+        return f"finished tasks saved in {args.out} (run the same command again to resume)"
+    return "partial output removed"
 
 
 def _dispatch(args: argparse.Namespace) -> int:
@@ -248,6 +262,7 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
             out=out,
             progress=None if not args.quiet else False,
             retry_failed=args.retry_failed,
+            checkpoint_s=args.checkpoint,
         )
     except ValueError as exc:
         _error(str(exc))

@@ -5,6 +5,12 @@ from __future__ import annotations
 import concurrent.futures
 import logging
 import math
+import signal
+import subprocess
+import sys
+import time
+import tomllib
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -124,6 +130,10 @@ def test_a_rerun_into_the_same_file_reuses_finished_tasks(tmp_path, serial, suff
     changed = [dict(tasks[0], t_final=3.0), *tasks[1:]]
     with pytest.raises(ValueError, match="another definition"):
         run_sweep(changed, out=out, progress=False)
+    before = out.read_bytes()
+    with pytest.raises(ValueError, match="not in this sweep"):
+        run_sweep(tasks[:3], out=out, progress=False)  # would drop three finished tasks
+    assert out.read_bytes() == before
     assert sorted(p.name for p in tmp_path.iterdir()) == [out.name]  # no debris
 
 
@@ -185,3 +195,27 @@ def test_the_cli_runs_a_study_resumes_and_reports_failures(tmp_path, capsys):
     assert main(["sweep", str(typo), "--out", str(tmp_path / "t.csv")]) == EXIT_USAGE
     assert not (tmp_path / "t.csv").exists()
     assert main(["sweep", str(study), "--out", str(tmp_path / "nowhere" / "r.csv")]) == EXIT_USAGE
+
+
+def test_an_interrupted_sweep_keeps_its_finished_tasks_for_a_resume(tmp_path):
+    study = tmp_path / "study.toml"
+    study.write_text("seed = 9\n[defaults]\ncase = 2\n[random]\ncount = 2000\n")
+    out = tmp_path / "r.csv"
+    exe = Path(sys.executable).with_name("omni-analysis")
+    cmd = [str(exe), "sweep", str(study), "--out", str(out), "--checkpoint", "0.3", "--quiet"]
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120
+    while not out.exists():  # the first checkpoint
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the sweep never wrote a checkpoint"
+        time.sleep(0.05)
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, err
+    assert "finished tasks saved in" in err and "Traceback" not in err
+    saved = read_results(out)
+    assert 0 < len(saved) < 2000 and set(saved["status"]) == {"ok"}
+    tasks = normalise_tasks(expand_study(tomllib.loads(study.read_text()), P), P)
+    hashes = {t["task_id"]: t["task_hash"] for t in tasks}
+    assert all(hashes[t] == h for t, h in zip(saved["task_id"], saved["task_hash"], strict=True))
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "study.toml"]  # no debris

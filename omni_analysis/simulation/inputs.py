@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -111,7 +112,7 @@ def as_input_signal(
     """
     N = params.n_wheels
     if isinstance(inputs, Reference):
-        inputs = inverse_dynamics_input(inputs, params)
+        inputs = _inverse_dynamics(inputs, params)
     if isinstance(inputs, InverseDynamicsInput):
         if inputs.params != params:
             raise ValueError(
@@ -175,6 +176,23 @@ def as_input_signal(
     return InputSignal(
         interp, N, inner, None, "sampled voltages (linear interpolation)", ("sampled", T, U)
     )
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_inverse_dynamics(reference: Reference, params: RobotParameters) -> InverseDynamicsInput:
+    return inverse_dynamics_input(reference, params)
+
+
+def _inverse_dynamics(reference: Reference, params: RobotParameters) -> InverseDynamicsInput:
+    """The reference's average-model inverse dynamics, built once per (reference, robot).
+
+    Both are immutable, so a sweep or a benchmark that simulates one reference many times does
+    not rebuild it each time; a reference that cannot be hashed is built anew.
+    """
+    try:
+        return _cached_inverse_dynamics(reference, params)
+    except TypeError:  # an unhashable user-defined reference
+        return inverse_dynamics_input(reference, params)
 
 
 def _closed_form(inputs: InverseDynamicsInput) -> tuple[Any, ...] | None:

@@ -187,9 +187,10 @@ def run_sweep(
         Processes of a local pool (ignored with ``executor``).
     out : path, optional
         Results file (``.csv`` or ``.parquet``), written as tasks finish (every
-        ``checkpoint_s`` seconds and at the end, atomically). Re-running a sweep into the
-        same file keeps its finished tasks (same ``task_id`` and definition) and runs only
-        the others; a file that is not a sweep's results is refused.
+        ``checkpoint_s`` seconds and at the end, atomically; also when interrupted).
+        Re-running a sweep into the same file keeps its finished tasks (same ``task_id`` and
+        definition) and runs only the others; a file that is not a sweep's results, or that
+        holds tasks this sweep does not have, is refused and left as it is.
     progress : bool, optional
         A progress bar on stderr (default: when stderr is a terminal).
     checkpoint_s : float
@@ -321,11 +322,15 @@ def _finished(
         return {}
     old = read_results(path)
     wanted = {t["task_id"]: t["task_hash"] for t in table}
+    foreign = [str(t) for t in old["task_id"] if str(t) not in wanted]
+    if foreign:
+        raise ValueError(
+            f"{path} holds {len(foreign)} task(s) that are not in this sweep (e.g. "
+            f"{foreign[0]!r}); re-running would drop them: write this sweep to another file"
+        )
     keep: dict[str, dict[str, Any]] = {}
     for row in old.to_dict(orient="records"):
         tid = str(row["task_id"])
-        if tid not in wanted:
-            continue
         if row["task_hash"] != wanted[tid]:
             raise ValueError(
                 f"{path} holds task {tid!r} with another definition than this sweep's; "

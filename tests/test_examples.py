@@ -39,3 +39,14 @@ def test_closed_loop_example(tmp_path, monkeypatch, capsys):
     assert (tmp_path / "case2_tracking_error.png").stat().st_size > 10_000
     lines = capsys.readouterr().out.splitlines()
     assert lines[0].startswith("average") and lines[1].startswith("switching")
+
+
+def test_wheel_angle_sweep_example_runs_and_resumes(tmp_path, monkeypatch, capsys):
+    out = tmp_path / "sweep.csv"
+    monkeypatch.setattr(sys, "argv", ["wheel_angle_sweep.py", str(out)])
+    runpy.run_path(str(EXAMPLES / "wheel_angle_sweep.py"), run_name="__main__")
+    first = capsys.readouterr().out
+    assert "120 tasks: 120 ok, 0 failed, 0 reused" in first
+    assert first.count("largest position error median") == 3
+    runpy.run_path(str(EXAMPLES / "wheel_angle_sweep.py"), run_name="__main__")
+    assert "120 reused" in capsys.readouterr().out

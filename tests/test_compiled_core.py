@@ -11,6 +11,8 @@ import math
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from omni_analysis import (
     CircleReference,
@@ -213,3 +215,38 @@ def test_compiled_core_refuses_what_it_cannot_run_and_unknown_cores():
         simulate(P, paper_case(1), 1.0, core="compiled", max_steps=10**9)
     with pytest.raises(ValueError, match="core must be 'auto', 'compiled' or 'python'"):
         simulate(P, paper_case(1), 1.0, core="numba")
+
+
+@settings(max_examples=25, deadline=None, derandomize=True)
+@given(
+    n_wheels=st.integers(3, 5),
+    seed=st.integers(0, 10**6),
+    reset=st.sampled_from(["continuous", "impact"]),
+    sliding=st.sampled_from(["equivalent", "filippov"]),
+    sampled=st.booleans(),
+)
+def test_property_random_robots_and_voltages_give_the_same_run(
+    n_wheels, seed, reset, sliding, sampled
+):
+    rng = np.random.default_rng(seed)
+    params = _random_design(rng, n_wheels)
+    if sampled:  # a random piecewise-linear voltage on a 0.25 s grid
+        grid = np.linspace(0.0, 3.0, 13)
+        volts = rng.uniform(-8.0, 8.0, (n_wheels, grid.size))
+        kw = {"timepts": grid}
+    else:
+        volts, kw = rng.uniform(-8.0, 8.0, n_wheels), {}
+    kw.update(reset=reset, sliding=sliding, wheel_angles=rng.uniform(-2.0, 2.0, n_wheels))
+    try:
+        ref = simulate(params, volts, 3.0, core="python", **kw)
+    except SimulationError as exc:
+        with pytest.raises(type(exc)) as caught:
+            simulate(params, volts, 3.0, core="compiled", **kw)
+        assert str(caught.value) == str(exc)
+        return
+    fast = simulate(params, volts, 3.0, core="compiled", **kw)
+    if "timepts" not in kw:  # compare on a common grid (the steps differ at round-off)
+        grid = np.linspace(0.0, 3.0, 61)
+        ref = simulate(params, volts, 3.0, core="python", timepts=grid, **kw)
+        fast = simulate(params, volts, 3.0, core="compiled", timepts=grid, **kw)
+    _assert_same(ref, fast)

@@ -229,6 +229,14 @@ def _dispatch(args: argparse.Namespace) -> int:
     return run(args, params)
 
 
+def _announce_compilation(say: Callable[[str], None]) -> None:
+    """Tell the user why the first run on a machine waits (numba compiles the core once)."""
+    from .simulation._compiled import is_cached
+
+    if not is_cached():
+        say("compiling the simulator core for this machine (once, about a minute)")
+
+
 def _sweep(args: argparse.Namespace, params: Any) -> int:
     from .sweep import load_study, normalise_tasks, run_sweep
 
@@ -245,6 +253,8 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
     except ValueError as exc:
         _error(str(exc))
         return EXIT_USAGE
+    if not args.quiet:
+        _announce_compilation(lambda msg: print(f"omni-analysis: {msg} ...", file=sys.stderr))
     client = None
     if args.scheduler is not None:
         try:
@@ -299,6 +309,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
         if args.quiet
         else (lambda msg: print(f"omni-analysis: {msg} ...", file=sys.stderr, flush=True))
     )
+    _announce_compilation(say)
     try:
         files = write_reports(
             args.out,

@@ -250,3 +250,17 @@ def test_property_random_robots_and_voltages_give_the_same_run(
         ref = simulate(params, volts, 3.0, core="python", timepts=grid, **kw)
         fast = simulate(params, volts, 3.0, core="compiled", timepts=grid, **kw)
     _assert_same(ref, fast)
+
+
+def test_is_cached_tells_a_cold_cache_from_a_warm_one(tmp_path):
+    import subprocess
+    import sys
+
+    code = "from omni_analysis.simulation._compiled import is_cached; print(is_cached())"
+    env = {**__import__("os").environ, "NUMBA_CACHE_DIR": str(tmp_path)}
+    cold = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert cold.stdout.strip() == "False", cold.stderr
+    from omni_analysis.simulation._compiled import is_cached
+
+    simulate(P, paper_case(1), 0.1)  # this process's cache is warm
+    assert is_cached()

@@ -30,7 +30,7 @@ if TYPE_CHECKING:
     from ..feedback import FeedbackLaw
     from ..inputs import InputSignal
 
-__all__ = ["plan", "simulate_compiled"]
+__all__ = ["is_cached", "plan", "simulate_compiled"]
 
 
 def _numba_missing() -> str | None:
@@ -93,6 +93,28 @@ def plan(
     if not fits(settings, timepts, plant.N):
         return "the budgets max_steps/max_events would need an output buffer above 1 GiB", None
     return None, ctl
+
+
+def is_cached() -> bool:
+    """Whether this machine already holds the compiled core (best effort, from numba's index).
+
+    Returns
+    -------
+    bool
+        False when the first compiled run will compile the core (tens of seconds); True when
+        it is cached, numba is missing, or it cannot be told.
+    """
+    if _numba_missing() is not None:
+        return True
+    try:
+        import os
+
+        from .loop import run
+
+        index = run._cache._cache_file._index_path  # type: ignore[attr-defined]
+        return bool(os.path.exists(index))
+    except Exception:  # numba's internals moved: say nothing rather than something wrong
+        return True
 
 
 def simulate_compiled(*args: Any, **kwargs: Any) -> Any:

@@ -164,8 +164,27 @@ class _Terminated(BaseException):
     """Raised by the SIGTERM handler so that every ``finally`` and ``__exit__`` runs."""
 
 
-def _on_sigterm(signum: int, frame: FrameType | None) -> None:
-    raise _Terminated
+#: Signals received and not yet acted on: a signal that lands while numba compiles or loads
+#: the simulator core interrupts a ctypes callback, which swallows the exception; the next
+#: check (:func:`_check_signals`) raises it again.
+_PENDING: list[int] = []
+
+
+def _raise_for(signum: int) -> None:
+    if signum == signal.SIGTERM:
+        raise _Terminated
+    raise KeyboardInterrupt
+
+
+def _on_signal(signum: int, frame: FrameType | None) -> None:
+    _PENDING.append(signum)
+    _raise_for(signum)
+
+
+def _check_signals() -> None:
+    """Raise for a signal whose first raise was swallowed (see :data:`_PENDING`)."""
+    if _PENDING:
+        _raise_for(_PENDING[0])
 
 
 def _error(message: str) -> None:
@@ -188,9 +207,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     previous: dict[int, Any] = {}
     try:
-        previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, _on_sigterm)
+        _PENDING.clear()
+        previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, _on_signal)
         # a process started in the background inherits SIGINT ignored: Ctrl-C must still clean up
-        previous[signal.SIGINT] = signal.signal(signal.SIGINT, signal.default_int_handler)
+        previous[signal.SIGINT] = signal.signal(signal.SIGINT, _on_signal)
     except ValueError:  # not the main thread: leave signals alone
         pass
     try:
@@ -229,12 +249,30 @@ def _dispatch(args: argparse.Namespace) -> int:
     return run(args, params)
 
 
-def _announce_compilation(say: Callable[[str], None]) -> None:
-    """Tell the user why the first run on a machine waits (numba compiles the core once)."""
+def _progress(quiet: bool) -> Callable[[str], None]:
+    """Progress lines on stderr (none when quiet); each is also a point where a signal that
+    was swallowed takes effect."""
+
+    def say(msg: str) -> None:
+        _check_signals()
+        if not quiet:
+            print(f"omni-analysis: {msg} ...", file=sys.stderr, flush=True)
+
+    return say
+
+
+def _warm_up(params: Any, say: Callable[[str], None]) -> None:
+    """Load the compiled simulator core (compile it, the first time on a machine) before the
+    work starts, so that Ctrl-C during the work interrupts it at once."""
+    import numpy as np
+
+    from .simulation import simulate
     from .simulation._compiled import is_cached
 
     if not is_cached():
         say("compiling the simulator core for this machine (once, about a minute)")
+    simulate(params, np.zeros(params.n_wheels), 1e-3)
+    _check_signals()
 
 
 def _sweep(args: argparse.Namespace, params: Any) -> int:
@@ -253,8 +291,7 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
     except ValueError as exc:
         _error(str(exc))
         return EXIT_USAGE
-    if not args.quiet:
-        _announce_compilation(lambda msg: print(f"omni-analysis: {msg} ...", file=sys.stderr))
+    _warm_up(params, _progress(args.quiet))
     client = None
     if args.scheduler is not None:
         try:
@@ -299,18 +336,17 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:
-    from .reporting import OutputWriteError, UnsafeOutputError, write_reports
+    from .reporting import OutputWriteError, UnsafeOutputError, report_files, write_reports
+    from .reporting.safe_output import ReportFolder
 
     if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
         _error(f"--wheel-angles needs {params.n_wheels} angles; got {len(args.wheel_angles)}")
         return EXIT_USAGE
-    say: Callable[[str], None] = (
-        (lambda msg: None)
-        if args.quiet
-        else (lambda msg: print(f"omni-analysis: {msg} ...", file=sys.stderr, flush=True))
-    )
-    _announce_compilation(say)
+    say = _progress(args.quiet)
     try:
+        # refuse an unsafe output before anything is computed, then load the simulator core
+        ReportFolder(args.out, force=args.force).check(report_files(args.cases))
+        _warm_up(params, say)
         files = write_reports(
             args.out,
             params,

@@ -286,3 +286,21 @@ def test_atomic_files_get_ordinary_permissions(tmp_path):
     target.chmod(0o640)
     write_text_atomic(target, "{}\n")
     assert target.stat().st_mode & 0o777 == 0o640  # a replaced file keeps its mode
+
+
+def test_a_swallowed_signal_takes_effect_at_the_next_progress_line():
+    # a signal landing in a ctypes callback (numba loading its cache) raises there, and the
+    # callback swallows it: the CLI remembers it and raises at the next progress point
+    from omni_analysis import cli
+
+    say = cli._progress(quiet=True)
+    say("nothing pending")
+    cli._PENDING[:] = [signal.SIGINT]
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            say("after the callback")
+        cli._PENDING[:] = [signal.SIGTERM]
+        with pytest.raises(cli._Terminated):
+            say("after the callback")
+    finally:
+        cli._PENDING.clear()

@@ -57,7 +57,7 @@ def main() -> None:
             n_workers=args.workers,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # any free port: never collide with a running Dask
             silence_logs=logging.CRITICAL,
         ) as cluster,
         Client(cluster) as client,

@@ -169,7 +169,7 @@ def test_a_dask_local_cluster_gives_the_serial_rows(serial):
             n_workers=2,
             threads_per_worker=1,
             processes=True,
-            dashboard_address=None,
+            dashboard_address=":0",  # any free port: never collide with a running Dask
             silence_logs=logging.CRITICAL,
         ) as cluster,
         distributed.Client(cluster) as client,

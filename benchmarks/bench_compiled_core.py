@@ -12,8 +12,9 @@ In one run, on one core (pin it with ``taskset -c 0``):
 3. the full ``omni-analysis report`` of this checkout against a checkout of the commit before
    the compiled core (``--baseline``, a git worktree), each in a fresh process.
 
-Usage::
+Usage (the baseline is the last commit before the compiled core, 7eb46f0)::
 
+    git worktree add /tmp/base 7eb46f0
     taskset -c 0 python benchmarks/bench_compiled_core.py [--repeats 7] \\
         [--baseline /tmp/base] [--skip-report]
 """

@@ -164,9 +164,10 @@ class _Terminated(BaseException):
     """Raised by the SIGTERM handler so that every ``finally`` and ``__exit__`` runs."""
 
 
-#: Signals received and not yet acted on: a signal that lands while numba compiles or loads
-#: the simulator core interrupts a ctypes callback, which swallows the exception; the next
-#: check (:func:`_check_signals`) raises it again.
+#: Signals received. One that lands in a finalizer or in a ctypes callback of llvmlite (numba
+#: compiling or loading the simulator core) cannot raise there (the exception would be printed
+#: and ignored): it is delivered again a moment later, and every progress point
+#: (:func:`_check_signals`) raises for it too.
 _PENDING: list[int] = []
 
 
@@ -176,8 +177,29 @@ def _raise_for(signum: int) -> None:
     raise KeyboardInterrupt
 
 
+def _in_unraisable_context(frame: FrameType | None) -> bool:
+    """Whether an exception raised in ``frame`` would be swallowed: a finalizer (``__del__``)
+    or one of llvmlite's ctypes callbacks (numba compiling or loading the core)."""
+    depth = 0
+    while frame is not None and depth < 40:
+        code = frame.f_code
+        if code.co_name == "__del__" or "llvmlite" in code.co_filename:
+            return True
+        frame, depth = frame.f_back, depth + 1
+    return False
+
+
 def _on_signal(signum: int, frame: FrameType | None) -> None:
     _PENDING.append(signum)
+    if _in_unraisable_context(frame):
+        # raising here would be printed and ignored: deliver the signal again in a moment
+        import os
+        import threading
+
+        timer = threading.Timer(0.05, os.kill, (os.getpid(), signum))
+        timer.daemon = True
+        timer.start()
+        return
     _raise_for(signum)
 
 

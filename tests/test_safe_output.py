@@ -304,3 +304,19 @@ def test_a_swallowed_signal_takes_effect_at_the_next_progress_line():
             say("after the callback")
     finally:
         cli._PENDING.clear()
+
+
+def test_a_signal_in_a_finalizer_is_delivered_again_not_raised_there():
+    import sys
+
+    from omni_analysis import cli
+
+    seen = []
+
+    class Finalized:
+        def __del__(self):
+            seen.append(cli._in_unraisable_context(sys._getframe()))
+
+    Finalized()  # collected at once: its __del__ runs here
+    assert seen == [True]
+    assert cli._in_unraisable_context(sys._getframe()) is False

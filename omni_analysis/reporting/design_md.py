@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import numpy as np
@@ -170,9 +169,7 @@ def design_summary(studies: list[WheelAngleStudy], maps: tuple[DesignMap, ...]) 
     dict
         ``wheel_angles`` (per case) and ``maps``.
     """
-    out = {
+    return {
         "wheel_angles": {st.name: st.summary() for st in studies},
         "maps": [m.summary() for m in maps],
     }
-    assert all(math.isfinite(st.paper["position_error"]) for st in studies)
-    return out

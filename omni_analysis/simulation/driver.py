@@ -273,10 +273,10 @@ def simulate(
     bps = _check_breakpoints(breakpoints)
     ctl = _compiled_plan(core, law, signal, settings, tp, plant)
     if ctl is not None:
-        from ._compiled import simulate_compiled
-        from ._compiled.bridge import input_arrays
+        from ._compiled.bridge import input_arrays, simulate_compiled
 
         inp = input_arrays(signal, plant.N)
+        assert inp is not None  # plan() accepted the input: it has a closed form
         return simulate_compiled(plant, spec, signal, inp, x0, settings, tp, bps, law, ctl)
     sim = _Integrator(plant, spec.build(plant), signal, x0, settings, tp, bps, law)
     sim.run()

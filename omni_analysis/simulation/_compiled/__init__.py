@@ -1,10 +1,11 @@
 """The compiled simulator core (numba): the event loop of ``_integrator.py`` in machine code.
 
 What it offers: :func:`plan` (whether a simulation can run here, and why not) and
-:func:`simulate_compiled` (run it and return the same :class:`SimulationResult` as the
-interpreted core). It covers the detailed model (both resets, both sliding models), the average
-model and fixed modes, with the built-in inputs (the inverse dynamics of circle and line
-references, constant and sampled voltages), saturation, and the built-in tracking controllers
+:func:`.bridge.simulate_compiled` (run it and return the same :class:`SimulationResult` as
+the interpreted core; imported on use, as it loads numba). It covers the detailed model (both
+resets, both sliding models), the average model and fixed modes, with the built-in inputs
+(the inverse dynamics of circle and line references, constant and sampled voltages),
+saturation, and the built-in tracking controllers
 (:func:`omni_analysis.tracking.computed_torque`, continuous or sampled). A user's callable
 input or controller, other python-control controllers and encoder quantisation stay in the
 interpreted core, which is also the reference the compiled one is tested against (same events,
@@ -30,7 +31,7 @@ if TYPE_CHECKING:
     from ..feedback import FeedbackLaw
     from ..inputs import InputSignal
 
-__all__ = ["is_cached", "plan", "simulate_compiled"]
+__all__ = ["is_cached", "plan"]
 
 
 def _numba_missing() -> str | None:
@@ -115,21 +116,3 @@ def is_cached() -> bool:
         return bool(os.path.exists(index))
     except Exception:  # numba's internals moved: say nothing rather than something wrong
         return True
-
-
-def simulate_compiled(*args: Any, **kwargs: Any) -> Any:
-    """Run one simulation in the compiled core (see :func:`.bridge.simulate_compiled`).
-
-    Parameters
-    ----------
-    *args, **kwargs
-        As :func:`.bridge.simulate_compiled`.
-
-    Returns
-    -------
-    SimulationResult
-        The result, as the interpreted core's.
-    """
-    from .bridge import simulate_compiled as run
-
-    return run(*args, **kwargs)

@@ -148,7 +148,7 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
                 times[q] = min(t + STAGE_NODES[q] * h_try, cap)
             input_at(inp, times, U)
             if closed:
-                closed_loop_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua, arg)
+                closed_loop_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua, arg, hA)
             else:
                 rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z, arg, hA)
             for j in range(n):

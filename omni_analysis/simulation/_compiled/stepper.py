@@ -39,14 +39,8 @@ def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z, arg, hA):  # type: igno
         W[1, j] = f[j]
     fixed, P = is_fixed(disc), disc[5]
     for s in range(1, N_STAGES + 1):
-        for q in range(s):
-            hA[q] = h * A_AUG[s, q + 1]
         target = arg if s < N_STAGES else y_new
-        for j in range(n):
-            acc = y[j]
-            for q in range(s):
-                acc += hA[q] * W[q + 1, j]
-            target[j] = acc
+        stage_argument(y, W, h, s, target, hA)
         if fixed:
             fixed_rhs(P, target, U, s, W, s + 1, z)
         else:
@@ -54,7 +48,7 @@ def rk_step(prm, dirs, disc, t, y, f, h, U, W, y_new, z, arg, hA):  # type: igno
 
 
 @kernel
-def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg):  # type: ignore[no-untyped-def]
+def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg, hA):  # type: ignore[no-untyped-def]
     """:func:`rk_step` with the loop closed: stage ``s`` gets ``sat(U[s] + law(t_s, y_s))``."""
     n = y.size
     for j in range(n):
@@ -62,19 +56,24 @@ def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg):
         W[1, j] = f[j]
     for s in range(1, N_STAGES + 1):
         target = arg if s < N_STAGES else y_new
-        stage_argument(y, W, h, s, target)
+        stage_argument(y, W, h, s, target, hA)
         t_s = t + C_NODES[s] * h if s < N_STAGES else t + h
         applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
         rhs(prm, dirs, disc, target, Ua, 0, W, s + 1, z)
 
 
 @inline_kernel
-def stage_argument(y, W, h, s, out):  # type: ignore[no-untyped-def]
-    """``out = y + h * sum_q A[s, q] K_q``: stage ``s``'s argument (row 12: the solution)."""
+def stage_argument(y, W, h, s, out, hA):  # type: ignore[no-untyped-def]
+    """``out = y + h * sum_q A[s, q] K_q``: stage ``s``'s argument (row 12: the solution).
+
+    ``hA`` (12) is scratch for the step-scaled coefficients.
+    """
+    for q in range(s):
+        hA[q] = h * A_AUG[s, q + 1]
     for j in range(y.size):
         acc = y[j]
         for q in range(s):
-            acc += (h * A_AUG[s, q + 1]) * W[q + 1, j]
+            acc += hA[q] * W[q + 1, j]
         out[j] = acc
 
 

@@ -25,7 +25,8 @@ from _timing import timed
 
 import omni_analysis as oa
 from omni_analysis.linearization import nonrotating_lti
-from omni_analysis.lmi import _compiled, max_common_decay_rate
+from omni_analysis.lmi import max_common_decay_rate
+from omni_analysis.lmi.common import _compiled
 from omni_analysis.stability import envelope_map
 
 

@@ -19,9 +19,12 @@ import cvxpy as cp
 import numpy as np
 import scipy.linalg
 
-from .lmi import _check_margin, _matrices, _scaling, _solve_ok, _solver, common_lyapunov
+from .lmi import common_lyapunov
+from .lmi.certificate import _check_margin, _matrices, _scaling
+from .lmi.common import _solve_ok, _solver
+from .lmi.conic import Affine, LMIProgram
 
-__all__ = ["DwellTimeResult", "average_dwell_time", "minimum_dwell_time"]
+__all__ = ["RELAXATIONS", "DwellTimeResult", "average_dwell_time", "minimum_dwell_time"]
 
 
 @dataclass(frozen=True)
@@ -57,19 +60,34 @@ class DwellTimeResult:
     n_solves: int
 
 
+RELAXATIONS = ("pairwise", "box")
+
+
 def average_dwell_time(
     A_list: Sequence[np.ndarray] | np.ndarray,
     *,
     lambda0: Sequence[float] | None = None,
+    relaxation: str = "pairwise",
     solver: str = "CLARABEL",
     margin: float = 1e-7,
 ) -> DwellTimeResult:
     """Average-dwell-time bound ``ln(mu)/(2 lambda0)`` from one Lyapunov matrix per mode.
 
-    For each ``lambda0`` on a grid (default: 12 values up to 95 % of the slowest mode's
-    rate), finds ``P_i`` with ``A_i^T P_i + P_i A_i <= -2 lambda0 P_i`` minimising ``mu`` with
-    ``P_i <= mu P_j`` (a generalised-eigenvalue problem, solved as an LMI in ``mu``), and
-    keeps the smallest bound.
+    For a rate ``lambda0`` it finds ``P_i`` with ``A_i^T P_i + P_i A_i <= -2 lambda0 P_i`` and
+    the smallest ``mu`` it can certify:
+
+    - ``relaxation="pairwise"``: ``P_i <= mu P_j`` for every ordered pair (Hespanha–Morse as
+      stated; ``M (M - 1)`` LMIs, bilinear in ``mu``, so ``mu`` is bisected, each bracket
+      starting from the previous rate's ``mu``);
+    - ``relaxation="box"``: ``I <= P_i <= mu I`` (``M`` LMIs, linear in ``mu``: one solve per
+      rate). It implies ``P_i <= mu P_j``, so it is more conservative, and far cheaper for
+      many modes.
+
+    Either way the reported ``mu`` is recomputed from the ``P_i`` found (largest generalised
+    eigenvalue of every pair), never taken from the solver. Without ``lambda0`` the rate is
+    searched: four rates spread up to 95 % of the slowest mode's decay rate, then a
+    golden-section search of ``ln(mu)/(2 lambda0)`` around the best of them (8 more rates).
+    With ``lambda0`` given, each value is tried and the smallest bound kept.
 
     Parameters
     ----------
@@ -77,19 +95,23 @@ def average_dwell_time(
         The subsystem matrices.
     lambda0 : sequence of float, optional
         Candidate decay rates [1/s].
+    relaxation : {"pairwise", "box"}
+        How ``V_p <= mu V_q`` is imposed.
     solver : {"CLARABEL", "SCS"}
-        cvxpy solver.
+        ``"CLARABEL"`` runs the direct Clarabel programs; ``"SCS"`` the same through cvxpy.
     margin : float
         Strictness margin, > 0.
 
     Returns
     -------
     DwellTimeResult
-        The smallest verified bound over the ``lambda0`` grid (``inf``, unverified, if none).
+        The smallest verified bound over the rates tried (``inf``, unverified, if none).
     """
     mats = _matrices(A_list)
     solver = _solver(solver)
     margin = _check_margin(margin)
+    if relaxation not in RELAXATIONS:
+        raise ValueError(f"relaxation must be one of {RELAXATIONS}; got {relaxation!r}")
     rates_given = None if lambda0 is None else np.asarray(lambda0, dtype=float).ravel()
     if rates_given is not None and (
         rates_given.size == 0 or not np.all(np.isfinite(rates_given)) or np.any(rates_given <= 0)
@@ -101,60 +123,146 @@ def average_dwell_time(
     conv = "tau_a > ln(mu) / (2 lambda0) with V_dot <= -2 lambda0 V and V_p <= mu V_q"
     if rate <= 0:
         return DwellTimeResult("average", math.inf, False, (), math.nan, math.nan, conv, 0)
-    grid = np.linspace(0.08, 0.95, 12) * rate if rates_given is None else rates_given
-    D, s = _scaling(mats)
-    Dinv = np.linalg.inv(D)
-    scaled = [Dinv @ A @ D / s for A in mats]
-    n = mats[0].shape[0]
-    eye = np.eye(n)
-    Ps = [cp.Variable((n, n), symmetric=True) for _ in mats]
-    lam = cp.Parameter(nonneg=True)
-    # mu * P_j is bilinear: fix the scale with P_i >= I and bisect on mu (a parameter).
-    mu_par = cp.Parameter(nonneg=True)
-    cons = [P >> eye for P in Ps]
-    cons += [
-        A.T @ P + P @ A + 2 * lam * P << -margin * eye for A, P in zip(scaled, Ps, strict=True)
-    ]
-    cons += [Ps[i] << mu_par * Ps[j] for i in range(len(Ps)) for j in range(len(Ps)) if i != j]
-    prob = cp.Problem(cp.Minimize(0), cons)
-    best: DwellTimeResult | None = None
-    n_solves = 0
-    for l0 in grid:
-        lam.value = float(l0) / s
-        lo, hi = 1.0, 2.0
+    search = _ADTSearch(mats, relaxation, solver, margin)
+    if rates_given is not None:
+        for l0 in rates_given:
+            search.evaluate(float(l0))
+    else:
+        search.golden(rate)
+    best = search.best
+    if best is None:
+        return DwellTimeResult(
+            "average", math.inf, False, (), math.nan, math.nan, conv, search.n_solves
+        )
+    bound, l0, Pu, mu = best
+    return DwellTimeResult("average", bound, True, Pu, mu, l0, conv, search.n_solves)
+
+
+class _ADTSearch:
+    """Rates ``lambda0`` tried so far, the best verified bound, and the solves used."""
+
+    def __init__(self, mats: list[np.ndarray], relaxation: str, solver: str, margin: float):
+        self.mats = mats
+        self.relaxation = relaxation
+        self.solver = solver
+        self.margin = margin
+        D, s = _scaling(mats)
+        self.Dinv = np.linalg.inv(D)
+        self.s = s
+        self.scaled = [self.Dinv @ A @ D / s for A in mats]
+        self.n_solves = 0
+        self.best: tuple[float, float, tuple[np.ndarray, ...], float] | None = None
+        self.mu_hint = 2.0
+        self.tried: dict[float, float] = {}
+
+    def evaluate(self, l0: float) -> float:
+        """The verified bound at rate ``l0`` (``inf`` if none); updates :attr:`best`."""
+        if l0 in self.tried:
+            return self.tried[l0]
+        found = self._box(l0) if self.relaxation == "box" else self._pairwise(l0)
+        bound = math.inf
+        if found is not None:
+            Pu = tuple(self.Dinv.T @ (0.5 * (P + P.T)) @ self.Dinv for P in found)
+            ok, mu_true = _verify_multiple(self.mats, Pu, l0)
+            if ok:
+                bound = math.log(mu_true) / (2.0 * l0) if mu_true > 1 else 0.0
+                if self.best is None or bound < self.best[0]:
+                    self.best = (bound, l0, Pu, mu_true)
+        self.tried[l0] = bound
+        return bound
+
+    def golden(self, rate: float) -> None:
+        """Coarse rates, then a golden-section search around the best of them."""
+        grid = [f * rate for f in (0.1, 0.35, 0.65, 0.95)]
+        bounds = [self.evaluate(g) for g in grid]
+        k = int(np.argmin(bounds))
+        if not math.isfinite(bounds[k]):
+            return
+        a = grid[k - 1] if k > 0 else 0.02 * rate
+        b = grid[k + 1] if k + 1 < len(grid) else 0.98 * rate
+        ratio = (math.sqrt(5.0) - 1.0) / 2.0
+        c, d = b - ratio * (b - a), a + ratio * (b - a)
+        fc, fd = self.evaluate(c), self.evaluate(d)
+        for _ in range(6):
+            if fc <= fd:
+                b, d, fd = d, c, fc
+                c = b - ratio * (b - a)
+                fc = self.evaluate(c)
+            else:
+                a, c, fc = c, d, fd
+                d = a + ratio * (b - a)
+                fd = self.evaluate(d)
+
+    def _program(self, l0: float, mu: float | None) -> tuple[LMIProgram, list[Affine], Affine]:
+        n = self.mats[0].shape[0]
+        eye = np.eye(n)
+        prog = LMIProgram()
+        Ps = [prog.symmetric(n) for _ in self.scaled]
+        mu_var = prog.scalar()
+        lam = l0 / self.s
+        for A, P in zip(self.scaled, Ps, strict=True):
+            prog.psd(P - eye)
+            prog.psd(-(A.T @ P + P @ A + P * (2.0 * lam)) - self.margin * eye)
+        if mu is None:  # box: P_i <= mu I, mu minimised
+            for P in Ps:
+                prog.psd(mu_var.times_identity(n) - P)
+            prog.minimize(mu_var)
+        else:
+            for i, Pi in enumerate(Ps):
+                for j, Pj in enumerate(Ps):
+                    if i != j:
+                        prog.psd(Pj * mu - Pi)
+        return prog, Ps, mu_var
+
+    def _solve(self, l0: float, mu: float | None) -> list[np.ndarray] | None:
+        prog, Ps, _ = self._program(l0, mu)
+        self.n_solves += 1
+        if self.solver == "CLARABEL":
+            sol = prog.solve()
+            if sol.status != "optimal" or sol.x is None:
+                return None
+            return [P.value(sol.x) for P in Ps]
+        return _solve_with_cvxpy(prog, Ps, self.solver)
+
+    def _box(self, l0: float) -> list[np.ndarray] | None:
+        return self._solve(l0, None)
+
+    def _pairwise(self, l0: float) -> list[np.ndarray] | None:
+        """Bisection on ``mu`` (relative 1e-4), the bracket grown from the last ``mu``."""
+        lo, hi = 1.0, max(self.mu_hint, 1.0 + 1e-3)
         found = None
-        # grow hi until feasible (or give up), then bisect on mu
-        for _ in range(40):
-            mu_par.value = hi
-            n_solves += 1
-            if _solve_ok(prob, solver):
-                found = [np.array(P.value) for P in Ps]
+        for _ in range(40):  # grow hi until feasible (or give up)
+            found = self._solve(l0, hi)
+            if found is not None:
                 break
             lo, hi = hi, hi * 2.0
         if found is None:
-            continue
-        for _ in range(30):
-            if hi - lo <= 1e-4 * hi:
-                break
+            return None
+        while hi - lo > 1e-4 * hi:
             mid = 0.5 * (lo + hi)
-            mu_par.value = mid
-            n_solves += 1
-            if _solve_ok(prob, solver):
-                hi, found = mid, [np.array(P.value) for P in Ps]
+            f = self._solve(l0, mid)
+            if f is not None:
+                hi, found = mid, f
             else:
                 lo = mid
-        Pu = tuple(Dinv.T @ (0.5 * (P + P.T)) @ Dinv for P in found)
-        ok, mu_true = _verify_multiple(mats, Pu, float(l0))
-        if not ok:
-            continue
-        bound = math.log(mu_true) / (2.0 * float(l0)) if mu_true > 1 else 0.0
-        if best is None or bound < best.bound:
-            best = DwellTimeResult("average", bound, True, Pu, mu_true, float(l0), conv, 0)
-    if best is None:
-        return DwellTimeResult("average", math.inf, False, (), math.nan, math.nan, conv, n_solves)
-    return DwellTimeResult(
-        best.kind, best.bound, True, best.P, best.mu, best.lambda0, conv, n_solves
-    )
+        self.mu_hint = hi
+        return found
+
+
+def _solve_with_cvxpy(prog: LMIProgram, Ps: list[Affine], solver: str) -> list[np.ndarray] | None:
+    """The same program through cvxpy (for solvers other than Clarabel)."""
+    x = cp.Variable(prog.n_unknowns)
+    cons = []
+    for F in prog.lmis:
+        k = F.coef.shape[0] - 1
+        expr = F.coef[0] + sum(x[i] * F.coef[i + 1] for i in range(k) if np.any(F.coef[i + 1]))
+        cons.append(expr >> 0)
+    for g in prog.inequalities:
+        cons.append(g[0] + sum(x[i] * g[i + 1] for i in range(g.size - 1)) >= 0)
+    problem = cp.Problem(cp.Minimize(prog.objective_vector() @ x), cons)
+    if not _solve_ok(problem, solver) or x.value is None:
+        return None
+    return [P.value(np.asarray(x.value)) for P in Ps]
 
 
 def _verify_multiple(

@@ -202,6 +202,7 @@ def envelope_map(
     modes = contact_modes(params)
     rate = np.full((om.size, sp.size), -np.inf)
     adm = np.zeros((om.size, sp.size), dtype=bool)
+    certs: dict[tuple[int, int], np.ndarray] = {}
     n = 0
     for i, w in enumerate(om):
         for j, v in enumerate(sp):
@@ -211,10 +212,14 @@ def envelope_map(
                 np.abs(trim_input("average", params, V0)).max() <= u_max * (1.0 + 1e-9)
                 for V0 in V0s
             )
-            res = max_common_decay_rate(mats, tol=tol, solver=solver)
+            # the neighbour's certificate (left, else below) starts the search
+            near = certs.get((i, j - 1), certs.get((i - 1, j)))
+            res = max_common_decay_rate(mats, tol=tol, solver=solver, warm_start=near)
             n += res.n_solves
             if res.verified:
                 rate[i, j] = res.decay_rate
+                assert res.certificate is not None and res.certificate.P is not None
+                certs[i, j] = res.certificate.P
     return EnvelopeMap(sp, om, dirs, rate, adm, float(u_max), n)
 
 

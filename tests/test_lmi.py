@@ -34,19 +34,20 @@ def test_commuting_hurwitz_matrices_are_feasible():
     assert np.linalg.eigvalsh(cert.P).min() > 0
 
 
+@pytest.mark.parametrize("backend", ["direct", "cvxpy"])
 @pytest.mark.parametrize("seed", range(4))
-def test_single_matrix_decay_rate_is_its_spectral_abscissa(seed):
+def test_single_matrix_decay_rate_is_its_spectral_abscissa(seed, backend):
     rng = np.random.default_rng(seed)
     A = rng.normal(size=(4, 4))
     A -= (np.linalg.eigvals(A).real.max() + rng.uniform(0.3, 2.0)) * np.eye(4)
-    res = max_common_decay_rate([A], tol=1e-6)
+    res = max_common_decay_rate([A], tol=1e-6, backend=backend)
     abscissa = -np.linalg.eigvals(A).real.max()
     assert res.verified
     # bisection to 1e-6; the explicit margins and the solver's accuracy cost a few 1e-6 more
     np.testing.assert_allclose(res.decay_rate, abscissa, rtol=1e-5)
     assert res.decay_rate <= abscissa
     ok, _, lmis = verify_certificate([A], res.certificate.P, res.decay_rate)
-    assert ok and max(lmis) < 0
+    assert ok and max(lmis) < 0  # in the original coordinates, without the balancing
 
 
 def test_common_decay_rate_is_the_slowest_for_diagonal_modes():
@@ -86,7 +87,7 @@ def test_badly_scaled_modes():
     base = -np.eye(3) + 0.2 * rng.normal(size=(3, 3))
     mats = [S @ (base + 0.05 * rng.normal(size=(3, 3))) @ np.linalg.inv(S) for _ in range(3)]
     unscaled = [np.linalg.inv(S) @ A @ S for A in mats]
-    from omni_analysis.lmi import _scaling
+    from omni_analysis.lmi.certificate import _scaling
 
     d = np.diag(_scaling(mats)[0])
     assert np.all(np.log2(d) == np.round(np.log2(d)))  # powers of two: exact congruence

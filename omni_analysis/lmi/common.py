@@ -1,10 +1,10 @@
-"""Common quadratic Lyapunov functions by LMIs (cvxpy, Clarabel), verified.
+"""Common quadratic Lyapunov functions by LMIs (Clarabel, directly or through cvxpy), verified.
 
 Conventions (docs/model.md §10): a decay rate ``alpha`` means ``A^T P + P A <= -2*alpha*P``, so
 ``||x(t)|| <= k exp(-alpha t) ||x0||``. Dwell-time bounds from one function per mode are in
 :mod:`omni_analysis.dwell`.
 
-cvxpy has no strict LMIs, so every inequality carries an explicit margin. The problem is
+Solvers have no strict LMIs, so every inequality carries an explicit margin. The problem is
 scaled first: a diagonal similarity balances the states (``m/s`` and ``rad/s`` rows of very
 different size) and the matrices are divided by their largest norm, so badly scaled modes do
 not fool the solver. A certificate is ``verified`` only when :func:`verify_certificate`
@@ -25,51 +25,29 @@ from dataclasses import dataclass
 
 import cvxpy as cp
 import numpy as np
-import scipy.linalg
 
-__all__ = [
-    "DecayRateResult",
-    "LyapunovCertificate",
-    "common_lyapunov",
-    "max_common_decay_rate",
-    "verify_certificate",
-]
+from .certificate import (
+    VERIFY_TOL,
+    LyapunovCertificate,
+    _check_margin,
+    _matrices,
+    _scaling,
+    verify_certificate,
+)
+from .conic import Affine, LMIProgram
+
+__all__ = ["BACKENDS", "SOLVERS", "DecayRateResult", "common_lyapunov", "max_common_decay_rate"]
 
 SOLVERS = ("CLARABEL", "SCS")
+BACKENDS = ("direct", "cvxpy")
 # SCS is a first-order method: ask for tight tolerances so that it can certify margins.
 _SOLVER_OPTIONS: dict[str, dict[str, float]] = {
     "SCS": {"eps_abs": 1e-9, "eps_rel": 1e-9, "max_iters": 200_000},
 }
-# Relative margin of the independent eigenvalue check (``verify_certificate``): about 4500 eps,
-# far above the round-off of forming and diagonalising an LMI of the sizes used here.
-VERIFY_TOL = 1e-12
 
 
-def _check_margin(margin: float) -> float:
-    """The solver's strictness margin: finite and positive (a margin <= 0 proves nothing)."""
-    if isinstance(margin, bool) or not isinstance(margin, (int, float, np.integer, np.floating)):
-        raise ValueError(f"margin must be a positive number; got {margin!r}")
-    if not (math.isfinite(margin) and margin > 0):
-        raise ValueError(f"margin must be finite and positive; got {margin!r}")
-    return float(margin)
-
-
-def _matrices(A_list: Sequence[np.ndarray] | np.ndarray) -> list[np.ndarray]:
-    try:
-        mats = [np.asarray(A, dtype=float) for A in A_list]
-    except (TypeError, ValueError) as exc:
-        raise ValueError("A_list must be a sequence of square matrices") from exc
-    if not mats:
-        raise ValueError("A_list must hold at least one matrix")
-    n = mats[0].shape[0] if mats[0].ndim == 2 else -1
-    for k, A in enumerate(mats):
-        if A.ndim != 2 or A.shape != (n, n):
-            raise ValueError(
-                f"A_list[{k}] has the wrong shape; expected ({n}, {n}) instead of {A.shape}"
-            )
-        if not np.all(np.isfinite(A)):
-            raise ValueError(f"A_list[{k}] must be finite")
-    return mats
+# cond(P) cap of the bisection's feasibility problems (scaled coordinates, P >= I)
+CENTRAL_COND_CAP = 1e6
 
 
 def _solver(name: str) -> str:
@@ -78,167 +56,23 @@ def _solver(name: str) -> str:
     return name.upper()
 
 
-def _scaling(mats: list[np.ndarray]) -> tuple[np.ndarray, float]:
-    """Diagonal similarity ``D`` balancing the matrices, and the norm scale ``s``."""
-    n = mats[0].shape[0]
-    total = sum(np.abs(A) for A in mats) + 1e-300 * np.eye(n)
-    _, (scale_vec, _) = scipy.linalg.matrix_balance(total, permute=False, separate=True)
-    D = np.diag(scale_vec)
-    Dinv = np.diag(1.0 / scale_vec)
-    s = max(np.linalg.norm(Dinv @ A @ D, 2) for A in mats)
-    return D, float(s) if s > 0 else 1.0
-
-
-@dataclass(frozen=True)
-class LyapunovCertificate:
-    """The outcome of a common-quadratic-Lyapunov LMI, checked independently.
-
-    Attributes
-    ----------
-    feasible : bool
-        The solver reported an optimal (not inaccurate) solution.
-    verified : bool
-        The solver reported ``"optimal"`` and
-        ``verify_certificate(A_list, P, decay_rate, balancing=balancing)`` (``eigvalsh``,
-        relative margin ``VERIFY_TOL``) confirms ``P > 0`` and every
-        ``A_i^T P + P A_i + 2*alpha*P < 0`` for the returned ``P``. Only a verified
-        certificate proves anything, and only of the matrices given.
-    status : str
-        cvxpy's status (``"optimal"``, ``"infeasible"``, ``"optimal_inaccurate"``, ...) or
-        ``"solver_error: ..."``.
-    P : ndarray or None
-        The Lyapunov matrix (unscaled), or None without a solution.
-    decay_rate : float
-        The ``alpha`` asked for [1/s], >= 0.
-    min_eig_P : float
-        Smallest eigenvalue of ``P`` (``nan`` without a solution), in the coordinates of
-        ``balancing`` (the original ones where it is all ones).
-    max_eig_lmi : tuple of float
-        Largest eigenvalue of each ``A_i^T P + P A_i + 2*alpha*P`` (must be < 0), likewise.
-    condition_number : float
-        ``cond(P)``, likewise.
-    solver : str
-        Solver used.
-    solve_time : float
-        Wall time of the solve [s].
-    balancing : ndarray
-        The diagonal ``d`` (powers of two) of the similarity the solver worked in:
-        ``D^-1 A_i D`` and ``D P D`` with ``D = diag(d)``, an exact congruence.
-    """
-
-    feasible: bool
-    verified: bool
-    status: str
-    P: np.ndarray | None
-    decay_rate: float
-    min_eig_P: float
-    max_eig_lmi: tuple[float, ...]
-    condition_number: float
-    solver: str
-    solve_time: float
-    balancing: np.ndarray
-
-    @property
-    def stable(self) -> bool:
-        """Verified with ``decay_rate >= 0`` (at rate 0 every LMI is strictly negative).
-
-        It proves exponential stability of every ``x' = A_i x`` and of arbitrary switching
-        among them, for the matrices given (for linearisations: of those linear models).
-        """
-        return self.verified and self.decay_rate >= 0.0
-
-    def summary(self) -> dict[str, object]:
-        """JSON-ready fields (without ``P``)."""
-        return {
-            "feasible": self.feasible,
-            "verified": self.verified,
-            "status": self.status,
-            "decay_rate": self.decay_rate,
-            "min_eig_P": self.min_eig_P,
-            "max_eig_lmi": list(self.max_eig_lmi),
-            "condition_number": self.condition_number,
-            "solver": self.solver,
-            "solve_time": self.solve_time,
-            "balancing": self.balancing.tolist(),
-        }
-
-
-def verify_certificate(
-    A_list: Sequence[np.ndarray],
-    P: np.ndarray,
-    decay_rate: float,
-    tol: float = VERIFY_TOL,
-    *,
-    balancing: Sequence[float] | np.ndarray | None = None,
-) -> tuple[bool, float, tuple[float, ...]]:
-    """Independent check with ``eigvalsh``: ``P > 0`` and every ``A_i^T P + P A_i + 2 alpha P < 0``.
-
-    Eigenvalues must clear zero by ``tol`` relative to ``||P||`` (and ``||P|| (||A|| + |alpha|)``
-    for the LMIs): well above the round-off of forming and diagonalising the matrices (a few
-    ``n * eps`` of those norms), so that round-off cannot pass a marginal certificate. This is
-    the definition of ``verified`` in :class:`LyapunovCertificate`.
-
-    Without ``balancing`` the check runs in the coordinates of ``A_list``. With it (a diagonal
-    ``d`` of powers of two, as returned in ``LyapunovCertificate.balancing``) it checks
-    ``D^-1 A_i D`` and ``D P D``, ``D = diag(d)``: those products are exact in floating point,
-    so this is the same inequality, congruent bit for bit, only better conditioned when the
-    states have very different units. For well-scaled problems (the robot's) ``d`` is all ones.
-
-    Parameters
-    ----------
-    A_list : sequence of ndarray
-        The matrices.
-    P : ndarray
-        Candidate Lyapunov matrix, in the coordinates of ``A_list``.
-    decay_rate : float
-        ``alpha`` [1/s].
-    tol : float
-        Relative margin, > 0.
-    balancing : array_like of powers of two, optional
-        Exact diagonal congruence to check in.
-
-    Returns
-    -------
-    ok : bool
-        Every inequality holds by the margin.
-    min_eig_P : float
-        Smallest eigenvalue of ``(P + P^T)/2`` (of ``D P D`` with a balancing).
-    max_eig_lmi : tuple of float
-        Largest eigenvalue of each ``A_i^T P + P A_i + 2 alpha P`` (balanced likewise).
-    """
-    if not (math.isfinite(tol) and tol > 0):
-        raise ValueError(f"tol must be finite and positive; got {tol!r}")
-    mats = _matrices(A_list)
-    n = mats[0].shape[0]
-    Ps = np.asarray(P, dtype=float)
-    if Ps.shape != (n, n) or not np.all(np.isfinite(Ps)):
-        raise ValueError(f"P must be a finite ({n}, {n}) matrix; got shape {Ps.shape}")
-    Ps = 0.5 * (Ps + Ps.T)
-    if balancing is not None:
-        d = np.asarray(balancing, dtype=float)
-        exponents = np.log2(d) if d.shape == (n,) and np.all(d > 0) else None
-        if exponents is None or not np.all(exponents == np.round(exponents)):
-            raise ValueError(
-                f"balancing must be ({n},) positive powers of two (an exact congruence); got {d!r}"
-            )
-        mats = [A * (d[None, :] / d[:, None]) for A in mats]
-        Ps = Ps * np.outer(d, d)
-    eP = np.linalg.eigvalsh(Ps)
-    normP = max(float(np.max(np.abs(eP))), 1e-300)
-    lmis = tuple(
-        float(np.linalg.eigvalsh(A.T @ Ps + Ps @ A + 2.0 * decay_rate * Ps).max()) for A in mats
-    )
-    normA = max(np.linalg.norm(A, 2) for A in mats) + abs(decay_rate)
-    ok = bool(eP.min() > tol * normP and all(v < -tol * normP * normA for v in lmis))
-    return ok, float(eP.min()), lmis
+def _backend(backend: str | None, solver: str) -> str:
+    """``direct`` (Clarabel without a modelling layer) or ``cvxpy``; the default by solver."""
+    if backend is None:
+        return "direct" if solver == "CLARABEL" else "cvxpy"
+    if backend not in BACKENDS:
+        raise ValueError(f"backend must be one of {BACKENDS} or None; got {backend!r}")
+    if backend == "direct" and solver != "CLARABEL":
+        raise ValueError(f"backend 'direct' runs Clarabel only; use backend='cvxpy' for {solver}")
+    return backend
 
 
 @dataclass
 class _CompiledLMI:
     """``P >= I``, ``P <= t I``, ``A_i^T P + P A_i + 2 alpha P <= -margin I``, min ``t``.
 
-    The matrices ``A_i`` and ``alpha`` are DPP parameters, so one compiled problem serves
-    every set of ``k`` matrices of size ``n`` (an envelope map re-solves it at each point).
+    The matrices ``A_i`` and ``alpha`` are DPP parameters, so one compiled cvxpy problem
+    serves every set of ``k`` matrices of size ``n``.
     """
 
     problem: cp.Problem
@@ -266,15 +100,36 @@ class _CommonLMI:
     ``D`` (powers of two, from LAPACK's balancing) makes ``D^-1 A D`` and ``D^T P D`` exact
     in floating point, so checking the inequalities in these balanced coordinates is an exact
     congruence of checking them for the original matrices — and far better conditioned.
+
+    ``central=True`` (the bisection's form, direct backend) drops the objective and only caps
+    ``cond(P)``: the interior-point method then ends near the centre of the feasible set, so
+    the ``P`` found at a rate usually proves a clearly larger one (:meth:`jump`), while the
+    ``P`` of least condition number sits on the boundary and proves no more than asked.
+
+    The same problem is stated twice: for Clarabel directly (:mod:`.conic`; the Lyapunov
+    operator of each matrix is formed once, and only ``2 alpha P`` changes between solves)
+    and as one compiled cvxpy problem (any cvxpy solver; the reference path).
     """
 
-    def __init__(self, mats: list[np.ndarray], margin: float) -> None:
+    def __init__(
+        self, mats: list[np.ndarray], margin: float, backend: str, *, central: bool = False
+    ) -> None:
+        self.central = central
         self.mats = mats
         self.D, self.s = _scaling(mats)
         self.Dinv = np.diag(1.0 / np.diag(self.D))
         self.balanced = [self.Dinv @ A @ self.D for A in mats]
-        self.lmi = _compiled(mats[0].shape[0], len(mats), margin)
+        self.norm = float(np.linalg.norm(np.stack(mats + self.balanced), 2, axis=(1, 2)).max())
         self.margin = margin
+        self.backend = backend
+        n = mats[0].shape[0]
+        if backend == "cvxpy":
+            self.lmi = _compiled(n, len(mats), margin)
+        else:
+            # Lyapunov operators A^T X + X A of the scaled matrices, on the packed basis of P
+            P = LMIProgram().symmetric(n)
+            self._lyapunov = [(A.T / self.s) @ P + P @ (A / self.s) for A in self.balanced]
+            self._P = P
 
     def _load(self) -> None:
         """Put this set's scaled matrices into the shared compiled problem (once)."""
@@ -307,17 +162,41 @@ class _CommonLMI:
             balancing,
         )
 
-    def solve(self, alpha: float, solver: str) -> LyapunovCertificate:
+    def _solve_direct(self, alpha_scaled: float) -> tuple[str, np.ndarray | None]:
+        n = self.mats[0].shape[0]
+        prog = LMIProgram()
+        P = prog.symmetric(n)
+        t = prog.scalar()
+        eye = np.eye(n)
+        prog.psd(P - eye)
+        prog.psd(t.times_identity(n) - P)
+        for lyap in self._lyapunov:
+            prog.psd(-(lyap + P * (2.0 * alpha_scaled)) - self.margin * eye)
+        if self.central:
+            prog.nonneg(Affine.constant(CENTRAL_COND_CAP, (1, 1)) - t)
+        else:
+            prog.minimize(t)
+        sol = prog.solve()
+        return sol.status, None if sol.x is None else P.value(sol.x)
+
+    def _solve_cvxpy(self, alpha_scaled: float, solver: str) -> tuple[str, np.ndarray | None]:
         self._load()
-        self.lmi.alpha.value = alpha / self.s
-        t0 = time.perf_counter()
+        self.lmi.alpha.value = alpha_scaled
         try:
             _solve(self.lmi.problem, solver)
             status = str(self.lmi.problem.status)
         except cp.error.SolverError as exc:
-            status = f"solver_error: {exc}"
+            return f"solver_error: {exc}", None
+        value = self.lmi.P.value
+        return status, None if value is None else np.array(value)
+
+    def solve(self, alpha: float, solver: str) -> LyapunovCertificate:
+        t0 = time.perf_counter()
+        if self.backend == "direct":
+            status, P_scaled = self._solve_direct(alpha / self.s)
+        else:
+            status, P_scaled = self._solve_cvxpy(alpha / self.s, solver)
         elapsed = time.perf_counter() - t0
-        P_scaled = self.lmi.P.value
         if P_scaled is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
             return LyapunovCertificate(
                 False,
@@ -334,6 +213,13 @@ class _CommonLMI:
             )
         return self.certificate(0.5 * (P_scaled + P_scaled.T), alpha, status, solver, elapsed)
 
+    def rate_of(self, P: np.ndarray, solver: str) -> tuple[float, LyapunovCertificate | None]:
+        """The largest rate a given ``P`` (original coordinates) proves, verified, if any."""
+        start = self.certificate(self.D @ P @ self.D, 0.0, cp.OPTIMAL, solver, 0.0)
+        if not start.verified:
+            return 0.0, None
+        return self.jump(start)
+
     def jump(self, cert: LyapunovCertificate) -> tuple[float, LyapunovCertificate]:
         """The largest rate the certificate's ``P`` proves, backed off to a verified margin.
 
@@ -343,12 +229,19 @@ class _CommonLMI:
         """
         assert cert.P is not None
         Pb = self.D @ cert.P @ self.D
-        rates = [
-            float(scipy.linalg.eigh(-(A.T @ Pb + Pb @ A), 2.0 * Pb, eigvals_only=True).min())
-            for A in self.balanced
-        ]
-        back_off = self.margin * self.s / np.linalg.eigvalsh(Pb).min()
-        alpha = min(rates) - back_off
+        # pencil (-(A^T P + P A), 2 P) through P = L L^T: eigenvalues of -L^-1 (.) L^-T / 2
+        Linv = np.linalg.inv(np.linalg.cholesky(Pb))
+        PA = Pb @ np.stack(self.balanced)
+        lyap = PA.transpose(0, 2, 1) + PA
+        rates = np.linalg.eigvalsh(-0.5 * (Linv @ lyap @ Linv.T)).min(axis=1)
+        # Back off by the solver's margin, and by enough for the eigenvalue check to clear its
+        # relative margin in both the balanced and the original coordinates.
+        eb, eo = np.linalg.eigvalsh(Pb), np.linalg.eigvalsh(cert.P)
+        cond = max(eb[-1] / eb[0], eo[-1] / max(eo[0], 1e-300))
+        best = float(rates.min())
+        size = self.norm + abs(best)
+        back_off = max(self.margin * self.s / eb[0], 4.0 * VERIFY_TOL * cond * size)
+        alpha = best - back_off
         if alpha <= cert.decay_rate:
             return cert.decay_rate, cert
         jumped = self.certificate(Pb, alpha, cert.status, cert.solver, cert.solve_time)
@@ -363,6 +256,7 @@ def common_lyapunov(
     decay_rate: float = 0.0,
     margin: float = 1e-6,
     solver: str = "CLARABEL",
+    backend: str | None = None,
 ) -> LyapunovCertificate:
     """Find ``P > 0`` with ``A_i^T P + P A_i + 2*alpha*P < 0`` for every ``A_i``.
 
@@ -375,7 +269,11 @@ def common_lyapunov(
     margin : float
         Strictness margin in the scaled problem (``P >= I``, LMIs ``<= -margin*I``), > 0.
     solver : {"CLARABEL", "SCS"}
-        cvxpy solver.
+        The solver.
+    backend : {"direct", "cvxpy"}, optional
+        ``"direct"`` hands the program to Clarabel without a modelling layer (the default
+        for Clarabel; 2-3x faster per solve); ``"cvxpy"`` states it in cvxpy (the default
+        for SCS, and the reference path).
 
     Returns
     -------
@@ -397,7 +295,9 @@ def common_lyapunov(
             "growth, not prove stability)"
         )
     margin = _check_margin(margin)
-    return _CommonLMI(mats, margin).solve(float(decay_rate), _solver(solver))
+    solver = _solver(solver)
+    lmi = _CommonLMI(mats, margin, _backend(backend, solver))
+    return lmi.solve(float(decay_rate), solver)
 
 
 @dataclass(frozen=True)
@@ -437,12 +337,20 @@ def max_common_decay_rate(
     margin: float = 1e-7,
     solver: str = "CLARABEL",
     max_iter: int = 100,
+    warm_start: np.ndarray | None = None,
+    backend: str | None = None,
 ) -> DecayRateResult:
-    """Largest common decay rate, by bisection on one compiled problem (DPP parameter).
+    """Largest common decay rate, by bisection on ``alpha`` with certified jumps.
 
     The upper end starts at ``min_i (-max Re eig A_i)``, which no common function can beat;
-    the lower end at 0 (a common Lyapunov function at all). Each step re-solves the compiled
-    problem with a new ``alpha``; only verified certificates move the lower end.
+    the lower end at 0 (a common Lyapunov function at all). Each step solves the problem at a
+    new ``alpha``; only verified certificates move the lower end, and a verified ``P`` moves
+    it at once to the largest rate that ``P`` itself proves (checked again).
+
+    ``warm_start`` (e.g. the certificate ``P`` of a neighbouring point of a map) is checked
+    first: the largest rate it proves for these matrices, if any, is the first lower end, and
+    the search then steps up from it by ``tol`` (doubling, never past the middle of the
+    bracket). It changes where the search looks, never what counts as certified.
 
     Parameters
     ----------
@@ -453,9 +361,13 @@ def max_common_decay_rate(
     margin : float
         Strictness margin in the scaled problem.
     solver : {"CLARABEL", "SCS"}
-        cvxpy solver.
+        The solver.
     max_iter : int
-        Bisection steps at most.
+        Solves at most.
+    warm_start : (n, n) array, optional
+        A candidate Lyapunov matrix in the coordinates of ``A_list``.
+    backend : {"direct", "cvxpy"}, optional
+        As in :func:`common_lyapunov`.
 
     Returns
     -------
@@ -471,32 +383,63 @@ def max_common_decay_rate(
     """
     mats = _matrices(A_list)
     solver = _solver(solver)
+    backend = _backend(backend, solver)
     margin = _check_margin(margin)
     if not (np.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be finite and positive; got {tol!r}")
     if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) or max_iter < 1:
         raise ValueError(f"max_iter must be a positive integer; got {max_iter!r}")
+    n_states = mats[0].shape[0]
+    if warm_start is not None:
+        warm_start = np.asarray(warm_start, dtype=float)
+        if warm_start.shape != (n_states, n_states) or not np.all(np.isfinite(warm_start)):
+            raise ValueError(
+                f"warm_start must be a finite ({n_states}, {n_states}) matrix or None; "
+                f"got shape {warm_start.shape}"
+            )
     t0 = time.perf_counter()
     hi = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
-    lmi = _CommonLMI(mats, margin)
-    n = 0
     if hi <= 0:  # some mode is not Hurwitz: no decay rate, not even 0
         return DecayRateResult(-math.inf, hi, None, 0, time.perf_counter() - t0)
-    cert = lmi.solve(0.0, solver)
-    n += 1
-    if not cert.verified:
+    lmi = _CommonLMI(mats, margin, backend, central=True)
+    lo, best, n = _bracket(lmi, solver, hi, tol, max_iter, warm_start)
+    if best is None:
         return DecayRateResult(-math.inf, 0.0, None, n, time.perf_counter() - t0)
-    lo, best = lmi.jump(cert)
-    while hi - lo > tol * hi and n < max_iter:
-        mid = 0.5 * (lo + hi)
-        cert = lmi.solve(mid, solver)
+    return DecayRateResult(lo, max(hi, lo), best, n, time.perf_counter() - t0)
+
+
+def _bracket(
+    lmi: _CommonLMI,
+    solver: str,
+    hi: float,
+    tol: float,
+    max_iter: int,
+    warm_start: np.ndarray | None,
+) -> tuple[float, LyapunovCertificate | None, int]:
+    """The search of :func:`max_common_decay_rate`: ``(rate, certificate, solves)``."""
+    lo, best, n = 0.0, None, 0
+    if warm_start is not None:
+        lo, best = lmi.rate_of(0.5 * (warm_start + warm_start.T), solver)
+    guided = best is not None
+    probe = min(lo * (1.0 + tol), 0.5 * (lo + hi)) if guided else 0.0
+    step = tol * lo
+    while n < max_iter and not (best is not None and hi - lo <= tol * hi):
+        cert = lmi.solve(probe, solver)
         n += 1
         if cert.verified:
-            # the P found at ``mid`` usually certifies a larger rate: jump to it (checked)
+            # the P found at ``probe`` usually certifies a larger rate: jump to it (checked)
             lo, best = lmi.jump(cert)
+        elif probe <= 0.0:
+            return -math.inf, None, n  # not even a common Lyapunov function
         else:
-            hi = mid
-    return DecayRateResult(lo, max(hi, lo), best, n, time.perf_counter() - t0)
+            hi = probe
+        mid = 0.5 * (lo + hi)
+        if guided:
+            step *= 2.0
+            probe = min(lo + step, mid) if cert.verified else max(hi - step, mid)
+        else:
+            probe = mid
+    return lo, best, n
 
 
 def _solve(prob: cp.Problem, solver: str) -> None:

@@ -1,0 +1,37 @@
+"""LMI certificates, solved with Clarabel and verified independently.
+
+What it offers:
+
+- :func:`common_lyapunov`, :func:`max_common_decay_rate`: a common quadratic Lyapunov
+  function of a set of matrices, and the largest common decay rate (bisection with certified
+  jumps, optionally started from a neighbouring point's rate);
+- :func:`verify_certificate`, :class:`LyapunovCertificate`: the independent check
+  (``eigvalsh`` in the original coordinates, relative margin) that alone makes a certificate
+  ``verified``;
+- :mod:`.conic`: small LMI programs (symmetric, general and scalar unknowns, LMIs, a linear
+  objective) handed to Clarabel without a modelling layer — the fast path of re-solves. The
+  same problems can be stated in cvxpy (``backend="cvxpy"``), the reference path.
+
+Conventions are those of docs/model.md §10. Dwell-time bounds live in
+:mod:`omni_analysis.dwell`.
+"""
+
+from .certificate import VERIFY_TOL, LyapunovCertificate, verify_certificate
+from .common import (
+    BACKENDS,
+    SOLVERS,
+    DecayRateResult,
+    common_lyapunov,
+    max_common_decay_rate,
+)
+
+__all__ = [
+    "BACKENDS",
+    "SOLVERS",
+    "VERIFY_TOL",
+    "DecayRateResult",
+    "LyapunovCertificate",
+    "common_lyapunov",
+    "max_common_decay_rate",
+    "verify_certificate",
+]

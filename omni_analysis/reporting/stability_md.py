@@ -25,7 +25,7 @@ def stability_report(res: dict[str, Any]) -> str:
     lines = [
         "# Stability certificates of linear models (LMIs)",
         "",
-        "Common quadratic Lyapunov functions found with cvxpy and Clarabel and checked "
+        "Common quadratic Lyapunov functions found with Clarabel and checked "
         "independently with `numpy.linalg.eigvalsh`. Convention: " + res["convention"] + ".",
         "",
         "**Scope.** Every certificate below is a certificate of *linear models* of the robot "

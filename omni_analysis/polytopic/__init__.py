@@ -1,0 +1,49 @@
+"""Certificates of the nonlinear velocity dynamics on a velocity box (LMIs at its vertices).
+
+In every contact mode the velocity dynamics ``M2(L) V' = B2(L) u - C2(L, omega) V`` have a
+Jacobian in ``V`` that is *affine* in ``V = (vx, vy, omega)`` and does not depend on ``u``,
+so an LMI that holds at the eight vertices of a box holds on the whole box
+(docs/model.md §12). What it offers:
+
+- :class:`VelocityBox`, :func:`default_box`: ``|vx|, |vy| <= v_bar``, ``|omega| <= w_bar``
+  and the input bound ``|u_i| <= u_max``;
+- :func:`contraction_certificate`: one ``P`` and rate ``lambda`` with
+  ``J_i(v)^T P + P J_i(v) <= -2 lambda P`` at every vertex ``v`` and every mode ``i`` (or for
+  the average model alone), verified with ``eigvalsh`` at every vertex;
+  :func:`largest_certified_box` and :func:`contraction_map` (the rate against
+  ``v_bar, w_bar``);
+- :func:`box_perturbation_bound`: a proven bound of ``||g||`` (detailed minus average velocity
+  rate) over the box, the inputs and the radii, and :func:`error_bound`: the certified bound
+  of the velocity error between the detailed and the average model that follows from the
+  average model's contraction, with the pose-error bound it implies;
+  :func:`check_error_bound`: that bound on a box fitted around two runs, next to the error
+  they actually show.
+"""
+
+from .bound import BoxPerturbationBound, ErrorBound, box_perturbation_bound, error_bound
+from .box import VelocityBox, default_box, vertex_jacobians
+from .compare import BoundCheck, check_error_bound
+from .contraction import (
+    ContractionCertificate,
+    ContractionMap,
+    contraction_certificate,
+    contraction_map,
+    largest_certified_box,
+)
+
+__all__ = [
+    "BoundCheck",
+    "BoxPerturbationBound",
+    "ContractionCertificate",
+    "ContractionMap",
+    "ErrorBound",
+    "VelocityBox",
+    "box_perturbation_bound",
+    "check_error_bound",
+    "contraction_certificate",
+    "contraction_map",
+    "default_box",
+    "error_bound",
+    "largest_certified_box",
+    "vertex_jacobians",
+]

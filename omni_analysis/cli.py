@@ -138,7 +138,8 @@ def _parser() -> argparse.ArgumentParser:
     lmi = sub.add_parser(
         "lmi",
         parents=[common],
-        help="LMI certificates of linear models; exit 0 only when every check passes",
+        help="LMI certificates (linear models, and contraction of every mode on a velocity "
+        "box); exit 0 only when every check passes",
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
@@ -397,6 +398,7 @@ _CHECK_LABELS = {
     "nonrotating_velocity_modes": "non-rotating LTI velocity modes",
     "lqr_heading0_linearisation": "LQR x modes, linearised at heading 0",
     "rotating_linearisation_grid": "rotating linearisations, grid points",
+    "velocity_box_contraction": "velocity box, every mode (nonlinear)",
 }
 
 
@@ -460,8 +462,8 @@ def _lmi(args: argparse.Namespace, params: Any) -> int:
     if res["all_passed"]:
         if not args.quiet:
             print(
-                "all certificates verified (eigvalsh): they hold for the linear models named, "
-                "not for the nonlinear switched robot"
+                "all certificates verified (eigvalsh): they hold for the linear models and the "
+                "velocity box named, not for the robot's state-dependent switching"
             )
         return EXIT_OK
     print("omni-analysis: FAILED: " + "; ".join(failures), file=sys.stderr)
@@ -471,10 +473,7 @@ def _lmi(args: argparse.Namespace, params: Any) -> int:
 def _print_checks(res: dict[str, Any], required: float, quiet: bool) -> list[str]:
     """Print the table (unless quiet); return one line per failed check."""
     if not quiet:
-        print(
-            f"{'check (certificates of linear models)':<40} {'verified':>8} "
-            f"{'rate [1/s]':>11}  requirement"
-        )
+        print(f"{'check':<40} {'verified':>8} {'rate [1/s]':>11}  requirement")
     failures = []
     for key, label in _CHECK_LABELS.items():
         r = res[key]

@@ -22,7 +22,7 @@ from .dynamics import moving_frame_matrices, rotation
 from .parameters import RobotParameters
 from .systems import input_names
 
-__all__ = ["linearize_mode", "mode_radii", "nonrotating_lti", "trim_input"]
+__all__ = ["default_envelope", "linearize_mode", "mode_radii", "nonrotating_lti", "trim_input"]
 
 _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 VELOCITY_STATES = ["vx", "vy", "omega"]
@@ -208,3 +208,28 @@ def nonrotating_lti(
         outputs=states,
         name=name + "_full",
     )
+
+
+def default_envelope(params: RobotParameters, u_max: float) -> tuple[float, float]:
+    """Largest speed [m/s] and rotation rate [rad/s] the average model holds with ``|u| <= u_max``.
+
+    Speed: the worst direction of pure translation; rotation rate: pure rotation.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    u_max : float
+        Motor voltage limit [V].
+
+    Returns
+    -------
+    tuple of float
+        ``(speed [m/s], rotation rate [rad/s])``.
+    """
+    dirs = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
+    per_speed = max(
+        np.abs(trim_input("average", params, (np.cos(d), np.sin(d), 0.0))).max() for d in dirs
+    )
+    per_rate = np.abs(trim_input("average", params, (0.0, 0.0, 1.0))).max()
+    return u_max / per_speed, u_max / per_rate

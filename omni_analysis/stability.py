@@ -26,9 +26,10 @@ import control
 import numpy as np
 
 from .contact import contact_modes
-from .linearization import linearize_mode, nonrotating_lti, trim_input
+from .linearization import default_envelope, linearize_mode, nonrotating_lti, trim_input
 from .lmi import DecayRateResult, LyapunovCertificate, common_lyapunov, max_common_decay_rate
 from .parameters import RobotParameters
+from .polytopic import contraction_certificate, default_box
 
 __all__ = [
     "CHECKS",
@@ -68,31 +69,6 @@ def nonrotating_check(
     """
     mats = [nonrotating_lti(m, params).A for m in contact_modes(params)]
     return max_common_decay_rate(mats, tol=tol, solver=solver)
-
-
-def default_envelope(params: RobotParameters, u_max: float) -> tuple[float, float]:
-    """Largest speed [m/s] and rotation rate [rad/s] the average model holds with ``|u| <= u_max``.
-
-    Speed: the worst direction of pure translation; rotation rate: pure rotation.
-
-    Parameters
-    ----------
-    params : RobotParameters
-        The robot.
-    u_max : float
-        Motor voltage limit [V].
-
-    Returns
-    -------
-    tuple of float
-        ``(speed [m/s], rotation rate [rad/s])``.
-    """
-    dirs = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
-    per_speed = max(
-        np.abs(trim_input("average", params, (np.cos(d), np.sin(d), 0.0))).max() for d in dirs
-    )
-    per_rate = np.abs(trim_input("average", params, (0.0, 0.0, 1.0))).max()
-    return u_max / per_speed, u_max / per_rate
 
 
 @dataclass(frozen=True)
@@ -324,6 +300,14 @@ SCOPES = {
         "for sliding wheels. The decay rate is the minimum over the admissible points."
     ),
 }
+SCOPES["velocity_box_contraction"] = (
+    "One metric P in which the nonlinear velocity dynamics of every contact mode contract on "
+    "the velocity box of what u_max allows (|vx|, |vy| <= v_bar, |omega| <= w_bar), verified "
+    "at every vertex (the Jacobians are affine in the velocity, docs/model.md §12): two "
+    "solutions under the same input and the same state-independent switching signal that stay "
+    "in the box approach each other at this rate, at any heading. It is not a certificate of "
+    "the state-dependent switching or of sliding."
+)
 CHECKS = tuple(SCOPES)
 
 
@@ -536,19 +520,37 @@ def _certify(
             "n_solves": env.n_solves,
         }
     )
+    box = default_box(params, u_max)
+    contraction = contraction_certificate(params, box, which="modes")
+    velocity_box = _check_entry(
+        "velocity_box_contraction", None, contraction.decay_rate, contraction.verified
+    )
+    velocity_box.update(
+        {
+            "v_bar": box.v_bar,
+            "w_bar": box.w_bar,
+            "vertex_jacobians": contraction.n_vertices,
+            "condition_number": contraction.condition_number if contraction.verified else None,
+            "max_eig_lmi": contraction.max_eig_lmi if contraction.verified else None,
+            "n_solves": contraction.n_solves,
+        }
+    )
     out: dict[str, object] = {
-        "schema": "omni_analysis.lmi/2",
+        "schema": "omni_analysis.lmi/3",
         "solver": solver,
         "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
         "scope": (
-            "Certificates of linear models of the robot (LTI modes, linearisations at grid "
-            "points); none of them is a certificate of the nonlinear switched robot."
+            "Three certificates of linear models of the robot (LTI modes, linearisations at "
+            "grid points) and one of the nonlinear velocity dynamics of every mode on a "
+            "velocity box (velocity_box_contraction, under state-independent switching); none "
+            "of them is a certificate of the robot's state-dependent switching or sliding."
         ),
         "nonrotating_velocity_modes": _check_entry(
             "nonrotating_velocity_modes", nr, nr.decay_rate, nr.verified
         ),
         "lqr_heading0_linearisation": lqr,
         "rotating_linearisation_grid": grid,
+        "velocity_box_contraction": velocity_box,
     }
     out["all_verified"] = all(bool(out[k]["verified"]) for k in CHECKS)  # type: ignore[index]
     return out

@@ -34,7 +34,11 @@ def test_report_end_to_end(paper_report):
             for s, p in zip(sw["switch_counts"], sw["predicted_switch_counts"], strict=True)
         )
     assert data["stability"]["all_verified"] is True
+    assert data["certificates"]["all_verified"] is True
+    for check in data["certificates"]["error_bounds"].values():
+        assert check["holds"] is True  # the measured error is inside the certified bound
     for name in (
+        "certificates.md",
         "README.md",
         "model.md",
         "open_loop.md",
@@ -49,8 +53,8 @@ def test_report_end_to_end(paper_report):
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == sorted(report_files((1, 2)))
     for png in (out / "figures").glob("*.png"):
         assert png.stat().st_size > 10_000
-    # open loop and switching 17, closed loop 3 x 2, design studies 5
-    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 5
+    # open loop and switching 17, closed loop 3 x 2, design studies 5, certificates 2
+    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 5 + 2
     ol = (out / "open_loop.md").read_text()
     for key in ("1", "2"):
         for name in ("pose", "path", "velocity", "voltages", "contact_radius"):

@@ -171,9 +171,9 @@ def test_rates_agree_with_the_dynamics_module():
     V = box.vertices()
     U = np.array(list(itertools.product((-5.0, 5.0), repeat=3)))
     f = _rates(P_PAPER, L, V, U)
-    for j, l in ((0, 0), (3, 5), (7, 7)):
+    for j, k in ((0, 0), (3, 5), (7, 7)):
         np.testing.assert_allclose(
-            f[0, j, l], velocity_derivative(L[0], V[j], U[l], P_PAPER), rtol=1e-12
+            f[0, j, k], velocity_derivative(L[0], V[j], U[k], P_PAPER), rtol=1e-12
         )
     g = perturbation_samples(P_PAPER, box, "modes")
     assert g.shape == (8 * 8 * 8, 3)
@@ -218,7 +218,7 @@ def test_certified_bound_holds_on_the_paper_cases(case_checks):
 
 
 def test_bound_refuses_what_it_does_not_cover(certs):
-    _, modes, average = certs
+    _, modes, _ = certs
     with pytest.raises(ValueError, match="verified contraction certificate of the average"):
         error_bound(P_PAPER, modes)
     study = open_loop_study(P_PAPER, 1, t_final=2.0, reset="impact")

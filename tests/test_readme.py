@@ -33,8 +33,8 @@ def test_project_cites_its_own_model_document():
     """The package, tests and README cite docs/model.md, never a file outside the project."""
     root = README.parent
     model = (root / "docs" / "model.md").read_text()
-    for n in range(1, 12):
-        assert f"\n## §{n} " in model, f"docs/model.md lacks §{n}"
+    sections = {int(m) for m in re.findall(r"\n## §(\d+) ", model)}
+    assert sections == set(range(1, max(sections) + 1)) and max(sections) >= 12
     texts = [README, *sorted((root / "omni_analysis").rglob("*.py"))]
     texts += sorted((root / "tests").rglob("*.py")) + sorted((root / "benchmarks").rglob("*.py"))
     outside = ("MODEL" + "_NOTES", "../" + "shared")  # spelled apart: this file is read too
@@ -43,7 +43,7 @@ def test_project_cites_its_own_model_document():
         text = path.read_text()
         assert not any(word in text for word in outside), path
         cited |= {int(m) for m in re.findall(r"docs/model\.md`? §(\d+)", text)}
-    assert cited and max(cited) <= 11
+    assert cited and cited <= sections  # every section cited exists
 
 
 def test_packaging_ships_types_and_license():

@@ -82,7 +82,10 @@ def test_lmi_command_passes_and_writes_json(tmp_path, capsys, certify_once):
         assert "not" in data[key]["proves"]  # each says what it does not prove
     assert data["all_verified"] is True and data["all_passed"] is True
     out = capsys.readouterr().out
-    assert "all certificates verified" in out and "not for the nonlinear switched robot" in out
+    assert "all certificates verified" in out and "not for the robot's state-dependent" in out
+    box = data["velocity_box_contraction"]
+    assert data["schema"] == "omni_analysis.lmi/3" and box["vertex_jacobians"] == 64
+    assert box["decay_rate"] > 0 and box["v_bar"] > 0 and box["w_bar"] > 0
 
 
 def test_lmi_command_fails_when_a_rate_is_not_certified(tmp_path, capsys, certify_once):
@@ -120,7 +123,7 @@ def test_lmi_json_is_strict_and_says_what_is_proven(tmp_path, certify_once):
     main(["lmi", "--json", str(out)])
     text = out.read_text()
     json.loads(text, parse_constant=lambda c: pytest.fail(f"non-strict JSON constant {c}"))
-    assert "none of them is a certificate of the nonlinear switched robot" in text
+    assert "of the robot's state-dependent switching or sliding" in text
 
 
 def test_lmi_command_bad_parameters(tmp_path, capsys):

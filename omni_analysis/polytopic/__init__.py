@@ -17,7 +17,7 @@ so an LMI that holds at the eight vertices of a box holds on the whole box
   of the velocity error between the detailed and the average model that follows from the
   average model's contraction, with the pose-error bound it implies;
   :func:`check_error_bound`: that bound on a box fitted around two runs, next to the error
-  they actually show.
+  they actually show; :func:`robot_certificates`: all of it for one robot, as reported.
 """
 
 from .bound import BoxPerturbationBound, ErrorBound, box_perturbation_bound, error_bound
@@ -30,6 +30,7 @@ from .contraction import (
     contraction_map,
     largest_certified_box,
 )
+from .robot import RobotCertificates, robot_certificates
 
 __all__ = [
     "BoundCheck",
@@ -37,6 +38,7 @@ __all__ = [
     "ContractionCertificate",
     "ContractionMap",
     "ErrorBound",
+    "RobotCertificates",
     "VelocityBox",
     "box_perturbation_bound",
     "check_error_bound",
@@ -45,5 +47,6 @@ __all__ = [
     "default_box",
     "error_bound",
     "largest_certified_box",
+    "robot_certificates",
     "vertex_jacobians",
 ]

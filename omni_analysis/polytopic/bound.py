@@ -74,20 +74,26 @@ class BoxPerturbationBound:
     P: np.ndarray | None
 
 
+def _mass(params: RobotParameters, L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Kinematic matrices (k, N, 3) and ``M2`` (k, 3, 3) of every radii set."""
+    d = np.broadcast_to(params.directions, (L.shape[0], *params.directions.shape))
+    J = np.concatenate([d, L[:, :, None]], axis=2)
+    JtJ = J.transpose(0, 2, 1) @ J
+    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
+    return J, M
+
+
 def _rates(params: RobotParameters, L: np.ndarray, V: np.ndarray, U: np.ndarray) -> np.ndarray:
     """``f(L_k, V_j, U_l)`` for every radii set, velocity and input: shape (k, j, l, 3)."""
-    d = params.directions
-    out = np.empty((L.shape[0], V.shape[0], U.shape[0], 3))
+    J, M = _mass(params, L)
+    JtJ = J.transpose(0, 2, 1) @ J
     SV = np.column_stack([-V[:, 1], V[:, 0], np.zeros(len(V))])
-    for k, radii in enumerate(L):
-        J = np.column_stack([d, radii])
-        JtJ = J.T @ J
-        M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
-        drift = -(params.p1 * V @ JtJ.T + params.m * V[:, 2:3] * SV)  # (j, 3)
-        push = params.p2 * U @ J  # (l, 3)
-        rhs = drift[:, None, :] + push[None, :, :]
-        out[k] = np.linalg.solve(M, rhs.reshape(-1, 3).T).T.reshape(rhs.shape)
-    return out
+    drift = -(params.p1 * np.einsum("kab,jb->kja", JtJ, V) + params.m * (V[:, 2:3] * SV)[None])
+    push = params.p2 * np.einsum("kna,ln->kla", J, U)
+    rhs = drift[:, :, None, :] + push[:, None, :, :]  # (k, j, l, 3)
+    k, j, l_ = rhs.shape[:3]
+    out = np.linalg.solve(M, rhs.reshape(k, j * l_, 3).transpose(0, 2, 1))
+    return out.transpose(0, 2, 1).reshape(k, j, l_, 3)
 
 
 def _crude_bounds(params: RobotParameters, box: VelocityBox) -> tuple[float, float, float]:
@@ -130,17 +136,17 @@ def _remainder(params: RobotParameters, box: VelocityBox, L: np.ndarray, spacing
     U = np.array(list(itertools.product((-box.u_max, box.u_max), repeat=N)))
     V = box.vertices()
     f = _rates(params, L, V, U)  # (k, j, l, 3)
+    J, M = _mass(params, L)
+    Minv = np.linalg.inv(M)
+    e3 = np.array([0.0, 0.0, 1.0])
     grad = np.zeros(f.shape[:3])
-    d_dirs = params.directions
-    for k, radii in enumerate(L):
-        J = np.column_stack([d_dirs, radii])
-        M = np.diag([params.m, params.m, params.Iv]) + params.p0 * J.T @ J
-        Minv = np.linalg.inv(M)
-        for i in range(N):
-            Di = np.outer([0.0, 0.0, 1.0], J[i]) + np.outer(J[i], [0.0, 0.0, 1.0])
-            term = -params.p0 * f[k] @ Di.T - params.p1 * (V @ Di.T)[:, None, :]
-            term = term + params.p2 * np.outer(U[:, i], [0.0, 0.0, 1.0])[None, :, :]
-            grad[k] += np.linalg.norm(term @ Minv.T, axis=-1)
+    for i in range(N):  # d f / d L_i = M2^-1 (-p0 D_i f + p2 e3 u_i - p1 D_i V)
+        ji = J[:, i, :]  # (k, 3)
+        Di = e3[None, :, None] * ji[:, None, :] + ji[:, :, None] * e3[None, None, :]
+        term = -params.p0 * np.einsum("kab,kjlb->kjla", Di, f)
+        term -= params.p1 * np.einsum("kab,jb->kja", Di, V)[:, :, None, :]
+        term += params.p2 * U[None, None, :, i, None] * e3
+        grad += np.linalg.norm(np.einsum("kab,kjlb->kjla", Minv, term), axis=-1)
     return float(grad.max()) * spacing / 2.0 + second
 
 
@@ -193,6 +199,7 @@ def box_perturbation_bound(
     P: np.ndarray | None = None,
     radii: str = "modes",
     grid: int = 17,
+    samples: np.ndarray | None = None,
 ) -> BoxPerturbationBound:
     """Proven ``sup ||g||`` over the box's velocities and inputs and the radii.
 
@@ -209,6 +216,8 @@ def box_perturbation_bound(
         Corners of the radius box, or every radius in ``[D_in, D_out]^N``.
     grid : int
         Radii per wheel of the ``"continuum"`` grid (2 to 33; ``grid**N`` sets at most 1e5).
+    samples : ndarray, optional
+        :func:`perturbation_samples` of the same arguments, if already computed.
 
     Returns
     -------
@@ -219,7 +228,7 @@ def box_perturbation_bound(
         P = np.asarray(P, dtype=float)
         if P.shape != (3, 3) or not np.all(np.isfinite(P)) or np.linalg.eigvalsh(P)[0] <= 0:
             raise ValueError("P must be a finite positive definite (3, 3) matrix")
-    g = perturbation_samples(params, box, radii, grid)
+    g = perturbation_samples(params, box, radii, grid) if samples is None else samples
     peaks = np.abs(g).max(axis=0)
     norm_2 = float(np.linalg.norm(g, axis=1).max())
     norm_P = float(np.sqrt(np.einsum("ij,jk,ik->i", g, P, g).max())) if P is not None else math.nan
@@ -434,8 +443,9 @@ def error_bound(
             "error_bound needs a verified contraction certificate of the average model"
         )
     box = contraction.box
-    pert = box_perturbation_bound(params, box, radii=radii, grid=grid)
-    g = _extreme(perturbation_samples(params, box, radii, grid))
+    samples = perturbation_samples(params, box, radii, grid)
+    pert = box_perturbation_bound(params, box, radii=radii, grid=grid, samples=samples)
+    g = _extreme(samples)
     mats = vertex_jacobians(params, box, "average")
     lam_max = contraction.decay_rate
     comps: dict[str, ComponentBound] = {}
@@ -454,7 +464,7 @@ def error_bound(
 
         a, b = 0.02 * lam_max, 0.98 * lam_max
         c, d = b - ratio * (b - a), a + ratio * (b - a)
-        for _ in range(10):
+        for _ in range(7):
             if value(c) <= value(d):
                 b, d = d, c
                 c = b - ratio * (b - a)

@@ -9,9 +9,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..contact import contact_modes
-from ..linearization import mode_radii
+from ..linearization import default_envelope, mode_radii
 from ..parameters import RobotParameters
-from ..stability import default_envelope
 
 __all__ = ["VelocityBox", "default_box", "jacobian", "vertex_jacobians"]
 

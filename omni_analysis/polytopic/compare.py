@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..parameters import RobotParameters
-from ..perturbation import perturbation_trace
+from ..perturbation import PerturbationTrace, perturbation_trace
 from ..simulation import SimulationResult
 from .bound import TARGETS, ErrorBound, error_bound
 from .box import VelocityBox
@@ -123,6 +123,7 @@ def check_error_bound(
     *,
     margin: float = 1.05,
     dt: float = 0.01,
+    trace: PerturbationTrace | None = None,
 ) -> BoundCheck:
     """Fit a box around two runs, certify the bound there, and measure the actual error.
 
@@ -136,6 +137,8 @@ def check_error_bound(
         Factor (>= 1) on the largest velocities and voltage of the runs for the box.
     dt : float
         Comparison grid [s].
+    trace : PerturbationTrace, optional
+        ``perturbation_trace(detailed)``, if already computed.
 
     Returns
     -------
@@ -172,7 +175,7 @@ def check_error_bound(
     }
     speed = float(np.hypot(average.states[3], average.states[4]).max())
     heading, position = bound.pose_at(np.array([t_end]), speed)
-    post = _a_posteriori(detailed, bound, speed)
+    post = _a_posteriori(detailed, bound, speed, trace)
     return BoundCheck(
         box,
         bound,
@@ -187,9 +190,14 @@ def check_error_bound(
     )
 
 
-def _a_posteriori(detailed: SimulationResult, bound: ErrorBound, speed: float) -> dict[str, float]:
+def _a_posteriori(
+    detailed: SimulationResult,
+    bound: ErrorBound,
+    speed: float,
+    trace: PerturbationTrace | None,
+) -> dict[str, float]:
     """The bounds with the run's ``g(t)`` (moving frame) instead of the box's worst case."""
-    trace = perturbation_trace(detailed)
+    trace = perturbation_trace(detailed) if trace is None else trace
     t = trace.time
     theta = np.interp(t, detailed.time, detailed.states[2])
     c, s_ = np.cos(theta), np.sin(theta)

@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..lmi import max_common_decay_rate, verify_certificate
+from ..lmi import common_lyapunov, max_common_decay_rate, verify_certificate
 from ..parameters import RobotParameters
 from .box import VelocityBox, default_box, vertex_jacobians
 
@@ -167,7 +167,9 @@ def largest_certified_box(
 ) -> tuple[float, ContractionCertificate]:
     """The largest multiple ``s * box`` on which a rate ``> min_rate`` is certified.
 
-    Bisection on ``s`` (relative ``tol``), after doubling from 1 up to ``max_factor``.
+    Bisection on ``s`` (relative ``tol``), after doubling from 1 up to ``max_factor``; each
+    step is one feasibility solve at rate ``min_rate``, and the box found gets a full
+    certificate (its largest rate) at the end.
 
     Parameters
     ----------
@@ -194,28 +196,27 @@ def largest_certified_box(
     if not (math.isfinite(min_rate) and min_rate >= 0):
         raise ValueError(f"min_rate must be finite and >= 0 [1/s]; got {min_rate!r}")
 
-    def ok(s: float) -> ContractionCertificate | None:
-        c = contraction_certificate(params, box.scaled(s), which=which, tol=1e-3)
-        return c if c.verified and c.decay_rate > min_rate else None
+    def ok(s: float) -> bool:
+        # one feasibility solve: a verified common function at rate min_rate (every LMI
+        # strictly negative) proves a rate above min_rate
+        mats = vertex_jacobians(params, box.scaled(s), _which(which))
+        return common_lyapunov(mats, decay_rate=min_rate).verified
 
-    lo, hi, best = 0.0, 1.0, ok(1.0)
-    while best is not None and hi < max_factor:  # grow while certified
-        c = ok(2.0 * hi)
-        if c is None:
-            lo, hi = hi, 2.0 * hi
-            break
-        best, hi = c, 2.0 * hi
-    else:
-        if best is not None:  # certified up to max_factor
-            return hi, best
+    lo, hi = 0.0, 1.0
+    found = ok(1.0)
+    while found and hi < max_factor:  # grow while certified
+        lo, hi = hi, 2.0 * hi
+        found = ok(hi)
+    if found:  # certified up to max_factor
+        return hi, contraction_certificate(params, box.scaled(hi), which=which)
     while hi - lo > tol * hi and hi > 1e-3:
         mid = 0.5 * (lo + hi)
-        c = ok(mid)
-        if c is None:
-            hi = mid
+        if ok(mid):
+            lo = mid
         else:
-            lo, best = mid, c
-    if best is None:
+            hi = mid
+    best = contraction_certificate(params, box.scaled(lo), which=which) if lo > 0 else None
+    if best is None or not (best.verified and best.decay_rate > min_rate):
         return 0.0, contraction_certificate(params, box.scaled(hi), which=which)
     return lo, best
 

@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
+from ..certificate_plots import plot_contraction_map, plot_error_bounds
 from ..closedloop import (
     closed_loop_study,
     offset_convergence,
@@ -26,6 +27,7 @@ from ..linearization import nonrotating_lti
 from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
 from ..parameters import RobotParameters
 from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
+from ..polytopic import robot_certificates
 from ..references import Reference
 from ..stability import default_envelope, stability_checks
 from ..switching import (
@@ -36,6 +38,7 @@ from ..switching import (
     switching_analysis,
     switching_rate_map,
 )
+from .certificates_md import certificates_report
 from .closed_loop_md import closed_loop_report, closed_loop_summary
 from .design_md import design_report, design_summary
 from .model_md import model_report
@@ -68,6 +71,7 @@ def report_files(cases: Sequence[int]) -> list[str]:
         names += [f"figures/case{c}_{name}.png" for name in ("modes", "dwell", "perturbation")]
     names += ["figures/switches_per_turn.png"]
     names += ["open_loop.md", "switching.md", "perturbation.md", "stability.md"]
+    names += ["figures/contraction_map.png", "figures/error_bounds.png", "certificates.md"]
     for slug in _closed_loop_slugs(cases):
         names += [f"figures/closed_loop_{slug}_error.png", f"figures/closed_loop_{slug}_radii.png"]
     names += ["closed_loop.md"]
@@ -202,6 +206,8 @@ def _analyse(
     offsets = offset_convergence(params, cases[0])
     say("LMI certificates of linear models")
     stab = stability_checks(params)
+    say("LMI certificates of the nonlinear velocity dynamics on a box")
+    certs = robot_certificates(params, studies, traces=traces)
     dwell = minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)])
     draws, size = design_size
     say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
@@ -219,6 +225,7 @@ def _analyse(
         traces=traces,
         case_bounds=case_bounds,
         stab=stab,
+        certs=certs,
         dwell=dwell,
         closed=closed,
         offsets=offsets,
@@ -274,6 +281,28 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
         perturbation_report(traces, studies, r["bound"], r["case_bounds"], pcheck, pt_figs),
     )
     folder.write_text("stability.md", stability_report(r["stab"]))
+    certs = r["certs"]
+    ct_figs = {
+        "map": figure(
+            plot_contraction_map(certs.rate_map, certs.box), "figures/contraction_map.png"
+        ),
+        "bounds": figure(
+            plot_error_bounds(certs.checks, {k: s.name for k, s in studies.items()}),
+            "figures/error_bounds.png",
+        ),
+    }
+    grid_rates = [
+        v for row in r["stab"]["rotating_linearisation_grid"]["map"] for v in row if v is not None
+    ]
+    folder.write_text(
+        "certificates.md",
+        certificates_report(
+            certs,
+            {k: s.name for k, s in studies.items()},
+            ct_figs,
+            (min(grid_rates), max(grid_rates)) if grid_rates else None,
+        ),
+    )
     cl_figs: dict[str, dict[str, str]] = {}
     for slug, st in zip(_closed_loop_slugs(r["cases"]), r["closed"], strict=True):
         cl_figs[st.name] = {
@@ -294,7 +323,7 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
     for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
         dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
     folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
-    folder.write_text("README.md", _index(params, studies, r["stab"]))
+    folder.write_text("README.md", _index(params, studies, r["stab"], r["certs"].all_verified))
     folder.write_text("summary.json", _summary_json(params, model, r))
 
 
@@ -322,6 +351,7 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
             for c in r["checks"]
         ],
         "stability": _strip_timings(r["stab"]),
+        "certificates": r["certs"].summary(),
         "closed_loop": closed_loop_summary(r["closed"]),
         "design": design_summary(r["wheel"], r["maps"]),
         "minimum_dwell_time": {
@@ -335,7 +365,12 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
     return json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n"
 
 
-def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dict[str, Any]) -> str:
+def _index(
+    params: RobotParameters,
+    studies: dict[str, OpenLoopStudy],
+    stab: dict[str, Any],
+    certs_ok: bool,
+) -> str:
     return (
         "\n".join(
             [
@@ -357,6 +392,9 @@ def _index(params: RobotParameters, studies: dict[str, OpenLoopStudy], stab: dic
                 "- [stability.md](stability.md): LMI certificates of linear models of the "
                 "robot (not of the nonlinear switched robot) — "
                 + ("all verified" if stab["all_verified"] else "NOT all verified"),
+                "- [certificates.md](certificates.md): contraction of the nonlinear velocity "
+                "dynamics on a velocity box, and a certified bound of the detailed-vs-average "
+                "error — " + ("all verified" if certs_ok else "NOT all verified"),
                 "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
                 "keys "
                 "documented in `omni_analysis.reporting.SUMMARY_SCHEMA` and the project README)",

@@ -1,4 +1,4 @@
-"""``stability.md``: the LMI certificates of linear models, and what each proves."""
+"""``stability.md``: the ``omni-analysis lmi`` certificates, and what each proves."""
 
 from __future__ import annotations
 
@@ -23,15 +23,17 @@ def stability_report(res: dict[str, Any]) -> str:
     grid = res["rotating_linearisation_grid"]
     lqr = res["lqr_heading0_linearisation"]
     lines = [
-        "# Stability certificates of linear models (LMIs)",
+        "# Stability certificates (LMIs): the `omni-analysis lmi` checks",
         "",
         "Common quadratic Lyapunov functions found with Clarabel and checked "
         "independently with `numpy.linalg.eigvalsh`. Convention: " + res["convention"] + ".",
         "",
-        "**Scope.** Every certificate below is a certificate of *linear models* of the robot "
-        "— LTI modes, or linearisations at grid points — and none is a certificate of the "
-        "nonlinear switched robot: not for rotation between grid points, not for other "
-        "headings, not for sliding wheels.",
+        "**Scope.** Three of the certificates below are certificates of *linear models* of "
+        "the robot — LTI modes, or linearisations at grid points — and say nothing about "
+        "rotation between grid points, other headings or sliding wheels. The fourth is a "
+        "certificate of the nonlinear velocity dynamics of every mode on a velocity box "
+        "([certificates.md](certificates.md) has it in full, with the detailed-vs-average "
+        "bound). None is a certificate of the robot's state-dependent switching or of sliding.",
         "",
         "| check | verified | certified common decay rate [1/s] |",
         "|---|---|---:|",
@@ -40,6 +42,7 @@ def stability_report(res: dict[str, Any]) -> str:
         "nonrotating_velocity_modes": "non-rotating LTI velocity models, all modes",
         "lqr_heading0_linearisation": "LQR (average model) × every mode, linearised at heading 0",
         "rotating_linearisation_grid": "rotating linearisations at the grid points (minimum)",
+        "velocity_box_contraction": "nonlinear velocity dynamics, every mode, on the velocity box",
     }
     for key, label in labels.items():
         r = res[key]

@@ -28,6 +28,16 @@ SUMMARY_SCHEMA: dict[str, Any] = {
     "closed_loop": dict,
     "design": {"wheel_angles": dict, "maps": list},
     "paper_statements": list,
+    "certificates": {
+        "box": dict,
+        "modes": dict,
+        "average": dict,
+        "largest_box_modes": dict,
+        "largest_box_average": dict,
+        "rate_map": dict,
+        "error_bounds": dict,
+        "all_verified": bool,
+    },
     "stability": {
         "nonrotating_velocity_modes": dict,
         "lqr_heading0_linearisation": dict,

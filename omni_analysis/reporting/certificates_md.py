@@ -1,0 +1,186 @@
+"""``certificates.md``: certificates of the nonlinear velocity dynamics on a velocity box."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+
+from ..polytopic import BoundCheck, ContractionCertificate, RobotCertificates
+
+__all__ = ["certificates_report"]
+
+_UNITS = {"vx": "m/s", "vy": "m/s", "omega": "rad/s", "speed": "m/s"}
+_LABELS = {"vx": "v_x", "vy": "v_y", "omega": "ω", "speed": "planar speed"}
+
+
+def _cert_row(label: str, c: ContractionCertificate, factor: str = "") -> str:
+    rate = f"{c.decay_rate:.4g}" if c.verified else "none verified"
+    cond = f"{c.condition_number:.3g}" if c.verified else "–"
+    return (
+        f"| {label} | {factor}{c.box.v_bar:.3g} m/s, {c.box.w_bar:.3g} rad/s | "
+        f"{'**yes**' if c.verified else '**NO**'} | {rate} | {cond} | {c.n_vertices} |"
+    )
+
+
+def _bound_table(chk: BoundCheck) -> list[str]:
+    lines = [
+        "| error | certified on the box | certified from the run's g(t) | measured | "
+        "box bound / measured |",
+        "|---|---:|---:|---:|---:|",
+    ]
+    for k in ("vx", "vy", "omega", "speed"):
+        r = chk.ratio(k)
+        lines.append(
+            f"| {_LABELS[k]} [{_UNITS[k]}] | {chk.bound.components[k].bound:.3g} | "
+            f"{chk.a_posteriori[k]:.3g} | {chk.measured[k]:.3g} | "
+            + (f"{r:.1f}" if math.isfinite(r) else "–")
+            + " |"
+        )
+    lines += [
+        f"| heading at {chk.horizon:.0f} s [rad] | {chk.heading_bound:.3g} | "
+        f"{chk.a_posteriori['heading']:.3g} | {chk.measured_heading:.3g} | "
+        f"{chk.heading_bound / chk.measured_heading:.0f} |",
+        f"| position at {chk.horizon:.0f} s [m] | {chk.position_bound:.3g} | "
+        f"{chk.a_posteriori['position']:.3g} | {chk.measured_position:.3g} | "
+        f"{chk.position_bound / chk.measured_position:.0f} |",
+    ]
+    return lines
+
+
+def certificates_report(
+    rc: RobotCertificates,
+    names: Mapping[str, str],
+    figures: Mapping[str, str],
+    linearised: tuple[float, float] | None = None,
+) -> str:
+    """The polytopic certificates report (Markdown).
+
+    Parameters
+    ----------
+    rc : RobotCertificates
+        The output of :func:`omni_analysis.polytopic.robot_certificates`.
+    names : mapping of str to str
+        Case labels, by key of ``rc.checks``.
+    figures : mapping of str to str
+        ``"map"`` and ``"bounds"``: relative paths of the two figures.
+    linearised : tuple of float, optional
+        Smallest and largest verified rate of the linearisation grid (stability.md), for
+        comparison.
+
+    Returns
+    -------
+    str
+        Markdown: the contraction certificates, the rate map, the error bounds.
+    """
+    box = rc.box
+    s_m, c_m = rc.largest_modes
+    s_a, c_a = rc.largest_average
+    lines = [
+        "# Certificates of the nonlinear velocity dynamics (LMIs at the vertices of a box)",
+        "",
+        "Unlike [stability.md](stability.md), these certificates are about the velocity "
+        "dynamics themselves, not their linearisations. In every contact mode the Jacobian "
+        "of `M2(L) V' = B2(L) u - C2(L, ω) V` with respect to `V = (v_x, v_y, ω)` is affine "
+        "in `V` and does not depend on `u`. An LMI that holds at the eight vertices of a box "
+        "`|v_x|, |v_y| ≤ v_bar`, `|ω| ≤ ω_bar` therefore holds on the whole box. The "
+        "moving-frame velocity dynamics do not depend on the heading, so neither do the "
+        "certificates. Statements and proofs: docs/model.md §12. Every certificate below "
+        "was verified with `eigvalsh` at every vertex Jacobian.",
+        "",
+        "## Contraction",
+        "",
+        f"The default box is what u_max = {box.u_max:g} V allows the average model in steady "
+        f"motion: v_bar = {box.v_bar:.3g} m/s, ω_bar = {box.w_bar:.3g} rad/s.",
+        "",
+        "| certificate | box | verified | rate λ [1/s] | cond P | vertex Jacobians |",
+        "|---|---|---|---:|---:|---:|",
+        _cert_row("every mode, one metric", rc.modes),
+        _cert_row("average model", rc.average),
+        _cert_row("every mode, largest box certified", c_m, f"{s_m:.3g} × default: "),
+        _cert_row(
+            "average model, largest box tried"
+            if s_a >= 64
+            else "average model, largest box certified",
+            c_a,
+            f"{s_a:.3g} × default: ",
+        ),
+        "",
+        "What a verified certificate with rate λ proves on its box:",
+        "",
+        f"- *every mode*: {rc.modes.proves}.",
+        f"- *average model*: {rc.average.proves}.",
+        "",
+        "What it does not prove: the robot's wheels switch when their shaft angles cross a "
+        "sector end, so the switching depends on the state. Two robots started apart are "
+        "generally in different modes at the same moment, and they approach each other "
+        "only to within the difference of the modes' vector fields, not to zero. Sliding "
+        "is not covered as a vector field either: its weights depend on the velocity. "
+        "Both enter the bound below as a perturbation instead.",
+        "",
+        f"![certified contraction rate against the box]({figures['map']})",
+        "",
+        "The largest box with a certified rate for every mode is about "
+        f"{s_m:.3g} times the default one. For the average model alone the search stopped "
+        f"at its limit ({s_a:.3g}×) still certified."
+        + (
+            " By comparison, the linearisations at the grid points of stability.md give "
+            f"rates between {linearised[0]:.3g} and {linearised[1]:.3g} 1/s; each holds at "
+            "its own point only, while these hold on the whole box."
+            if linearised
+            else ""
+        ),
+        "",
+        "## Detailed against average: a certified bound",
+        "",
+        "With the average model contracting on a box at rate λ in a metric P, the velocity "
+        "error `e` between the detailed and the average model obeys "
+        "`‖e(t)‖_P ≤ ∫ exp(-λ(t-s)) ‖g(s)‖_P ds ≤ sup‖g‖_P / λ`. Here `g` is the perturbation "
+        "of perturbation.md, and the bound needs the same input and initial velocity and "
+        "the continuous reset. `sup ‖g‖` over the box, the inputs and every radius in "
+        "[D_in, D_out] is proven: a vertex maximum, plus a Taylor remainder for the radii "
+        "of sliding wheels (docs/model.md §12). An LMI chooses a metric per component to "
+        "make that component's bound smallest.",
+        "",
+        "Two bounds are given. *Certified on the box* uses the worst `g` over the box and "
+        "holds for any input within it. *Certified from the run's g(t)* puts the run's own "
+        "`g` into the integral; g is sampled on the output grid, each interval taking its "
+        "larger end.",
+        "",
+    ]
+    for key, chk in rc.checks.items():
+        b = chk.box
+        lines += [
+            f"### {names.get(key, key)}",
+            "",
+            f"Box fitted around both runs (5 % margin): v_bar = {b.v_bar:.3g} m/s, "
+            f"ω_bar = {b.w_bar:.3g} rad/s, u_max = {b.u_max:.3g} V; radii: "
+            + (
+                "every value in [D_in, D_out] (the run slides with the equivalent radius)"
+                if chk.radii == "continuum"
+                else "the modes and Filippov sliding"
+            )
+            + ". "
+            + (
+                "Every measured error is within its bound."
+                if chk.holds
+                else "**A measured error exceeds its bound.**"
+            ),
+            "",
+            *_bound_table(chk),
+            "",
+        ]
+    lines += [
+        f"![certified bounds against the measured error]({figures['bounds']})",
+        "",
+        "The box bound of the planar velocity error is a few times the measured error. The "
+        "bound of ω is about ten times larger, because the worst case over the box turns "
+        "every wheel's torque the same way. The bound from the run's own g(t) is close to "
+        "the measured error. The pose bounds integrate the velocity bounds and cannot see "
+        "that the heading error's oscillations cancel, so over the 30 s horizon they prove "
+        "nothing useful.",
+        "",
+        "Overall: **"
+        + ("all certificates verified" if rc.all_verified else "NOT all verified")
+        + "**.",
+    ]
+    return "\n".join(lines) + "\n"

@@ -40,7 +40,7 @@ from .parameters import RobotParameters
 from .references import Reference
 from .systems import input_names
 
-__all__ = ["TrackingGains", "computed_torque", "tracking_gains"]
+__all__ = ["TrackingGains", "cascade_tracking", "computed_torque", "tracking_gains"]
 
 MODELS = ("average", "switching")
 
@@ -288,5 +288,133 @@ def computed_torque(
         "kp": gains.kp.copy(),
         "kd": gains.kd.copy(),
         "encoder_counts": encoder_counts,
+    }
+    return system
+
+
+class _CascadeLaw:
+    """Velocity command from the pose error, then feedforward plus velocity feedback."""
+
+    def __init__(
+        self,
+        params: RobotParameters,
+        reference: Reference,
+        model: str,
+        K: np.ndarray,
+        kp: float,
+    ) -> None:
+        self.p, self.ref, self.model, self.K, self.kp = params, reference, model, K, kp
+        self.dirs = np.asarray(params.directions)
+        self.N = params.n_wheels
+        self.La = np.full(self.N, params.L_average)
+        self.M1 = np.array([params.m, params.m, params.Iv])
+
+    def __call__(self, t: float, meas: np.ndarray) -> np.ndarray:
+        p = self.p
+        th, w = float(meas[2]), float(meas[5])
+        c, s = math.cos(th), math.sin(th)
+        V = meas[3:6]
+        q_ref, qd_ref, qdd_ref = self.ref.pose_derivatives(t)
+        e = q_ref - meas[:3]
+        e[2] = _wrap(float(e[2]))
+        world = qd_ref + self.kp * e  # commanded world velocity
+        qd = np.array([c * V[0] - s * V[1], s * V[0] + c * V[1], w])
+        world_rate = qdd_ref + self.kp * (qd_ref - qd)
+        Rt = np.array([[c, s, 0.0], [-s, c, 0.0], [0.0, 0.0, 1.0]])
+        Vc = Rt @ world
+        # d/dt (R^T w) = -omega S R^T w + R^T w_dot
+        Vc_dot = Rt @ world_rate + w * np.array([Vc[1], -Vc[0], 0.0])
+        L = self.La if self.model == "average" else meas[6 : 6 + self.N]
+        J = np.empty((self.N, 3))
+        J[:, :2] = self.dirs
+        J[:, 2] = L
+        JtJ = J.T @ J
+        # feedforward: f_L(Vc, u_ff) = Vc_dot, i.e. B2 u_ff = M2 Vc_dot + C2(omega_c) Vc
+        wrench = self.M1 * Vc_dot + JtJ @ (p.p0 * Vc_dot + p.p1 * Vc)
+        wrench[0] -= p.m * Vc[2] * Vc[1]
+        wrench[1] += p.m * Vc[2] * Vc[0]
+        u_ff = np.linalg.lstsq(p.p2 * J.T, wrench, rcond=None)[0]
+        return u_ff + self.K @ (Vc - V)
+
+
+def cascade_tracking(
+    params: RobotParameters,
+    reference: Reference,
+    K: Sequence[Sequence[float]] | np.ndarray,
+    *,
+    kp: float = 5.0,
+    model: str = "average",
+    dt: float | None = None,
+    name: str | None = None,
+) -> control.NonlinearIOSystem:
+    """A cascade tracking controller: pose error to a velocity command, velocity feedback ``K``.
+
+    ``V_c = R(θ)ᵀ (q̇_ref + k_p e)`` with the world-frame pose error ``e`` (so the pose error
+    obeys ``ė = −k_p e + R(θ) (V_c − V)`` exactly, at any heading), the feedforward that makes
+    the chosen model follow ``V_c``, and ``u = u_ff + K (V_c − V)``. ``K`` typically comes from
+    :func:`omni_analysis.polytopic.synthesize_velocity_feedback`, whose certificate covers the
+    velocity loop (docs/model.md §12).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    reference : Reference
+        The motion to track.
+    K : array_like, shape (N, 3)
+        Velocity feedback [V per (m/s, m/s, rad/s)].
+    kp : float
+        Pose-error gain [1/s], > 0.
+    model : {"average", "switching"}
+        Radii of the feedforward: the average radius, or the plant's contact radii.
+    dt : float, optional
+        Sample time [s] of a zero-order-hold version; default continuous.
+    name : str, optional
+        System name (default ``"cascade_average"`` or ``"cascade_switching"``).
+
+    Returns
+    -------
+    control.NonlinearIOSystem
+        Static; inputs ``x, y, theta, vx, vy, omega`` (and ``L1..LN`` for the switching
+        model), outputs ``u1..uN``.
+    """
+    if not isinstance(params, RobotParameters):
+        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    if not isinstance(reference, Reference):
+        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}; got {model!r}")
+    N = params.n_wheels
+    gain = np.asarray(K, dtype=float)
+    if gain.shape != (N, 3) or not np.all(np.isfinite(gain)):
+        raise ValueError(f"K must be a finite ({N}, 3) matrix; got shape {gain.shape}")
+    if not (isinstance(kp, (int, float)) and math.isfinite(kp) and kp > 0):
+        raise ValueError(f"kp must be a finite positive gain [1/s]; got {kp!r}")
+    if dt is not None and not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
+        raise ValueError(f"dt must be a positive sample time [s]; got {dt!r}")
+    law = _CascadeLaw(params, reference, model, gain, float(kp))
+    inputs = ["x", "y", "theta", "vx", "vy", "omega"]
+    if model == "switching":
+        inputs += [f"L{i + 1}" for i in range(N)]
+
+    def output(t: float, x: np.ndarray, u: np.ndarray, p: object = None) -> np.ndarray:
+        return law(float(t), np.asarray(u, dtype=float))
+
+    system = control.nlsys(
+        None,
+        output,
+        inputs=inputs,
+        outputs=input_names(N),
+        dt=0 if dt is None else float(dt),
+        name=name or f"cascade_{model}",
+    )
+    # what the compiled simulator core needs to run this law itself (plain data)
+    system.compiled_law = {
+        "law": "cascade",
+        "params": params,
+        "reference": reference,
+        "model": model,
+        "kp": float(kp),
+        "K": gain.copy(),
     }
     return system

@@ -17,7 +17,11 @@ so an LMI that holds at the eight vertices of a box holds on the whole box
   of the velocity error between the detailed and the average model that follows from the
   average model's contraction, with the pose-error bound it implies;
   :func:`check_error_bound`: that bound on a box fitted around two runs, next to the error
-  they actually show; :func:`robot_certificates`: all of it for one robot, as reported.
+  they actually show; :func:`robot_certificates`: all of it for one robot, as reported;
+- :func:`synthesize_velocity_feedback` (largest certified decay rate under an input bound)
+  and :func:`hinf_velocity_feedback` (smallest certified L2 gain from the model mismatch to
+  the velocity error): one ``P`` for every mode at every vertex, for the cascade tracking law
+  :func:`omni_analysis.tracking.cascade_tracking`.
 """
 
 from .bound import BoxPerturbationBound, ErrorBound, box_perturbation_bound, error_bound
@@ -31,6 +35,7 @@ from .contraction import (
     largest_certified_box,
 )
 from .robot import RobotCertificates, robot_certificates
+from .synthesis import VelocityFeedback, hinf_velocity_feedback, synthesize_velocity_feedback
 
 __all__ = [
     "BoundCheck",
@@ -40,13 +45,16 @@ __all__ = [
     "ErrorBound",
     "RobotCertificates",
     "VelocityBox",
+    "VelocityFeedback",
     "box_perturbation_bound",
     "check_error_bound",
     "contraction_certificate",
     "contraction_map",
     "default_box",
     "error_bound",
+    "hinf_velocity_feedback",
     "largest_certified_box",
     "robot_certificates",
+    "synthesize_velocity_feedback",
     "vertex_jacobians",
 ]

@@ -21,6 +21,7 @@ machine compiles them once.
 
 from __future__ import annotations
 
+from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -31,7 +32,7 @@ if TYPE_CHECKING:
     from ..feedback import FeedbackLaw
     from ..inputs import InputSignal
 
-__all__ = ["is_cached", "plan"]
+__all__ = ["fresh_cache", "is_cached", "plan", "refresh"]
 
 
 def _numba_missing() -> str | None:
@@ -81,6 +82,7 @@ def plan(
             "dynamics, constant and sampled voltages)",
             None,
         )
+    fresh_cache()
     from .bridge import controller_arrays, fits
 
     ctl = controller_arrays(law, plant)
@@ -96,6 +98,65 @@ def plan(
     return None, ctl
 
 
+_SOURCES = ("kernels", "discrete", "stepper", "events", "loop", "tracking")
+_STAMP = "omni_analysis_core.sha256"
+_FRESH: list[bool] = []
+
+
+def fresh_cache() -> None:
+    """Drop the core's cached machine code when any of its source files changed.
+
+    numba invalidates a cached function only when *its own* file changes, but the kernels
+    call each other across files: after an edit of ``tracking.py`` the cached ``loop.run``
+    would still call the old law. The core's cache is therefore keyed on all its sources: a
+    hash of them is kept next to the cache, and when it differs the core's cache files are
+    removed (numba rebuilds them on first use). Runs once per process; never raises.
+    """
+    if _FRESH:
+        return
+    _FRESH.append(True)
+    try:
+        import hashlib
+
+        from .loop import run
+
+        folder = Path(run._cache._cache_path)  # type: ignore[attr-defined]
+        here = Path(__file__).parent
+        digest = hashlib.sha256(
+            b"".join((here / f"{name}.py").read_bytes() for name in _SOURCES)
+        ).hexdigest()
+        refresh(folder, digest)
+    except Exception:  # numba's internals moved, or the cache is read-only: leave it be
+        return
+
+
+def refresh(folder: Path, digest: str) -> bool:
+    """Remove the core's cache files in ``folder`` unless its stamp is ``digest``.
+
+    Parameters
+    ----------
+    folder : Path
+        numba's cache folder of the core.
+    digest : str
+        Hash of the core's sources.
+
+    Returns
+    -------
+    bool
+        True when the cache was stale and was removed (and the new stamp written).
+    """
+    stamp = folder / _STAMP
+    if stamp.exists() and stamp.read_text().strip() == digest:
+        return False
+    if folder.is_dir():
+        for f in folder.iterdir():
+            if f.suffix in (".nbi", ".nbc") and f.name.split(".")[0] in _SOURCES:
+                f.unlink(missing_ok=True)
+    folder.mkdir(parents=True, exist_ok=True)
+    stamp.write_text(digest + "\n")
+    return True
+
+
 def is_cached() -> bool:
     """Whether this machine already holds the compiled core (best effort, from numba's index).
 
@@ -107,6 +168,7 @@ def is_cached() -> bool:
     """
     if _numba_missing() is not None:
         return True
+    fresh_cache()
     try:
         import os
 

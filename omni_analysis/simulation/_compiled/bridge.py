@@ -27,7 +27,7 @@ from .kernels import CONSTANT, HARMONIC
 from .kernels import LINE as LINE_INPUT
 from .kernels import SAMPLED as SAMPLED_INPUT
 from .loop import run
-from .tracking import CIRCLE, CONTINUOUS, LINE, SAMPLED
+from .tracking import CASCADE, CIRCLE, CONTINUOUS, K_START, LINE, SAMPLED
 
 _KINDS = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
 
@@ -158,8 +158,8 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
         quantisation, a law designed for other parameters or a reference without a kernel).
     """
     N = plant.N
-    ci = np.zeros(4, dtype=np.int64)
-    cf = np.zeros(13)
+    ci = np.zeros(5, dtype=np.int64)
+    cf = np.zeros(K_START + 3 * N)
     limits = np.zeros(N) if law.limits is None else law.limits.astype(float)
     ci[2] = 0 if law.limits is None else 1
     ctl = (ci, cf, limits, np.zeros(N), np.full(N, plant.p.L_average))
@@ -168,10 +168,10 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
     if law.io is None:
         return ctl  # open loop, perhaps saturated
     spec = getattr(law.io.system, "compiled_law", None)
-    if not isinstance(spec, dict) or spec.get("law") != "computed_torque":
+    if not isinstance(spec, dict) or spec.get("law") not in ("computed_torque", "cascade"):
         return None
     ref = spec["reference"]
-    if spec["encoder_counts"] is not None or spec["params"] != plant.p:
+    if spec.get("encoder_counts") is not None or spec["params"] != plant.p:
         return None
     if isinstance(ref, CircleReference):
         ci[3] = CIRCLE
@@ -183,7 +183,12 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
         return None
     ci[0] = SAMPLED if law.io.discrete else CONTINUOUS
     ci[1] = 1 if spec["model"] == "switching" else 0
-    cf[0:3], cf[3:6] = spec["kp"], spec["kd"]
+    if spec["law"] == "cascade":
+        ci[4] = CASCADE
+        cf[0] = spec["kp"]
+        cf[K_START:] = np.asarray(spec["K"], dtype=float).reshape(-1)
+    else:
+        cf[0:3], cf[3:6] = spec["kp"], spec["kd"]
     return ctl
 
 

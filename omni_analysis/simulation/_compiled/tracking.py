@@ -1,14 +1,16 @@
-"""Compiled closed loop: the computed-torque tracking law and the applied input.
+"""Compiled closed loop: the tracking laws and the applied input.
 
-Mirrors ``tracking._Law`` (without encoder quantisation, which stays interpreted) and
-``FeedbackLaw.applied``: ``u = sat(u_ff + law)``, the law evaluated at every stage
-(continuous) or held between sample instants (sampled). The controller is one tuple,
-``ctl = (ci, cf, limits, held, La)``:
+Mirrors ``tracking._Law`` (without encoder quantisation, which stays interpreted),
+``tracking._CascadeLaw`` and ``FeedbackLaw.applied``: ``u = sat(u_ff + law)``, the law
+evaluated at every stage (continuous) or held between sample instants (sampled). The
+controller is one tuple, ``ctl = (ci, cf, limits, held, La)``:
 
 - ``ci`` (int64): kind (``OPEN``, ``CONTINUOUS``, ``SAMPLED``), switching model (1) or
-  average (0), saturation on (1), reference kind (``CIRCLE`` or ``LINE``);
+  average (0), saturation on (1), reference kind (``CIRCLE`` or ``LINE``), law
+  (``COMPUTED_TORQUE`` or ``CASCADE``);
 - ``cf``: ``kp`` (3), ``kd`` (3), then the reference: a circle's ``cx, cy, r, alpha, beta,
-  phase, theta0`` or a line's ``start`` (3) and ``rate`` (3);
+  phase, theta0`` or a line's ``start`` (3) and ``rate`` (3); for the cascade law ``kp`` is
+  ``cf[0]`` and its velocity feedback ``K`` (N x 3, by rows) starts at ``cf[13]``;
 - ``limits`` the saturation [V], ``held`` the sampled law's output, ``La`` the average radii.
 """
 
@@ -23,6 +25,8 @@ from .kernels import IV, P0, P1, P2, M, inline_kernel, kernel, solve3
 
 OPEN, CONTINUOUS, SAMPLED = range(3)
 CIRCLE, LINE = range(2)
+COMPUTED_TORQUE, CASCADE = range(2)
+K_START = 13
 TWO_PI = 2.0 * math.pi
 
 
@@ -46,7 +50,6 @@ def reference_motion(ci, cf, t, q, qd, qdd):  # type: ignore[no-untyped-def]
 @kernel
 def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
     """The computed-torque voltages at ``(t, y)`` into ``out`` (N,) (docs/model.md §2)."""
-    N = dirs.shape[0]
     th, vx, vy, w = y[2], y[3], y[4], y[5]
     c, s = math.cos(th), math.sin(th)
     q = np.empty(3)
@@ -68,6 +71,14 @@ def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no
     vd = np.empty(3)
     vd[0], vd[1], vd[2] = c * ax + s * ay, -s * ax + c * ay, a2
     L = radii if ci[1] == 1 else La
+    inverse_dynamics(prm, dirs, L, vd, y[3:6], out)
+
+
+@kernel
+def inverse_dynamics(prm, dirs, L, vd, V, out):  # type: ignore[no-untyped-def]
+    """Voltages with ``M2(L) vd + C2(L, V[2]) V = B2(L) out`` (least norm for N > 3)."""
+    N = dirs.shape[0]
+    w, vx, vy = V[2], V[0], V[1]
     JtJ = np.zeros((3, 3))
     for i in range(N):
         for a in range(3):
@@ -80,7 +91,7 @@ def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no
     for a in range(3):
         acc = 0.0
         for b in range(3):
-            acc += JtJ[a, b] * (prm[P0] * vd[b] + prm[P1] * y[3 + b])
+            acc += JtJ[a, b] * (prm[P0] * vd[b] + prm[P1] * V[b])
         wrench[a] = m1[a] * vd[a] + acc
     wrench[0] -= prm[M] * w * vy
     wrench[1] += prm[M] * w * vx
@@ -97,6 +108,54 @@ def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no
         solve3(JtJ, wrench, lam)
         for i in range(N):
             out[i] = (dirs[i, 0] * lam[0] + dirs[i, 1] * lam[1] + L[i] * lam[2]) / prm[P2]
+
+
+@kernel
+def cascade(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
+    """The cascade law's voltages at ``(t, y)`` into ``out`` (``tracking._CascadeLaw``)."""
+    N = dirs.shape[0]
+    th, w = y[2], y[5]
+    c, s = math.cos(th), math.sin(th)
+    q = np.empty(3)
+    qd = np.empty(3)
+    qdd = np.empty(3)
+    reference_motion(ci, cf, t, q, qd, qdd)
+    kp = cf[0]
+    e = np.empty(3)
+    for k in range(3):
+        e[k] = q[k] - y[k]
+    e[2] = e[2] - TWO_PI * round(e[2] / TWO_PI)
+    world = np.empty(3)
+    rate = np.empty(3)
+    qdot0 = c * y[3] - s * y[4]
+    qdot1 = s * y[3] + c * y[4]
+    rate[0] = qdd[0] + kp * (qd[0] - qdot0)
+    rate[1] = qdd[1] + kp * (qd[1] - qdot1)
+    rate[2] = qdd[2] + kp * (qd[2] - w)
+    for k in range(3):
+        world[k] = qd[k] + kp * e[k]
+    Vc = np.empty(3)
+    Vc[0], Vc[1], Vc[2] = c * world[0] + s * world[1], -s * world[0] + c * world[1], world[2]
+    vd = np.empty(3)
+    vd[0] = c * rate[0] + s * rate[1] + w * Vc[1]
+    vd[1] = -s * rate[0] + c * rate[1] - w * Vc[0]
+    vd[2] = rate[2]
+    L = radii if ci[1] == 1 else La
+    inverse_dynamics(prm, dirs, L, vd, Vc, out)
+    for i in range(N):
+        acc = 0.0
+        for k in range(3):
+            acc += cf[K_START + 3 * i + k] * (Vc[k] - y[3 + k])
+        out[i] += acc
+
+
+@kernel
+def law(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
+    """The controller's law at ``(t, y)``: computed torque or the cascade."""
+    if ci[4] == CASCADE:
+        cascade(prm, dirs, ci, cf, La, t, y, radii, out)
+    else:
+        computed_torque(prm, dirs, ci, cf, La, t, y, radii, out)
 
 
 @inline_kernel
@@ -118,7 +177,7 @@ def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-unty
         radii = np.empty(N)
         radii_at(dirs, disc, y, radii)
         fb = np.empty(N)
-        computed_torque(prm, dirs, ci, cf, La, t, y, radii, fb)
+        law(prm, dirs, ci, cf, La, t, y, radii, fb)
         for i in range(N):
             Ua[0, i] = U[s, i] + fb[i]
     else:
@@ -135,4 +194,4 @@ def sample_law(prm, dirs, disc, ctl, t, y):  # type: ignore[no-untyped-def]
     ci, cf, _limits, held, La = ctl
     radii = np.empty(dirs.shape[0])
     radii_at(dirs, disc, y, radii)
-    computed_torque(prm, dirs, ci, cf, La, t, y, radii, held)
+    law(prm, dirs, ci, cf, La, t, y, radii, held)

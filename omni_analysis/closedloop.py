@@ -32,11 +32,12 @@ from .references import (
     paper_case,
 )
 from .simulation import SimulationResult, simulate
-from .tracking import computed_torque
+from .tracking import cascade_tracking, computed_torque
 
 __all__ = [
     "ClosedLoopRun",
     "ClosedLoopStudy",
+    "cascade_name",
     "closed_loop_study",
     "offset_convergence",
     "plot_closed_loop_error",
@@ -46,6 +47,18 @@ __all__ = [
 ]
 
 CONTROLLERS = ("open loop", "average-model controller", "switching-aware controller")
+
+
+def cascade_name(design: str, model: str) -> str:
+    """The run name of a cascade controller: its gain's design and its feedforward.
+
+    Returns
+    -------
+    str
+        E.g. ``"LMI cascade (decay), average feedforward"``.
+    """
+    ff = "average" if model == "average" else "switching-aware"
+    return f"LMI cascade ({design}), {ff} feedforward"
 
 
 @dataclass(frozen=True, eq=False)
@@ -230,8 +243,15 @@ def closed_loop_study(
     u_max: float = 24.0,
     offset: float = 0.0,
     wheel_angles: Sequence[float] | None = None,
+    cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] | None = None,
+    kp: float = 5.0,
 ) -> ClosedLoopStudy:
     """Open loop, the average-model controller and the switching-aware one on ``reference``.
+
+    With ``cascades`` (design name to a gain ``K``, e.g. from
+    :func:`omni_analysis.polytopic.synthesize_velocity_feedback`, and the feedforwards to
+    run it with) the cascade tracking law (:func:`omni_analysis.tracking.cascade_tracking`)
+    runs as well (run names from :func:`cascade_name`).
 
     Parameters
     ----------
@@ -249,11 +269,17 @@ def closed_loop_study(
         Initial x offset from the reference [m] (the paper's cases start on it).
     wheel_angles : sequence of float, optional
         Initial shaft angles [rad].
+    cascades : dict of str to (K, models), optional
+        Gains ``K`` (N, 3) of cascade controllers to run as well, each with the feedforward
+        models given (``"average"``, ``"switching"``).
+    kp : float
+        Their pose-error gain [1/s].
 
     Returns
     -------
     ClosedLoopStudy
-        Five runs: open loop, and each controller continuous and sampled.
+        Five runs (open loop, each computed-torque controller continuous and sampled), and
+        two more per cascade gain and feedforward.
     """
     ref = paper_case(reference) if isinstance(reference, int) else reference
     if t_final is None:
@@ -275,9 +301,18 @@ def closed_loop_study(
             u_max,
         )
     ]
-    for name, model in zip(CONTROLLERS[1:], ("average", "switching"), strict=True):
+    laws: list[tuple[str, str, np.ndarray | None]] = [
+        (name, model, None)
+        for name, model in zip(CONTROLLERS[1:], ("average", "switching"), strict=True)
+    ]
+    for design, (K, models) in (cascades or {}).items():
+        laws += [(cascade_name(design, m), m, np.asarray(K, dtype=float)) for m in models]
+    for name, model, gain in laws:
         for timing, sample in (("continuous", None), ("sampled", dt)):
-            ctrl = computed_torque(params, ref, model=model, dt=sample)
+            if gain is None:
+                ctrl = computed_torque(params, ref, model=model, dt=sample)
+            else:
+                ctrl = cascade_tracking(params, ref, gain, kp=kp, model=model, dt=sample)
             res = simulate(
                 params,
                 None,

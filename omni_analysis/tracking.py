@@ -309,7 +309,13 @@ class _CascadeLaw:
         self.La = np.full(self.N, params.L_average)
         self.M1 = np.array([params.m, params.m, params.Iv])
 
-    def __call__(self, t: float, meas: np.ndarray) -> np.ndarray:
+    def command(
+        self, t: float, meas: np.ndarray, radii: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(V_c, V_c_dot, u_ff)`` at ``t`` for the pose and velocity in ``meas``.
+
+        ``radii`` are the plant's contact radii (used by the switching-aware feedforward).
+        """
         p = self.p
         th, w = float(meas[2]), float(meas[5])
         c, s = math.cos(th), math.sin(th)
@@ -324,7 +330,7 @@ class _CascadeLaw:
         Vc = Rt @ world
         # d/dt (R^T w) = -omega S R^T w + R^T w_dot
         Vc_dot = Rt @ world_rate + w * np.array([Vc[1], -Vc[0], 0.0])
-        L = self.La if self.model == "average" else meas[6 : 6 + self.N]
+        L = self.La if self.model == "average" else radii
         J = np.empty((self.N, 3))
         J[:, :2] = self.dirs
         J[:, 2] = L
@@ -334,7 +340,11 @@ class _CascadeLaw:
         wrench[0] -= p.m * Vc[2] * Vc[1]
         wrench[1] += p.m * Vc[2] * Vc[0]
         u_ff = np.linalg.lstsq(p.p2 * J.T, wrench, rcond=None)[0]
-        return u_ff + self.K @ (Vc - V)
+        return Vc, Vc_dot, u_ff
+
+    def __call__(self, t: float, meas: np.ndarray) -> np.ndarray:
+        Vc, _, u_ff = self.command(t, meas, meas[6 : 6 + self.N])
+        return u_ff + self.K @ (Vc - meas[3:6])
 
 
 def cascade_tracking(

@@ -52,6 +52,13 @@ CONTROLLERS = ("open loop", "average-model controller", "switching-aware control
 def cascade_name(design: str, model: str) -> str:
     """The run name of a cascade controller: its gain's design and its feedforward.
 
+    Parameters
+    ----------
+    design : str
+        Name of the gain's design (e.g. ``"decay"``, ``"L2"``).
+    model : {"average", "switching"}
+        The feedforward's model.
+
     Returns
     -------
     str
@@ -449,7 +456,9 @@ def plot_closed_loop_radii(
         The figure drawn on.
     """
     fig, axes = _axes(ax, 3, f"Contact radii, {study.name} ({timing} controllers)", (9, 7.6))
-    runs = [r for r in study.runs if r.timing in (timing, "open loop")]
+    runs = [
+        r for r in study.runs if r.timing in (timing, "open loop") and r.controller in CONTROLLERS
+    ]
     for a, r in zip(axes, runs, strict=True):
         res = r.result
         m = res.time <= t_max

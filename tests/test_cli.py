@@ -73,10 +73,15 @@ def test_report_end_to_end(paper_report):
         for kind in ("error", "radii"):
             assert f"figures/closed_loop_{name}_{kind}.png" in cl
     closed = data["closed_loop"]
-    assert set(closed) == {"case 1", "case 2", "line, rotating"}
+    assert set(closed) == {"case 1", "case 2", "line, rotating", "lmi_feedback"}
+    assert all(f["verified"] for f in closed.pop("lmi_feedback").values())
     for study in closed.values():
         runs = {(r["controller"], r["timing"]): r for r in study["runs"]}
-        assert len(runs) == 5
+        # open loop, 2 computed-torque and 3 LMI cascades, continuous and sampled
+        assert len(runs) == 1 + 2 * 2 + 3 * 2
+        for (name, _), r in runs.items():
+            if name.startswith("LMI cascade"):
+                assert r["certified"]["holds"] and r["certified"]["in_box"]
         for timing in ("continuous", "sampled"):
             avg = runs[("average-model controller", timing)]["pose_error_rms"]
             sw = runs[("switching-aware controller", timing)]["pose_error_rms"]

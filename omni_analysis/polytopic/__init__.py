@@ -21,11 +21,13 @@ so an LMI that holds at the eight vertices of a box holds on the whole box
 - :func:`synthesize_velocity_feedback` (largest certified decay rate under an input bound)
   and :func:`hinf_velocity_feedback` (smallest certified L2 gain from the model mismatch to
   the velocity error): one ``P`` for every mode at every vertex, for the cascade tracking law
-  :func:`omni_analysis.tracking.cascade_tracking`.
+  :func:`omni_analysis.tracking.cascade_tracking`, and :func:`cascade_bound`: what that
+  certificate says along one closed-loop run, next to the errors the run shows.
 """
 
 from .bound import BoxPerturbationBound, ErrorBound, box_perturbation_bound, error_bound
 from .box import VelocityBox, default_box, vertex_jacobians
+from .closed_loop import CascadeBound, cascade_bound
 from .compare import BoundCheck, check_error_bound
 from .contraction import (
     ContractionCertificate,
@@ -40,6 +42,7 @@ from .synthesis import VelocityFeedback, hinf_velocity_feedback, synthesize_velo
 __all__ = [
     "BoundCheck",
     "BoxPerturbationBound",
+    "CascadeBound",
     "ContractionCertificate",
     "ContractionMap",
     "ErrorBound",
@@ -47,6 +50,7 @@ __all__ = [
     "VelocityBox",
     "VelocityFeedback",
     "box_perturbation_bound",
+    "cascade_bound",
     "check_error_bound",
     "contraction_certificate",
     "contraction_map",

@@ -13,6 +13,7 @@ from matplotlib.figure import Figure
 
 from ..certificate_plots import plot_contraction_map, plot_error_bounds
 from ..closedloop import (
+    cascade_name,
     closed_loop_study,
     offset_convergence,
     plot_closed_loop_error,
@@ -27,7 +28,12 @@ from ..linearization import nonrotating_lti
 from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
 from ..parameters import RobotParameters
 from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
-from ..polytopic import robot_certificates
+from ..polytopic import (
+    cascade_bound,
+    hinf_velocity_feedback,
+    robot_certificates,
+    synthesize_velocity_feedback,
+)
 from ..references import Reference
 from ..stability import default_envelope, stability_checks
 from ..switching import (
@@ -198,11 +204,35 @@ def _analyse(
                 np.linalg.norm(d.inputs, axis=0).max(),
             )
         )
-    say("closed loop: open loop and two tracking controllers, continuous and sampled")
+    say("LMI synthesis of velocity feedback (one P for every mode at every vertex)")
+    feedback = {
+        "decay": synthesize_velocity_feedback(params),
+        "L2": hinf_velocity_feedback(params, decay_rate=10.0),
+    }
+    cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {
+        k: (f.K, ("average", "switching") if k == "decay" else ("average",))
+        for k, f in feedback.items()
+        if f.verified
+    }
+    say("closed loop: open loop and the tracking controllers, continuous and sampled")
     closed = [
-        closed_loop_study(params, ref, wheel_angles=wheel_angles)
+        closed_loop_study(params, ref, wheel_angles=wheel_angles, cascades=cascades)
         for ref in _closed_loop_references(cases)
     ]
+    cascade_bounds = {
+        (st.name, r.controller, r.timing): cascade_bound(
+            params,
+            r.result,
+            st.reference,
+            feedback[design],
+            model=model,
+        )
+        for st in closed
+        for design, (_, models) in cascades.items()
+        for model in models
+        for r in st.runs
+        if r.controller == cascade_name(design, model)
+    }
     offsets = offset_convergence(params, cases[0])
     say("LMI certificates of linear models")
     stab = stability_checks(params)
@@ -228,6 +258,8 @@ def _analyse(
         certs=certs,
         dwell=dwell,
         closed=closed,
+        feedback=feedback,
+        cascade_bounds=cascade_bounds,
         offsets=offsets,
         cases=cases,
     )
@@ -306,14 +338,17 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
     cl_figs: dict[str, dict[str, str]] = {}
     for slug, st in zip(_closed_loop_slugs(r["cases"]), r["closed"], strict=True):
         cl_figs[st.name] = {
-            "tracking error of the three (sampled controllers)": figure(
+            "tracking error of each controller (sampled)": figure(
                 plot_closed_loop_error(st), f"figures/closed_loop_{slug}_error.png"
             ),
             "contact radii under each (first 10 s)": figure(
                 plot_closed_loop_radii(st), f"figures/closed_loop_{slug}_radii.png"
             ),
         }
-    folder.write_text("closed_loop.md", closed_loop_report(r["closed"], r["offsets"], cl_figs))
+    folder.write_text(
+        "closed_loop.md",
+        closed_loop_report(r["closed"], r["offsets"], cl_figs, r["feedback"], r["cascade_bounds"]),
+    )
     dg_figs = {
         "distribution": figure(
             plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
@@ -352,7 +387,7 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
         ],
         "stability": _strip_timings(r["stab"]),
         "certificates": r["certs"].summary(),
-        "closed_loop": closed_loop_summary(r["closed"]),
+        "closed_loop": closed_loop_summary(r["closed"], r["feedback"], r["cascade_bounds"]),
         "design": design_summary(r["wheel"], r["maps"]),
         "minimum_dwell_time": {
             "bound": dwell.bound,

@@ -6,7 +6,8 @@ from typing import Any
 
 import numpy as np
 
-from ..closedloop import ClosedLoopStudy
+from ..closedloop import ClosedLoopStudy, pose_error
+from ..polytopic import CascadeBound, VelocityFeedback
 
 __all__ = ["closed_loop_report", "closed_loop_summary"]
 
@@ -30,6 +31,8 @@ def closed_loop_report(
     studies: list[ClosedLoopStudy],
     offsets: dict[str, list[tuple[float, float, float]]],
     figures: dict[str, dict[str, str]],
+    feedback: dict[str, VelocityFeedback] | None = None,
+    bounds: dict[tuple[str, str, str], CascadeBound] | None = None,
 ) -> str:
     """The closed-loop report (Markdown).
 
@@ -42,6 +45,10 @@ def closed_loop_report(
         5 cm initial offset.
     figures : dict
         Per study name, figure title to relative PNG path.
+    feedback : dict of str to VelocityFeedback, optional
+        The synthesised gains of the cascade controllers, by design.
+    bounds : dict, optional
+        ``(study name, controller, timing)`` to the certificate's bounds along that run.
 
     Returns
     -------
@@ -104,6 +111,8 @@ def closed_loop_report(
     for name, rows in offsets.items():
         cells = [f"{1e3 * e:.3g} mm, {1e3 * h:.3g} mrad" for _, e, h in rows]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    if feedback and bounds:
+        lines += _cascade_section(studies, feedback, bounds)
     lines += [
         "",
         "What this shows, in the numbers above: in open loop the average model's input leaves "
@@ -116,25 +125,122 @@ def closed_loop_report(
     return "\n".join(lines)
 
 
-def closed_loop_summary(studies: list[ClosedLoopStudy]) -> dict[str, Any]:
+def _cascade_section(
+    studies: list[ClosedLoopStudy],
+    feedback: dict[str, VelocityFeedback],
+    bounds: dict[tuple[str, str, str], CascadeBound],
+) -> list[str]:
+    """The LMI cascade controllers: their certificates, and bound against measured error."""
+    lines = [
+        "",
+        "## LMI cascade controllers: certified and measured",
+        "",
+        "The cascade law commands a body velocity from the world-frame pose error "
+        "(`V_c = R(θ)ᵀ (q̇_ref + k_p e)`, k_p = 5 1/s). It then applies a feedforward that "
+        "makes a model follow `V_c` (the average model, or the plant's contact radii) plus "
+        "velocity feedback `K (V_c − V)`. `K` comes from LMIs with one `P` for every mode "
+        "at every vertex of the velocity box of what 24 V allows "
+        "(`omni_analysis.polytopic`, docs/model.md §12). Each result was verified with "
+        "`eigvalsh` in the original variables:",
+        "",
+        "| design | certified velocity-loop rate [1/s] | certified L2 gain w → e [s] | "
+        "feedback bound on the ellipsoid [V] | verified |",
+        "|---|---:|---:|---:|---|",
+    ]
+    for name, f in feedback.items():
+        gamma = f"{f.gamma:.3g}" if np.isfinite(f.gamma) else "–"
+        lines.append(
+            f"| {name} | {f.decay_rate:.4g} | {gamma} | {f.u_bar:g} | "
+            f"{'**yes**' if f.verified else '**NO**'} |"
+        )
+    lines += [
+        "",
+        "Along each run the velocity error obeys `e' = (A − B K) e + w`. Here `w` collects "
+        "everything that is not the ideal continuous loop: the feedforward's model error, "
+        "the zero-order hold, saturation and sliding. The certificate then bounds `e` by "
+        "the run's own `w(t)` (docs/model.md §12). The pose error follows from "
+        "`e_q' = −k_p e_q + R(θ) e`. Bound / measured, largest over the run:",
+        "",
+        "| reference | controller | timing | v_x, v_y [mm/s]; ω [mrad/s] | position [mm] | "
+        "heading [mrad] | holds |",
+        "|---|---|---|---:|---:|---:|---|",
+    ]
+    for st in studies:
+        for r in st.runs:
+            b = bounds.get((st.name, r.controller, r.timing))
+            if b is None:
+                continue
+            vel = "; ".join(
+                f"{_mm(np.array([x]))} / {_mm(np.array([y]))}"
+                for x, y in zip(b.velocity_bound, b.velocity_measured, strict=True)
+            )
+            lines.append(
+                f"| {st.name} | {r.controller} | {r.timing} | {vel} | "
+                f"{_mm(np.array([b.position_bound]))} / {_mm(np.array([b.position_measured]))} | "
+                f"{_mm(np.array([b.heading_bound]))} / {_mm(np.array([b.heading_measured]))} | "
+                + ("yes" if b.holds and b.in_box else "**NO**")
+                + " |"
+            )
+    names = [r.controller for r in studies[0].runs if r.timing == "sampled"]
+    lines += [
+        "",
+        "Largest position error of each sampled controller [mm]:",
+        "",
+        "| reference | " + " | ".join(names) + " |",
+        "|---|" + "---:|" * len(names),
+    ]
+    for st in studies:
+        cells = []
+        for n in names:
+            res = st.run(n, "sampled").result
+            e = pose_error(st.reference, res.time, res.states)
+            cells.append(_mm(np.array([np.hypot(e[0], e[1]).max()])))
+        lines.append(f"| {st.name} | " + " | ".join(cells) + " |")
+    return lines
+
+
+def closed_loop_summary(
+    studies: list[ClosedLoopStudy],
+    feedback: dict[str, VelocityFeedback] | None = None,
+    bounds: dict[tuple[str, str, str], CascadeBound] | None = None,
+) -> dict[str, Any]:
     """The ``closed_loop`` section of ``summary.json``.
 
     Parameters
     ----------
     studies : list of ClosedLoopStudy
         One per reference.
+    feedback : dict of str to VelocityFeedback, optional
+        The cascade controllers' gains and certificates.
+    bounds : dict, optional
+        ``(study name, controller, timing)`` to :class:`CascadeBound`.
 
     Returns
     -------
     dict
-        Per reference: duration, sample time, voltage limit and each run's measures.
+        Per reference: duration, sample time, voltage limit and each run's measures (with
+        its certified bounds for the cascade runs); ``"lmi_feedback"`` with the gains.
     """
-    return {
+    bounds = bounds or {}
+    out: dict[str, Any] = {
         st.name: {
             "t_final": st.t_final,
             "dt": st.dt,
             "u_max": st.u_max,
-            "runs": [r.summary() for r in st.runs],
+            "runs": [
+                {
+                    **r.summary(),
+                    **(
+                        {"certified": bounds[st.name, r.controller, r.timing].summary()}
+                        if (st.name, r.controller, r.timing) in bounds
+                        else {}
+                    ),
+                }
+                for r in st.runs
+            ],
         }
         for st in studies
     }
+    if feedback:
+        out["lmi_feedback"] = {k: f.summary() for k, f in feedback.items()}
+    return out

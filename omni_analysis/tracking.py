@@ -30,7 +30,7 @@ The gains come from LQR on that linear error dynamics (:func:`tracking_gains`).
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import control
 import numpy as np
@@ -262,14 +262,38 @@ def computed_torque(
                 "angle in a continuous law would jump inside the integrator's steps"
             )
     law = _Law(params, reference, model, gains, encoder_counts)
+    compiled = {
+        "law": "computed_torque",
+        "kp": gains.kp.copy(),
+        "kd": gains.kd.copy(),
+        "encoder_counts": encoder_counts,
+    }
+    signal = "phi" if encoder_counts is not None else "L"
+    return _law_system(law, params, reference, model, signal, dt, name or f"ct_{model}", compiled)
+
+
+def _law_system(
+    law: object,
+    params: RobotParameters,
+    reference: Reference,
+    model: str,
+    signal: str,
+    dt: float | None,
+    name: str,
+    compiled: Mapping[str, object],
+) -> control.NonlinearIOSystem:
+    """A static python-control system around a law ``u(t, measurements)``.
+
+    Its inputs are the pose and velocity, and ``signal1..N`` (contact radii or shaft angles)
+    for the switching model; ``compiled_law`` holds what the compiled core needs (plain data).
+    """
     N = params.n_wheels
     inputs = ["x", "y", "theta", "vx", "vy", "omega"]
     if model == "switching":
-        signal = "phi" if encoder_counts is not None else "L"
         inputs += [f"{signal}{i + 1}" for i in range(N)]
 
     def output(t: float, x: np.ndarray, u: np.ndarray, p: object = None) -> np.ndarray:
-        return law(float(t), np.asarray(u, dtype=float))
+        return law(float(t), np.asarray(u, dtype=float))  # type: ignore[operator]
 
     system = control.nlsys(
         None,
@@ -277,18 +301,9 @@ def computed_torque(
         inputs=inputs,
         outputs=input_names(N),
         dt=0 if dt is None else float(dt),
-        name=name or f"ct_{model}",
+        name=name,
     )
-    # what the compiled simulator core needs to run this law itself (plain data)
-    system.compiled_law = {
-        "law": "computed_torque",
-        "params": params,
-        "reference": reference,
-        "model": model,
-        "kp": gains.kp.copy(),
-        "kd": gains.kd.copy(),
-        "encoder_counts": encoder_counts,
-    }
+    system.compiled_law = {"params": params, "reference": reference, "model": model, **compiled}
     return system
 
 
@@ -403,28 +418,5 @@ def cascade_tracking(
     if dt is not None and not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive sample time [s]; got {dt!r}")
     law = _CascadeLaw(params, reference, model, gain, float(kp))
-    inputs = ["x", "y", "theta", "vx", "vy", "omega"]
-    if model == "switching":
-        inputs += [f"L{i + 1}" for i in range(N)]
-
-    def output(t: float, x: np.ndarray, u: np.ndarray, p: object = None) -> np.ndarray:
-        return law(float(t), np.asarray(u, dtype=float))
-
-    system = control.nlsys(
-        None,
-        output,
-        inputs=inputs,
-        outputs=input_names(N),
-        dt=0 if dt is None else float(dt),
-        name=name or f"cascade_{model}",
-    )
-    # what the compiled simulator core needs to run this law itself (plain data)
-    system.compiled_law = {
-        "law": "cascade",
-        "params": params,
-        "reference": reference,
-        "model": model,
-        "kp": float(kp),
-        "K": gain.copy(),
-    }
-    return system
+    compiled = {"law": "cascade", "kp": float(kp), "K": gain.copy()}
+    return _law_system(law, params, reference, model, "L", dt, name or f"cascade_{model}", compiled)

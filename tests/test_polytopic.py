@@ -1,6 +1,7 @@
 """Polytopic certificates: each claim checked by a computation that does not use the LMI."""
 
 import itertools
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -221,9 +222,21 @@ def test_bound_refuses_what_it_does_not_cover(certs):
     _, modes, _ = certs
     with pytest.raises(ValueError, match="verified contraction certificate of the average"):
         error_bound(P_PAPER, modes)
-    study = open_loop_study(P_PAPER, 1, t_final=2.0, reset="impact")
-    with pytest.raises(ValueError, match="reset='continuous' only"):
-        check_error_bound(P_PAPER, study.detailed, study.average)
+    with pytest.raises(ValueError, match="the same velocity"):
+        study = open_loop_study(P_PAPER, 1, t_final=1.0)
+        moved = study.average.states.copy()
+        moved[3, 0] += 0.01
+        check_error_bound(P_PAPER, study.detailed, replace(study.average, states=moved))
+
+
+def test_impact_runs_get_the_bound_with_their_jumps_only():
+    """The box bound does not cover velocity jumps; the run's own g(t) plus jumps does."""
+    study = open_loop_study(P_PAPER, 2, t_final=10.0, reset="impact")
+    assert np.any(np.diff(study.detailed.time) == 0)  # velocity jumps happened
+    chk = check_error_bound(P_PAPER, study.detailed, study.average)
+    assert chk.reset == "impact" and not chk.box_bound_applies and chk.holds
+    for k in ("vx", "vy", "omega", "speed"):
+        assert chk.measured[k] <= chk.a_posteriori[k]
 
 
 @pytest.mark.parametrize(

@@ -17,7 +17,8 @@ its maximum over the box of velocities and inputs is attained at a vertex (§12)
 With the average model contracting on the box at rate ``lambda`` in the metric ``P``, the
 velocity error ``e = V_detailed - V_average`` of two runs with the same input and initial
 velocity obeys ``||e(t)||_P <= (1 - exp(-lambda t)) sup||g||_P / lambda`` while both stay in
-the box (``reset="continuous"``; velocity jumps of ``reset="impact"`` are not covered).
+the box (``reset="continuous"``; the velocity jumps of ``reset="impact"`` are covered only
+by the bound from a run's own ``g(t)``, :func:`omni_analysis.polytopic.check_error_bound`).
 """
 
 from __future__ import annotations

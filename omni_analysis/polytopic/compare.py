@@ -44,7 +44,10 @@ class BoundCheck:
         The same bounds with the run's own ``g(t)`` in place of the box's worst case:
         ``int_0^t exp(-lambda (t - s)) ||g(s)||_P ds`` in each component's metric, largest
         over the run (``g`` sampled on the detailed run's output grid, each interval taking
-        the larger end value), and the heading and position bounds at the end.
+        the larger end value), plus ``||V+ - V-||_P`` at each velocity jump of
+        ``reset="impact"``, and the heading and position bounds at the end.
+    reset : str
+        The detailed run's reset map.
     """
 
     box: VelocityBox
@@ -57,16 +60,25 @@ class BoundCheck:
     horizon: float
     radii: str
     a_posteriori: dict[str, float]
+    reset: str = "continuous"
+
+    @property
+    def box_bound_applies(self) -> bool:
+        """The box bound covers this run (not with the velocity jumps of the impact reset)."""
+        return self.reset == "continuous"
 
     @property
     def holds(self) -> bool:
-        """Every measured error is within its certified bound (as the proof says it must)."""
-        ok = all(self.measured[k] <= self.bound.components[k].bound for k in COMPONENTS)
-        return (
-            ok
-            and self.measured_heading <= self.heading_bound
-            and (self.measured_position <= self.position_bound)
-        )
+        """Every measured error is within each bound that applies (as the proofs say)."""
+        post = self.a_posteriori
+        ok = all(self.measured[k] <= post[k] for k in COMPONENTS)
+        ok = ok and self.measured_heading <= post["heading"]
+        ok = ok and self.measured_position <= post["position"]
+        if self.box_bound_applies:
+            ok = ok and all(self.measured[k] <= self.bound.components[k].bound for k in COMPONENTS)
+            ok = ok and self.measured_heading <= self.heading_bound
+            ok = ok and self.measured_position <= self.position_bound
+        return ok
 
     def ratio(self, name: str) -> float:
         """Certified bound over measured error of a component (``inf`` if none measured).
@@ -105,6 +117,8 @@ class BoundCheck:
             "heading": {"certified": self.heading_bound, "measured": self.measured_heading},
             "position": {"certified": self.position_bound, "measured": self.measured_position},
             "a_posteriori": self.a_posteriori,
+            "reset": self.reset,
+            "box_bound_applies": self.box_bound_applies,
             "holds": self.holds,
             "verified": self.bound.verified,
         }
@@ -132,7 +146,9 @@ def check_error_bound(
     params : RobotParameters
         The robot.
     detailed, average : SimulationResult
-        The same input and initial velocity, ``reset="continuous"``.
+        The same input and initial velocity. With ``reset="impact"`` only the bound from
+        the run's own ``g(t)`` applies (it adds each velocity jump's size); the box bound
+        does not cover jumps and :attr:`BoundCheck.box_bound_applies` is False.
     margin : float
         Factor (>= 1) on the largest velocities and voltage of the runs for the box.
     dt : float
@@ -145,10 +161,6 @@ def check_error_bound(
     BoundCheck
         Bound, measured errors and the box.
     """
-    if detailed.reset != "continuous":
-        raise ValueError(
-            "the certified bound covers reset='continuous' only (impact jumps are not bounded)"
-        )
     if not (math.isfinite(margin) and margin >= 1.0):
         raise ValueError(f"margin must be finite and >= 1; got {margin!r}")
     if not np.allclose(detailed.states[3:6, 0], average.states[3:6, 0], atol=1e-12):
@@ -187,6 +199,7 @@ def check_error_bound(
         float(t_end),
         radii,
         post,
+        detailed.reset,
     )
 
 
@@ -203,6 +216,12 @@ def _a_posteriori(
     c, s_ = np.cos(theta), np.sin(theta)
     g = np.array([c * trace.g[0] + s_ * trace.g[1], -s_ * trace.g[0] + c * trace.g[1], trace.g[2]])
     dt = np.diff(t)
+    # velocity jumps (impact reset): an event's two samples share a time
+    if t.size == detailed.time.size and np.array_equal(t, detailed.time):
+        V = detailed.states[3:6]
+        jumps = np.where(dt == 0.0, 1.0, 0.0)[None, :] * (V[:, 1:] - V[:, :-1])
+    else:
+        jumps = np.zeros((3, dt.size))
     out: dict[str, float] = {}
     curves: dict[str, np.ndarray] = {}
     for name, comp in bound.components.items():
@@ -213,9 +232,10 @@ def _a_posteriori(
         peak = np.maximum(gP[1:], gP[:-1])  # each interval takes its larger end value
         lam = comp.decay_rate
         decay = np.exp(-lam * dt)
+        kick = np.sqrt(np.einsum("im,ij,jm->m", jumps, comp.P, jumps))
         b = np.zeros(t.size)
         for k in range(dt.size):  # b' = -lam b + |g|_P, exactly over the interval
-            b[k + 1] = decay[k] * b[k] + peak[k] * (1.0 - decay[k]) / lam
+            b[k + 1] = decay[k] * b[k] + peak[k] * (1.0 - decay[k]) / lam + kick[k]
         curves[name] = b * spread
         out[name] = float(curves[name].max())
     heading = float(np.sum(np.maximum(curves["omega"][1:], curves["omega"][:-1]) * dt))

@@ -405,6 +405,41 @@ def _component(
     return g_P * spread / lam, Pv
 
 
+def _best_component(
+    name: str, mats: list[np.ndarray], g: np.ndarray, rem: float, lam_max: float
+) -> tuple[ComponentBound, int]:
+    """Golden-section search of the rate for one component's smallest certified bound.
+
+    Returns ``(bound, solves)``; the bound is ``inf`` and unverified if no rate gave one.
+    """
+    cache: dict[float, tuple[float, np.ndarray] | None] = {}
+
+    def value(lam: float) -> float:
+        if lam not in cache:
+            cache[lam] = _component(name, mats, g, rem, lam)
+        found = cache[lam]
+        return math.inf if found is None else found[0]
+
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = 0.02 * lam_max, 0.98 * lam_max
+    c, d = b - ratio * (b - a), a + ratio * (b - a)
+    for _ in range(7):
+        if value(c) <= value(d):
+            b, d = d, c
+            c = b - ratio * (b - a)
+        else:
+            a, c = c, d
+            d = a + ratio * (b - a)
+    best = min(cache, key=value)
+    found = cache[best]
+    if found is None:
+        return ComponentBound(name, math.inf, best, np.eye(3), math.inf, False), len(cache)
+    bound, P = found
+    E = np.eye(3)[:, list(TARGETS[name])]
+    spread = math.sqrt(float(np.linalg.eigvalsh(E.T @ np.linalg.inv(P) @ E)[-1]))
+    return ComponentBound(name, bound, best, P, bound * best / spread, True), len(cache)
+
+
 def error_bound(
     params: RobotParameters,
     contraction: ContractionCertificate,
@@ -448,46 +483,9 @@ def error_bound(
     pert = box_perturbation_bound(params, box, radii=radii, grid=grid, samples=samples)
     g = _extreme(samples)
     mats = vertex_jacobians(params, box, "average")
-    lam_max = contraction.decay_rate
     comps: dict[str, ComponentBound] = {}
     n = 0
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
     for name in TARGETS:
-        cache: dict[float, tuple[float, np.ndarray] | None] = {}
-
-        def value(lam: float, name: str = name, cache: dict = cache) -> float:
-            nonlocal n
-            if lam not in cache:
-                n += 1
-                cache[lam] = _component(name, mats, g, pert.remainder_2, lam)
-            found = cache[lam]
-            return math.inf if found is None else found[0]
-
-        a, b = 0.02 * lam_max, 0.98 * lam_max
-        c, d = b - ratio * (b - a), a + ratio * (b - a)
-        for _ in range(7):
-            if value(c) <= value(d):
-                b, d = d, c
-                c = b - ratio * (b - a)
-            else:
-                a, c = c, d
-                d = a + ratio * (b - a)
-        best = min((lam for lam in cache if cache[lam] is not None), key=value, default=None)
-        if best is None:
-            raise RuntimeError(f"no certified bound of {name} was found on {box}")
-        bound, Pv = cache[best]  # type: ignore[misc]
-        g_P = (
-            bound
-            * best
-            / math.sqrt(
-                float(
-                    np.linalg.eigvalsh(
-                        (np.eye(3)[:, list(TARGETS[name])]).T
-                        @ np.linalg.inv(Pv)
-                        @ np.eye(3)[:, list(TARGETS[name])]
-                    )[-1]
-                )
-            )
-        )
-        comps[name] = ComponentBound(name, bound, best, Pv, g_P, True)
+        comps[name], used = _best_component(name, mats, g, pert.remainder_2, contraction.decay_rate)
+        n += used
     return ErrorBound(box, radii, comps, pert, n)

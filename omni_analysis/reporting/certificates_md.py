@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 
 from ..polytopic import BoundCheck, ContractionCertificate, RobotCertificates
@@ -23,27 +22,110 @@ def _cert_row(label: str, c: ContractionCertificate, factor: str = "") -> str:
 
 
 def _bound_table(chk: BoundCheck) -> list[str]:
+    applies = chk.box_bound_applies
+
+    def box(value: float) -> str:
+        return f"{value:.3g}" if applies else "not covered (jumps)"
+
+    def ratio(bound: float, measured: float, digits: str) -> str:
+        return f"{bound / measured:{digits}}" if applies and measured > 0 else "–"
+
     lines = [
         "| error | certified on the box | certified from the run's g(t) | measured | "
         "box bound / measured |",
         "|---|---:|---:|---:|---:|",
     ]
     for k in ("vx", "vy", "omega", "speed"):
-        r = chk.ratio(k)
+        c = chk.bound.components[k].bound
         lines.append(
-            f"| {_LABELS[k]} [{_UNITS[k]}] | {chk.bound.components[k].bound:.3g} | "
-            f"{chk.a_posteriori[k]:.3g} | {chk.measured[k]:.3g} | "
-            + (f"{r:.1f}" if math.isfinite(r) else "–")
-            + " |"
+            f"| {_LABELS[k]} [{_UNITS[k]}] | {box(c)} | {chk.a_posteriori[k]:.3g} | "
+            f"{chk.measured[k]:.3g} | {ratio(c, chk.measured[k], '.1f')} |"
         )
-    lines += [
-        f"| heading at {chk.horizon:.0f} s [rad] | {chk.heading_bound:.3g} | "
-        f"{chk.a_posteriori['heading']:.3g} | {chk.measured_heading:.3g} | "
-        f"{chk.heading_bound / chk.measured_heading:.0f} |",
-        f"| position at {chk.horizon:.0f} s [m] | {chk.position_bound:.3g} | "
-        f"{chk.a_posteriori['position']:.3g} | {chk.measured_position:.3g} | "
-        f"{chk.position_bound / chk.measured_position:.0f} |",
+    for label, unit, bound, post, measured in (
+        ("heading", "rad", chk.heading_bound, "heading", chk.measured_heading),
+        ("position", "m", chk.position_bound, "position", chk.measured_position),
+    ):
+        lines.append(
+            f"| {label} at {chk.horizon:.0f} s [{unit}] | {box(bound)} | "
+            f"{chk.a_posteriori[post]:.3g} | {measured:.3g} | {ratio(bound, measured, '.0f')} |"
+        )
+    return lines
+
+
+def _bound_section(
+    rc: RobotCertificates, names: Mapping[str, str], figures: Mapping[str, str]
+) -> list[str]:
+    """The detailed-vs-average bound: method, one table per case, what the numbers say."""
+    lines = [
+        "",
+        "## Detailed against average: a certified bound",
+        "",
+        "With the average model contracting on a box at rate λ in a metric P, the velocity "
+        "error `e` between the detailed and the average model obeys "
+        "`‖e(t)‖_P ≤ ∫ exp(-λ(t-s)) ‖g(s)‖_P ds ≤ sup‖g‖_P / λ`. Here `g` is the perturbation "
+        "of perturbation.md, and the bound needs the same input and initial velocity. "
+        "`sup ‖g‖` over the box, the inputs and every radius in [D_in, D_out] is proven: "
+        "a vertex maximum, plus a Taylor remainder for the radii of sliding wheels "
+        "(docs/model.md §12). An LMI chooses a metric per component to make that "
+        "component's bound smallest.",
+        "",
+        "Two bounds are given. *Certified on the box* uses the worst `g` over the box and "
+        "holds for any input within it, under the continuous reset. *Certified from the "
+        "run's g(t)* puts the run's own `g` into the integral (sampled on the output grid, "
+        "each interval taking its larger end) and adds each velocity jump of the impact "
+        "reset.",
+        "",
     ]
+    for key, chk in rc.checks.items():
+        b = chk.box
+        lines += [
+            f"### {names.get(key, key)}",
+            "",
+            f"Box fitted around both runs (5 % margin): v_bar = {b.v_bar:.3g} m/s, "
+            f"ω_bar = {b.w_bar:.3g} rad/s, u_max = {b.u_max:.3g} V; radii: "
+            + (
+                "every value in [D_in, D_out] (the run slides with the equivalent radius)"
+                if chk.radii == "continuum"
+                else "the modes and Filippov sliding"
+            )
+            + f"; reset: {chk.reset}. "
+            + (
+                "Every measured error is within each bound that applies."
+                if chk.holds
+                else "**A measured error exceeds its bound.**"
+            ),
+            "",
+            *_bound_table(chk),
+            "",
+        ]
+    checks = [c for c in rc.checks.values() if c.box_bound_applies]
+    lines += [f"![certified bounds against the measured error]({figures['bounds']})", ""]
+    if checks:
+
+        def span(values: list[float], digits: str = ".1f") -> str:
+            lo, hi = min(values), max(values)
+            return (
+                f"{lo:{digits}}"
+                if f"{lo:{digits}}" == f"{hi:{digits}}"
+                else (f"{lo:{digits}}–{hi:{digits}}")
+            )
+
+        post = [c.a_posteriori["speed"] / c.measured["speed"] for c in checks]
+        post_w = [c.a_posteriori["omega"] / c.measured["omega"] for c in checks]
+        heading = [c.heading_bound / c.measured_heading for c in checks]
+        lines += [
+            "In numbers: the box bound of the planar velocity error is "
+            f"{span([c.ratio('speed') for c in checks])} times the measured error, and that "
+            f"of ω {span([c.ratio('omega') for c in checks])} times: the worst case over "
+            "the box turns every wheel's torque the same way. The "
+            f"bound from the run's own g(t) is {span(post, '.2f')} times the measured "
+            f"planar error and {span(post_w)} times the measured ω error. The pose bounds "
+            "integrate the velocity bounds and cannot see that the heading error's "
+            f"oscillations cancel. Over {max(c.horizon for c in checks):.0f} s the box "
+            f"bound of the heading is {span(heading, '.0f')} times the measured error, "
+            "which proves nothing useful.",
+            "",
+        ]
     return lines
 
 
@@ -129,58 +211,6 @@ def certificates_report(
             if linearised
             else ""
         ),
-        "",
-        "## Detailed against average: a certified bound",
-        "",
-        "With the average model contracting on a box at rate λ in a metric P, the velocity "
-        "error `e` between the detailed and the average model obeys "
-        "`‖e(t)‖_P ≤ ∫ exp(-λ(t-s)) ‖g(s)‖_P ds ≤ sup‖g‖_P / λ`. Here `g` is the perturbation "
-        "of perturbation.md, and the bound needs the same input and initial velocity and "
-        "the continuous reset. `sup ‖g‖` over the box, the inputs and every radius in "
-        "[D_in, D_out] is proven: a vertex maximum, plus a Taylor remainder for the radii "
-        "of sliding wheels (docs/model.md §12). An LMI chooses a metric per component to "
-        "make that component's bound smallest.",
-        "",
-        "Two bounds are given. *Certified on the box* uses the worst `g` over the box and "
-        "holds for any input within it. *Certified from the run's g(t)* puts the run's own "
-        "`g` into the integral; g is sampled on the output grid, each interval taking its "
-        "larger end.",
-        "",
     ]
-    for key, chk in rc.checks.items():
-        b = chk.box
-        lines += [
-            f"### {names.get(key, key)}",
-            "",
-            f"Box fitted around both runs (5 % margin): v_bar = {b.v_bar:.3g} m/s, "
-            f"ω_bar = {b.w_bar:.3g} rad/s, u_max = {b.u_max:.3g} V; radii: "
-            + (
-                "every value in [D_in, D_out] (the run slides with the equivalent radius)"
-                if chk.radii == "continuum"
-                else "the modes and Filippov sliding"
-            )
-            + ". "
-            + (
-                "Every measured error is within its bound."
-                if chk.holds
-                else "**A measured error exceeds its bound.**"
-            ),
-            "",
-            *_bound_table(chk),
-            "",
-        ]
-    lines += [
-        f"![certified bounds against the measured error]({figures['bounds']})",
-        "",
-        "The box bound of the planar velocity error is a few times the measured error. The "
-        "bound of ω is about ten times larger, because the worst case over the box turns "
-        "every wheel's torque the same way. The bound from the run's own g(t) is close to "
-        "the measured error. The pose bounds integrate the velocity bounds and cannot see "
-        "that the heading error's oscillations cancel, so over the 30 s horizon they prove "
-        "nothing useful.",
-        "",
-        "Overall: **"
-        + ("all certificates verified" if rc.all_verified else "NOT all verified")
-        + "**.",
-    ]
+    lines += _bound_section(rc, names, figures)
     return "\n".join(lines) + "\n"

@@ -147,3 +147,45 @@ def test_bad_cascade_arguments():
         cascade_tracking(P_PAPER, ref, np.zeros((3, 3)), kp=0.0)
     with pytest.raises(ValueError, match="decay_rate must be finite and >= 0"):
         hinf_velocity_feedback(P_PAPER, default_box(P_PAPER), decay_rate=-1.0)
+
+
+def test_cascade_certificate_holds_at_any_heading_and_in_simulation(gains):
+    """The pose-and-velocity function decays at its rate in a switching-aware continuous run."""
+    from omni_analysis.polytopic import cascade_certificate
+
+    dec, _ = gains
+    cert = cascade_certificate(P_PAPER, dec, 5.0)
+    assert cert.verified and 0 < cert.decay_rate < 5.0
+    rng = np.random.default_rng(7)
+    for radii, B in _pairs(dec.box)[:3]:  # headings the check did not sample
+        for _ in range(5):
+            th = rng.uniform(0, 2 * np.pi)
+            R = np.array([[np.cos(th), -np.sin(th), 0], [np.sin(th), np.cos(th), 0], [0, 0, 1]])
+            V = rng.uniform(-1, 1, 3) * [dec.box.v_bar, dec.box.v_bar, dec.box.w_bar]
+            A6 = np.zeros((6, 6))
+            A6[:3, :3], A6[:3, 3:] = -5.0 * np.eye(3), R
+            A6[3:, 3:] = jacobian(radii, P_PAPER, V) - B @ dec.K
+            lmi = A6.T @ cert.P + cert.P @ A6 + 2 * cert.decay_rate * cert.P
+            assert np.linalg.eigvalsh(lmi).max() < 0
+    # a run starting 3 cm and 0.05 rad off: the function decays at least at the rate
+    ref = oa.LineReference(start=(0.0, 0.0, 0.0), rate=(0.1, 0.05, 0.0))
+    x0 = ref.initial_state(np.zeros(3))
+    x0[0] += 0.03
+    x0[2] += 0.05
+    ctrl = cascade_tracking(P_PAPER, ref, dec.K, model="switching")
+    t = np.linspace(0.0, 1.0, 101)
+    res = oa.simulate(P_PAPER, None, 1.0, initial_state=x0, controller=ctrl, timepts=t)
+    from omni_analysis.tracking import _CascadeLaw
+
+    law = _CascadeLaw(P_PAPER, ref, "switching", dec.K, 5.0)
+    values = []
+    for k, tk in enumerate(res.time):
+        Vc, _, _ = law.command(float(tk), res.states[:6, k], res.contact_radius[:, k])
+        eq = ref.pose_derivatives(float(tk))[0] - res.states[:3, k]
+        z = np.concatenate([eq, Vc - res.states[3:6, k]])
+        values.append(z @ cert.P @ z)
+    values = np.array(values)
+    assert not res.sliding  # a slow line: no wheel slides, w = 0
+    assert np.all(
+        values <= values[0] * np.exp(-2 * cert.decay_rate * res.time) * (1 + 1e-6) + 1e-12
+    )

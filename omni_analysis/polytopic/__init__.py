@@ -21,7 +21,8 @@ so an LMI that holds at the eight vertices of a box holds on the whole box
 - :func:`synthesize_velocity_feedback` (largest certified decay rate under an input bound)
   and :func:`hinf_velocity_feedback` (smallest certified L2 gain from the model mismatch to
   the velocity error): one ``P`` for every mode at every vertex, for the cascade tracking law
-  :func:`omni_analysis.tracking.cascade_tracking`, and :func:`cascade_bound`: what that
+  :func:`omni_analysis.tracking.cascade_tracking`; :func:`cascade_certificate`: a Lyapunov
+  function of the cascade's pose and velocity error at any heading; :func:`cascade_bound`: what that
   certificate says along one closed-loop run, next to the errors the run shows.
 """
 
@@ -37,12 +38,19 @@ from .contraction import (
     largest_certified_box,
 )
 from .robot import RobotCertificates, robot_certificates
-from .synthesis import VelocityFeedback, hinf_velocity_feedback, synthesize_velocity_feedback
+from .synthesis import (
+    CascadeCertificate,
+    VelocityFeedback,
+    cascade_certificate,
+    hinf_velocity_feedback,
+    synthesize_velocity_feedback,
+)
 
 __all__ = [
     "BoundCheck",
     "BoxPerturbationBound",
     "CascadeBound",
+    "CascadeCertificate",
     "ContractionCertificate",
     "ContractionMap",
     "ErrorBound",
@@ -51,6 +59,7 @@ __all__ = [
     "VelocityFeedback",
     "box_perturbation_bound",
     "cascade_bound",
+    "cascade_certificate",
     "check_error_bound",
     "contraction_certificate",
     "contraction_map",

@@ -40,7 +40,13 @@ from ..lmi.conic import Affine, LMIProgram
 from ..parameters import RobotParameters
 from .box import VelocityBox, default_box, jacobian
 
-__all__ = ["VelocityFeedback", "hinf_velocity_feedback", "synthesize_velocity_feedback"]
+__all__ = [
+    "CascadeCertificate",
+    "VelocityFeedback",
+    "cascade_certificate",
+    "hinf_velocity_feedback",
+    "synthesize_velocity_feedback",
+]
 
 
 @dataclass(frozen=True)
@@ -345,3 +351,86 @@ def hinf_velocity_feedback(
     g = float(gamma.value(sol.x)[0, 0]) * (1.0 + 1e-6)  # a hair above the optimum
     ok, worst = _verify(pairs, P, K, decay_rate, g, u_bar, e0)
     return VelocityFeedback("l2", K, P, decay_rate, g, box, u_bar, tuple(e0), ok, worst, 1)
+
+
+@dataclass(frozen=True)
+class CascadeCertificate:
+    """A Lyapunov function of the cascade's pose *and* velocity error, at any heading.
+
+    With the pose error ``e_q`` (world frame) and the velocity error ``e``,
+    ``e_q' = -k_p e_q + R(theta) e`` and ``e' = (A - B K) e`` (``w = 0``). The function is
+    ``V = c |e_q|^2 + e^T P e``: because ``R(theta)^T R(theta) = I`` its LMI does not depend
+    on the heading (docs/model.md §12), so one check covers every heading.
+
+    Attributes
+    ----------
+    decay_rate : float
+        Certified rate [1/s] of ``V`` (at most ``min(k_p, lambda)``).
+    c : float
+        Weight of the pose error.
+    P : ndarray, shape (6, 6)
+        ``diag(c I, P_velocity)`` on ``(e_x, e_y, e_theta, e_vx, e_vy, e_omega)``.
+    kp : float
+        Pose-error gain [1/s].
+    verified : bool
+        ``eigvalsh`` confirmed the 6 x 6 LMI at every mode and vertex, at 16 headings.
+    """
+
+    decay_rate: float
+    c: float
+    P: np.ndarray
+    kp: float
+    verified: bool
+
+
+def cascade_certificate(
+    params: RobotParameters, feedback: VelocityFeedback, kp: float, *, fraction: float = 0.9
+) -> CascadeCertificate:
+    """Certify the pose-and-velocity error of the cascade law at ``fraction * min(k_p, lambda)``.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    feedback : VelocityFeedback
+        A verified velocity-feedback certificate (its ``K``, ``P``, box).
+    kp : float
+        The law's pose-error gain [1/s].
+    fraction : float
+        Share of ``min(k_p, lambda)`` to certify, in ``(0, 1)``.
+
+    Returns
+    -------
+    CascadeCertificate
+        ``verified`` only after the independent check.
+    """
+    if not feedback.verified:
+        raise ValueError("cascade_certificate needs a verified velocity-feedback certificate")
+    if not (isinstance(kp, (int, float)) and math.isfinite(kp) and kp > 0):
+        raise ValueError(f"kp must be a finite positive gain [1/s]; got {kp!r}")
+    if not 0.0 < fraction < 1.0:
+        raise ValueError(f"fraction must be in (0, 1); got {fraction!r}")
+    rate = fraction * min(kp, feedback.decay_rate)
+    closed = [A - B @ feedback.K for A, B in _vertex_pairs(params, feedback.box)]
+    P = feedback.P
+    margin = -max(
+        float(np.linalg.eigvalsh(Acl.T @ P + P @ Acl + 2.0 * rate * P).max()) for Acl in closed
+    )
+    # [[-2 (kp - rate) c I, c R], [c R^T, M]] <= 0  <=  M + c / (2 (kp - rate)) I < 0
+    c = kp - rate if margin <= 0 else (kp - rate) * margin  # half of what the Schur step allows
+    full = np.zeros((6, 6))
+    full[:3, :3] = c * np.eye(3)
+    full[3:, 3:] = P
+    ok = margin > 0
+    for theta in np.linspace(0.0, 2.0 * math.pi, 16, endpoint=False):
+        cth, sth = math.cos(theta), math.sin(theta)
+        R = np.array([[cth, -sth, 0.0], [sth, cth, 0.0], [0.0, 0.0, 1.0]])
+        mats = []
+        for Acl in closed:
+            A6 = np.zeros((6, 6))
+            A6[:3, :3] = -kp * np.eye(3)
+            A6[:3, 3:] = R
+            A6[3:, 3:] = Acl
+            mats.append(A6)
+        ok = ok and verify_certificate(mats, full, rate)[0]
+    return CascadeCertificate(rate, float(c), full, float(kp), bool(ok))

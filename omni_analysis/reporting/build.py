@@ -30,6 +30,7 @@ from ..parameters import RobotParameters
 from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
 from ..polytopic import (
     cascade_bound,
+    cascade_certificate,
     hinf_velocity_feedback,
     robot_certificates,
     synthesize_velocity_feedback,
@@ -209,6 +210,7 @@ def _analyse(
         "decay": synthesize_velocity_feedback(params),
         "L2": hinf_velocity_feedback(params, decay_rate=10.0),
     }
+    wholes = {k: cascade_certificate(params, f, 5.0) for k, f in feedback.items() if f.verified}
     cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {
         k: (f.K, ("average", "switching") if k == "decay" else ("average",))
         for k, f in feedback.items()
@@ -259,6 +261,7 @@ def _analyse(
         dwell=dwell,
         closed=closed,
         feedback=feedback,
+        wholes=wholes,
         cascade_bounds=cascade_bounds,
         offsets=offsets,
         cases=cases,
@@ -347,7 +350,9 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
         }
     folder.write_text(
         "closed_loop.md",
-        closed_loop_report(r["closed"], r["offsets"], cl_figs, r["feedback"], r["cascade_bounds"]),
+        closed_loop_report(
+            r["closed"], r["offsets"], cl_figs, r["feedback"], r["cascade_bounds"], r["wholes"]
+        ),
     )
     dg_figs = {
         "distribution": figure(
@@ -387,7 +392,9 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
         ],
         "stability": _strip_timings(r["stab"]),
         "certificates": r["certs"].summary(),
-        "closed_loop": closed_loop_summary(r["closed"], r["feedback"], r["cascade_bounds"]),
+        "closed_loop": closed_loop_summary(
+            r["closed"], r["feedback"], r["cascade_bounds"], r["wholes"]
+        ),
         "design": design_summary(r["wheel"], r["maps"]),
         "minimum_dwell_time": {
             "bound": dwell.bound,

@@ -7,7 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..closedloop import ClosedLoopStudy, pose_error
-from ..polytopic import CascadeBound, VelocityFeedback
+from ..polytopic import CascadeBound, CascadeCertificate, VelocityFeedback
 
 __all__ = ["closed_loop_report", "closed_loop_summary"]
 
@@ -33,6 +33,7 @@ def closed_loop_report(
     figures: dict[str, dict[str, str]],
     feedback: dict[str, VelocityFeedback] | None = None,
     bounds: dict[tuple[str, str, str], CascadeBound] | None = None,
+    wholes: dict[str, CascadeCertificate] | None = None,
 ) -> str:
     """The closed-loop report (Markdown).
 
@@ -49,6 +50,8 @@ def closed_loop_report(
         The synthesised gains of the cascade controllers, by design.
     bounds : dict, optional
         ``(study name, controller, timing)`` to the certificate's bounds along that run.
+    wholes : dict of str to CascadeCertificate, optional
+        Per design, the certificate of the pose-and-velocity error at any heading.
 
     Returns
     -------
@@ -112,7 +115,7 @@ def closed_loop_report(
         cells = [f"{1e3 * e:.3g} mm, {1e3 * h:.3g} mrad" for _, e, h in rows]
         lines.append(f"| {name} | " + " | ".join(cells) + " |")
     if feedback and bounds:
-        lines += _cascade_section(studies, feedback, bounds)
+        lines += _cascade_section(studies, feedback, bounds, wholes or {})
     lines += [
         "",
         "What this shows, in the numbers above: in open loop the average model's input leaves "
@@ -129,6 +132,7 @@ def _cascade_section(
     studies: list[ClosedLoopStudy],
     feedback: dict[str, VelocityFeedback],
     bounds: dict[tuple[str, str, str], CascadeBound],
+    wholes: dict[str, CascadeCertificate],
 ) -> list[str]:
     """The LMI cascade controllers: their certificates, and bound against measured error."""
     lines = [
@@ -141,17 +145,22 @@ def _cascade_section(
         "velocity feedback `K (V_c − V)`. `K` comes from LMIs with one `P` for every mode "
         "at every vertex of the velocity box of what 24 V allows "
         "(`omni_analysis.polytopic`, docs/model.md §12). Each result was verified with "
-        "`eigvalsh` in the original variables:",
+        "`eigvalsh` in the original variables. The last rate certifies the pose and the "
+        "velocity error together, with `c ‖e_q‖² + eᵀPe` (`w = 0`, docs/model.md §12):",
         "",
         "| design | certified velocity-loop rate [1/s] | certified L2 gain w → e [s] | "
-        "feedback bound on the ellipsoid [V] | verified |",
-        "|---|---:|---:|---:|---|",
+        "feedback bound on the ellipsoid [V] | pose-and-velocity rate, any heading [1/s] | "
+        "verified |",
+        "|---|---:|---:|---:|---:|---|",
     ]
     for name, f in feedback.items():
         gamma = f"{f.gamma:.3g}" if np.isfinite(f.gamma) else "–"
+        whole = wholes.get(name)
+        rate = f"{whole.decay_rate:.3g}" if whole is not None and whole.verified else "–"
+        ok = f.verified and (whole is None or whole.verified)
         lines.append(
-            f"| {name} | {f.decay_rate:.4g} | {gamma} | {f.u_bar:g} | "
-            f"{'**yes**' if f.verified else '**NO**'} |"
+            f"| {name} | {f.decay_rate:.4g} | {gamma} | {f.u_bar:g} | {rate} | "
+            f"{'**yes**' if ok else '**NO**'} |"
         )
     lines += [
         "",
@@ -203,6 +212,7 @@ def closed_loop_summary(
     studies: list[ClosedLoopStudy],
     feedback: dict[str, VelocityFeedback] | None = None,
     bounds: dict[tuple[str, str, str], CascadeBound] | None = None,
+    wholes: dict[str, CascadeCertificate] | None = None,
 ) -> dict[str, Any]:
     """The ``closed_loop`` section of ``summary.json``.
 
@@ -214,6 +224,8 @@ def closed_loop_summary(
         The cascade controllers' gains and certificates.
     bounds : dict, optional
         ``(study name, controller, timing)`` to :class:`CascadeBound`.
+    wholes : dict of str to CascadeCertificate, optional
+        Per design, the pose-and-velocity certificate.
 
     Returns
     -------
@@ -243,4 +255,10 @@ def closed_loop_summary(
     }
     if feedback:
         out["lmi_feedback"] = {k: f.summary() for k, f in feedback.items()}
+        for k, whole in (wholes or {}).items():
+            out["lmi_feedback"][k]["pose_and_velocity"] = {
+                "decay_rate": whole.decay_rate,
+                "kp": whole.kp,
+                "verified": whole.verified,
+            }
     return out

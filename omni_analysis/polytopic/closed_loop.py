@@ -53,6 +53,9 @@ class CascadeBound:
         Largest position error [m].
     heading_bound, heading_measured : float
         Largest heading error [rad].
+    feedforward_max : float
+        Largest ``|u_ff,i|`` over the run [V]: with the certificate's ``u_bar`` the applied
+        voltage stays within ``feedforward_max + u_bar`` while ``e`` is in the ellipsoid.
     """
 
     decay_rate: float
@@ -63,6 +66,7 @@ class CascadeBound:
     position_measured: float
     heading_bound: float
     heading_measured: float
+    feedforward_max: float = 0.0
 
     @property
     def holds(self) -> bool:
@@ -91,6 +95,7 @@ class CascadeBound:
             "position_measured": self.position_measured,
             "heading_bound": self.heading_bound,
             "heading_measured": self.heading_measured,
+            "feedforward_max": self.feedforward_max,
             "holds": self.holds,
         }
 
@@ -199,4 +204,5 @@ def cascade_bound(
         float(np.hypot(eq[0], eq[1]).max()),
         float(heading.max()),
         float(np.abs(eq[2]).max()),
+        float(np.abs(u_ff).max()),
     )

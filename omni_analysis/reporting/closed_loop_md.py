@@ -190,6 +190,20 @@ def _cascade_section(
                 + ("yes" if b.holds and b.in_box else "**NO**")
                 + " |"
             )
+    u_bar = max(f.u_bar for f in feedback.values())
+    ff = max(b.feedforward_max for b in bounds.values())
+    limit = studies[0].u_max
+    lines += [
+        "",
+        f"The largest feedforward voltage over these runs is {ff:.3g} V. With the feedback "
+        f"bound of {u_bar:g} V on the ellipsoid, the certified voltage is at most "
+        f"{ff + u_bar:.3g} V, "
+        + (
+            f"within the {limit:g} V limit: the ellipsoid keeps the motors off saturation."
+            if ff + u_bar <= limit
+            else f"**above the {limit:g} V limit**: saturation may act inside the ellipsoid."
+        ),
+    ]
     names = [r.controller for r in studies[0].runs if r.timing == "sampled"]
     lines += [
         "",

@@ -240,12 +240,7 @@ def computed_torque(
     >>> ctrl.input_labels[-1], ctrl.output_labels
     ('L3', ['u1', 'u2', 'u3'])
     """
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
-    if not isinstance(reference, Reference):
-        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {MODELS}; got {model!r}")
+    _check_law_arguments(params, reference, model)
     gains = tracking_gains() if gains is None else gains
     if not isinstance(gains, TrackingGains):
         raise ValueError(f"gains must be TrackingGains; got {type(gains).__name__}")
@@ -270,6 +265,16 @@ def computed_torque(
     }
     signal = "phi" if encoder_counts is not None else "L"
     return _law_system(law, params, reference, model, signal, dt, name or f"ct_{model}", compiled)
+
+
+def _check_law_arguments(params: object, reference: object, model: object) -> None:
+    """The arguments every tracking law shares: a robot, a reference, a known model."""
+    if not isinstance(params, RobotParameters):
+        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    if not isinstance(reference, Reference):
+        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
+    if model not in MODELS:
+        raise ValueError(f"model must be one of {MODELS}; got {model!r}")
 
 
 def _law_system(
@@ -403,12 +408,7 @@ def cascade_tracking(
         Static; inputs ``x, y, theta, vx, vy, omega`` (and ``L1..LN`` for the switching
         model), outputs ``u1..uN``.
     """
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
-    if not isinstance(reference, Reference):
-        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
-    if model not in MODELS:
-        raise ValueError(f"model must be one of {MODELS}; got {model!r}")
+    _check_law_arguments(params, reference, model)
     N = params.n_wheels
     gain = np.asarray(K, dtype=float)
     if gain.shape != (N, 3) or not np.all(np.isfinite(gain)):

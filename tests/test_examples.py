@@ -50,3 +50,10 @@ def test_wheel_angle_sweep_example_runs_and_resumes(tmp_path, monkeypatch, capsy
     assert first.count("largest position error median") == 3
     runpy.run_path(str(EXAMPLES / "wheel_angle_sweep.py"), run_name="__main__")
     assert "120 reused" in capsys.readouterr().out
+
+
+def test_certified_tracking_example(monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["certified_tracking.py"])
+    runpy.run_path(str(EXAMPLES / "certified_tracking.py"), run_name="__main__")
+    out = capsys.readouterr().out
+    assert "verified True" in out and out.count("(holds: True)") == 2

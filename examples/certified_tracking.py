@@ -1,0 +1,74 @@
+"""Certificates of the robot's velocity dynamics and an LMI-designed tracking controller.
+
+1. One metric in which every contact mode's velocity dynamics contract on the box of what
+   24 V allows (LMIs at the 8 vertices; docs/model.md §12).
+2. The certified bound of the detailed-vs-average velocity error on the paper's Case 2.
+3. A velocity feedback synthesised by LMIs, in the cascade tracking law, sampled at 100 Hz,
+   and the certificate's bounds along the run next to the measured errors.
+
+Usage::
+
+    python examples/certified_tracking.py
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+import omni_analysis as oa
+from omni_analysis.openloop import open_loop_study
+from omni_analysis.polytopic import (
+    cascade_bound,
+    cascade_certificate,
+    check_error_bound,
+    contraction_certificate,
+    default_box,
+    synthesize_velocity_feedback,
+)
+from omni_analysis.references import paper_case
+from omni_analysis.tracking import cascade_tracking
+
+
+def main() -> None:
+    p = oa.RobotParameters.paper()
+    box = default_box(p)
+    cert = contraction_certificate(p, box, which="modes")
+    print(
+        f"contraction, every mode, |vx|,|vy| <= {box.v_bar:.2f} m/s, |w| <= {box.w_bar:.2f} "
+        f"rad/s: rate {cert.decay_rate:.2f} 1/s, verified {cert.verified}"
+    )
+
+    study = open_loop_study(p, 2)
+    chk = check_error_bound(p, study.detailed, study.average)
+    speed = chk.bound.components["speed"]
+    print(
+        f"case 2, planar velocity error: certified {speed.bound:.3f} m/s on the box, "
+        f"{chk.a_posteriori['speed']:.4f} from the run's g(t), measured "
+        f"{chk.measured['speed']:.4f} (holds: {chk.holds})"
+    )
+
+    fb = synthesize_velocity_feedback(p, u_bar=6.0)
+    whole = cascade_certificate(p, fb, kp=5.0)
+    print(
+        f"velocity feedback: rate {fb.decay_rate:.1f} 1/s, pose and velocity together "
+        f"{whole.decay_rate:.1f} 1/s at any heading, verified {fb.verified and whole.verified}"
+    )
+    ref = paper_case(2)
+    ctrl = cascade_tracking(p, ref, fb.K, kp=5.0, model="average", dt=0.01)
+    res = oa.simulate(
+        p,
+        None,
+        30.0,
+        initial_state=ref.initial_state(np.zeros(3)),
+        controller=ctrl,
+        saturation=24.0,
+    )
+    b = cascade_bound(p, res, ref, fb, kp=5.0, model="average")
+    print(
+        f"cascade, average feedforward, 100 Hz: position error {1e3 * b.position_measured:.2f} "
+        f"mm, certified {1e3 * b.position_bound:.2f} mm along the run (holds: {b.holds})"
+    )
+
+
+if __name__ == "__main__":
+    main()

@@ -10,9 +10,9 @@ its maximum over the box of velocities and inputs is attained at a vertex (§12)
   convex combination of the modes' rates, whose norm is at most the largest of theirs) are
   covered exactly by the vertex maximum over the modes.
 - Equivalent-radius sliding puts a wheel's radius anywhere in ``[D_in, D_out]``. Over that
-  continuum the bound is the maximum over a grid of radii plus a proven remainder: a Lipschitz
-  constant of ``f`` in each radius over the whole box (from ``M2 >= M1``) times half the grid
-  spacing.
+  continuum the bound is the maximum over a grid of radii plus a proven remainder: Taylor to
+  first order at the grid point (the gradient in the radii, maximised over the vertices) plus
+  a second-order term from global bounds that follow from ``M2 >= M1``.
 
 With the average model contracting on the box at rate ``lambda`` in the metric ``P``, the
 velocity error ``e = V_detailed - V_average`` of two runs with the same input and initial

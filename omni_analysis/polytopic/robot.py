@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Mapping
 from dataclasses import dataclass
 
@@ -107,6 +108,33 @@ class RobotCertificates:
         }
 
 
+@functools.lru_cache(maxsize=4)
+def _box_certificates(
+    params: RobotParameters, u_max: float
+) -> tuple[
+    VelocityBox,
+    ContractionCertificate,
+    ContractionCertificate,
+    tuple[float, ContractionCertificate],
+    tuple[float, ContractionCertificate],
+    ContractionMap,
+]:
+    """The certificates that depend on the robot alone, once per process (immutable)."""
+    box = default_box(params, u_max)
+    modes = contraction_certificate(params, box, which="modes")
+    average = contraction_certificate(params, box, which="average")
+    largest_modes = largest_certified_box(params, box, which="modes", tol=1e-2)
+    largest_average = largest_certified_box(params, box, which="average", tol=1e-2)
+    rate_map = contraction_map(
+        params,
+        np.array(MAP_V_FACTORS) * box.v_bar,
+        np.array(MAP_W_FACTORS) * box.w_bar,
+        which="modes",
+        tol=1e-2,
+    )
+    return box, modes, average, largest_modes, largest_average, rate_map
+
+
 def robot_certificates(
     params: RobotParameters,
     studies: Mapping[str, OpenLoopStudy],
@@ -115,6 +143,9 @@ def robot_certificates(
     traces: Mapping[str, PerturbationTrace] | None = None,
 ) -> RobotCertificates:
     """Run every polytopic certificate for a robot and its open-loop studies.
+
+    The certificates that depend on the robot alone (the default box, the largest boxes, the
+    rate map) are computed once per process and shared (they are immutable results).
 
     Parameters
     ----------
@@ -132,17 +163,8 @@ def robot_certificates(
     RobotCertificates
         Everything the certificates report shows.
     """
-    box = default_box(params, u_max)
-    modes = contraction_certificate(params, box, which="modes")
-    average = contraction_certificate(params, box, which="average")
-    largest_modes = largest_certified_box(params, box, which="modes", tol=1e-2)
-    largest_average = largest_certified_box(params, box, which="average", tol=1e-2)
-    rate_map = contraction_map(
-        params,
-        np.array(MAP_V_FACTORS) * box.v_bar,
-        np.array(MAP_W_FACTORS) * box.w_bar,
-        which="modes",
-        tol=1e-2,
+    box, modes, average, largest_modes, largest_average, rate_map = _box_certificates(
+        params, float(u_max)
     )
     traces = traces or {}
     checks = {

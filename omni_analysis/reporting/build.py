@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import os
 from collections.abc import Callable, Sequence
@@ -21,7 +22,7 @@ from ..closedloop import (
     study_references,
 )
 from ..contact import contact_modes
-from ..design import paper_design_maps, wheel_angle_study
+from ..design import DesignMap, paper_design_maps, wheel_angle_study
 from ..design_plots import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
 from ..dwell import minimum_dwell_time
 from ..linearization import nonrotating_lti
@@ -29,6 +30,7 @@ from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, op
 from ..parameters import RobotParameters
 from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
 from ..polytopic import (
+    VelocityFeedback,
     cascade_bound,
     cascade_certificate,
     hinf_velocity_feedback,
@@ -171,6 +173,22 @@ def write_reports(
         return folder.commit()
 
 
+# Analyses that depend on the robot alone (not on the cases or the wheel angles) are computed
+# once per process: a second report of the same robot (another case, other angles) reuses
+# them. They are read, never changed, by the renderers.
+@functools.lru_cache(maxsize=4)
+def _feedback(params: RobotParameters) -> dict[str, VelocityFeedback]:
+    return {
+        "decay": synthesize_velocity_feedback(params),
+        "L2": hinf_velocity_feedback(params, decay_rate=10.0),
+    }
+
+
+@functools.lru_cache(maxsize=4)
+def _design_maps(params: RobotParameters, size: int) -> tuple[DesignMap, ...]:
+    return paper_design_maps(params, size)
+
+
 def _analyse(
     params: RobotParameters,
     cases: tuple[int, ...],
@@ -206,10 +224,7 @@ def _analyse(
             )
         )
     say("LMI synthesis of velocity feedback (one P for every mode at every vertex)")
-    feedback = {
-        "decay": synthesize_velocity_feedback(params),
-        "L2": hinf_velocity_feedback(params, decay_rate=10.0),
-    }
+    feedback = _feedback(params)
     wholes = {k: cascade_certificate(params, f, 5.0) for k, f in feedback.items() if f.verified}
     cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {
         k: (f.K, ("average", "switching") if k == "decay" else ("average",))
@@ -244,7 +259,7 @@ def _analyse(
     draws, size = design_size
     say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
     wheel = [wheel_angle_study(params, c, draws=draws, seed=c) for c in cases]
-    maps = paper_design_maps(params, size)
+    maps = _design_maps(params, size)
     return dict(
         wheel=wheel,
         maps=maps,

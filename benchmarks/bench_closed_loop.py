@@ -29,7 +29,8 @@ import numpy as np
 from _timing import timed
 
 import omni_analysis as oa
-from omni_analysis.tracking import computed_torque
+from omni_analysis.polytopic import synthesize_velocity_feedback
+from omni_analysis.tracking import cascade_tracking, computed_torque
 
 T_FINAL = 30.0
 DT = 0.01
@@ -97,6 +98,17 @@ def main() -> None:
         ),
         1,
     )
+    # the LMI cascade law (issue 11), sampled, in both cores
+    gain = synthesize_velocity_feedback(p).K
+    cascade = cascade_tracking(p, ref, gain, model="switching", dt=DT)
+    t_cas, _, res_cas = timed(
+        lambda: oa.simulate(p, None, T_FINAL, initial_state=x0, controller=cascade),
+        args.repeats,
+    )
+    t_cas_py, _, res_cas_py = timed(
+        lambda: oa.simulate(p, None, T_FINAL, initial_state=x0, controller=cascade, core="python"),
+        1,
+    )
     rows = [
         dict(method="simulate, 100 Hz controller in the loop", time=t_sim, diff=0.0),
         dict(
@@ -116,6 +128,14 @@ def main() -> None:
             diff=float(np.abs(res_c_py.states[:, -1] - res_c.states[:, -1]).max()),
         ),
     ]
+    cascade_rows = [
+        dict(method="simulate, 100 Hz LMI cascade law", time=t_cas, diff=0.0),
+        dict(
+            method="simulate, 100 Hz LMI cascade law, interpreted core",
+            time=t_cas_py,
+            diff=float(np.abs(res_cas_py.states[:, -1] - res_cas.states[:, -1]).max()),
+        ),
+    ]
     for rtol in ("default", "1e-6"):
         cmd = [sys.executable, __file__, "--worker", rtol]
         try:
@@ -131,6 +151,7 @@ def main() -> None:
             rows.append(
                 dict(method=f"python-control interconnect, rtol={rtol}", time=None, diff=None)
             )
+    rows += cascade_rows
     print(
         "| method (Case 2, 30 s, switching-aware controller) | time [s] | final-state difference |"
     )
@@ -141,7 +162,8 @@ def main() -> None:
         print(f"| {r['method']} | {t} | {d} |")
     print(f"\nsimulate vs chaining: {t_chain / t_sim:.1f}x")
     print(f"compiled vs interpreted: {t_sim_py / t_sim:.1f}x (100 Hz), {t_cont_py / t_cont:.1f}x")
-    for r in rows[5:]:
+    print(f"LMI cascade, compiled vs interpreted: {t_cas_py / t_cas:.1f}x")
+    for r in rows[5:-2]:
         if r["time"] is not None:
             print(f"continuous simulate vs {r['method']}: {r['time'] / t_cont:.1f}x")
     Path(args.json).parent.mkdir(parents=True, exist_ok=True)

@@ -123,6 +123,28 @@ def _wrap(angle: float) -> float:
     return math.remainder(angle, 2.0 * math.pi)
 
 
+def _wrench(
+    p: RobotParameters,
+    dirs: np.ndarray,
+    M1: np.ndarray,
+    L: np.ndarray,
+    Vdot: np.ndarray,
+    V: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """``J`` (N, 3) and ``M2 Vdot + C2(V[2]) V`` of eq. (9) with contact radii ``L``.
+
+    ``M2 = M1 + p0 J^T J``, ``C2 = m omega S + p1 J^T J``; ``B2 u = p2 J^T u`` must equal it.
+    """
+    J = np.empty((dirs.shape[0], 3))
+    J[:, :2] = dirs
+    J[:, 2] = L
+    JtJ = J.T @ J
+    wrench = M1 * Vdot + JtJ @ (p.p0 * Vdot + p.p1 * V)
+    wrench[0] -= p.m * V[2] * V[1]
+    wrench[1] += p.m * V[2] * V[0]
+    return J, wrench
+
+
 class _Law:
     """The computed-torque law; a callable ``u(t, measurements)``."""
 
@@ -179,14 +201,7 @@ class _Law:
             L = meas[6 : 6 + self.N]  # the plant's contact radii (L* while sliding)
         else:
             L = self.radii(meas[6 : 6 + self.N], V)  # from the quantised shaft angles
-        J = np.empty((self.N, 3))
-        J[:, :2] = self.dirs
-        J[:, 2] = L
-        JtJ = J.T @ J
-        # M2 Vdot + C2 V with M2 = M1 + p0 J^T J, C2 = m w S + p1 J^T J
-        wrench = self.M1 * Vdot + JtJ @ (p.p0 * Vdot + p.p1 * V)
-        wrench[0] -= p.m * w * vy
-        wrench[1] += p.m * w * vx
+        J, wrench = _wrench(p, self.dirs, self.M1, L, Vdot, V)
         # B2 u = p2 J^T u = wrench
         if self.N == 3:
             try:
@@ -351,14 +366,8 @@ class _CascadeLaw:
         # d/dt (R^T w) = -omega S R^T w + R^T w_dot
         Vc_dot = Rt @ world_rate + w * np.array([Vc[1], -Vc[0], 0.0])
         L = self.La if self.model == "average" else radii
-        J = np.empty((self.N, 3))
-        J[:, :2] = self.dirs
-        J[:, 2] = L
-        JtJ = J.T @ J
         # feedforward: f_L(Vc, u_ff) = Vc_dot, i.e. B2 u_ff = M2 Vc_dot + C2(omega_c) Vc
-        wrench = self.M1 * Vc_dot + JtJ @ (p.p0 * Vc_dot + p.p1 * Vc)
-        wrench[0] -= p.m * Vc[2] * Vc[1]
-        wrench[1] += p.m * Vc[2] * Vc[0]
+        J, wrench = _wrench(p, self.dirs, self.M1, L, Vc_dot, Vc)
         u_ff = np.linalg.lstsq(p.p2 * J.T, wrench, rcond=None)[0]
         return Vc, Vc_dot, u_ff
 

@@ -127,9 +127,10 @@ class _CommonLMI:
             self.lmi = _compiled(n, len(mats), margin)
         else:
             # Lyapunov operators A^T X + X A of the scaled matrices, on the packed basis of P
+            # P is the first unknown of every program _solve_direct builds, so these stacks
+            # line up with its unknowns
             P = LMIProgram().symmetric(n)
             self._lyapunov = [(A.T / self.s) @ P + P @ (A / self.s) for A in self.balanced]
-            self._P = P
 
     def _load(self) -> None:
         """Put this set's scaled matrices into the shared compiled problem (once)."""

@@ -28,6 +28,7 @@ from ..parameters import RobotParameters
 from ..references import Reference
 from ..simulation import SimulationResult
 from ..tracking import _CascadeLaw
+from .bound import _mass
 from .synthesis import VelocityFeedback
 
 __all__ = ["ROUND_OFF", "CascadeBound", "cascade_bound"]
@@ -105,10 +106,8 @@ def _rates(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Eq. (9) rates ``f_L(V, u)`` (T, 3) and input matrices ``M2^-1 p2 J^T`` (T, 3, N)."""
     n = L.shape[0]
-    J = np.concatenate([np.broadcast_to(params.directions, (n, *params.directions.shape)),
-                        L[:, :, None]], axis=2)  # fmt: skip
+    J, M = _mass(params, L)
     JtJ = J.transpose(0, 2, 1) @ J
-    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
     SV = np.column_stack([-V[:, 1], V[:, 0], np.zeros(n)])
     rhs = (
         params.p2 * np.einsum("tni,tn->ti", J, u)

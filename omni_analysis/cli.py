@@ -50,6 +50,22 @@ _EPILOG = """exit codes:
 """
 
 
+#: ``--skip``'s names; the same as ``reporting.OPTIONAL_SECTIONS`` (tested), written out here
+#: so that the arguments parse before the numerical stack is imported.
+REPORT_SECTIONS = ("stability", "certificates", "closed_loop", "design")
+
+
+def _section_list(text: str) -> list[str]:
+    """``--skip``'s value: distinct names of optional reports, comma-separated."""
+    names = [n.strip() for n in text.split(",") if n.strip()]
+    unknown = [n for n in names if n not in REPORT_SECTIONS]
+    if not names or unknown or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(
+            f"expected distinct names among {','.join(REPORT_SECTIONS)}; got {text!r}"
+        )
+    return names
+
+
 def _version() -> str:
     try:
         from importlib.metadata import version
@@ -111,6 +127,15 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="design studies at full size: 1000 wheel-angle draws per case, 12 x 12 maps "
         "(default 64 draws and 6 x 6 maps, a few seconds)",
+    )
+    rep.add_argument(
+        "--skip",
+        type=_section_list,
+        default=[],
+        metavar="SECTIONS",
+        help="optional reports to leave out, comma-separated, among "
+        + ", ".join(REPORT_SECTIONS)
+        + " (the model, open-loop, switching and perturbation reports are always written)",
     )
     swp = sub.add_parser(
         "sweep",
@@ -368,7 +393,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
     say = _progress(args.quiet)
     try:
         # refuse an unsafe output before anything is computed, then load the simulator core
-        ReportFolder(args.out, force=args.force).check(report_files(args.cases))
+        ReportFolder(args.out, force=args.force).check(report_files(args.cases, args.skip))
         _warm_up(params, say)
         files = write_reports(
             args.out,
@@ -378,6 +403,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
             progress=say,
             force=args.force,
             design="full" if args.design_full else "report",
+            skip=args.skip,
         )
     except UnsafeOutputError as exc:
         _error(str(exc))

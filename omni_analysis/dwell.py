@@ -15,13 +15,12 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import cvxpy as cp
 import numpy as np
 import scipy.linalg
 
 from .lmi import common_lyapunov
 from .lmi.certificate import _check_margin, _matrices, _scaling
-from .lmi.common import _solve_ok, _solver
+from .lmi.common import _cvxpy, _solve_ok, _solver
 from .lmi.conic import Affine, LMIProgram
 
 __all__ = ["RELAXATIONS", "DwellTimeResult", "average_dwell_time", "minimum_dwell_time"]
@@ -251,6 +250,7 @@ class _ADTSearch:
 
 def _solve_with_cvxpy(prog: LMIProgram, Ps: list[Affine], solver: str) -> list[np.ndarray] | None:
     """The same program through cvxpy (for solvers other than Clarabel)."""
+    cp = _cvxpy()
     x = cp.Variable(prog.n_unknowns)
     cons = []
     for F in prog.lmis:
@@ -339,6 +339,7 @@ def minimum_dwell_time(
 
     def attempt(T: float) -> tuple[np.ndarray, ...] | None:
         nonlocal n_solves
+        cp = _cvxpy()
         Ps = [cp.Variable((n, n), symmetric=True) for _ in mats]
         norm = max(np.linalg.norm(A, 2) for A in scaled)
         cons = [P >> eye for P in Ps]

@@ -371,6 +371,39 @@ class _CascadeLaw:
         u_ff = np.linalg.lstsq(p.p2 * J.T, wrench, rcond=None)[0]
         return Vc, Vc_dot, u_ff
 
+    def commands(
+        self, t: np.ndarray, X: np.ndarray, radii: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`command` along a run: ``t`` (T,), poses and velocities ``X`` (6, T),
+        contact radii (N, T); returns ``V_c``, ``V_c_dot`` (T, 3) and ``u_ff`` (T, N)."""
+        p = self.p
+        c, s, w = np.cos(X[2]), np.sin(X[2]), X[5]
+        e = self.ref.pose(t) - X[:3]
+        e[2] -= 2.0 * math.pi * np.round(e[2] / (2.0 * math.pi))  # math.remainder, batched
+        qd_ref = self.ref.pose_rate(t)
+        world = qd_ref + self.kp * e
+        qd = np.array([c * X[3] - s * X[4], s * X[3] + c * X[4], w])
+        world_rate = self.ref.pose_acceleration(t) + self.kp * (qd_ref - qd)
+        Vc = np.column_stack([c * world[0] + s * world[1], c * world[1] - s * world[0], world[2]])
+        Vc_dot = np.column_stack(
+            [
+                c * world_rate[0] + s * world_rate[1] + w * Vc[:, 1],
+                c * world_rate[1] - s * world_rate[0] - w * Vc[:, 0],
+                world_rate[2],
+            ]
+        )
+        L = np.broadcast_to(self.La, (t.size, self.N)) if self.model == "average" else radii.T
+        J = np.empty((t.size, self.N, 3))
+        J[:, :, :2] = self.dirs
+        J[:, :, 2] = L
+        JtJ = J.transpose(0, 2, 1) @ J
+        wrench = self.M1 * Vc_dot + np.einsum("tij,tj->ti", JtJ, p.p0 * Vc_dot + p.p1 * Vc)
+        wrench[:, 0] -= p.m * Vc[:, 2] * Vc[:, 1]
+        wrench[:, 1] += p.m * Vc[:, 2] * Vc[:, 0]
+        # the least-norm solution, as lstsq gives it one time at a time
+        u_ff = np.einsum("tij,tj->ti", np.linalg.pinv(p.p2 * J.transpose(0, 2, 1)), wrench)
+        return Vc, Vc_dot, u_ff
+
     def __call__(self, t: float, meas: np.ndarray) -> np.ndarray:
         Vc, _, u_ff = self.command(t, meas, meas[6 : 6 + self.N])
         return u_ff + self.K @ (Vc - meas[3:6])

@@ -5,8 +5,15 @@ import shutil
 
 import pytest
 
-from omni_analysis.cli import main
-from omni_analysis.reporting import MANIFEST, report_files, validate_summary
+from omni_analysis.cli import REPORT_SECTIONS, main
+from omni_analysis.parameters import RobotParameters
+from omni_analysis.reporting import (
+    MANIFEST,
+    OPTIONAL_SECTIONS,
+    report_files,
+    validate_summary,
+    write_reports,
+)
 
 
 def test_report_end_to_end(paper_report):
@@ -124,20 +131,65 @@ def test_validate_summary_rejects_missing_keys():
 
 def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_report, tmp_path):
     """A second run into an earlier report folder: the toolbox's unchanged files are
-    replaced, the case-2 files it no longer writes are removed, a user's file stays."""
+    replaced, the case-2 files and the skipped design report it no longer writes are
+    removed, a user's file stays."""
     out = tmp_path / "rep"
     shutil.copytree(paper_report[0], out)
     (out / "notes.txt").write_text("mine")
     args = ["report", "--out", str(out), "--cases", "1", "--wheel-angles", "0.1", "0.2", "0.3"]
-    assert main([*args, "--quiet"]) == 0
+    assert main([*args, "--skip", "design", "--quiet"]) == 0
     data = json.loads((out / "summary.json").read_text())
     assert set(data["cases"]) == {"1"} and data["paper_statements"] == []
     assert data["cases"]["1"]["switching"]  # a fresh case-1 run
+    assert data["skipped"] == ["design"] and "design" not in data
+    validate_summary(data)
     assert not list((out / "figures").glob("case2_*")), "stale case-2 figures removed"
+    assert not (out / "design.md").exists() and not list((out / "figures").glob("design_*"))
+    assert "(`--skip`): design." in (out / "README.md").read_text()
+    assert "design.md" not in (out / "README.md").read_text()
+    assert (out / "closed_loop.md").exists() and (out / "certificates.md").exists()
     assert (out / "notes.txt").read_text() == "mine"
     manifest = json.loads((out / MANIFEST).read_text())["files"]
-    assert sorted(manifest) == sorted(report_files((1,)))
+    assert sorted(manifest) == sorted(report_files((1,), skip=("design",)))
     assert not list(out.glob(".omni-report-*"))
+
+
+def test_skip_names_the_optional_sections():
+    full = report_files((1, 2))
+    assert set(OPTIONAL_SECTIONS) == set(REPORT_SECTIONS)  # the CLI's copy of the names
+    every = report_files((1, 2), skip=OPTIONAL_SECTIONS)
+    assert set(every) < set(full)
+    assert not any(n.startswith(("figures/design", "figures/closed_loop")) for n in every)
+    for name in ("stability.md", "certificates.md", "closed_loop.md", "design.md"):
+        assert name in full and name not in every
+    assert "certificates.md" not in report_files((1,), skip=["certificates"])
+    for bad in (["bogus"], ["design", "design"], "design"):
+        with pytest.raises(ValueError, match="skip must"):
+            report_files((1,), skip=bad)
+
+
+def test_bad_skip_fails_before_anything_is_written(tmp_path, capsys):
+    out = tmp_path / "rep"
+    with pytest.raises(SystemExit) as exc:
+        main(["report", "--out", str(out), "--skip", "design,bogus"])
+    assert exc.value.code == 2
+    assert "expected distinct names among stability,certificates" in capsys.readouterr().err
+    with pytest.raises(ValueError, match="skip must name distinct sections"):
+        write_reports(out, RobotParameters.paper(), skip=["plots"])
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_validate_summary_knows_what_was_skipped(paper_report):
+    data = json.loads((paper_report[0] / "summary.json").read_text())
+    assert data["skipped"] == []
+    without = {k: v for k, v in data.items() if k != "design"}
+    with pytest.raises(ValueError, match=r"summary\.design is missing"):
+        validate_summary(without)
+    validate_summary({**without, "skipped": ["design"]})
+    with pytest.raises(ValueError, match=r"summary\.stability is present but listed"):
+        validate_summary({**without, "skipped": ["design", "stability"]})
+    with pytest.raises(ValueError, match="skipped must list keys among"):
+        validate_summary({**without, "skipped": ["model"]})
 
 
 def test_bad_wheel_angles_fail_cleanly(tmp_path, capsys):

@@ -189,3 +189,31 @@ def test_cascade_certificate_holds_at_any_heading_and_in_simulation(gains):
     assert np.all(
         values <= values[0] * np.exp(-2 * cert.decay_rate * res.time) * (1 + 1e-6) + 1e-12
     )
+
+
+@pytest.mark.parametrize("model", ["average", "switching"])
+def test_batched_commands_equal_the_law_one_time_at_a_time(gains, model):
+    """``_CascadeLaw.commands`` (used by ``cascade_bound`` along a whole run) gives what the
+    law computes at each time, on a run with switches, sliding and headings past pi; with
+    four wheels the feedforward is the least-norm solution, as lstsq gives it."""
+    from omni_analysis.tracking import _CascadeLaw
+
+    dec, _ = gains
+    for params, ref in ((P_PAPER, paper_case(2)), (_four_wheels(), paper_case(1))):
+        K = dec.K if params is P_PAPER else np.zeros((4, 3))
+        ctrl = cascade_tracking(params, ref, K, model=model, dt=0.01)
+        x0 = ref.initial_state(np.zeros(params.n_wheels))
+        res = oa.simulate(params, None, 6.0, initial_state=x0, controller=ctrl, saturation=24.0)
+        law = _CascadeLaw(params, ref, model, K, 5.0)
+        t, X, L = res.time, res.states[:6], res.contact_radius
+        batched = law.commands(t, X, L)
+        at_each = (law.command(t[k], X[:, k], L[:, k]) for k in range(t.size))
+        single = [np.array(c) for c in zip(*at_each, strict=True)]
+        assert np.ptp(X[2]) > np.pi or params is not P_PAPER
+        for a, b in zip(batched, single, strict=True):
+            assert a.shape == b.shape
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12 * max(1.0, np.abs(b).max()))
+
+
+def _four_wheels():
+    return oa.RobotParameters.paper(psi=np.deg2rad([45, 135, 225, 315]))

@@ -22,8 +22,9 @@ import time
 import warnings
 from collections.abc import Sequence
 from dataclasses import dataclass
+from types import ModuleType
+from typing import TYPE_CHECKING
 
-import cvxpy as cp
 import numpy as np
 
 from .certificate import (
@@ -34,7 +35,10 @@ from .certificate import (
     _scaling,
     verify_certificate,
 )
-from .conic import Affine, LMIProgram
+from .conic import OPTIMAL, OPTIMAL_INACCURATE, Affine, LMIProgram
+
+if TYPE_CHECKING:
+    import cvxpy as cp
 
 __all__ = ["BACKENDS", "SOLVERS", "DecayRateResult", "common_lyapunov", "max_common_decay_rate"]
 
@@ -82,8 +86,16 @@ class _CompiledLMI:
     loaded: object = None  # the _CommonLMI whose matrices the parameters hold
 
 
+def _cvxpy() -> ModuleType:
+    """cvxpy, imported on first use: only the ``backend="cvxpy"`` path and SCS need it."""
+    import cvxpy
+
+    return cvxpy
+
+
 @functools.lru_cache(maxsize=16)
 def _compiled(n: int, k: int, margin: float) -> _CompiledLMI:
+    cp = _cvxpy()
     P = cp.Variable((n, n), symmetric=True)
     t = cp.Variable()
     alpha = cp.Parameter()
@@ -144,7 +156,7 @@ class _CommonLMI:
         self, Pb: np.ndarray, alpha: float, status: str, solver: str, elapsed: float
     ) -> LyapunovCertificate:
         """The certificate of the balanced solution ``Pb``, checked in original coordinates."""
-        feasible = status == cp.OPTIMAL
+        feasible = status == OPTIMAL
         P = self.Dinv @ Pb @ self.Dinv  # exact: powers of two
         balancing = np.diag(self.D).copy()
         ok, min_eig, lmis = verify_certificate(self.mats, P, alpha, balancing=balancing)
@@ -183,6 +195,7 @@ class _CommonLMI:
     def _solve_cvxpy(self, alpha_scaled: float, solver: str) -> tuple[str, np.ndarray | None]:
         self._load()
         self.lmi.alpha.value = alpha_scaled
+        cp = _cvxpy()
         try:
             _solve(self.lmi.problem, solver)
             status = str(self.lmi.problem.status)
@@ -198,7 +211,7 @@ class _CommonLMI:
         else:
             status, P_scaled = self._solve_cvxpy(alpha / self.s, solver)
         elapsed = time.perf_counter() - t0
-        if P_scaled is None or status not in (cp.OPTIMAL, cp.OPTIMAL_INACCURATE):
+        if P_scaled is None or status not in (OPTIMAL, OPTIMAL_INACCURATE):
             return LyapunovCertificate(
                 False,
                 False,
@@ -216,7 +229,7 @@ class _CommonLMI:
 
     def rate_of(self, P: np.ndarray, solver: str) -> tuple[float, LyapunovCertificate | None]:
         """The largest rate a given ``P`` (original coordinates) proves, verified, if any."""
-        start = self.certificate(self.D @ P @ self.D, 0.0, cp.OPTIMAL, solver, 0.0)
+        start = self.certificate(self.D @ P @ self.D, 0.0, OPTIMAL, solver, 0.0)
         if not start.verified:
             return 0.0, None
         return self.jump(start)
@@ -453,6 +466,6 @@ def _solve(prob: cp.Problem, solver: str) -> None:
 def _solve_ok(prob: cp.Problem, solver: str) -> bool:
     try:
         _solve(prob, solver)
-    except cp.error.SolverError:
+    except _cvxpy().error.SolverError:
         return False
-    return prob.status == cp.OPTIMAL
+    return prob.status == OPTIMAL

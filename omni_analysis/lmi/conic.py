@@ -29,10 +29,14 @@ __all__ = ["Affine", "LMIProgram", "ProgramSolution", "pack", "unpack"]
 
 _SQRT2 = math.sqrt(2.0)
 
+#: cvxpy's names of the two statuses that carry a solution (``cvxpy.OPTIMAL``, ...)
+OPTIMAL = "optimal"
+OPTIMAL_INACCURATE = "optimal_inaccurate"
+
 # cvxpy's names for Clarabel's statuses (the map of cvxpy's own Clarabel interface)
 _STATUS = {
-    "Solved": "optimal",
-    "AlmostSolved": "optimal_inaccurate",
+    "Solved": OPTIMAL,
+    "AlmostSolved": OPTIMAL_INACCURATE,
     "PrimalInfeasible": "infeasible",
     "AlmostPrimalInfeasible": "infeasible_inaccurate",
     "DualInfeasible": "unbounded",

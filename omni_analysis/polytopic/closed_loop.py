@@ -169,10 +169,7 @@ def cascade_bound(
     X, U, Lr = result.states[:, keep], result.inputs[:, keep], result.contact_radius[:, keep]
     lo, hi = params.D_in, params.D_out
     P, lam = feedback.P, feedback.decay_rate
-    n = t.size
-    Vc, Vc_dot, u_ff = (np.empty((n, k)) for k in (3, 3, params.n_wheels))
-    for k in range(n):
-        Vc[k], Vc_dot[k], u_ff[k] = law.command(float(t[k]), X[:6, k], Lr[:, k])
+    Vc, Vc_dot, u_ff = law.commands(t, X[:6], Lr)
     V, u, L = X[3:6].T, U.T, Lr.T
     corner = np.where(L - lo <= hi - L, lo, hi)
     e_T = Vc - V
@@ -187,8 +184,7 @@ def cascade_bound(
     Pinv = np.linalg.inv(P)
     comp = np.sqrt(np.diag(Pinv))[:, None] * eP
     planar = math.sqrt(float(np.linalg.eigvalsh(Pinv[:2, :2])[-1])) * eP
-    q_ref = np.array([reference.pose_derivatives(float(tk))[0] for tk in t]).T
-    eq = q_ref - X[:3]
+    eq = reference.pose(t) - X[:3]
     eq[2] = (eq[2] + math.pi) % (2.0 * math.pi) - math.pi
     heading = _convolve(t, comp[2], kp, abs(float(eq[2, 0])))
     position = _convolve(t, planar, kp, float(np.hypot(eq[0, 0], eq[1, 0])))

@@ -4,15 +4,18 @@ What it offers:
 
 - :func:`write_reports` (``build``): run every analysis on a robot and write ``README.md``,
   ``model.md``, ``open_loop.md``, ``switching.md``, ``perturbation.md``, ``stability.md``,
-  the figures and ``summary.json`` (the ``omni-analysis report`` command);
+  ``certificates.md``, ``closed_loop.md``, ``design.md``, the figures and ``summary.json``
+  (the ``omni-analysis report`` command); ``skip=`` leaves out any of
+  :data:`OPTIONAL_SECTIONS`;
 - one renderer per report (``model_md``, ``open_loop_md``, ``switching_md``,
-  ``perturbation_md``, ``stability_md``, ``closed_loop_md``), each a function of analysis
-  results to Markdown;
+  ``perturbation_md``, ``stability_md``, ``certificates_md``, ``closed_loop_md``,
+  ``design_md``), each a function of analysis results to Markdown;
 - ``summary.json``'s schema, validator and strict-JSON conversion (``summary``);
 - the safe writer (``safe_output``): never overwrites a user's file, stages inside the
   output folder, moves files into place atomically, cleans up after any failure.
 """
 
+from .build import OPTIONAL_SECTIONS as OPTIONAL_SECTIONS
 from .build import report_files as report_files
 from .build import write_reports as write_reports
 from .closed_loop_md import closed_loop_report as closed_loop_report
@@ -32,6 +35,7 @@ from .switching_md import switching_report as switching_report
 
 __all__ = [
     "MANIFEST",
+    "OPTIONAL_SECTIONS",
     "SUMMARY_SCHEMA",
     "OutputWriteError",
     "ReportFolder",

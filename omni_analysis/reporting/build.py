@@ -55,38 +55,67 @@ from .open_loop_md import FIGURES, open_loop_report
 from .perturbation_md import perturbation_report
 from .safe_output import ReportFolder
 from .stability_md import stability_report
-from .summary import _strip_timings, strict_json, validate_summary
+from .summary import OPTIONAL_KEYS, _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
 
-__all__ = ["report_files", "write_reports"]
+__all__ = ["OPTIONAL_SECTIONS", "report_files", "write_reports"]
+
+#: The reports that ``skip=`` (``--skip``) can leave out, each with its figures and its key of
+#: ``summary.json``. The model, open-loop, switching and perturbation reports are always
+#: written: every other analysis starts from their simulations.
+OPTIONAL_SECTIONS = OPTIONAL_KEYS
 
 
-def report_files(cases: Sequence[int]) -> list[str]:
+def _sections(skip: Sequence[str]) -> frozenset[str]:
+    """The optional sections to write; unknown or repeated names are an error."""
+    if isinstance(skip, str):
+        raise ValueError(f"skip must be a sequence of section names; got the string {skip!r}")
+    skip = list(skip)
+    unknown = [s for s in skip if s not in OPTIONAL_SECTIONS]
+    if unknown or len(set(skip)) != len(skip):
+        raise ValueError(
+            f"skip must name distinct sections among {', '.join(OPTIONAL_SECTIONS)}; got {skip}"
+        )
+    return frozenset(OPTIONAL_SECTIONS) - frozenset(skip)
+
+
+def report_files(cases: Sequence[int], skip: Sequence[str] = ()) -> list[str]:
     """The files :func:`write_reports` writes for these cases, relative to the folder.
 
     Parameters
     ----------
     cases : sequence of int
         The paper's cases to run.
+    skip : sequence of str
+        Optional sections left out (names from :data:`OPTIONAL_SECTIONS`).
 
     Returns
     -------
     list of str
         Relative paths (Markdown, figures, ``summary.json``).
     """
+    sections = _sections(skip)
     names = ["model.md"]
     for c in cases:
         names += [f"figures/case{c}_{name}.png" for name in FIGURES]
         names += [f"figures/case{c}_{name}.png" for name in ("modes", "dwell", "perturbation")]
     names += ["figures/switches_per_turn.png"]
-    names += ["open_loop.md", "switching.md", "perturbation.md", "stability.md"]
-    names += ["figures/contraction_map.png", "figures/error_bounds.png", "certificates.md"]
-    for slug in _closed_loop_slugs(cases):
-        names += [f"figures/closed_loop_{slug}_error.png", f"figures/closed_loop_{slug}_radii.png"]
-    names += ["closed_loop.md"]
-    names += [f"figures/design_{name}.png" for name in DESIGN_FIGURES]
-    names += ["design.md", "README.md"]
-    return [*names, "summary.json"]
+    names += ["open_loop.md", "switching.md", "perturbation.md"]
+    if "stability" in sections:
+        names += ["stability.md"]
+    if "certificates" in sections:
+        names += ["figures/contraction_map.png", "figures/error_bounds.png", "certificates.md"]
+    if "closed_loop" in sections:
+        for slug in _closed_loop_slugs(cases):
+            names += [
+                f"figures/closed_loop_{slug}_error.png",
+                f"figures/closed_loop_{slug}_radii.png",
+            ]
+        names += ["closed_loop.md"]
+    if "design" in sections:
+        names += [f"figures/design_{name}.png" for name in DESIGN_FIGURES]
+        names += ["design.md"]
+    return [*names, "README.md", "summary.json"]
 
 
 #: The design report's figures (file-name tags).
@@ -115,6 +144,7 @@ def write_reports(
     progress: Callable[[str], None] | None = None,
     force: bool = False,
     design: str = "report",
+    skip: Sequence[str] = (),
 ) -> list[Path]:
     """Write every report for ``params`` into the folder ``out``; return the files written.
 
@@ -142,6 +172,11 @@ def write_reports(
     design : {"report", "full"}
         Size of the design studies: 64 wheel-angle draws per case and 6 x 6 maps (the
         default, a few seconds), or 1,000 draws and 12 x 12 maps.
+    skip : sequence of str
+        Optional sections to leave out, among :data:`OPTIONAL_SECTIONS` (``"stability"``,
+        ``"certificates"``, ``"closed_loop"``, ``"design"``): their analyses are not run and
+        their files not written (files of an earlier run that wrote them are removed, like
+        any stale file); ``summary.json`` lists them under ``"skipped"``.
 
     Returns
     -------
@@ -161,12 +196,13 @@ def write_reports(
             )
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
+    sections = _sections(skip)
     folder = ReportFolder(out, force=force)
-    planned = report_files(cases)
+    planned = report_files(cases, skip)
     folder.check(planned)
     say = progress or (lambda msg: None)
     with folder:  # staging exists from here on: an unwritable folder fails before computing
-        results = _analyse(params, cases, wheel_angles, say, DESIGN_SIZES[design])
+        results = _analyse(params, cases, wheel_angles, say, DESIGN_SIZES[design], sections)
         say(f"writing {folder.out}/")
         _render(folder, params, results)
         assert sorted(folder.staged) == sorted(planned), f"report_files() is stale: {folder.staged}"
@@ -195,8 +231,9 @@ def _analyse(
     wheel_angles: Sequence[float] | None,
     say: Callable[[str], None],
     design_size: tuple[int, int] = DESIGN_SIZES["report"],
+    sections: frozenset[str] = frozenset(OPTIONAL_SECTIONS),
 ) -> dict[str, Any]:
-    """Run every analysis the reports show."""
+    """Run every analysis the reports of ``sections`` (and the four always written) show."""
     say(f"open-loop study, cases {', '.join(map(str, cases))}")
     studies = {str(c): open_loop_study(params, c, wheel_angles=wheel_angles) for c in cases}
     checks: tuple[StatementCheck, ...] = ()
@@ -204,25 +241,60 @@ def _analyse(
         say("checking the paper's statements")
         checks = check_paper_statements(params, studies["1"], studies["2"])
     say("switching analysis (and other switch-wheel mechanisms)")
-    analyses = {k: switching_analysis(s) for k, s in studies.items()}
-    spt = switches_per_turn_study(params, cases[0], wheel_angles=wheel_angles)
     v_max, w_max = default_envelope(params, 24.0)
     rm_speeds = np.linspace(0.0, v_max, 5)
     rm_omegas = np.linspace(0.0, w_max, 5)
-    rate_map = (rm_speeds, rm_omegas, switching_rate_map(params, rm_speeds, rm_omegas))
     say("perturbation term and bound")
     bound = perturbation_bound(params)
     traces = {k: perturbation_trace(s, bound) for k, s in studies.items()}
-    case_bounds = {}
-    for k, s in studies.items():
-        d = s.detailed
-        case_bounds[k] = float(
-            bound(
-                np.hypot(d.states[3], d.states[4]).max(),
-                np.abs(d.states[5]).max(),
-                np.linalg.norm(d.inputs, axis=0).max(),
-            )
+    r: dict[str, Any] = dict(
+        sections=sections,
+        studies=studies,
+        checks=checks,
+        analyses={k: switching_analysis(s) for k, s in studies.items()},
+        spt=switches_per_turn_study(params, cases[0], wheel_angles=wheel_angles),
+        rate_map=(rm_speeds, rm_omegas, switching_rate_map(params, rm_speeds, rm_omegas)),
+        bound=bound,
+        traces=traces,
+        case_bounds={k: _case_bound(bound, s) for k, s in studies.items()},
+        dwell=minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)]),
+        cases=cases,
+    )
+    if "closed_loop" in sections:
+        r.update(_closed_loop_analyses(params, cases, wheel_angles, say))
+    if "stability" in sections:
+        say("LMI certificates of linear models")
+        r["stab"] = stability_checks(params)
+    if "certificates" in sections:
+        say("LMI certificates of the nonlinear velocity dynamics on a box")
+        r["certs"] = robot_certificates(params, studies, traces=traces)
+    if "design" in sections:
+        draws, size = design_size
+        say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
+        r["wheel"] = [wheel_angle_study(params, c, draws=draws, seed=c) for c in cases]
+        r["maps"] = _design_maps(params, size)
+    return r
+
+
+def _case_bound(bound: Any, study: OpenLoopStudy) -> float:
+    """The worst-case bound of ``g`` at the largest speed, rotation and input of the run."""
+    d = study.detailed
+    return float(
+        bound(
+            np.hypot(d.states[3], d.states[4]).max(),
+            np.abs(d.states[5]).max(),
+            np.linalg.norm(d.inputs, axis=0).max(),
         )
+    )
+
+
+def _closed_loop_analyses(
+    params: RobotParameters,
+    cases: tuple[int, ...],
+    wheel_angles: Sequence[float] | None,
+    say: Callable[[str], None],
+) -> dict[str, Any]:
+    """The LMI feedback designs, the closed-loop runs and the cascades' certified bounds."""
     say("LMI synthesis of velocity feedback (one P for every mode at every vertex)")
     feedback = _feedback(params)
     wholes = {k: cascade_certificate(params, f, 5.0) for k, f in feedback.items() if f.verified}
@@ -250,42 +322,19 @@ def _analyse(
         for r in st.runs
         if r.controller == cascade_name(design, model)
     }
-    offsets = offset_convergence(params, cases[0])
-    say("LMI certificates of linear models")
-    stab = stability_checks(params)
-    say("LMI certificates of the nonlinear velocity dynamics on a box")
-    certs = robot_certificates(params, studies, traces=traces)
-    dwell = minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)])
-    draws, size = design_size
-    say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
-    wheel = [wheel_angle_study(params, c, draws=draws, seed=c) for c in cases]
-    maps = _design_maps(params, size)
     return dict(
-        wheel=wheel,
-        maps=maps,
-        studies=studies,
-        checks=checks,
-        analyses=analyses,
-        spt=spt,
-        rate_map=rate_map,
-        bound=bound,
-        traces=traces,
-        case_bounds=case_bounds,
-        stab=stab,
-        certs=certs,
-        dwell=dwell,
         closed=closed,
         feedback=feedback,
         wholes=wholes,
         cascade_bounds=cascade_bounds,
-        offsets=offsets,
-        cases=cases,
+        offsets=offset_convergence(params, cases[0]),
     )
 
 
 def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) -> None:
     """Stage every file of the reports into ``folder``."""
     studies, analyses, traces = r["studies"], r["analyses"], r["traces"]
+    sections = r["sections"]
 
     def figure(fig: Figure, rel: str) -> str:
         folder.stage(rel, lambda path: fig.savefig(path, dpi=110, metadata={"Software": None}))
@@ -330,29 +379,53 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
         "perturbation.md",
         perturbation_report(traces, studies, r["bound"], r["case_bounds"], pcheck, pt_figs),
     )
-    folder.write_text("stability.md", stability_report(r["stab"]))
-    certs = r["certs"]
+    if "stability" in sections:
+        folder.write_text("stability.md", stability_report(r["stab"]))
+    if "certificates" in sections:
+        _render_certificates(folder, figure, r)
+    if "closed_loop" in sections:
+        _render_closed_loop(folder, figure, r)
+    if "design" in sections:
+        dg_figs = {
+            "distribution": figure(
+                plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
+            ),
+            "radius": figure(plot_radius_choice(r["wheel"]), "figures/design_radius.png"),
+        }
+        for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
+            dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
+        folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
+    folder.write_text("README.md", _index(params, r))
+    folder.write_text("summary.json", _summary_json(params, model, r))
+
+
+def _render_certificates(
+    folder: ReportFolder, figure: Callable[[Figure, str], str], r: dict[str, Any]
+) -> None:
+    """``certificates.md`` and its two figures."""
+    certs, names = r["certs"], {k: s.name for k, s in r["studies"].items()}
     ct_figs = {
         "map": figure(
             plot_contraction_map(certs.rate_map, certs.box), "figures/contraction_map.png"
         ),
-        "bounds": figure(
-            plot_error_bounds(certs.checks, {k: s.name for k, s in studies.items()}),
-            "figures/error_bounds.png",
-        ),
+        "bounds": figure(plot_error_bounds(certs.checks, names), "figures/error_bounds.png"),
     }
-    grid_rates = [
-        v for row in r["stab"]["rotating_linearisation_grid"]["map"] for v in row if v is not None
-    ]
+    grid_rates = []
+    if "stab" in r:
+        grid = r["stab"]["rotating_linearisation_grid"]["map"]
+        grid_rates = [v for row in grid for v in row if v is not None]
     folder.write_text(
         "certificates.md",
         certificates_report(
-            certs,
-            {k: s.name for k, s in studies.items()},
-            ct_figs,
-            (min(grid_rates), max(grid_rates)) if grid_rates else None,
+            certs, names, ct_figs, (min(grid_rates), max(grid_rates)) if grid_rates else None
         ),
     )
+
+
+def _render_closed_loop(
+    folder: ReportFolder, figure: Callable[[Figure, str], str], r: dict[str, Any]
+) -> None:
+    """``closed_loop.md`` and its figures (two per reference)."""
     cl_figs: dict[str, dict[str, str]] = {}
     for slug, st in zip(_closed_loop_slugs(r["cases"]), r["closed"], strict=True):
         cl_figs[st.name] = {
@@ -369,17 +442,6 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
             r["closed"], r["offsets"], cl_figs, r["feedback"], r["cascade_bounds"], r["wholes"]
         ),
     )
-    dg_figs = {
-        "distribution": figure(
-            plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
-        ),
-        "radius": figure(plot_radius_choice(r["wheel"]), "figures/design_radius.png"),
-    }
-    for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
-        dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
-    folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
-    folder.write_text("README.md", _index(params, studies, r["stab"], r["certs"].all_verified))
-    folder.write_text("summary.json", _summary_json(params, model, r))
 
 
 def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, Any]) -> str:
@@ -405,59 +467,73 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
             {"statement": c.statement, "measured": c.measured, "verdict": c.verdict}
             for c in r["checks"]
         ],
-        "stability": _strip_timings(r["stab"]),
-        "certificates": r["certs"].summary(),
-        "closed_loop": closed_loop_summary(
-            r["closed"], r["feedback"], r["cascade_bounds"], r["wholes"]
-        ),
-        "design": design_summary(r["wheel"], r["maps"]),
-        "minimum_dwell_time": {
-            "bound": dwell.bound,
-            "verified": dwell.verified,
-            "convention": dwell.convention,
-        },
     }
+    sections = r["sections"]
+    if "stability" in sections:
+        summary["stability"] = _strip_timings(r["stab"])
+    if "certificates" in sections:
+        summary["certificates"] = r["certs"].summary()
+    if "closed_loop" in sections:
+        summary["closed_loop"] = closed_loop_summary(
+            r["closed"], r["feedback"], r["cascade_bounds"], r["wholes"]
+        )
+    if "design" in sections:
+        summary["design"] = design_summary(r["wheel"], r["maps"])
+    summary["minimum_dwell_time"] = {
+        "bound": dwell.bound,
+        "verified": dwell.verified,
+        "convention": dwell.convention,
+    }
+    summary["skipped"] = [s for s in OPTIONAL_SECTIONS if s not in sections]
     summary = strict_json(summary)
     validate_summary(summary)
     return json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n"
 
 
-def _index(
-    params: RobotParameters,
-    studies: dict[str, OpenLoopStudy],
-    stab: dict[str, Any],
-    certs_ok: bool,
-) -> str:
-    return (
-        "\n".join(
-            [
-                "# Reports",
-                "",
-                "Written by `omni-analysis report` for the robot in [model.md](model.md) "
-                f"({params.n_wheels} wheels, {params.switches_per_turn} switches per wheel turn).",
-                "",
-                "- [model.md](model.md): parameters, derived constants, Table I's contact modes",
-                "- [open_loop.md](open_loop.md): the open-loop study (Figs. 6–10), measured, "
-                "and the paper's statements checked",
-                "- [switching.md](switching.md): switching frequency, modes, dwell times, "
-                "sliding; other switch-wheel mechanisms (Remark 1)",
-                "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
-                "- [closed_loop.md](closed_loop.md): open loop against a tracking controller "
-                "designed on the average model and a switching-aware one",
-                "- [design.md](design.md): unknown initial wheel angles, the best constant "
-                "radius, design maps",
-                "- [stability.md](stability.md): LMI certificates of linear models of the "
-                "robot (not of the nonlinear switched robot) — "
-                + ("all verified" if stab["all_verified"] else "NOT all verified"),
-                "- [certificates.md](certificates.md): contraction of the nonlinear velocity "
-                "dynamics on a velocity box, and a certified bound of the detailed-vs-average "
-                "error — " + ("all verified" if certs_ok else "NOT all verified"),
-                "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
-                "keys "
-                "documented in `omni_analysis.reporting.SUMMARY_SCHEMA` and the project README)",
-                "",
-                "Cases: " + ", ".join(s.name for s in studies.values()) + ".",
-            ]
+def _index(params: RobotParameters, r: dict[str, Any]) -> str:
+    """``README.md``: one line per report written, with the verdict of the certificates."""
+    sections = r["sections"]
+    lines = [
+        "# Reports",
+        "",
+        "Written by `omni-analysis report` for the robot in [model.md](model.md) "
+        f"({params.n_wheels} wheels, {params.switches_per_turn} switches per wheel turn).",
+        "",
+        "- [model.md](model.md): parameters, derived constants, Table I's contact modes",
+        "- [open_loop.md](open_loop.md): the open-loop study (Figs. 6–10), measured, "
+        "and the paper's statements checked",
+        "- [switching.md](switching.md): switching frequency, modes, dwell times, "
+        "sliding; other switch-wheel mechanisms (Remark 1)",
+        "- [perturbation.md](perturbation.md): g(t) of eq. (12) and its worst-case bound",
+    ]
+    if "closed_loop" in sections:
+        lines.append(
+            "- [closed_loop.md](closed_loop.md): open loop against a tracking controller "
+            "designed on the average model and a switching-aware one"
         )
-        + "\n"
+    if "design" in sections:
+        lines.append(
+            "- [design.md](design.md): unknown initial wheel angles, the best constant "
+            "radius, design maps"
+        )
+    if "stability" in sections:
+        lines.append(
+            "- [stability.md](stability.md): LMI certificates of linear models of the "
+            "robot (not of the nonlinear switched robot) — "
+            + ("all verified" if r["stab"]["all_verified"] else "NOT all verified")
+        )
+    if "certificates" in sections:
+        lines.append(
+            "- [certificates.md](certificates.md): contraction of the nonlinear velocity "
+            "dynamics on a velocity box, and a certified bound of the detailed-vs-average "
+            "error — " + ("all verified" if r["certs"].all_verified else "NOT all verified")
+        )
+    lines.append(
+        "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
+        "keys documented in `omni_analysis.reporting.SUMMARY_SCHEMA` and the project README)"
     )
+    skipped = [s for s in OPTIONAL_SECTIONS if s not in sections]
+    if skipped:
+        lines += ["", "Left out of this run (`--skip`): " + ", ".join(skipped) + "."]
+    lines += ["", "Cases: " + ", ".join(s.name for s in r["studies"].values()) + "."]
+    return "\n".join(lines) + "\n"

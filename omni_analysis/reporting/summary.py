@@ -5,9 +5,13 @@ from __future__ import annotations
 import math
 from typing import Any
 
-__all__ = ["SUMMARY_SCHEMA", "strict_json", "validate_summary"]
+__all__ = ["OPTIONAL_KEYS", "SUMMARY_SCHEMA", "strict_json", "validate_summary"]
 
-#: Keys every ``summary.json`` holds (type checks in :func:`validate_summary`).
+#: The sections a report can leave out (``--skip``), by their key in ``summary.json``.
+OPTIONAL_KEYS = ("stability", "certificates", "closed_loop", "design")
+
+#: Keys every ``summary.json`` holds (type checks in :func:`validate_summary`); the keys of
+#: :data:`OPTIONAL_KEYS` may be missing when ``"skipped"`` lists them.
 SUMMARY_SCHEMA: dict[str, Any] = {
     "schema": str,
     "parameters": dict,
@@ -25,6 +29,7 @@ SUMMARY_SCHEMA: dict[str, Any] = {
         }
     },
     "switches_per_turn": (dict, type(None)),
+    "skipped": list,
     "closed_loop": dict,
     "design": {"wheel_angles": dict, "maps": list},
     "paper_statements": list,
@@ -65,7 +70,16 @@ def validate_summary(data: Any, schema: Any = None, path: str = "summary") -> No
     None
         Raises ``ValueError`` naming the first missing or mistyped key.
     """
+    top = schema is None
     schema = SUMMARY_SCHEMA if schema is None else schema
+    skipped: set[str] = set()
+    if top and isinstance(data, dict):
+        listed = data.get("skipped", [])
+        if not isinstance(listed, list) or any(k not in OPTIONAL_KEYS for k in listed):
+            raise ValueError(f"summary.skipped must list keys among {', '.join(OPTIONAL_KEYS)}")
+        skipped = set(listed)
+        for k in skipped & set(data):
+            raise ValueError(f"summary.{k} is present but listed as skipped")
     if isinstance(schema, dict):
         if not isinstance(data, dict):
             raise ValueError(f"{path} must be an object")
@@ -76,6 +90,8 @@ def validate_summary(data: Any, schema: Any = None, path: str = "summary") -> No
                 validate_summary(v, schema["*"], f"{path}.{k}")
             return
         for k, sub in schema.items():
+            if k in skipped:
+                continue
             if k not in data:
                 raise ValueError(f"{path}.{k} is missing")
             validate_summary(data[k], sub, f"{path}.{k}")

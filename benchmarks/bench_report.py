@@ -1,0 +1,121 @@
+"""Benchmark: the whole ``omni-analysis report``, today against a baseline commit, run by hand.
+
+Each run is a fresh process (``python -m omni_analysis report --quiet`` into an empty
+folder), so imports, loading the compiled core from its cache and drawing the figures all
+count, as they do for a user. Three commands, interleaved, ``--repeats`` times each, after one
+warm-up of each (numba's cache, Python's bytecode, matplotlib's font cache):
+
+- ``baseline``: the report of the baseline commit (default 7eb46f0, the commit before the
+  compiled core: open loop, switching, perturbation, linear-model LMIs, the closed loop with
+  the two computed-torque controllers), run from a worktree of it;
+- ``like-for-like``: today's report of the same sections (``--skip certificates,design``;
+  today's closed-loop section also runs the three LMI cascade controllers and their bounds,
+  so it does more than the baseline's);
+- ``full``: today's whole report (with the certificates of the nonlinear velocity dynamics
+  and the design studies, which the baseline does not have).
+
+Pin it to one core (``taskset -c 1 python benchmarks/bench_report.py``): the children inherit
+the affinity. The baseline worktree is made (and removed) with ``git worktree`` unless
+``--baseline-dir`` points to one.
+
+Usage::
+
+    taskset -c 1 python benchmarks/bench_report.py [--baseline 7eb46f0] [--repeats 5]
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+RESULTS = ROOT / "benchmarks" / "results" / "report.json"
+
+
+def _run(cwd: Path, extra: list[str]) -> tuple[float, float]:
+    """One report in a fresh process; return (wall, CPU of the child) [s]."""
+    with tempfile.TemporaryDirectory() as tmp:
+        cmd = [sys.executable, "-m", "omni_analysis", "report", "--out", f"{tmp}/r", "--quiet"]
+        before = resource.getrusage(resource.RUSAGE_CHILDREN)
+        t0 = time.perf_counter()
+        subprocess.run([*cmd, *extra], cwd=cwd, check=True)
+        wall = time.perf_counter() - t0
+        after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
+    return wall, cpu
+
+
+def _measure(baseline: Path, repeats: int) -> dict[str, dict[str, float]]:
+    """Interleaved runs of the three commands; best and median wall time, median CPU."""
+    commands = {
+        "baseline": (baseline, []),
+        "like-for-like": (ROOT, ["--skip", "certificates,design"]),
+        "full": (ROOT, []),
+    }
+    for cwd, extra in commands.values():  # warm-up: caches of numba, Python and matplotlib
+        _run(cwd, extra)
+    walls: dict[str, list[float]] = {k: [] for k in commands}
+    cpus: dict[str, list[float]] = {k: [] for k in commands}
+    for _ in range(repeats):
+        for name, (cwd, extra) in commands.items():
+            wall, cpu = _run(cwd, extra)
+            walls[name].append(wall)
+            cpus[name].append(cpu)
+    return {
+        k: {
+            "best_s": min(walls[k]),
+            "median_s": statistics.median(walls[k]),
+            "median_cpu_s": statistics.median(cpus[k]),
+        }
+        for k in commands
+    }
+
+
+def main() -> None:
+    """Run the benchmark, print a Markdown table and write ``benchmarks/results/report.json``."""
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--baseline", default="7eb46f0", help="commit to compare with")
+    ap.add_argument("--baseline-dir", type=Path, default=None, help="an existing worktree")
+    ap.add_argument("--repeats", type=int, default=5)
+    args = ap.parse_args()
+    made = None
+    if args.baseline_dir is None:
+        made = Path(tempfile.mkdtemp(prefix="omni-report-baseline-"))
+        subprocess.run(
+            ["git", "worktree", "add", "--detach", str(made), args.baseline],
+            cwd=ROOT,
+            check=True,
+            capture_output=True,
+        )
+    try:
+        rows = _measure(args.baseline_dir or made, args.repeats)
+    finally:
+        if made is not None:
+            subprocess.run(["git", "worktree", "remove", "--force", str(made)], cwd=ROOT)
+    base = rows["baseline"]["median_s"]
+    print(f"one process per report, {args.repeats} interleaved runs each, affinity", end=" ")
+    print(sorted(os.sched_getaffinity(0)))
+    print("| report | best [s] | median [s] | median CPU [s] | baseline / this (median) |")
+    print("|---|---:|---:|---:|---:|")
+    for name, r in rows.items():
+        ratio = base / r["median_s"]
+        print(
+            f"| {name} | {r['best_s']:.2f} | {r['median_s']:.2f} | {r['median_cpu_s']:.2f} "
+            f"| {ratio:.2f}x |"
+        )
+    RESULTS.write_text(
+        json.dumps({"baseline": args.baseline, "repeats": args.repeats, "rows": rows}, indent=2)
+        + "\n"
+    )
+
+
+if __name__ == "__main__":
+    main()

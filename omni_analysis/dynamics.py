@@ -33,6 +33,7 @@ __all__ = [
     "rotation",
     "rotation_rate",
     "velocity_derivative",
+    "velocity_derivatives",
     "wheel_jacobian",
     "world_frame_matrices",
 ]
@@ -302,6 +303,51 @@ def velocity_derivative(
         raise ValueError("velocity and input must be finite")
     M2, C2, B2 = moving_frame_matrices(radii, V[2], params)
     return np.linalg.solve(M2, B2 @ u_arr - C2 @ V)
+
+
+def velocity_derivatives(
+    radii: np.ndarray, velocity: np.ndarray, u: np.ndarray, params: RobotParameters
+) -> np.ndarray:
+    """:func:`velocity_derivative` at many points at once (eq. (9), batched).
+
+    For analyses along a whole run; the radii are not checked to lie in ``[D_in, D_out]``
+    (``M2`` is positive definite for any real radii).
+
+    Parameters
+    ----------
+    radii : ndarray, shape (T, N)
+        Contact radii at each point [m].
+    velocity : ndarray, shape (T, 3)
+        ``V_M`` at each point [m/s, m/s, rad/s].
+    u : ndarray, shape (T, N)
+        Motor voltages at each point [V].
+    params : RobotParameters
+        Robot parameters.
+
+    Returns
+    -------
+    ndarray, shape (T, 3)
+        ``Vdot`` at each point [m/s^2, m/s^2, rad/s^2].
+    """
+    L, V, U = (np.asarray(a, dtype=float) for a in (radii, velocity, u))
+    N = params.n_wheels
+    T = V.shape[0] if V.ndim == 2 else -1
+    if V.shape != (T, 3) or L.shape != (T, N) or U.shape != (T, N):
+        raise ValueError(
+            f"expected radii (T, {N}), velocity (T, 3), u (T, {N}); "
+            f"got {L.shape}, {V.shape}, {U.shape}"
+        )
+    if not (np.all(np.isfinite(L)) and np.all(np.isfinite(V)) and np.all(np.isfinite(U))):
+        raise ValueError("radii, velocity and input must be finite")
+    J = np.empty((T, N, 3))
+    J[:, :, :2] = params.directions
+    J[:, :, 2] = L
+    JtJ = J.transpose(0, 2, 1) @ J
+    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
+    rhs = params.p2 * np.einsum("tni,tn->ti", J, U) - params.p1 * np.einsum("tij,tj->ti", JtJ, V)
+    rhs[:, 0] += params.m * V[:, 2] * V[:, 1]  # -C2's Coriolis block: -m omega S V
+    rhs[:, 1] -= params.m * V[:, 2] * V[:, 0]
+    return np.linalg.solve(M, rhs[:, :, None])[:, :, 0]
 
 
 def filippov_velocity_derivative(

@@ -27,7 +27,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from .dynamics import moving_frame_matrices, rotation
+from .dynamics import moving_frame_matrices, velocity_derivatives
 from .openloop import OpenLoopStudy
 from .parameters import RobotParameters
 from .plotting import _axes
@@ -40,11 +40,6 @@ __all__ = [
     "perturbation_trace",
     "plot_perturbation",
 ]
-
-
-def _rates(radii: np.ndarray, V: np.ndarray, u: np.ndarray, p: RobotParameters) -> np.ndarray:
-    M2, C2, B2 = moving_frame_matrices(radii, float(V[2]), p)
-    return np.linalg.solve(M2, B2 @ u - C2 @ V)
 
 
 @dataclass(frozen=True)
@@ -207,12 +202,11 @@ def perturbation_trace(
     p = res.params
     if bound is None:
         bound = perturbation_bound(p)
-    La = np.full(p.n_wheels, p.L_average)
-    detailed = res.velocity_derivative()
-    g = np.empty_like(detailed)
-    for k in range(res.time.size):
-        d = detailed[:, k] - _rates(La, res.states[3:6, k], res.inputs[:, k], p)
-        g[:, k] = rotation(float(res.states[2, k])) @ d
+    La = np.full((res.time.size, p.n_wheels), p.L_average)
+    V = res.states[3:6].T
+    d = res.velocity_derivative() - velocity_derivatives(La, V, res.inputs.T, p).T
+    c, s = np.cos(res.states[2]), np.sin(res.states[2])
+    g = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]])  # rotation(theta) @ d
     speed = np.hypot(res.states[3], res.states[4])
     b = bound(speed, res.states[5], np.linalg.norm(res.inputs, axis=0))
     return PerturbationTrace(res.time.copy(), g, np.linalg.norm(g, axis=0), b)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
+import omni_analysis.dynamics as dynamics
 from omni_analysis import (
     average_matrices,
     moving_frame_matrices,
@@ -169,3 +170,29 @@ def test_bad_matrix_arguments():
         velocity_derivative((0.2, 0.2, 0.2), [0, 0, 0], [0, 0, 0, 0], p)
     with pytest.raises(ValueError, match="must be finite"):
         velocity_derivative((0.2, 0.2, 0.2), [0, 0, 0], [0, np.nan, 0], p)
+
+
+@pytest.mark.parametrize("n_wheels", [4])
+def test_batched_velocity_derivatives_equal_the_symbolic_eq9(n_wheels):
+    """``velocity_derivatives`` (the analyses' batched eq. (9)) against the sympy derivation
+    above, at random radii (also outside [D_in, D_out]), velocities and voltages."""
+    rng = np.random.default_rng(20 + n_wheels)
+    d = derive_eq9(n_wheels)
+    syms = [m, Iv, R, I0, kt, kb, n, b0, Ra, *d["L"], *d["psi"], *d["V"], *d["u"]]
+    vdot = sp.lambdify(syms, d["M2"].LUsolve(d["B2"] * d["u"] - d["C2V"]), "numpy")
+    psi = np.sort(rng.uniform(0, 2 * np.pi, n_wheels))
+    p = random_parameters(rng, psi=tuple(psi))
+    T = 4
+    L = rng.uniform(0.5 * p.D_in, 1.5 * p.D_out, (T, n_wheels))
+    V = rng.normal(size=(T, 3))
+    U = rng.uniform(-24, 24, (T, n_wheels))
+    got = dynamics.velocity_derivatives(L, V, U, p)
+    assert got.shape == (T, 3)
+    consts = [p.m, p.Iv, p.R, p.I0, p.kt, p.kb, p.n, p.b0, p.Ra]
+    for k in range(T):
+        want = np.array(vdot(*consts, *L[k], *psi, *V[k], *U[k]), dtype=float).ravel()
+        assert_close_rel(got[k], want, 1e-10)
+    with pytest.raises(ValueError, match=rf"expected radii \(T, {n_wheels}\)"):
+        dynamics.velocity_derivatives(L[:, :2], V, U, p)
+    with pytest.raises(ValueError, match="must be finite"):
+        dynamics.velocity_derivatives(L, V * np.nan, U, p)

@@ -11,7 +11,7 @@ from typing import Any
 import control
 import numpy as np
 
-from ..dynamics import filippov_velocity_derivative, velocity_derivative
+from ..dynamics import filippov_velocity_derivative, velocity_derivatives
 from ..parameters import RobotParameters
 from ..systems import input_names, output_names, state_names
 
@@ -266,14 +266,13 @@ class SimulationResult:
         ndarray, shape (3, M)
             ``(vx_dot, vy_dot, omega_dot)`` in the moving frame [m/s^2, m/s^2, rad/s^2].
         """
-        rate = (
-            filippov_velocity_derivative
-            if self.sliding_model == "filippov"
-            else velocity_derivative
-        )
+        if self.sliding_model != "filippov":
+            return velocity_derivatives(
+                self.contact_radius.T, self.states[3:6].T, self.inputs.T, self.params
+            ).T
         out = np.empty((3, self.time.size))
         for k in range(self.time.size):
-            out[:, k] = rate(
+            out[:, k] = filippov_velocity_derivative(
                 self.contact_radius[:, k], self.states[3:6, k], self.inputs[:, k], self.params
             )
         return out

@@ -66,14 +66,20 @@ def frame_matrices(prm, dirs, radii, omega, M2, C2):  # type: ignore[no-untyped-
 
 @inline_kernel
 def solve3(A, b, x):  # type: ignore[no-untyped-def]
-    """``x = A^-1 b`` for a 3x3 ``A``: LU with partial pivoting (LAPACK's gesv order).
+    """``x = A^-1 b`` for a 3x3 ``A``: :func:`solve3_values` on arrays."""
+    x[0], x[1], x[2] = solve3_values(
+        A[0, 0], A[0, 1], A[0, 2], A[1, 0], A[1, 1], A[1, 2], A[2, 0], A[2, 1], A[2, 2],
+        b[0], b[1], b[2],
+    )  # fmt: skip
 
-    In scalars (no temporary arrays: this runs at every stage while a wheel slides).
+
+@inline_kernel
+def solve3_values(a00, a01, a02, a10, a11, a12, a20, a21, a22, r0, r1, r2):  # type: ignore[no-untyped-def]
+    """``A^-1 b`` for a 3x3 ``A`` given by rows: LU with partial pivoting (LAPACK's gesv order).
+
+    In scalars (no temporary arrays: this runs at every stage while a wheel slides, and in
+    the tracking laws at every stage of a closed loop).
     """
-    a00, a01, a02 = A[0, 0], A[0, 1], A[0, 2]
-    a10, a11, a12 = A[1, 0], A[1, 1], A[1, 2]
-    a20, a21, a22 = A[2, 0], A[2, 1], A[2, 2]
-    r0, r1, r2 = b[0], b[1], b[2]
     # column 0: the first row of largest magnitude is the pivot
     if abs(a10) > abs(a00) and abs(a10) >= abs(a20):
         a00, a01, a02, a10, a11, a12 = a10, a11, a12, a00, a01, a02
@@ -98,7 +104,7 @@ def solve3(A, b, x):  # type: ignore[no-untyped-def]
     x2 = r2 / a22
     x1 = (r1 - a12 * x2) / a11
     x0 = (r0 - a01 * x1 - a02 * x2) / a00
-    x[0], x[1], x[2] = x0, x1, x2
+    return x0, x1, x2
 
 
 @kernel

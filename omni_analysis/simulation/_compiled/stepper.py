@@ -54,12 +54,16 @@ def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg, 
     for j in range(n):
         W[0, j] = y[j]
         W[1, j] = f[j]
+    fixed, P = is_fixed(disc), disc[5]
     for s in range(1, N_STAGES + 1):
         target = arg if s < N_STAGES else y_new
         stage_argument(y, W, h, s, target, hA)
         t_s = t + C_NODES[s] * h if s < N_STAGES else t + h
         applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
-        rhs(prm, dirs, disc, target, Ua, 0, W, s + 1, z)
+        if fixed:  # as in rk_step: the mode's linear field without the dispatch
+            fixed_rhs(P, target, Ua, 0, W, s + 1, z)
+        else:
+            rhs(prm, dirs, disc, target, Ua, 0, W, s + 1, z)
 
 
 @inline_kernel

@@ -3,7 +3,7 @@
 Mirrors ``tracking._Law`` (without encoder quantisation, which stays interpreted),
 ``tracking._CascadeLaw`` and ``FeedbackLaw.applied``: ``u = sat(u_ff + law)``, the law
 evaluated at every stage (continuous) or held between sample instants (sampled). The
-controller is one tuple, ``ctl = (ci, cf, limits, held, La)``:
+controller is one tuple, ``ctl = (ci, cf, limits, held, La, ws)``:
 
 - ``ci`` (int64): kind (``OPEN``, ``CONTINUOUS``, ``SAMPLED``), switching model (1) or
   average (0), saturation on (1), reference kind (``CIRCLE`` or ``LINE``), law
@@ -11,17 +11,16 @@ controller is one tuple, ``ctl = (ci, cf, limits, held, La)``:
 - ``cf``: ``kp`` (3), ``kd`` (3), then the reference: a circle's ``cx, cy, r, alpha, beta,
   phase, theta0`` or a line's ``start`` (3) and ``rate`` (3); for the cascade law ``kp`` is
   ``cf[0]`` and its velocity feedback ``K`` (N x 3, by rows) starts at ``cf[13]``;
-- ``limits`` the saturation [V], ``held`` the sampled law's output, ``La`` the average radii.
+- ``limits`` the saturation [V], ``held`` the sampled law's output, ``La`` the average radii,
+  ``ws`` (2, N) scratch for the radii and the law's output (no allocation at a stage).
 """
 
 from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from .discrete import radii_at
-from .kernels import IV, P0, P1, P2, M, inline_kernel, kernel, solve3
+from .kernels import IV, P0, P1, P2, M, inline_kernel, kernel, solve3_values
 
 OPEN, CONTINUOUS, SAMPLED = range(3)
 CIRCLE, LINE = range(2)
@@ -30,84 +29,84 @@ K_START = 13
 TWO_PI = 2.0 * math.pi
 
 
-@kernel
-def reference_motion(ci, cf, t, q, qd, qdd):  # type: ignore[no-untyped-def]
-    """``(q, q_dot, q_ddot)`` of the reference at ``t`` (``pose_derivatives``)."""
+@inline_kernel
+def reference_motion(ci, cf, t):  # type: ignore[no-untyped-def]
+    """``(q, q_dot, q_ddot)`` of the reference at ``t`` (``pose_derivatives``), 9 scalars."""
     if ci[3] == CIRCLE:
         cx, cy, r, al, beta, phase, th0 = cf[6], cf[7], cf[8], cf[9], cf[10], cf[11], cf[12]
         a = al * t + phase
         c, s = math.cos(a), math.sin(a)
-        q[0], q[1], q[2] = cx + r * c, cy + r * s, th0 + beta * t
-        qd[0], qd[1], qd[2] = -r * al * s, r * al * c, beta
-        qdd[0], qdd[1], qdd[2] = -r * al * al * c, -r * al * al * s, 0.0
-    else:
-        for k in range(3):
-            q[k] = cf[6 + k] + cf[9 + k] * t
-            qd[k] = cf[9 + k]
-            qdd[k] = 0.0
+        return (
+            cx + r * c, cy + r * s, th0 + beta * t,
+            -r * al * s, r * al * c, beta,
+            -r * al * al * c, -r * al * al * s, 0.0,
+        )  # fmt: skip
+    return (
+        cf[6] + cf[9] * t, cf[7] + cf[10] * t, cf[8] + cf[11] * t,
+        cf[9], cf[10], cf[11],
+        0.0, 0.0, 0.0,
+    )  # fmt: skip
+
+
+@inline_kernel
+def wrapped(angle):  # type: ignore[no-untyped-def]
+    """``angle`` reduced to ``[-pi, pi]`` (``math.remainder(angle, 2 pi)``)."""
+    return angle - TWO_PI * round(angle / TWO_PI)
 
 
 @kernel
 def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
-    """The computed-torque voltages at ``(t, y)`` into ``out`` (N,) (docs/model.md §2)."""
+    """The computed-torque voltages at ``(t, y)`` into ``out`` (N,) (docs/model.md §2).
+
+    In scalars, like every kernel here: no temporary arrays at a stage evaluation.
+    """
     th, vx, vy, w = y[2], y[3], y[4], y[5]
     c, s = math.cos(th), math.sin(th)
-    q = np.empty(3)
-    qd = np.empty(3)
-    qdd = np.empty(3)
-    reference_motion(ci, cf, t, q, qd, qdd)
-    e = np.empty(3)
-    for k in range(3):
-        e[k] = q[k] - y[k]
-    e[2] = e[2] - TWO_PI * round(e[2] / TWO_PI)
-    de0 = qd[0] - (c * vx - s * vy)
-    de1 = qd[1] - (s * vx + c * vy)
-    de2 = qd[2] - w
-    a0 = qdd[0] + cf[3] * de0 + cf[0] * e[0]
-    a1 = qdd[1] + cf[4] * de1 + cf[1] * e[1]
-    a2 = qdd[2] + cf[5] * de2 + cf[2] * e[2]
+    q0, q1, q2, qd0, qd1, qd2, qdd0, qdd1, qdd2 = reference_motion(ci, cf, t)
+    e0, e1, e2 = q0 - y[0], q1 - y[1], wrapped(q2 - y[2])
+    de0 = qd0 - (c * vx - s * vy)
+    de1 = qd1 - (s * vx + c * vy)
+    de2 = qd2 - w
+    a0 = qdd0 + cf[3] * de0 + cf[0] * e0
+    a1 = qdd1 + cf[4] * de1 + cf[1] * e1
+    a2 = qdd2 + cf[5] * de2 + cf[2] * e2
     ax = a0 + w * (s * vx + c * vy)
     ay = a1 - w * (c * vx - s * vy)
-    vd = np.empty(3)
-    vd[0], vd[1], vd[2] = c * ax + s * ay, -s * ax + c * ay, a2
     L = radii if ci[1] == 1 else La
-    inverse_dynamics(prm, dirs, L, vd, y[3:6], out)
+    inverse_dynamics(prm, dirs, L, c * ax + s * ay, -s * ax + c * ay, a2, vx, vy, w, out)
 
 
 @kernel
-def inverse_dynamics(prm, dirs, L, vd, V, out):  # type: ignore[no-untyped-def]
-    """Voltages with ``M2(L) vd + C2(L, V[2]) V = B2(L) out`` (least norm for N > 3)."""
+def inverse_dynamics(prm, dirs, L, vd0, vd1, vd2, vx, vy, w, out):  # type: ignore[no-untyped-def]
+    """Voltages with ``M2(L) vd + C2(L, w) V = B2(L) out`` (least norm for N > 3)."""
     N = dirs.shape[0]
-    w, vx, vy = V[2], V[0], V[1]
-    JtJ = np.zeros((3, 3))
+    # J^T J by entries (rows of J: [d_i0, d_i1, L_i])
+    s00 = s01 = s02 = s11 = s12 = s22 = 0.0
     for i in range(N):
-        for a in range(3):
-            ja = dirs[i, a] if a < 2 else L[i]
-            for b in range(3):
-                jb = dirs[i, b] if b < 2 else L[i]
-                JtJ[a, b] += ja * jb
-    wrench = np.empty(3)
-    m1 = (prm[M], prm[M], prm[IV])
-    for a in range(3):
-        acc = 0.0
-        for b in range(3):
-            acc += JtJ[a, b] * (prm[P0] * vd[b] + prm[P1] * V[b])
-        wrench[a] = m1[a] * vd[a] + acc
-    wrench[0] -= prm[M] * w * vy
-    wrench[1] += prm[M] * w * vx
+        d0, d1, li = dirs[i, 0], dirs[i, 1], L[i]
+        s00 += d0 * d0
+        s01 += d0 * d1
+        s02 += d0 * li
+        s11 += d1 * d1
+        s12 += d1 * li
+        s22 += li * li
+    p0, p1 = prm[P0], prm[P1]
+    x0, x1, x2 = p0 * vd0 + p1 * vx, p0 * vd1 + p1 * vy, p0 * vd2 + p1 * w
+    wr0 = prm[M] * vd0 + (0.0 + s00 * x0 + s01 * x1 + s02 * x2) - prm[M] * w * vy
+    wr1 = prm[M] * vd1 + (0.0 + s01 * x0 + s11 * x1 + s12 * x2) + prm[M] * w * vx
+    wr2 = prm[IV] * vd2 + (0.0 + s02 * x0 + s12 * x1 + s22 * x2)
     if N == 3:  # B2 u = p2 J^T u = wrench
-        Jt = np.empty((3, 3))
-        for a in range(3):
-            for i in range(3):
-                Jt[a, i] = dirs[i, a] if a < 2 else L[i]
-        solve3(Jt, wrench, out)
-        for i in range(3):
-            out[i] /= prm[P2]
+        u0, u1, u2 = solve3_values(
+            dirs[0, 0], dirs[1, 0], dirs[2, 0],
+            dirs[0, 1], dirs[1, 1], dirs[2, 1],
+            L[0], L[1], L[2],
+            wr0, wr1, wr2,
+        )  # fmt: skip
+        out[0], out[1], out[2] = u0 / prm[P2], u1 / prm[P2], u2 / prm[P2]
     else:  # least-norm voltages: u = J (J^T J)^-1 wrench / p2
-        lam = np.empty(3)
-        solve3(JtJ, wrench, lam)
+        l0, l1, l2 = solve3_values(s00, s01, s02, s01, s11, s12, s02, s12, s22, wr0, wr1, wr2)
         for i in range(N):
-            out[i] = (dirs[i, 0] * lam[0] + dirs[i, 1] * lam[1] + L[i] * lam[2]) / prm[P2]
+            out[i] = (dirs[i, 0] * l0 + dirs[i, 1] * l1 + L[i] * l2) / prm[P2]
 
 
 @kernel
@@ -116,37 +115,24 @@ def cascade(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped
     N = dirs.shape[0]
     th, w = y[2], y[5]
     c, s = math.cos(th), math.sin(th)
-    q = np.empty(3)
-    qd = np.empty(3)
-    qdd = np.empty(3)
-    reference_motion(ci, cf, t, q, qd, qdd)
+    q0, q1, q2, qd0, qd1, qd2, qdd0, qdd1, qdd2 = reference_motion(ci, cf, t)
     kp = cf[0]
-    e = np.empty(3)
-    for k in range(3):
-        e[k] = q[k] - y[k]
-    e[2] = e[2] - TWO_PI * round(e[2] / TWO_PI)
-    world = np.empty(3)
-    rate = np.empty(3)
     qdot0 = c * y[3] - s * y[4]
     qdot1 = s * y[3] + c * y[4]
-    rate[0] = qdd[0] + kp * (qd[0] - qdot0)
-    rate[1] = qdd[1] + kp * (qd[1] - qdot1)
-    rate[2] = qdd[2] + kp * (qd[2] - w)
-    for k in range(3):
-        world[k] = qd[k] + kp * e[k]
-    Vc = np.empty(3)
-    Vc[0], Vc[1], Vc[2] = c * world[0] + s * world[1], -s * world[0] + c * world[1], world[2]
-    vd = np.empty(3)
-    vd[0] = c * rate[0] + s * rate[1] + w * Vc[1]
-    vd[1] = -s * rate[0] + c * rate[1] - w * Vc[0]
-    vd[2] = rate[2]
+    rate0 = qdd0 + kp * (qd0 - qdot0)
+    rate1 = qdd1 + kp * (qd1 - qdot1)
+    rate2 = qdd2 + kp * (qd2 - w)
+    world0 = qd0 + kp * (q0 - y[0])
+    world1 = qd1 + kp * (q1 - y[1])
+    world2 = qd2 + kp * wrapped(q2 - y[2])
+    vc0, vc1, vc2 = c * world0 + s * world1, -s * world0 + c * world1, world2
+    vd0 = c * rate0 + s * rate1 + w * vc1
+    vd1 = -s * rate0 + c * rate1 - w * vc0
     L = radii if ci[1] == 1 else La
-    inverse_dynamics(prm, dirs, L, vd, Vc, out)
+    inverse_dynamics(prm, dirs, L, vd0, vd1, rate2, vc0, vc1, vc2, out)
     for i in range(N):
-        acc = 0.0
-        for k in range(3):
-            acc += cf[K_START + 3 * i + k] * (Vc[k] - y[3 + k])
-        out[i] += acc
+        k = K_START + 3 * i
+        out[i] += 0.0 + cf[k] * (vc0 - y[3]) + cf[k + 1] * (vc1 - y[4]) + cf[k + 2] * (vc2 - y[5])
 
 
 @kernel
@@ -167,23 +153,29 @@ def is_closed(ctl):  # type: ignore[no-untyped-def]
 
 @kernel
 def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-untyped-def]
-    """``Ua[0] = sat(U[s] + law(t, y))``: the voltage the motors get."""
-    ci, cf, limits, held, La = ctl
+    """``Ua[0] = sat(U[s] + law(t, y))``: the voltage the motors get.
+
+    Reads the arrays of ``ctl`` one at a time, when needed: unpacking the whole tuple costs
+    reference counting, and this runs at every stage of a closed loop.
+    """
+    ci = ctl[0]
     N = dirs.shape[0]
     if ci[0] == OPEN:
         for i in range(N):
             Ua[0, i] = U[s, i]
     elif ci[0] == CONTINUOUS:
-        radii = np.empty(N)
+        ws = ctl[5]
+        radii, fb = ws[0], ws[1]
         radii_at(dirs, disc, y, radii)
-        fb = np.empty(N)
-        law(prm, dirs, ci, cf, La, t, y, radii, fb)
+        law(prm, dirs, ci, ctl[1], ctl[4], t, y, radii, fb)
         for i in range(N):
             Ua[0, i] = U[s, i] + fb[i]
     else:
+        held = ctl[3]
         for i in range(N):
             Ua[0, i] = U[s, i] + held[i]
     if ci[2] == 1:
+        limits = ctl[2]
         for i in range(N):
             Ua[0, i] = min(max(Ua[0, i], -limits[i]), limits[i])
 
@@ -191,7 +183,7 @@ def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-unty
 @kernel
 def sample_law(prm, dirs, disc, ctl, t, y):  # type: ignore[no-untyped-def]
     """A sampled law's update at its instant ``t``: ``held = law(t, y)``."""
-    ci, cf, _limits, held, La = ctl
-    radii = np.empty(dirs.shape[0])
+    ci, cf, _limits, held, La, ws = ctl
+    radii = ws[0]
     radii_at(dirs, disc, y, radii)
     law(prm, dirs, ci, cf, La, t, y, radii, held)

@@ -14,7 +14,7 @@ import numpy as np
 from .. import _dop853 as rk
 from .discrete import is_fixed, rhs
 from .kernels import fixed_rhs, inline_kernel, input_at, kernel
-from .tracking import applied_input, is_closed
+from .tracking import CONTINUOUS, applied_input, held_input, is_closed
 
 A_AUG = np.ascontiguousarray(rk._A_AUG)
 C_NODES = np.ascontiguousarray(rk._C)
@@ -55,11 +55,16 @@ def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg, 
         W[0, j] = y[j]
         W[1, j] = f[j]
     fixed, P = is_fixed(disc), disc[5]
+    ci, limits, held = ctl[0], ctl[2], ctl[3]
+    continuous = ci[0] == CONTINUOUS
     for s in range(1, N_STAGES + 1):
         target = arg if s < N_STAGES else y_new
         stage_argument(y, W, h, s, target, hA)
         t_s = t + C_NODES[s] * h if s < N_STAGES else t + h
-        applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
+        if continuous:
+            applied_input(prm, dirs, disc, ctl, t_s, target, U, s, Ua)
+        else:
+            held_input(ci, limits, held, U, s, Ua)
         if fixed:  # as in rk_step: the mode's linear field without the dispatch
             fixed_rhs(P, target, Ua, 0, W, s + 1, z)
         else:

@@ -54,7 +54,7 @@ def wrapped(angle):  # type: ignore[no-untyped-def]
     return angle - TWO_PI * round(angle / TWO_PI)
 
 
-@kernel
+@inline_kernel
 def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
     """The computed-torque voltages at ``(t, y)`` into ``out`` (N,) (docs/model.md §2).
 
@@ -76,7 +76,7 @@ def computed_torque(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no
     inverse_dynamics(prm, dirs, L, c * ax + s * ay, -s * ax + c * ay, a2, vx, vy, w, out)
 
 
-@kernel
+@inline_kernel
 def inverse_dynamics(prm, dirs, L, vd0, vd1, vd2, vx, vy, w, out):  # type: ignore[no-untyped-def]
     """Voltages with ``M2(L) vd + C2(L, w) V = B2(L) out`` (least norm for N > 3)."""
     N = dirs.shape[0]
@@ -109,7 +109,7 @@ def inverse_dynamics(prm, dirs, L, vd0, vd1, vd2, vx, vy, w, out):  # type: igno
             out[i] = (dirs[i, 0] * l0 + dirs[i, 1] * l1 + L[i] * l2) / prm[P2]
 
 
-@kernel
+@inline_kernel
 def cascade(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
     """The cascade law's voltages at ``(t, y)`` into ``out`` (``tracking._CascadeLaw``)."""
     N = dirs.shape[0]
@@ -135,7 +135,7 @@ def cascade(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped
         out[i] += 0.0 + cf[k] * (vc0 - y[3]) + cf[k + 1] * (vc1 - y[4]) + cf[k + 2] * (vc2 - y[5])
 
 
-@kernel
+@inline_kernel
 def law(prm, dirs, ci, cf, La, t, y, radii, out):  # type: ignore[no-untyped-def]
     """The controller's law at ``(t, y)``: computed torque or the cascade."""
     if ci[4] == CASCADE:
@@ -155,28 +155,34 @@ def is_closed(ctl):  # type: ignore[no-untyped-def]
 def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-untyped-def]
     """``Ua[0] = sat(U[s] + law(t, y))``: the voltage the motors get.
 
-    Reads the arrays of ``ctl`` one at a time, when needed: unpacking the whole tuple costs
-    reference counting, and this runs at every stage of a closed loop.
+    Reads the arrays of ``ctl`` one at a time, when needed. The stage loop of
+    ``stepper.closed_loop_step`` does the open-loop and held-output cases itself
+    (:func:`held_input`): a call that passes the state tuples costs more than they do.
     """
     ci = ctl[0]
     N = dirs.shape[0]
-    if ci[0] == OPEN:
-        for i in range(N):
-            Ua[0, i] = U[s, i]
-    elif ci[0] == CONTINUOUS:
+    if ci[0] == CONTINUOUS:
         ws = ctl[5]
         radii, fb = ws[0], ws[1]
         radii_at(dirs, disc, y, radii)
         law(prm, dirs, ci, ctl[1], ctl[4], t, y, radii, fb)
         for i in range(N):
             Ua[0, i] = U[s, i] + fb[i]
+        if ci[2] == 1:
+            limits = ctl[2]
+            for i in range(N):
+                Ua[0, i] = min(max(Ua[0, i], -limits[i]), limits[i])
     else:
-        held = ctl[3]
-        for i in range(N):
-            Ua[0, i] = U[s, i] + held[i]
+        held_input(ci, ctl[2], ctl[3], U, s, Ua)
+
+
+@inline_kernel
+def held_input(ci, limits, held, U, s, Ua):  # type: ignore[no-untyped-def]
+    """:func:`applied_input` without a law at the stage: open loop or a sampled law's output."""
+    for i in range(U.shape[1]):
+        Ua[0, i] = U[s, i] if ci[0] == OPEN else U[s, i] + held[i]
     if ci[2] == 1:
-        limits = ctl[2]
-        for i in range(N):
+        for i in range(U.shape[1]):
             Ua[0, i] = min(max(Ua[0, i], -limits[i]), limits[i])
 
 

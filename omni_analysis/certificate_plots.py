@@ -11,6 +11,7 @@ from collections.abc import Mapping
 import numpy as np
 from matplotlib.figure import Figure
 
+from .plotting import _plain_log_labels
 from .polytopic import BoundCheck, ContractionMap, VelocityBox
 
 __all__ = ["plot_contraction_map", "plot_error_bounds"]
@@ -49,6 +50,8 @@ def plot_contraction_map(rate_map: ContractionMap, box: VelocityBox) -> Figure:
     )
     ax.set_xscale("log")
     ax.set_yscale("log")
+    _plain_log_labels(ax.xaxis)
+    _plain_log_labels(ax.yaxis)
     fig.colorbar(mesh, ax=ax, label="certified contraction rate, every mode [1/s]")
     ax.plot([box.v_bar], [box.w_bar], marker="o", mfc="none", mec="white", ms=10)
     ax.annotate(
@@ -94,6 +97,7 @@ def plot_error_bounds(checks: Mapping[str, BoundCheck], names: Mapping[str, str]
         for k, (label, vals) in enumerate(series):
             ax.bar(x + (k - 1) * width, vals, width, label=label)
         ax.set_yscale("log")
+        _plain_log_labels(ax.yaxis)
         ax.set_xticks(x, [lab for _, lab in comps])
         ax.set_ylabel("largest velocity error")
         ax.set_title(f"{names.get(key, key)}: detailed − average model", fontsize=9)

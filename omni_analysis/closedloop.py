@@ -23,7 +23,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from .parameters import RobotParameters
-from .plotting import _axes
+from .plotting import _axes, _plain_log_labels
 from .references import (
     CircleReference,
     LineReference,
@@ -427,6 +427,7 @@ def plot_closed_loop_error(
     for a in axes:
         a.set_ylim(bottom=1e-3)  # below a micrometre (microradian) is round-off here
         a.grid(alpha=0.3, which="both")
+        _plain_log_labels(a.yaxis)
     return fig
 
 

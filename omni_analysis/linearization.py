@@ -22,7 +22,14 @@ from .dynamics import moving_frame_matrices, rotation
 from .parameters import RobotParameters
 from .systems import input_names
 
-__all__ = ["default_envelope", "linearize_mode", "mode_radii", "nonrotating_lti", "trim_input"]
+__all__ = [
+    "default_envelope",
+    "linearize_mode",
+    "mode_radii",
+    "nonrotating_lti",
+    "trim_input",
+    "velocity_jacobians",
+]
 
 _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 VELOCITY_STATES = ["vx", "vy", "omega"]
@@ -91,6 +98,36 @@ def trim_input(
     return np.linalg.lstsq(B2, C2 @ V0, rcond=None)[0]
 
 
+def velocity_jacobians(
+    mode: int | str | ContactMode,
+    params: RobotParameters,
+    velocity: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
+) -> tuple[np.ndarray, np.ndarray]:
+    """``(A, B)`` of :func:`linearize_mode` as arrays, without building the system.
+
+    For analyses that linearise many times (the envelope map: hundreds of linearisations).
+
+    Parameters
+    ----------
+    mode : int, str or ContactMode
+        Table I mode (or ``"average"`` for eq. 11).
+    params : RobotParameters
+        The robot.
+    velocity : array_like, shape (3,)
+        Operating point ``V0`` [m/s, m/s, rad/s].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``A`` (3, 3) and ``B`` (3, N) of the velocity dynamics about ``V0``.
+    """
+    V0 = _velocity(velocity)
+    M2, C2, B2 = moving_frame_matrices(mode_radii(mode, params), V0[2], params)
+    Minv = np.linalg.inv(M2)
+    dC = C2 + params.m * np.outer(_S @ V0, [0.0, 0.0, 1.0])
+    return -Minv @ dC, Minv @ B2
+
+
 def linearize_mode(
     mode: int | str | ContactMode,
     params: RobotParameters,
@@ -122,12 +159,7 @@ def linearize_mode(
     (3, 3, True)
     """
     V0 = _velocity(velocity)
-    radii = mode_radii(mode, params)
-    M2, C2, B2 = moving_frame_matrices(radii, V0[2], params)
-    Minv = np.linalg.inv(M2)
-    dC = C2 + params.m * np.outer(_S @ V0, [0.0, 0.0, 1.0])
-    A = -Minv @ dC
-    B = Minv @ B2
+    A, B = velocity_jacobians(mode, params, V0)
     N = params.n_wheels
     sys = control.ss(
         A,

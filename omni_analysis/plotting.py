@@ -12,7 +12,9 @@ from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.axis import Axis
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogFormatter
 
 from .openloop import OpenLoopStudy, sample
 
@@ -42,6 +44,17 @@ def _axes(
     fig = axes[0].get_figure()
     assert isinstance(fig, Figure)
     return fig, axes
+
+
+def _plain_log_labels(axis: Axis) -> None:
+    """Label a log-scaled axis with plain numbers (``0.01``, ``1``, ``100``).
+
+    As readable as powers of ten, and without the mathtext that matplotlib's default log
+    labels need (its parser is the slowest part of drawing such a figure). Minor ticks are
+    labelled, as by default, only when the axis spans few decades.
+    """
+    axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+    axis.set_minor_formatter(LogFormatter(labelOnlyBase=False))
 
 
 def plot_pose(study: OpenLoopStudy, ax: Axes | Sequence[Axes] | None = None) -> Figure:

@@ -26,7 +26,12 @@ import control
 import numpy as np
 
 from .contact import contact_modes
-from .linearization import default_envelope, linearize_mode, nonrotating_lti, trim_input
+from .linearization import (
+    default_envelope,
+    nonrotating_lti,
+    trim_input,
+    velocity_jacobians,
+)
 from .lmi import DecayRateResult, LyapunovCertificate, common_lyapunov, max_common_decay_rate
 from .parameters import RobotParameters
 from .polytopic import contraction_certificate, default_box
@@ -183,7 +188,7 @@ def envelope_map(
     for i, w in enumerate(om):
         for j, v in enumerate(sp):
             V0s = [(v * np.cos(d), v * np.sin(d), w) for d in (dirs if v > 0 else dirs[:1])]
-            mats = [linearize_mode(m, params, velocity=V0).A for m in modes for V0 in V0s]
+            mats = [velocity_jacobians(m, params, V0)[0] for m in modes for V0 in V0s]
             adm[i, j] = all(
                 np.abs(trim_input("average", params, V0)).max() <= u_max * (1.0 + 1e-9)
                 for V0 in V0s

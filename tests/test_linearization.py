@@ -5,7 +5,12 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, contact_modes, mode_system, moving_frame_matrices
-from omni_analysis.linearization import linearize_mode, nonrotating_lti, trim_input
+from omni_analysis.linearization import (
+    linearize_mode,
+    nonrotating_lti,
+    trim_input,
+    velocity_jacobians,
+)
 
 from .helpers import random_parameters
 
@@ -27,6 +32,10 @@ def test_analytic_jacobians_match_control_linearize(mode, V0):
     np.testing.assert_allclose(lin.B, num.B[3:6], rtol=1e-6, atol=1e-6)
     assert lin.state_labels == ["vx", "vy", "omega"] and lin.input_labels == ["u1", "u2", "u3"]
     np.testing.assert_allclose(lin.operating_point.states, V0)
+    # the arrays-only form (the envelope map's) against python-control's numerical Jacobian
+    A, B = velocity_jacobians(mode, p, V0)
+    np.testing.assert_allclose(A, num.A[3:6, 3:6], rtol=1e-6, atol=1e-6)
+    np.testing.assert_allclose(B, num.B[3:6], rtol=1e-6, atol=1e-6)
 
 
 @pytest.mark.filterwarnings("ignore:number of constraints")

@@ -153,7 +153,7 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
     Returns
     -------
     tuple or None
-        ``ctl = (ci, cf, limits, held, La, ws)`` for :mod:`.tracking`; None when the loop must
+        ``ctl = (ci, cf, limits, held, La, ws, when)`` for :mod:`.tracking`; None when the loop must
         stay in the interpreted core (a callable, another python-control system, encoder
         quantisation, a law designed for other parameters or a reference without a kernel).
     """
@@ -162,7 +162,15 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
     cf = np.zeros(K_START + 3 * N)
     limits = np.zeros(N) if law.limits is None else law.limits.astype(float)
     ci[2] = 0 if law.limits is None else 1
-    ctl = (ci, cf, limits, np.zeros(N), np.full(N, plant.p.L_average), np.zeros((2, N)))
+    ctl = (
+        ci,
+        cf,
+        limits,
+        np.zeros(N),
+        np.full(N, plant.p.L_average),
+        np.zeros((4, N)),
+        np.zeros(1),
+    )
     if law.k is not None:
         return None
     if law.io is None:

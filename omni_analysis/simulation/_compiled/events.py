@@ -36,7 +36,7 @@ from .kernels import (
     solve3,
 )
 from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, row_polynomial
-from .tracking import OPEN, applied_input, is_closed
+from .tracking import CONTINUOUS, OPEN, applied_input, held_input, is_closed
 
 # statuses
 S_OK, S_TOUCH, S_EVENT = 0, 1, 2
@@ -89,14 +89,17 @@ def record(ctx, rec, cnt, t, y):  # type: ignore[no-untyped-def]
 @kernel
 def record_applied(ctx, t, y, buf, k):  # type: ignore[no-untyped-def]
     """The applied voltage ``sat(u_ff(t) + law(t, y))`` into the last columns of row ``k``."""
-    prm, dirs, disc, inp, ctl = ctx
-    n, N = y.size, dirs.shape[0]
-    U = np.empty((1, N))
-    times = np.empty(1)
-    times[0] = t
-    input_at(inp, times, U)
-    Ua = np.empty((1, N))
-    applied_input(prm, dirs, disc, ctl, t, y, U, np.int64(0), Ua)
+    ctl = ctx[4]
+    ci, ws, when = ctl[0], ctl[5], ctl[6]
+    n, N = y.size, ws.shape[1]
+    U, Ua = ws[2:3], ws[3:4]  # scratch rows (0 and 1 are the law's): no allocation per row
+    when[0] = t
+    input_at(ctx[3], when, U)
+    first = np.int64(0)
+    if ci[0] == CONTINUOUS:
+        applied_input(ctx[0], ctx[1], ctx[2], ctl, t, y, U, first, Ua)
+    else:
+        held_input(ci, ctl[2], ctl[3], U, first, Ua)
     for i in range(N):
         buf[k, 2 + n + N + i] = Ua[0, i]
 

@@ -3,7 +3,7 @@
 Mirrors ``tracking._Law`` (without encoder quantisation, which stays interpreted),
 ``tracking._CascadeLaw`` and ``FeedbackLaw.applied``: ``u = sat(u_ff + law)``, the law
 evaluated at every stage (continuous) or held between sample instants (sampled). The
-controller is one tuple, ``ctl = (ci, cf, limits, held, La, ws)``:
+controller is one tuple, ``ctl = (ci, cf, limits, held, La, ws, when)``:
 
 - ``ci`` (int64): kind (``OPEN``, ``CONTINUOUS``, ``SAMPLED``), switching model (1) or
   average (0), saturation on (1), reference kind (``CIRCLE`` or ``LINE``), law
@@ -12,7 +12,8 @@ controller is one tuple, ``ctl = (ci, cf, limits, held, La, ws)``:
   phase, theta0`` or a line's ``start`` (3) and ``rate`` (3); for the cascade law ``kp`` is
   ``cf[0]`` and its velocity feedback ``K`` (N x 3, by rows) starts at ``cf[13]``;
 - ``limits`` the saturation [V], ``held`` the sampled law's output, ``La`` the average radii,
-  ``ws`` (2, N) scratch for the radii and the law's output (no allocation at a stage).
+  ``ws`` (4, N) scratch for the radii, the law's output, an input and an applied input,
+  ``when`` (1) scratch for a time (no allocation at a stage or an output row).
 """
 
 from __future__ import annotations
@@ -189,7 +190,6 @@ def held_input(ci, limits, held, U, s, Ua):  # type: ignore[no-untyped-def]
 @kernel
 def sample_law(prm, dirs, disc, ctl, t, y):  # type: ignore[no-untyped-def]
     """A sampled law's update at its instant ``t``: ``held = law(t, y)``."""
-    ci, cf, _limits, held, La, ws = ctl
-    radii = ws[0]
+    radii = ctl[5][0]
     radii_at(dirs, disc, y, radii)
-    law(prm, dirs, ci, cf, La, t, y, radii, held)
+    law(prm, dirs, ctl[0], ctl[1], ctl[4], t, y, radii, ctl[3])

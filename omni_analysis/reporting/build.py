@@ -386,17 +386,24 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
     if "closed_loop" in sections:
         _render_closed_loop(folder, figure, r)
     if "design" in sections:
-        dg_figs = {
-            "distribution": figure(
-                plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
-            ),
-            "radius": figure(plot_radius_choice(r["wheel"]), "figures/design_radius.png"),
-        }
-        for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
-            dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
-        folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
+        _render_design(folder, figure, r)
     folder.write_text("README.md", _index(params, r))
     folder.write_text("summary.json", _summary_json(params, model, r))
+
+
+def _render_design(
+    folder: ReportFolder, figure: Callable[[Figure, str], str], r: dict[str, Any]
+) -> None:
+    """``design.md`` and its five figures."""
+    dg_figs = {
+        "distribution": figure(
+            plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
+        ),
+        "radius": figure(plot_radius_choice(r["wheel"]), "figures/design_radius.png"),
+    }
+    for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
+        dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
+    folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
 
 
 def _render_certificates(

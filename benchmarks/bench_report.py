@@ -18,9 +18,14 @@ Pin it to one core (``taskset -c 1 python benchmarks/bench_report.py``): the chi
 the affinity. The baseline worktree is made (and removed) with ``git worktree`` unless
 ``--baseline-dir`` points to one.
 
+``--breakdown`` then times the phases of one like-for-like report in a fresh process:
+the imports, loading the compiled core, each analysis (between the progress messages) and
+drawing the figures.
+
 Usage::
 
-    taskset -c 1 python benchmarks/bench_report.py [--baseline 7eb46f0] [--repeats 5]
+    taskset -c 1 python benchmarks/bench_report.py [--baseline 7eb46f0] [--repeats 5] \\
+        [--breakdown]
 """
 
 from __future__ import annotations
@@ -79,12 +84,57 @@ def _measure(baseline: Path, repeats: int) -> dict[str, dict[str, float]]:
     }
 
 
+# One like-for-like report in a fresh process, timed between its progress messages; the
+# figures' time is what staging them (drawing and writing each PNG) takes.
+_PHASES = """
+import json, tempfile, time
+t0 = time.perf_counter()
+import omni_analysis.cli as cli
+import omni_analysis.reporting.safe_output as so
+from omni_analysis.parameters import RobotParameters
+from omni_analysis.reporting import write_reports
+phases = {"imports": time.perf_counter() - t0}
+t = time.perf_counter()
+cli._warm_up(RobotParameters.paper(), lambda msg: None)
+phases["loading the compiled core"] = time.perf_counter() - t
+stage, figures = so.ReportFolder.stage, [0.0]
+def timed_stage(self, rel, write):
+    t = time.perf_counter()
+    out = stage(self, rel, write)
+    figures[0] += time.perf_counter() - t
+    return out
+so.ReportFolder.stage = timed_stage
+last = [time.perf_counter(), "start"]
+def say(msg):
+    now = time.perf_counter()
+    phases[last[1]] = now - last[0]
+    last[:] = [now, msg]
+with tempfile.TemporaryDirectory() as tmp:
+    skip = ["certificates", "design"]
+    write_reports(tmp + "/r", RobotParameters.paper(), skip=skip, progress=say)
+phases[last[1]] = time.perf_counter() - last[0]
+phases.pop("start", None)
+phases["of which drawing and writing the figures"] = figures[0]
+phases["total"] = time.perf_counter() - t0
+print(json.dumps(phases))
+"""
+
+
+def _breakdown() -> dict[str, float]:
+    """The phases of one like-for-like report in a fresh process [s]."""
+    out = subprocess.run(
+        [sys.executable, "-c", _PHASES], cwd=ROOT, check=True, capture_output=True, text=True
+    )
+    return json.loads(out.stdout.strip().splitlines()[-1])
+
+
 def main() -> None:
     """Run the benchmark, print a Markdown table and write ``benchmarks/results/report.json``."""
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--baseline", default="7eb46f0", help="commit to compare with")
     ap.add_argument("--baseline-dir", type=Path, default=None, help="an existing worktree")
     ap.add_argument("--repeats", type=int, default=5)
+    ap.add_argument("--breakdown", action="store_true", help="also time the phases")
     args = ap.parse_args()
     made = None
     if args.baseline_dir is None:
@@ -111,10 +161,14 @@ def main() -> None:
             f"| {name} | {r['best_s']:.2f} | {r['median_s']:.2f} | {r['median_cpu_s']:.2f} "
             f"| {ratio:.2f}x |"
         )
-    RESULTS.write_text(
-        json.dumps({"baseline": args.baseline, "repeats": args.repeats, "rows": rows}, indent=2)
-        + "\n"
-    )
+    result: dict[str, object] = {"baseline": args.baseline, "repeats": args.repeats, "rows": rows}
+    if args.breakdown:
+        phases = _breakdown()
+        print("\n| phase of the like-for-like report | time [s] |\n|---|---:|")
+        for name, seconds in phases.items():
+            print(f"| {name} | {seconds:.2f} |")
+        result["breakdown"] = phases
+    RESULTS.write_text(json.dumps(result, indent=2) + "\n")
 
 
 if __name__ == "__main__":

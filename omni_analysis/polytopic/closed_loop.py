@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..dynamics import velocity_derivatives
 from ..parameters import RobotParameters
 from ..references import Reference
 from ..simulation import SimulationResult
@@ -101,21 +102,10 @@ class CascadeBound:
         }
 
 
-def _rates(
-    params: RobotParameters, L: np.ndarray, V: np.ndarray, u: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """Eq. (9) rates ``f_L(V, u)`` (T, 3) and input matrices ``M2^-1 p2 J^T`` (T, 3, N)."""
-    n = L.shape[0]
+def _input_matrices(params: RobotParameters, L: np.ndarray) -> np.ndarray:
+    """``M2(L)^-1 p2 J(L)^T`` (T, 3, N): how the voltages enter eq. (9) at each time."""
     J, M = _mass(params, L)
-    JtJ = J.transpose(0, 2, 1) @ J
-    SV = np.column_stack([-V[:, 1], V[:, 0], np.zeros(n)])
-    rhs = (
-        params.p2 * np.einsum("tni,tn->ti", J, u)
-        - params.p1 * np.einsum("tij,tj->ti", JtJ, V)
-        - params.m * V[:, 2:3] * SV
-    )
-    B = np.linalg.solve(M, params.p2 * J.transpose(0, 2, 1))
-    return np.linalg.solve(M, rhs[:, :, None])[:, :, 0], B
+    return np.linalg.solve(M, params.p2 * J.transpose(0, 2, 1))
 
 
 def _convolve(t: np.ndarray, drive: np.ndarray, rate: float, start: float) -> np.ndarray:
@@ -173,10 +163,16 @@ def cascade_bound(
     V, u, L = X[3:6].T, U.T, Lr.T
     corner = np.where(L - lo <= hi - L, lo, hi)
     e_T = Vc - V
-    _, B = _rates(params, corner, V, u)
-    slide = _rates(params, L, V, u)[0] - _rates(params, corner, V, u)[0]
+    B = _input_matrices(params, corner)
+    at_corner = velocity_derivatives(corner, V, u, params)
+    slide = velocity_derivatives(L, V, u, params) - at_corner
     fb = u - u_ff - e_T @ feedback.K.T  # applied minus the ideal continuous law
-    w = Vc_dot - _rates(params, corner, Vc, u_ff)[0] - np.einsum("tij,tj->ti", B, fb) - slide
+    w = (
+        Vc_dot
+        - velocity_derivatives(corner, Vc, u_ff, params)
+        - np.einsum("tij,tj->ti", B, fb)
+        - slide
+    )
     wP = np.sqrt(np.maximum(np.einsum("ti,ij,tj->t", w, P, w), 0.0))
     e, Vcs = e_T.T, Vc.T
     start = math.sqrt(float(e[:, 0] @ P @ e[:, 0]))

@@ -169,10 +169,7 @@ def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-unty
         law(prm, dirs, ci, ctl[1], ctl[4], t, y, radii, fb)
         for i in range(N):
             Ua[0, i] = U[s, i] + fb[i]
-        if ci[2] == 1:
-            limits = ctl[2]
-            for i in range(N):
-                Ua[0, i] = min(max(Ua[0, i], -limits[i]), limits[i])
+        saturate(ci, ctl[2], Ua)
     else:
         held_input(ci, ctl[2], ctl[3], U, s, Ua)
 
@@ -182,8 +179,14 @@ def held_input(ci, limits, held, U, s, Ua):  # type: ignore[no-untyped-def]
     """:func:`applied_input` without a law at the stage: open loop or a sampled law's output."""
     for i in range(U.shape[1]):
         Ua[0, i] = U[s, i] if ci[0] == OPEN else U[s, i] + held[i]
+    saturate(ci, limits, Ua)
+
+
+@inline_kernel
+def saturate(ci, limits, Ua):  # type: ignore[no-untyped-def]
+    """Clip ``Ua[0]`` to ``[-limits, limits]`` when the loop saturates."""
     if ci[2] == 1:
-        for i in range(U.shape[1]):
+        for i in range(Ua.shape[1]):
             Ua[0, i] = min(max(Ua[0, i], -limits[i]), limits[i])
 
 

@@ -29,8 +29,8 @@ import numpy as np
 from _timing import timed
 
 import omni_analysis as oa
-from omni_analysis.polytopic import synthesize_velocity_feedback
-from omni_analysis.tracking import cascade_tracking, computed_torque
+from omni_analysis.control.synthesis import synthesize_velocity_feedback
+from omni_analysis.control.tracking import cascade_tracking, computed_torque
 
 T_FINAL = 30.0
 DT = 0.01

@@ -32,18 +32,18 @@ import numpy as np
 from _timing import timed
 
 import omni_analysis as oa
-from omni_analysis.dwell import average_dwell_time
-from omni_analysis.linearization import nonrotating_lti
+from omni_analysis.certify.stability import default_envelope, envelope_map
 from omni_analysis.lmi import max_common_decay_rate
 from omni_analysis.lmi.common import _CommonLMI
-from omni_analysis.stability import default_envelope, envelope_map
+from omni_analysis.lmi.dwell import average_dwell_time
+from omni_analysis.model.linearization import nonrotating_lti
 
 BASELINE_ADT = """
 import json, sys, time
 import numpy as np
 import omni_analysis as oa
-from omni_analysis.dwell import average_dwell_time
-from omni_analysis.linearization import nonrotating_lti
+from omni_analysis.lmi.dwell import average_dwell_time
+from omni_analysis.model.linearization import nonrotating_lti
 out = []
 for n_wheels in (3, 5):
     psi = tuple(np.linspace(0.0, 2 * np.pi, n_wheels, endpoint=False) + 2 * np.pi / 3)
@@ -64,7 +64,7 @@ def modes_of(n_wheels: int) -> list[np.ndarray]:
 
 def previous_envelope(p: oa.RobotParameters) -> tuple[float, int]:
     """The envelope loop before issue 11: cvxpy bisection from scratch at every point."""
-    from omni_analysis.linearization import linearize_mode
+    from omni_analysis.model.linearization import linearize_mode
 
     v_max, w_max = default_envelope(p, 24.0)
     dirs = np.linspace(0.0, 2.0 * np.pi, 4, endpoint=False)

@@ -91,7 +91,7 @@ import json, tempfile, time
 t0 = time.perf_counter()
 import omni_analysis.cli as cli
 import omni_analysis.reporting.safe_output as so
-from omni_analysis.parameters import RobotParameters
+from omni_analysis.model.parameters import RobotParameters
 from omni_analysis.reporting import write_reports
 phases = {"imports": time.perf_counter() - t0}
 t = time.perf_counter()

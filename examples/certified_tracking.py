@@ -16,17 +16,14 @@ from __future__ import annotations
 import numpy as np
 
 import omni_analysis as oa
-from omni_analysis.openloop import open_loop_study
-from omni_analysis.polytopic import (
-    cascade_bound,
-    cascade_certificate,
-    check_error_bound,
-    contraction_certificate,
-    default_box,
-    synthesize_velocity_feedback,
-)
-from omni_analysis.references import paper_case
-from omni_analysis.tracking import cascade_tracking
+from omni_analysis.certify.cascade import cascade_bound
+from omni_analysis.certify.contraction import contraction_certificate
+from omni_analysis.control.synthesis import cascade_certificate, synthesize_velocity_feedback
+from omni_analysis.control.tracking import cascade_tracking
+from omni_analysis.model.references import paper_case
+from omni_analysis.model.velocity_box import default_box
+from omni_analysis.studies.bound_check import check_error_bound
+from omni_analysis.studies.open_loop import open_loop_study
 
 
 def main() -> None:

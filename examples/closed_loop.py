@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 import omni_analysis as oa
-from omni_analysis.closedloop import pose_error
+from omni_analysis.studies.closed_loop import pose_error
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "closed_loop_figures")
 out.mkdir(parents=True, exist_ok=True)

@@ -9,14 +9,15 @@ import sys
 from pathlib import Path
 
 import omni_analysis as oa
-from omni_analysis.openloop import check_paper_statements, open_loop_study
-from omni_analysis.plotting import (
+from omni_analysis.plotting.open_loop import (
     plot_contact_radius,
     plot_inputs,
     plot_path,
     plot_pose,
     plot_velocity,
 )
+from omni_analysis.reporting.paper_statements import check_paper_statements
+from omni_analysis.studies.open_loop import open_loop_study
 
 out = Path(sys.argv[1] if len(sys.argv) > 1 else "open_loop_figures")
 out.mkdir(parents=True, exist_ok=True)

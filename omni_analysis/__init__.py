@@ -19,7 +19,7 @@ Public surface (see each object's docstring):
 - linearisation: :func:`linearize_mode`, :func:`trim_input`, :func:`nonrotating_lti`
 - LMIs: :func:`common_lyapunov`, :func:`max_common_decay_rate`, :func:`average_dwell_time`,
   :func:`minimum_dwell_time`, :func:`verify_certificate` (robot analyses in
-  :mod:`omni_analysis.stability`)
+  :mod:`omni_analysis.certify.stability`)
 - tracking controllers: :func:`computed_torque` (average-model or switching-aware),
   :func:`tracking_gains`, :class:`TrackingGains`
 - simulation: :func:`simulate` (event-accurate, with sliding, controllers in the loop),
@@ -40,41 +40,41 @@ __version__ = "0.1.0"
 
 # name -> module that defines it (relative to this package)
 _EXPORTS: dict[str, str] = {
-    "ContactMode": ".contact",
-    "contact_mode": ".contact",
-    "contact_modes": ".contact",
-    "contact_radius": ".contact",
-    "mode_index": ".contact",
-    "sector_index": ".contact",
-    "switching_angle": ".contact",
-    "ModelMatrices": ".dynamics",
-    "average_matrices": ".dynamics",
-    "moving_frame_matrices": ".dynamics",
-    "rigid_body_matrices": ".dynamics",
-    "rotation": ".dynamics",
-    "rotation_rate": ".dynamics",
-    "velocity_derivative": ".dynamics",
-    "wheel_jacobian": ".dynamics",
-    "world_frame_matrices": ".dynamics",
-    "linearize_mode": ".linearization",
-    "nonrotating_lti": ".linearization",
-    "trim_input": ".linearization",
+    "ContactMode": ".model.contact",
+    "contact_mode": ".model.contact",
+    "contact_modes": ".model.contact",
+    "contact_radius": ".model.contact",
+    "mode_index": ".model.contact",
+    "sector_index": ".model.contact",
+    "switching_angle": ".model.contact",
+    "ModelMatrices": ".model.dynamics",
+    "average_matrices": ".model.dynamics",
+    "moving_frame_matrices": ".model.dynamics",
+    "rigid_body_matrices": ".model.dynamics",
+    "rotation": ".model.dynamics",
+    "rotation_rate": ".model.dynamics",
+    "velocity_derivative": ".model.dynamics",
+    "wheel_jacobian": ".model.dynamics",
+    "world_frame_matrices": ".model.dynamics",
+    "linearize_mode": ".model.linearization",
+    "nonrotating_lti": ".model.linearization",
+    "trim_input": ".model.linearization",
     "DecayRateResult": ".lmi",
-    "DwellTimeResult": ".dwell",
+    "DwellTimeResult": ".lmi",
     "LyapunovCertificate": ".lmi",
-    "average_dwell_time": ".dwell",
+    "average_dwell_time": ".lmi",
     "common_lyapunov": ".lmi",
     "max_common_decay_rate": ".lmi",
-    "minimum_dwell_time": ".dwell",
+    "minimum_dwell_time": ".lmi",
     "verify_certificate": ".lmi",
-    "RobotParameters": ".parameters",
-    "speed_constant_to_back_emf": ".parameters",
-    "CircleReference": ".references",
-    "InverseDynamicsInput": ".references",
-    "LineReference": ".references",
-    "Reference": ".references",
-    "inverse_dynamics_input": ".references",
-    "paper_case": ".references",
+    "RobotParameters": ".model.parameters",
+    "speed_constant_to_back_emf": ".model.parameters",
+    "CircleReference": ".model.references",
+    "InverseDynamicsInput": ".model.references",
+    "LineReference": ".model.references",
+    "Reference": ".model.references",
+    "inverse_dynamics_input": ".model.references",
+    "paper_case": ".model.references",
     "SimulationError": ".simulation",
     "ZenoError": ".simulation",
     "simulate": ".simulation",
@@ -83,15 +83,15 @@ _EXPORTS: dict[str, str] = {
     "SimulationResult": ".simulation.results",
     "SlidingInterval": ".simulation.results",
     "concatenate": ".simulation.results",
-    "TrackingGains": ".tracking",
-    "computed_torque": ".tracking",
-    "tracking_gains": ".tracking",
-    "average_system": ".systems",
-    "input_names": ".systems",
-    "mode_system": ".systems",
-    "output_names": ".systems",
-    "state_names": ".systems",
-    "switched_system": ".systems",
+    "TrackingGains": ".control.tracking",
+    "computed_torque": ".control.tracking",
+    "tracking_gains": ".control.tracking",
+    "average_system": ".model.systems",
+    "input_names": ".model.systems",
+    "mode_system": ".model.systems",
+    "output_names": ".model.systems",
+    "state_names": ".model.systems",
+    "switched_system": ".model.systems",
 }
 
 __all__ = [
@@ -150,58 +150,58 @@ __all__ = [
 ]
 
 if TYPE_CHECKING:  # the static view of the same names
-    from .contact import ContactMode as ContactMode
-    from .contact import contact_mode as contact_mode
-    from .contact import contact_modes as contact_modes
-    from .contact import contact_radius as contact_radius
-    from .contact import mode_index as mode_index
-    from .contact import sector_index as sector_index
-    from .contact import switching_angle as switching_angle
-    from .dwell import DwellTimeResult as DwellTimeResult
-    from .dwell import average_dwell_time as average_dwell_time
-    from .dwell import minimum_dwell_time as minimum_dwell_time
-    from .dynamics import ModelMatrices as ModelMatrices
-    from .dynamics import average_matrices as average_matrices
-    from .dynamics import moving_frame_matrices as moving_frame_matrices
-    from .dynamics import rigid_body_matrices as rigid_body_matrices
-    from .dynamics import rotation as rotation
-    from .dynamics import rotation_rate as rotation_rate
-    from .dynamics import velocity_derivative as velocity_derivative
-    from .dynamics import wheel_jacobian as wheel_jacobian
-    from .dynamics import world_frame_matrices as world_frame_matrices
-    from .linearization import linearize_mode as linearize_mode
-    from .linearization import nonrotating_lti as nonrotating_lti
-    from .linearization import trim_input as trim_input
-    from .lmi import DecayRateResult as DecayRateResult
-    from .lmi import LyapunovCertificate as LyapunovCertificate
-    from .lmi import common_lyapunov as common_lyapunov
-    from .lmi import max_common_decay_rate as max_common_decay_rate
-    from .lmi import verify_certificate as verify_certificate
-    from .parameters import RobotParameters as RobotParameters
-    from .parameters import speed_constant_to_back_emf as speed_constant_to_back_emf
-    from .references import CircleReference as CircleReference
-    from .references import InverseDynamicsInput as InverseDynamicsInput
-    from .references import LineReference as LineReference
-    from .references import Reference as Reference
-    from .references import inverse_dynamics_input as inverse_dynamics_input
-    from .references import paper_case as paper_case
-    from .simulation import SimulationError as SimulationError
-    from .simulation import ZenoError as ZenoError
-    from .simulation import simulate as simulate
+    from .control.tracking import TrackingGains as TrackingGains
+    from .control.tracking import computed_torque as computed_torque
+    from .control.tracking import tracking_gains as tracking_gains
+    from .lmi.certificate import LyapunovCertificate as LyapunovCertificate
+    from .lmi.certificate import verify_certificate as verify_certificate
+    from .lmi.common import DecayRateResult as DecayRateResult
+    from .lmi.common import common_lyapunov as common_lyapunov
+    from .lmi.common import max_common_decay_rate as max_common_decay_rate
+    from .lmi.dwell import DwellTimeResult as DwellTimeResult
+    from .lmi.dwell import average_dwell_time as average_dwell_time
+    from .lmi.dwell import minimum_dwell_time as minimum_dwell_time
+    from .model.contact import ContactMode as ContactMode
+    from .model.contact import contact_mode as contact_mode
+    from .model.contact import contact_modes as contact_modes
+    from .model.contact import contact_radius as contact_radius
+    from .model.contact import mode_index as mode_index
+    from .model.contact import sector_index as sector_index
+    from .model.contact import switching_angle as switching_angle
+    from .model.dynamics import ModelMatrices as ModelMatrices
+    from .model.dynamics import average_matrices as average_matrices
+    from .model.dynamics import moving_frame_matrices as moving_frame_matrices
+    from .model.dynamics import rigid_body_matrices as rigid_body_matrices
+    from .model.dynamics import rotation as rotation
+    from .model.dynamics import rotation_rate as rotation_rate
+    from .model.dynamics import velocity_derivative as velocity_derivative
+    from .model.dynamics import wheel_jacobian as wheel_jacobian
+    from .model.dynamics import world_frame_matrices as world_frame_matrices
+    from .model.linearization import linearize_mode as linearize_mode
+    from .model.linearization import nonrotating_lti as nonrotating_lti
+    from .model.linearization import trim_input as trim_input
+    from .model.parameters import RobotParameters as RobotParameters
+    from .model.parameters import speed_constant_to_back_emf as speed_constant_to_back_emf
+    from .model.references import CircleReference as CircleReference
+    from .model.references import InverseDynamicsInput as InverseDynamicsInput
+    from .model.references import LineReference as LineReference
+    from .model.references import Reference as Reference
+    from .model.references import inverse_dynamics_input as inverse_dynamics_input
+    from .model.references import paper_case as paper_case
+    from .model.systems import average_system as average_system
+    from .model.systems import input_names as input_names
+    from .model.systems import mode_system as mode_system
+    from .model.systems import output_names as output_names
+    from .model.systems import state_names as state_names
+    from .model.systems import switched_system as switched_system
+    from .simulation.driver import simulate as simulate
+    from .simulation.errors import SimulationError as SimulationError
+    from .simulation.errors import ZenoError as ZenoError
     from .simulation.results import Event as Event
     from .simulation.results import EventKind as EventKind
     from .simulation.results import SimulationResult as SimulationResult
     from .simulation.results import SlidingInterval as SlidingInterval
     from .simulation.results import concatenate as concatenate
-    from .systems import average_system as average_system
-    from .systems import input_names as input_names
-    from .systems import mode_system as mode_system
-    from .systems import output_names as output_names
-    from .systems import state_names as state_names
-    from .systems import switched_system as switched_system
-    from .tracking import TrackingGains as TrackingGains
-    from .tracking import computed_torque as computed_torque
-    from .tracking import tracking_gains as tracking_gains
 
 
 def __getattr__(name: str) -> Any:

@@ -282,7 +282,7 @@ def _partial(args: argparse.Namespace) -> str:
 
 
 def _dispatch(args: argparse.Namespace) -> int:
-    from .parameters import RobotParameters
+    from .model.parameters import RobotParameters
 
     try:
         params = (
@@ -314,17 +314,17 @@ def _warm_up(params: Any, say: Callable[[str], None]) -> None:
     work starts, so that Ctrl-C during the work interrupts it at once."""
     import numpy as np
 
-    from .simulation import simulate
-    from .simulation._compiled import is_cached
+    from .simulation import compiled_core_is_cached, simulate
 
-    if not is_cached():
+    if not compiled_core_is_cached():
         say("compiling the simulator core for this machine (once, about a minute)")
     simulate(params, np.zeros(params.n_wheels), 1e-3)
     _check_signals()
 
 
 def _sweep(args: argparse.Namespace, params: Any) -> int:
-    from .sweep import load_study, normalise_tasks, run_sweep
+    from .sweep.runner import run_sweep
+    from .sweep.tasks import load_study, normalise_tasks
 
     try:
         tasks = load_study(args.study, params)
@@ -384,8 +384,8 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:
-    from .reporting import OutputWriteError, UnsafeOutputError, report_files, write_reports
-    from .reporting.safe_output import ReportFolder
+    from .reporting.build import report_files, write_reports
+    from .reporting.safe_output import OutputWriteError, ReportFolder, UnsafeOutputError
 
     if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
         _error(f"--wheel-angles needs {params.n_wheels} angles; got {len(args.wheel_angles)}")
@@ -455,8 +455,9 @@ def _json_target(path: str, force: bool) -> Path:
 def _lmi(args: argparse.Namespace, params: Any) -> int:
     import json
 
-    from .reporting import OutputWriteError, strict_json, write_text_atomic
-    from .stability import stability_checks
+    from .certify.stability import stability_checks
+    from .reporting.safe_output import OutputWriteError, write_text_atomic
+    from .reporting.summary import strict_json
 
     target = None
     if args.json:

@@ -11,8 +11,8 @@ from omni_analysis import RobotParameters
 
 @pytest.fixture(scope="session")
 def paper_certificates():
-    """``omni_analysis.stability.certify`` of the paper's robot, computed once."""
-    from omni_analysis.stability import certify
+    """``omni_analysis.certify.stability.certify`` of the paper's robot, computed once."""
+    from omni_analysis.certify.stability import certify
 
     return certify(RobotParameters.paper())
 
@@ -21,7 +21,7 @@ def paper_certificates():
 def certify_once(monkeypatch, paper_certificates):
     """Make ``omni-analysis lmi`` reuse the session's certificates (its requirement logic,
     printing, JSON and exit codes still run); returns a list recording the calls."""
-    import omni_analysis.stability as stability
+    import omni_analysis.certify.stability as stability
 
     calls = []
 
@@ -49,7 +49,7 @@ def paper_report(tmp_path_factory):
 @pytest.fixture(scope="session")
 def paper_studies():
     """The open-loop studies of the paper's Cases 1 and 2 (wheels at 0), computed once."""
-    from omni_analysis.openloop import open_loop_study
+    from omni_analysis.studies.open_loop import open_loop_study
 
     p = RobotParameters.paper()
     return {1: open_loop_study(p, 1), 2: open_loop_study(p, 2)}

@@ -6,7 +6,7 @@ import shutil
 import pytest
 
 from omni_analysis.cli import REPORT_SECTIONS, main
-from omni_analysis.parameters import RobotParameters
+from omni_analysis.model.parameters import RobotParameters
 from omni_analysis.reporting import (
     MANIFEST,
     OPTIONAL_SECTIONS,

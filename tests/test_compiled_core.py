@@ -24,7 +24,7 @@ from omni_analysis import (
     paper_case,
     simulate,
 )
-from omni_analysis.tracking import computed_torque
+from omni_analysis.control.tracking import computed_torque
 
 P = RobotParameters.paper()
 TOL = 1e-9
@@ -264,3 +264,15 @@ def test_is_cached_tells_a_cold_cache_from_a_warm_one(tmp_path):
 
     simulate(P, paper_case(1), 0.1)  # this process's cache is warm
     assert is_cached()
+
+
+def test_core_cache_key_covers_every_kernel_source():
+    """The cache stamp hashes the kernels' files: each named source exists, and every kernel
+    file is named (a renamed file would otherwise leave a stale cache in place)."""
+    from pathlib import Path
+
+    from omni_analysis.simulation import _compiled
+
+    here = Path(_compiled.__file__).parent
+    kernels = {p.stem for p in here.glob("*.py")} - {"__init__", "bridge"}
+    assert set(_compiled._SOURCES) == kernels

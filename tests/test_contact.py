@@ -15,7 +15,7 @@ from omni_analysis import (
     sector_index,
     switching_angle,
 )
-from omni_analysis.contact import MAX_SHAFT_ANGLE
+from omni_analysis.model.contact import MAX_SHAFT_ANGLE
 
 P = RobotParameters.paper()
 IN, OUT = P.D_in, P.D_out
@@ -145,7 +145,7 @@ def test_bad_inputs():
 
 @pytest.mark.parametrize("phi", [1e300, -1e16, 2e9, [0.0, 1e12]])
 def test_huge_shaft_angles_rejected(phi):
-    """Regression (issue 8, 2): sector_index(1e300) overflowed int64; beyond ~1e15 rad a
+    """sector_index(1e300) overflowed int64; beyond ~1e15 rad a
     double cannot resolve the sector at all."""
     p = RobotParameters.paper()
     with pytest.raises(ValueError, match="reduce them modulo 2\\*pi"):

@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, inverse_dynamics_input, paper_case, simulate
-from omni_analysis.design import design_map, paper_design_maps, wheel_angle_study
-from omni_analysis.openloop import sample
+from omni_analysis.reporting import strict_json
 from omni_analysis.reporting.design_md import design_report, design_summary
-from omni_analysis.reporting.summary import strict_json
+from omni_analysis.simulation.results import sample
+from omni_analysis.studies.design import design_map, paper_design_maps, wheel_angle_study
 
 P = RobotParameters.paper()
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 import sympy as sp
 
-import omni_analysis.dynamics as dynamics
+import omni_analysis.model.dynamics as dynamics
 from omni_analysis import (
     average_matrices,
     moving_frame_matrices,

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, contact_modes, mode_system, moving_frame_matrices
-from omni_analysis.linearization import (
+from omni_analysis.model.linearization import (
     linearize_mode,
     nonrotating_lti,
     trim_input,

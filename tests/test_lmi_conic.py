@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 import omni_analysis as oa
-from omni_analysis.dwell import average_dwell_time
-from omni_analysis.linearization import linearize_mode, nonrotating_lti
 from omni_analysis.lmi import common_lyapunov, conic, max_common_decay_rate, verify_certificate
 from omni_analysis.lmi.conic import Affine, LMIProgram, pack, unpack
+from omni_analysis.lmi.dwell import average_dwell_time
+from omni_analysis.model.linearization import linearize_mode, nonrotating_lti
 
 
 def test_packing_round_trip_and_inner_product():

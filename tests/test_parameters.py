@@ -9,7 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from omni_analysis import RobotParameters, speed_constant_to_back_emf
-from omni_analysis.parameters import MAX_WHEELS, SCALAR_FIELDS
+from omni_analysis.model.parameters import MAX_WHEELS, SCALAR_FIELDS
 
 
 def test_paper_values_and_kb_conversion():
@@ -79,7 +79,7 @@ def test_bad_geometry_rejected(psi, match):
 
 
 def test_design_singular_in_one_mode_is_rejected():
-    """Regression (issue 8, 2): psi = 0, 60, 120 deg is fine at the average radius but J_M is
+    """psi = 0, 60, 120 deg is fine at the average radius but J_M is
     singular in mode 3 when D_out = 2 D_in: L = (0.2, 0.4, 0.2) = 0.2 cos psi + 0.346 sin psi."""
     psi = tuple(np.radians([0.0, 60.0, 120.0]))
     J = np.column_stack([np.cos(psi), np.sin(psi), [0.2, 0.4, 0.2]])
@@ -91,7 +91,7 @@ def test_design_singular_in_one_mode_is_rejected():
 
 @pytest.mark.parametrize("n_wheels", [MAX_WHEELS + 1, 30, 1000])
 def test_too_many_wheels_rejected_quickly(n_wheels, tmp_path):
-    """Regression (issue 8, 2): 30 or 1000 wheels built 2**N modes forever."""
+    """30 or 1000 wheels built 2**N modes forever."""
     psi = np.linspace(0.0, 2 * np.pi, n_wheels, endpoint=False).tolist()
     with pytest.raises(ValueError, match=f"at most {MAX_WHEELS} wheels"):
         RobotParameters.paper(psi=psi)
@@ -175,7 +175,7 @@ def test_from_toml(tmp_path):
 
 
 def test_parameter_file_defects_name_the_file(tmp_path):
-    """Regression (issue 8, 4): non-UTF-8 files and duplicate JSON keys."""
+    """non-UTF-8 files and duplicate JSON keys."""
     latin = tmp_path / "latin.json"
     latin.write_bytes('{"m": 33.0, "note": "caf\u00e9"}'.encode("latin-1"))
     with pytest.raises(ValueError, match=r"latin\.json.*is not UTF-8 text"):

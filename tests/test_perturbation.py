@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, contact_modes, moving_frame_matrices, rotation
-from omni_analysis.perturbation import perturbation_bound, perturbation_trace, plot_perturbation
+from omni_analysis.plotting.perturbation import plot_perturbation
+from omni_analysis.studies.perturbation import perturbation_bound, perturbation_trace
 
 P = RobotParameters.paper()
 
@@ -72,14 +73,14 @@ def test_bound_arguments_and_plot(study2):
 
 @pytest.mark.parametrize("sliding", ["equivalent", "filippov"])
 def test_trace_uses_the_vector_field_of_the_sliding_model(sliding):
-    """Regression (issue 8, 1.4): on a Filippov result the trace evaluated eq. (9) at L*.
+    """on a Filippov result the trace evaluated eq. (9) at L*.
 
     The detailed rate behind g must be the derivative of the simulated velocity itself:
     compared with central differences of V(t) on a 50 us grid while wheel 3 slides, away from
     every event. The two sliding models' rates differ there by 3e-4 or more.
     """
     from omni_analysis import LineReference, inverse_dynamics_input, simulate
-    from omni_analysis.dynamics import filippov_velocity_derivative, velocity_derivative
+    from omni_analysis.model.dynamics import filippov_velocity_derivative, velocity_derivative
 
     p = RobotParameters.paper()
     ref = LineReference((0.0, 0.0, 0.0), (0.125, 0.0, 0.5))  # wheel 3 slides near t = 6 s

@@ -1,4 +1,4 @@
-"""The report writer never loses or leaves anything (issue 8, section 3)."""
+"""The report writer never loses or leaves anything."""
 
 import errno
 import json
@@ -201,7 +201,7 @@ def test_unwritable_output_fails_before_computing_with_exit_3(tmp_path, monkeypa
 
 
 def test_internal_errors_are_not_bad_arguments(monkeypatch, capsys):
-    import omni_analysis.stability as stability
+    import omni_analysis.certify.stability as stability
 
     def broken(*args, **kwargs):
         raise ValueError("an internal inconsistency")

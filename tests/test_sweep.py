@@ -17,13 +17,8 @@ import pytest
 
 from omni_analysis import RobotParameters
 from omni_analysis.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, main
-from omni_analysis.openloop import open_loop_study
-from omni_analysis.sweep import (
-    expand_study,
-    normalise_tasks,
-    read_results,
-    run_sweep,
-)
+from omni_analysis.studies.open_loop import open_loop_study
+from omni_analysis.sweep import expand_study, normalise_tasks, read_results, run_sweep
 
 P = RobotParameters.paper()
 STUDY = {"seed": 4, "defaults": {"case": 2, "t_final": 4.0}, "random": {"count": 6}}

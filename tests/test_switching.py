@@ -4,11 +4,13 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, paper_case
-from omni_analysis.openloop import open_loop_study
-from omni_analysis.switching import (
+from omni_analysis.plotting.switching import (
     plot_dwell_histogram,
     plot_mode_sequence,
     plot_switches_per_turn,
+)
+from omni_analysis.studies.open_loop import open_loop_study
+from omni_analysis.studies.switching import (
     predicted_switch_counts,
     predicted_switching_rate,
     switches_per_turn_study,
@@ -31,6 +33,9 @@ def test_simulated_counts_match_the_prediction(case, paper_studies):
     st = paper_studies[case]
     sa = switching_analysis(st)
     pred = predicted_switch_counts(P, paper_case(case), 30.0)
+    # independent: the shaft angle the simulated average model turns through, 8 switches a turn
+    travelled = np.abs(np.diff(st.average.states[6:], axis=1)).sum(axis=1)
+    np.testing.assert_allclose(pred, 8 * travelled / (2 * np.pi), rtol=2e-3)
     np.testing.assert_allclose(sa.predicted_counts, pred)
     assert np.all(np.abs(np.array(sa.switch_counts) - pred) <= 0.06 * pred + 2)
     assert sum(b - a for a, b, _ in sa.mode_sequence) == pytest.approx(30.0)
@@ -54,7 +59,7 @@ def test_switches_per_turn_scales_the_rate():
 
 
 def test_rate_map_scaling():
-    from omni_analysis.switching import switching_rate_map
+    from omni_analysis.studies.switching import switching_rate_map
 
     r = switching_rate_map(P, [0.0, 0.5, 1.0], [0.0, 1.0, 8.0])
     assert r[0, 0] == 0.0
@@ -66,11 +71,11 @@ def test_rate_map_scaling():
 
 
 def test_switching_report_sentences_follow_the_data():
-    """Regression (issue 8, 1.7): with a 2 m wheel Case 1 visits only some modes, and the
+    """with a 2 m wheel Case 1 visits only some modes, and the
     report said "here they all do"; with four wheels the labels follow 2^N."""
-    from omni_analysis.dwell import minimum_dwell_time
+    from omni_analysis.lmi.dwell import minimum_dwell_time
     from omni_analysis.reporting import open_loop_report, switching_report
-    from omni_analysis.switching import switching_analysis
+    from omni_analysis.studies.switching import switching_analysis
 
     p = RobotParameters.paper(R=2.0)
     study = open_loop_study(p, 1, t_final=10.0)

@@ -12,26 +12,26 @@ What it offers:
   objective) handed to Clarabel without a modelling layer — the fast path of re-solves. The
   same problems can be stated in cvxpy (``backend="cvxpy"``), the reference path.
 
-Conventions are those of docs/model.md §10. Dwell-time bounds live in
-:mod:`omni_analysis.dwell`.
+- :func:`average_dwell_time`, :func:`minimum_dwell_time` (:mod:`.dwell`): dwell-time bounds
+  of switched linear systems from multiple Lyapunov functions.
+
+Conventions are those of docs/model.md §10.
 """
 
 from .certificate import VERIFY_TOL, LyapunovCertificate, verify_certificate
-from .common import (
-    BACKENDS,
-    SOLVERS,
-    DecayRateResult,
-    common_lyapunov,
-    max_common_decay_rate,
-)
+from .common import BACKENDS, SOLVERS, DecayRateResult, common_lyapunov, max_common_decay_rate
+from .dwell import DwellTimeResult, average_dwell_time, minimum_dwell_time
 
 __all__ = [
     "BACKENDS",
     "SOLVERS",
     "VERIFY_TOL",
     "DecayRateResult",
+    "DwellTimeResult",
     "LyapunovCertificate",
+    "average_dwell_time",
     "common_lyapunov",
     "max_common_decay_rate",
+    "minimum_dwell_time",
     "verify_certificate",
 ]

@@ -2,7 +2,7 @@
 
 Conventions (docs/model.md §10): a decay rate ``alpha`` means ``A^T P + P A <= -2*alpha*P``, so
 ``||x(t)|| <= k exp(-alpha t) ||x0||``. Dwell-time bounds from one function per mode are in
-:mod:`omni_analysis.dwell`.
+:mod:`omni_analysis.lmi.dwell`.
 
 Solvers have no strict LMIs, so every inequality carries an explicit margin. The problem is
 scaled first: a diagonal similarity balances the states (``m/s`` and ``rad/s`` rows of very

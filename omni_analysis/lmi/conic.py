@@ -233,6 +233,11 @@ class LMIProgram:
     Minimises ``c^T x`` subject to ``F_j(x) >= 0`` (positive semidefinite) for every LMI and
     ``g(x) >= 0`` for every scalar inequality, with Clarabel. Symmetric unknowns are stored in
     the packed basis (so each LMI is exact in them, with no symmetry constraints).
+
+    Attributes
+    ----------
+    n_unknowns : int
+        Scalar unknowns so far (each new unknown extends the vector ``x``).
     """
 
     n_unknowns: int = 0

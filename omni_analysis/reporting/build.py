@@ -12,46 +12,41 @@ from typing import Any
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..certificate_plots import plot_contraction_map, plot_error_bounds
-from ..closedloop import (
+from ..certify.cascade import cascade_bound
+from ..certify.stability import default_envelope, stability_checks
+from ..control.synthesis import (
+    VelocityFeedback,
+    cascade_certificate,
+    hinf_velocity_feedback,
+    synthesize_velocity_feedback,
+)
+from ..lmi.dwell import minimum_dwell_time
+from ..model.contact import contact_modes
+from ..model.linearization import nonrotating_lti
+from ..model.parameters import RobotParameters
+from ..model.references import Reference
+from ..plotting.certificates import plot_contraction_map, plot_error_bounds
+from ..plotting.closed_loop import plot_closed_loop_error, plot_closed_loop_radii
+from ..plotting.design import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
+from ..plotting.perturbation import plot_perturbation
+from ..plotting.switching import plot_dwell_histogram, plot_mode_sequence, plot_switches_per_turn
+from ..studies.certificates import robot_certificates
+from ..studies.closed_loop import (
     cascade_name,
     closed_loop_study,
     offset_convergence,
-    plot_closed_loop_error,
-    plot_closed_loop_radii,
     study_references,
 )
-from ..contact import contact_modes
-from ..design import DesignMap, paper_design_maps, wheel_angle_study
-from ..design_plots import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
-from ..dwell import minimum_dwell_time
-from ..linearization import nonrotating_lti
-from ..openloop import OpenLoopStudy, StatementCheck, check_paper_statements, open_loop_study
-from ..parameters import RobotParameters
-from ..perturbation import perturbation_bound, perturbation_trace, plot_perturbation
-from ..polytopic import (
-    VelocityFeedback,
-    cascade_bound,
-    cascade_certificate,
-    hinf_velocity_feedback,
-    robot_certificates,
-    synthesize_velocity_feedback,
-)
-from ..references import Reference
-from ..stability import default_envelope, stability_checks
-from ..switching import (
-    plot_dwell_histogram,
-    plot_mode_sequence,
-    plot_switches_per_turn,
-    switches_per_turn_study,
-    switching_analysis,
-    switching_rate_map,
-)
+from ..studies.design import DesignMap, paper_design_maps, wheel_angle_study
+from ..studies.open_loop import OpenLoopStudy, open_loop_study
+from ..studies.perturbation import perturbation_bound, perturbation_trace
+from ..studies.switching import switches_per_turn_study, switching_analysis, switching_rate_map
 from .certificates_md import certificates_report
 from .closed_loop_md import closed_loop_report, closed_loop_summary
 from .design_md import design_report, design_summary
 from .model_md import model_report
 from .open_loop_md import FIGURES, open_loop_report
+from .paper_statements import StatementCheck, check_paper_statements
 from .perturbation_md import perturbation_report
 from .safe_output import ReportFolder
 from .stability_md import stability_report

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 
-from ..polytopic import BoundCheck, ContractionCertificate, RobotCertificates
+from ..certify.contraction import ContractionCertificate
+from ..studies.bound_check import BoundCheck
+from ..studies.certificates import RobotCertificates
 
 __all__ = ["certificates_report"]
 

@@ -6,8 +6,9 @@ from typing import Any
 
 import numpy as np
 
-from ..closedloop import ClosedLoopStudy, pose_error
-from ..polytopic import CascadeBound, CascadeCertificate, VelocityFeedback
+from ..certify.cascade import CascadeBound
+from ..control.synthesis import CascadeCertificate, VelocityFeedback
+from ..studies.closed_loop import ClosedLoopStudy, pose_error
 
 __all__ = ["closed_loop_report", "closed_loop_summary"]
 

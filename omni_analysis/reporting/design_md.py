@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..design import DesignMap, WheelAngleStudy
+from ..studies.design import DesignMap, WheelAngleStudy
 
 __all__ = ["design_report", "design_summary"]
 

@@ -6,9 +6,9 @@ from typing import Any
 
 import numpy as np
 
-from ..contact import contact_modes
-from ..dynamics import moving_frame_matrices
-from ..parameters import SCALAR_FIELDS, RobotParameters
+from ..model.contact import contact_modes
+from ..model.dynamics import moving_frame_matrices
+from ..model.parameters import SCALAR_FIELDS, RobotParameters
 
 __all__ = ["model_report"]
 
@@ -38,8 +38,6 @@ def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
     ----------
     params : RobotParameters
         The robot.
-
-    Returns the Markdown text and a JSON-ready dict.
 
     Returns
     -------

@@ -4,9 +4,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from ..openloop import OpenLoopStudy, StatementCheck
-from ..openloop import format_vector as _vec
-from ..plotting import plot_contact_radius, plot_inputs, plot_path, plot_pose, plot_velocity
+from ..plotting.open_loop import (
+    plot_contact_radius,
+    plot_inputs,
+    plot_path,
+    plot_pose,
+    plot_velocity,
+)
+from ..studies.open_loop import OpenLoopStudy
+from ._format import format_vector as _vec
+from .paper_statements import StatementCheck
 
 __all__ = ["FIGURES", "open_loop_report"]
 

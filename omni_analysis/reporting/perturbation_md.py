@@ -4,9 +4,10 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 
-from ..openloop import OpenLoopStudy, StatementCheck
-from ..openloop import format_vector as _vec
-from ..perturbation import PerturbationBound, PerturbationTrace
+from ..studies.open_loop import OpenLoopStudy
+from ..studies.perturbation import PerturbationBound, PerturbationTrace
+from ._format import format_vector as _vec
+from .paper_statements import StatementCheck
 
 __all__ = ["perturbation_report"]
 

@@ -13,7 +13,7 @@ def stability_report(res: dict[str, Any]) -> str:
     Parameters
     ----------
     res : dict
-        The output of :func:`omni_analysis.stability.stability_checks`.
+        The output of :func:`omni_analysis.certify.stability.stability_checks`.
 
     Returns
     -------

@@ -6,9 +6,9 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..dwell import DwellTimeResult
-from ..openloop import format_vector as _vec
-from ..switching import SwitchesPerTurnStudy, SwitchingAnalysis
+from ..lmi.dwell import DwellTimeResult
+from ..studies.switching import SwitchesPerTurnStudy, SwitchingAnalysis
+from ._format import format_vector as _vec
 
 __all__ = ["switching_report"]
 

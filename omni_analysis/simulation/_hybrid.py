@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..contact import mode_index
+from ..model.contact import mode_index
 from ._plant import _Plant
 
 # Kinds of event row: a sector's upper and lower end; a sliding wheel's exit below and above.

@@ -14,8 +14,8 @@ from . import _dop853 as rk
 from ._hybrid import _EXIT_LO, _LO, _UP, _FixedModel, _Hybrid
 from ._plant import _impact, _Plant
 from .errors import SimulationError, ZenoError
-from .feedback import FeedbackLaw, time_saturated
 from .inputs import InputSignal
+from .loop import FeedbackLaw, time_saturated
 from .results import Event, EventKind, SimulationResult
 
 _SAMPLES = np.linspace(0.0, 1.0, 33)[1:]

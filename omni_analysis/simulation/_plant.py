@@ -8,8 +8,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from ..dynamics import moving_frame_from_jacobian, moving_frame_matrices, wheel_jacobian
-from ..parameters import RobotParameters
+from ..model.dynamics import moving_frame_from_jacobian, moving_frame_matrices, wheel_jacobian
+from ..model.parameters import RobotParameters
 
 
 class _Plant:

@@ -8,13 +8,13 @@ from typing import Any
 
 import numpy as np
 
-from ..contact import ContactMode, check_shaft_angles, contact_mode, sector_index
-from ..parameters import RobotParameters
+from ..model.contact import ContactMode, check_shaft_angles, contact_mode, sector_index
+from ..model.parameters import RobotParameters
 from ._hybrid import ModelSpec
 from ._integrator import _Integrator, _Settings
 from ._plant import _Plant
-from .feedback import FeedbackLaw
 from .inputs import InputSignal, as_input_signal
+from .loop import FeedbackLaw
 from .results import SimulationResult
 
 __all__ = ["simulate"]
@@ -214,7 +214,7 @@ def simulate(
     core : {"auto", "compiled", "python"}
         The integrator: ``"compiled"`` is the numba core (built-in inputs: a reference's
         inverse dynamics, constant or sampled voltages; open loop, saturated, or with a
-        :func:`~omni_analysis.tracking.computed_torque` controller without encoders),
+        :func:`~omni_analysis.control.tracking.computed_torque` controller without encoders),
         ``"python"`` the interpreted reference core (everything, including callables and
         other controllers).
         ``"auto"`` (default) takes the compiled core whenever it applies. Both give the same

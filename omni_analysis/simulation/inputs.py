@@ -9,8 +9,13 @@ from typing import Any
 
 import numpy as np
 
-from ..parameters import RobotParameters
-from ..references import InverseDynamicsInput, LineReference, Reference, inverse_dynamics_input
+from ..model.parameters import RobotParameters
+from ..model.references import (
+    InverseDynamicsInput,
+    LineReference,
+    Reference,
+    inverse_dynamics_input,
+)
 
 __all__ = ["InputSignal", "as_input_signal"]
 
@@ -109,6 +114,11 @@ def as_input_signal(
         Sample times of an array input [s].
     t0 : float
         Start of the simulation [s]; a sampled input must cover ``[t0, t_final]``.
+
+    Returns
+    -------
+    InputSignal
+        The voltages in the simulator's form.
     """
     N = params.n_wheels
     if isinstance(inputs, Reference):

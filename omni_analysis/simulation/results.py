@@ -11,9 +11,9 @@ from typing import Any
 import control
 import numpy as np
 
-from ..dynamics import filippov_velocity_derivative, velocity_derivatives
-from ..parameters import RobotParameters
-from ..systems import input_names, output_names, state_names
+from ..model.dynamics import filippov_velocity_derivative, velocity_derivatives
+from ..model.parameters import RobotParameters
+from ..model.systems import input_names, output_names, state_names
 
 __all__ = ["Event", "EventKind", "SimulationResult", "SlidingInterval", "concatenate"]
 
@@ -178,7 +178,7 @@ class SimulationResult:
     # ---------------------------------------------------------------- derived views
     @property
     def state_labels(self) -> list[str]:
-        """State names, as in the systems of :mod:`omni_analysis.systems`."""
+        """State names, as in the systems of :mod:`omni_analysis.model.systems`."""
         return state_names(self.params.n_wheels)
 
     def state(self, name: str) -> np.ndarray:
@@ -427,3 +427,28 @@ def concatenate(results: Sequence[SimulationResult]) -> SimulationResult:
         controller_states=cat_optional("controller_states"),
         controller_samples=joined_samples,
     )
+
+
+def sample(res: SimulationResult, timepts: np.ndarray) -> np.ndarray:
+    """States of ``res`` at the requested output times ``timepts`` (right limits at events).
+
+    Parameters
+    ----------
+    res : SimulationResult
+        A result simulated with ``timepts`` among its output times.
+    timepts : array_like
+        Times [s] to pick.
+
+    Returns
+    -------
+    ndarray
+        The signal on the grid.
+    """
+    index = {}
+    for k, t in enumerate(res.time.tolist()):
+        index[t] = k  # the last occurrence: the right limit at an event
+    try:
+        ks = [index[t] for t in np.asarray(timepts, dtype=float).tolist()]
+    except KeyError as exc:
+        raise ValueError(f"time {exc.args[0]!r} s is not an output time of the result") from exc
+    return res.states[:, ks]

@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from ..closedloop import pose_error
-from ..openloop import open_loop_study
-from ..parameters import RobotParameters
-from ..references import inverse_dynamics_input
-from ..simulation import simulate
-from ..tracking import computed_torque
+from ..control.tracking import computed_torque
+from ..model.parameters import RobotParameters
+from ..model.references import inverse_dynamics_input
+from ..simulation.driver import simulate
+from ..studies.closed_loop import pose_error
+from ..studies.open_loop import open_loop_study
 from .store import read_results, write_results
 from .tasks import normalise_tasks, reference_of
 

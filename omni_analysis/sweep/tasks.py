@@ -39,8 +39,8 @@ from typing import Any
 
 import numpy as np
 
-from ..parameters import RobotParameters
-from ..references import CircleReference, LineReference, Reference, paper_case
+from ..model.parameters import RobotParameters
+from ..model.references import CircleReference, LineReference, Reference, paper_case
 
 __all__ = ["TASK_KEYS", "load_study", "normalise_tasks", "reference_of", "task_hash"]
 

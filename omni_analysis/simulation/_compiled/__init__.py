@@ -6,7 +6,7 @@ the interpreted core; imported on use, as it loads numba). It covers the detaile
 resets, both sliding models), the average model and fixed modes, with the built-in inputs
 (the inverse dynamics of circle and line references, constant and sampled voltages),
 saturation, and the built-in tracking controllers
-(:func:`omni_analysis.tracking.computed_torque`, continuous or sampled). A user's callable
+(:func:`omni_analysis.control.tracking.computed_torque`, continuous or sampled). A user's callable
 input or controller, other python-control controllers and encoder quantisation stay in the
 interpreted core, which is also the reference the compiled one is tested against (same events,
 states within round-off; docs/model.md §11).
@@ -29,8 +29,8 @@ if TYPE_CHECKING:
 
     from .._integrator import _Settings
     from .._plant import _Plant
-    from ..feedback import FeedbackLaw
     from ..inputs import InputSignal
+    from ..loop import FeedbackLaw
 
 __all__ = ["fresh_cache", "is_cached", "plan", "refresh"]
 
@@ -56,7 +56,7 @@ def plan(
     ----------
     law : FeedbackLaw
         The loop: open (perhaps saturated), or a computed-torque law of
-        :func:`omni_analysis.tracking.computed_torque` (continuous or sampled, no encoders,
+        :func:`omni_analysis.control.tracking.computed_torque` (continuous or sampled, no encoders,
         designed for the simulated parameters, tracking a circle or a line).
     signal : InputSignal
         The input (a built-in closed form is needed).
@@ -98,7 +98,7 @@ def plan(
     return None, ctl
 
 
-_SOURCES = ("kernels", "discrete", "stepper", "events", "loop", "tracking")
+_SOURCES = ("kernels", "discrete", "stepper", "events", "loop", "laws")
 _STAMP = "omni_analysis_core.sha256"
 _FRESH: list[bool] = []
 
@@ -107,7 +107,7 @@ def fresh_cache() -> None:
     """Drop the core's cached machine code when any of its source files changed.
 
     numba invalidates a cached function only when *its own* file changes, but the kernels
-    call each other across files: after an edit of ``tracking.py`` the cached ``loop.run``
+    call each other across files: after an edit of ``laws.py`` the cached ``loop.run``
     would still call the old law. The core's cache is therefore keyed on all its sources: a
     hash of them is kept next to the cache, and when it differs the core's cache files are
     removed (numba rebuilds them on first use). Runs once per process; never raises.

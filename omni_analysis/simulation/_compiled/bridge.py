@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ...references import CircleReference, LineReference
+from ...model.references import CircleReference, LineReference
 from .._hybrid import ModelSpec
 from .._integrator import (
     _Settings,
@@ -18,16 +18,16 @@ from .._integrator import (
 )
 from .._plant import _Plant
 from ..errors import SimulationError
-from ..feedback import ControllerSamples, FeedbackLaw, time_saturated
 from ..inputs import InputSignal
+from ..loop import ControllerSamples, FeedbackLaw, time_saturated
 from ..results import Event, EventKind, SimulationResult
 from . import events as ev
 from .discrete import new_discrete_state
 from .kernels import CONSTANT, HARMONIC
 from .kernels import LINE as LINE_INPUT
 from .kernels import SAMPLED as SAMPLED_INPUT
+from .laws import CASCADE, CIRCLE, CONTINUOUS, K_START, LINE, SAMPLED
 from .loop import run
-from .tracking import CASCADE, CIRCLE, CONTINUOUS, K_START, LINE, SAMPLED
 
 _KINDS = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
 

@@ -35,8 +35,8 @@ from .kernels import (
     scratch_size,
     solve3,
 )
+from .laws import CONTINUOUS, OPEN, applied_input, held_input, is_closed
 from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, row_polynomial
-from .tracking import CONTINUOUS, OPEN, applied_input, held_input, is_closed
 
 # statuses
 S_OK, S_TOUCH, S_EVENT = 0, 1, 2

@@ -35,8 +35,8 @@ from .events import (
     record,
 )
 from .kernels import copy_into, input_at, kernel, scratch_size
+from .laws import SAMPLED, applied_input, is_closed, sample_law
 from .stepper import STAGE_NODES, closed_loop_step, dense_at, dense_step, error_norm, rk_step
-from .tracking import SAMPLED, applied_input, is_closed, sample_law
 
 RESTART_FACTOR = 0.35
 INPUT_JUMP, SAMPLE_INSTANT = 1, 2  # codes of stop_break

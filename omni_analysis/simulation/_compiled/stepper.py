@@ -14,7 +14,7 @@ import numpy as np
 from .. import _dop853 as rk
 from .discrete import is_fixed, rhs
 from .kernels import fixed_rhs, inline_kernel, input_at, kernel
-from .tracking import CONTINUOUS, applied_input, held_input, is_closed
+from .laws import CONTINUOUS, applied_input, held_input, is_closed
 
 A_AUG = np.ascontiguousarray(rk._A_AUG)
 C_NODES = np.ascontiguousarray(rk._C)

@@ -1,0 +1,71 @@
+"""What we prove: certificates of linear models and of the nonlinear velocity dynamics.
+
+:mod:`.stability` certifies linear models of the robot (the ``omni-analysis lmi`` checks);
+:mod:`.contraction` certifies the nonlinear velocity dynamics on a velocity box;
+:mod:`.bound` bounds the detailed-versus-average error that follows from it;
+:mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run.
+Every certificate is verified independently in the original coordinates (``eigvalsh``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .._lazy import attach
+
+_EXPORTS = {
+    "BoxPerturbationBound": ".bound",
+    "ErrorBound": ".bound",
+    "box_perturbation_bound": ".bound",
+    "error_bound": ".bound",
+    "CascadeBound": ".cascade",
+    "ROUND_OFF": ".cascade",
+    "cascade_bound": ".cascade",
+    "ContractionCertificate": ".contraction",
+    "ContractionMap": ".contraction",
+    "contraction_certificate": ".contraction",
+    "contraction_map": ".contraction",
+    "largest_certified_box": ".contraction",
+    "CHECKS": ".stability",
+    "EnvelopeMap": ".stability",
+    "LQRHeading0Check": ".stability",
+    "SCOPES": ".stability",
+    "apply_requirement": ".stability",
+    "certify": ".stability",
+    "default_envelope": ".stability",
+    "envelope_map": ".stability",
+    "heading_abscissa": ".stability",
+    "lqr_heading0_check": ".stability",
+    "nonrotating_check": ".stability",
+    "stability_checks": ".stability",
+}
+
+__all__ = sorted(_EXPORTS)
+
+__getattr__, __dir__ = attach(__name__, _EXPORTS)
+
+if TYPE_CHECKING:
+    from .bound import BoxPerturbationBound as BoxPerturbationBound
+    from .bound import ErrorBound as ErrorBound
+    from .bound import box_perturbation_bound as box_perturbation_bound
+    from .bound import error_bound as error_bound
+    from .cascade import ROUND_OFF as ROUND_OFF
+    from .cascade import CascadeBound as CascadeBound
+    from .cascade import cascade_bound as cascade_bound
+    from .contraction import ContractionCertificate as ContractionCertificate
+    from .contraction import ContractionMap as ContractionMap
+    from .contraction import contraction_certificate as contraction_certificate
+    from .contraction import contraction_map as contraction_map
+    from .contraction import largest_certified_box as largest_certified_box
+    from .stability import CHECKS as CHECKS
+    from .stability import SCOPES as SCOPES
+    from .stability import EnvelopeMap as EnvelopeMap
+    from .stability import LQRHeading0Check as LQRHeading0Check
+    from .stability import apply_requirement as apply_requirement
+    from .stability import certify as certify
+    from .stability import default_envelope as default_envelope
+    from .stability import envelope_map as envelope_map
+    from .stability import heading_abscissa as heading_abscissa
+    from .stability import lqr_heading0_check as lqr_heading0_check
+    from .stability import nonrotating_check as nonrotating_check
+    from .stability import stability_checks as stability_checks

@@ -1,0 +1,558 @@
+"""Stability certificates of linear models of the robot (LMIs, verified with ``eigvalsh``).
+
+Three checks, each certified by :mod:`omni_analysis.lmi`. Every one is a certificate of
+*linear models* — none is a certificate of the nonlinear switched robot:
+
+- ``nonrotating_velocity_modes``: the ``2^N`` LTI velocity models with ``omega = 0``
+  (docs/model.md §7) share a quadratic Lyapunov function (arbitrary switching among those
+  linear models, while the robot does not rotate);
+- ``lqr_heading0_linearisation``: an LQR gain designed on the non-rotating average model, in
+  closed loop with each mode's model linearised at rest **about heading 0** (other headings are
+  reported, not certified: the same gain is unstable at some of them);
+- ``rotating_linearisation_grid``: at each point of a speed × rotation-rate grid, the modes'
+  velocity linearisations about their own trims (no common equilibrium) in a few travel
+  directions share a quadratic function — one ``P`` per grid point, nothing between points,
+  sliding excluded.
+"""
+
+from __future__ import annotations
+
+import copy
+import functools
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..lmi.certificate import LyapunovCertificate
+from ..lmi.common import DecayRateResult, common_lyapunov, max_common_decay_rate
+from ..model.contact import contact_modes
+from ..model.linearization import default_envelope, nonrotating_lti, trim_input, velocity_jacobians
+from ..model.parameters import RobotParameters
+from ..model.velocity_box import default_box
+from .contraction import contraction_certificate
+
+__all__ = [
+    "CHECKS",
+    "SCOPES",
+    "EnvelopeMap",
+    "LQRHeading0Check",
+    "apply_requirement",
+    "certify",
+    "default_envelope",
+    "envelope_map",
+    "heading_abscissa",
+    "lqr_heading0_check",
+    "nonrotating_check",
+    "stability_checks",
+]
+
+
+def nonrotating_check(
+    params: RobotParameters, *, tol: float = 1e-6, solver: str = "CLARABEL"
+) -> DecayRateResult:
+    """Largest common decay rate of the non-rotating velocity dynamics of every mode.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    tol : float
+        Relative tolerance of the rate.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+
+    Returns
+    -------
+    DecayRateResult
+        The largest verified common decay rate of the ``2^N`` LTI velocity models (a
+        certificate of those linear models while ``omega = 0``, not of the rotating robot).
+    """
+    mats = [nonrotating_lti(m, params).A for m in contact_modes(params)]
+    return max_common_decay_rate(mats, tol=tol, solver=solver)
+
+
+@dataclass(frozen=True)
+class EnvelopeMap:
+    """Common decay rate of the rotating linearisations over an operating envelope.
+
+    Attributes
+    ----------
+    speeds : ndarray
+        Translational speeds [m/s] (columns of ``decay_rate``).
+    omegas : ndarray
+        Rotation rates [rad/s] (rows).
+    directions : ndarray
+        Travel directions in the moving frame [rad] included at every point.
+    decay_rate : ndarray, shape (len(omegas), len(speeds))
+        Verified common decay rate [1/s] over all modes and directions; ``-inf`` where no
+        common quadratic Lyapunov function was certified.
+    admissible : ndarray of bool
+        The average model's trim voltages are within ``u_max`` at that point.
+    u_max : float
+        Voltage limit of the envelope [V].
+    n_solves : int
+        LMI solves used.
+    """
+
+    speeds: np.ndarray
+    omegas: np.ndarray
+    directions: np.ndarray
+    decay_rate: np.ndarray
+    admissible: np.ndarray
+    u_max: float
+    n_solves: int
+
+    @property
+    def all_certified(self) -> bool:
+        """A common quadratic Lyapunov function was verified at every admissible point."""
+        return bool(np.all(self.decay_rate[self.admissible] > 0.0))
+
+    @property
+    def min_decay_rate(self) -> float:
+        """Smallest certified rate over the admissible points [1/s]."""
+        vals = self.decay_rate[self.admissible]
+        return float(vals.min()) if vals.size else float("nan")
+
+    def boundary(self) -> list[tuple[float, float]]:
+        """For each speed, the largest rotation rate up to which every point is certified.
+
+        ``nan`` where not even ``omega = omegas[0]`` is.
+        """
+        out = []
+        for j, v in enumerate(self.speeds):
+            ok = self.decay_rate[:, j] > 0.0
+            k = int(np.argmin(ok)) if not ok.all() else ok.size
+            out.append((float(v), float(self.omegas[k - 1]) if k > 0 else float("nan")))
+        return out
+
+
+def envelope_map(
+    params: RobotParameters,
+    *,
+    speeds: Sequence[float] | np.ndarray | None = None,
+    omegas: Sequence[float] | np.ndarray | None = None,
+    n_directions: int = 4,
+    u_max: float = 24.0,
+    tol: float = 1e-3,
+    solver: str = "CLARABEL",
+) -> EnvelopeMap:
+    """Map the common decay rate of all modes' linearisations over a grid of speeds and rates.
+
+    At each ``(speed, omega)`` the linearisations of every mode about ``V0 = (speed cos d,
+    speed sin d, omega)`` for ``n_directions`` travel directions ``d`` form one set, and its
+    largest common decay rate is found (and verified).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    speeds, omegas : sequence of float, optional
+        Grid [m/s] and [rad/s]; default 5 points each up to what ``u_max`` allows
+        (:func:`default_envelope`).
+    n_directions : int
+        Travel directions per point.
+    u_max : float
+        Motor voltage limit [V] (the paper gives none; 24 V is a common supply).
+    tol : float
+        Relative tolerance of each rate.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+
+    Returns
+    -------
+    EnvelopeMap
+        The verified rate at each grid point: a certificate of the linearisations at that
+        point (one ``P`` per point), nothing between points and nothing for sliding wheels.
+    """
+    if not (np.isfinite(u_max) and u_max > 0):
+        raise ValueError(f"u_max must be finite and positive [V]; got {u_max!r}")
+    if isinstance(n_directions, bool) or not isinstance(n_directions, int) or n_directions < 1:
+        raise ValueError(f"n_directions must be a positive integer; got {n_directions!r}")
+    v_max, w_max = default_envelope(params, u_max)
+    sp = np.linspace(0.0, v_max, 5) if speeds is None else np.asarray(speeds, dtype=float)
+    om = np.linspace(0.0, w_max, 5) if omegas is None else np.asarray(omegas, dtype=float)
+    for name, arr in (("speeds", sp), ("omegas", om)):
+        if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
+            raise ValueError(f"{name} must be a non-empty 1-D array of finite values")
+    dirs = np.linspace(0.0, 2.0 * np.pi, n_directions, endpoint=False)
+    modes = contact_modes(params)
+    rate = np.full((om.size, sp.size), -np.inf)
+    adm = np.zeros((om.size, sp.size), dtype=bool)
+    certs: dict[tuple[int, int], np.ndarray] = {}
+    n = 0
+    for i, w in enumerate(om):
+        for j, v in enumerate(sp):
+            V0s = [(v * np.cos(d), v * np.sin(d), w) for d in (dirs if v > 0 else dirs[:1])]
+            mats = [velocity_jacobians(m, params, V0)[0] for m in modes for V0 in V0s]
+            adm[i, j] = all(
+                np.abs(trim_input("average", params, V0)).max() <= u_max * (1.0 + 1e-9)
+                for V0 in V0s
+            )
+            # the neighbour's certificate (left, else below) starts the search
+            near = certs.get((i, j - 1), certs.get((i - 1, j)))
+            res = max_common_decay_rate(mats, tol=tol, solver=solver, warm_start=near)
+            n += res.n_solves
+            if res.verified:
+                rate[i, j] = res.decay_rate
+                assert res.certificate is not None and res.certificate.P is not None
+                certs[i, j] = res.certificate.P
+    return EnvelopeMap(sp, om, dirs, rate, adm, float(u_max), n)
+
+
+@dataclass(frozen=True)
+class LQRHeading0Check:
+    """An LQR gain of the average model, certified with every mode linearised at heading 0.
+
+    A certificate of ``2^N`` linear closed loops at rest about heading 0 only: the same
+    gain can be unstable about other headings (:func:`heading_abscissa`).
+
+    Attributes
+    ----------
+    K : ndarray, shape (N, 6)
+        State feedback on ``(x, y, theta, vx, vy, omega)`` deviations, ``u = -K dx``.
+    certificate : LyapunovCertificate
+        Common quadratic Lyapunov function of the closed loops ``A_i - B_i K`` of all modes.
+    decay : DecayRateResult
+        Their largest common decay rate.
+    closed_loop_abscissa : tuple of float
+        Spectral abscissa of each mode's closed loop [1/s].
+    """
+
+    K: np.ndarray
+    certificate: LyapunovCertificate
+    decay: DecayRateResult
+    closed_loop_abscissa: tuple[float, ...]
+
+
+def lqr_heading0_check(
+    params: RobotParameters,
+    *,
+    Q: np.ndarray | None = None,
+    R: np.ndarray | None = None,
+    solver: str = "CLARABEL",
+) -> LQRHeading0Check:
+    """Design LQR on the non-rotating average model; certify it with every mode at heading 0.
+
+    The design model is the full non-rotating form of eq. (11) about heading 0 (states
+    ``x, y, theta, vx, vy, omega``). Default weights (Bryson's rule): 1 cm, 1 cm, 0.02 rad,
+    0.05 m/s, 0.05 m/s, 0.2 rad/s and 12 V. The certificate covers the linear closed loops
+    ``A_i - B_i K`` about heading 0 and nothing else; the gain is world-frame feedback, so at
+    other headings the loop differs (:func:`heading_abscissa` reports it).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    Q, R : ndarray, optional
+        LQR weights, (6, 6) and (N, N).
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+
+    Returns
+    -------
+    LQRHeading0Check
+        The gain, its common certificate and decay rate, and each mode's spectral abscissa.
+    """
+    N = params.n_wheels
+    if Q is None:
+        Q = np.diag(1.0 / np.array([0.01, 0.01, 0.02, 0.05, 0.05, 0.2]) ** 2)
+    if R is None:
+        R = np.eye(N) / 12.0**2
+    Q, R = np.asarray(Q, dtype=float), np.asarray(R, dtype=float)
+    if Q.shape != (6, 6):
+        raise ValueError(f"Q has the wrong shape; expected (6, 6) instead of {Q.shape}")
+    if R.shape != (N, N):
+        raise ValueError(f"R has the wrong shape; expected ({N}, {N}) instead of {R.shape}")
+    design = nonrotating_lti("average", params, form="full")
+    K, _, _ = control.lqr(design, Q, R)
+    K = np.asarray(K)
+    closed = []
+    for m in contact_modes(params):
+        sys = nonrotating_lti(m, params, form="full")
+        closed.append(np.asarray(sys.A) - np.asarray(sys.B) @ K)
+    decay = max_common_decay_rate(closed, tol=1e-4, solver=solver)
+    # a verified certificate at a positive rate is a common Lyapunov function already
+    cert = decay.certificate if decay.verified else common_lyapunov(closed, solver=solver)
+    assert cert is not None
+    absc = tuple(float(np.linalg.eigvals(A).real.max()) for A in closed)
+    return LQRHeading0Check(K, cert, decay, absc)
+
+
+#: What each check proves, in the words that go into the JSON and the reports.
+SCOPES = {
+    "nonrotating_velocity_modes": (
+        "A common quadratic Lyapunov function of the 2^N LTI velocity models with omega = 0 "
+        "(docs/model.md §7): their velocities decay at this rate under arbitrary switching "
+        "among them. It covers the velocity dynamics while the robot does not rotate; it is "
+        "not a certificate of the rotating, sliding or nonlinear switched robot."
+    ),
+    "lqr_heading0_linearisation": (
+        "An LQR gain designed on the non-rotating average model, in closed loop with each "
+        "mode's pose-and-velocity model linearised at rest about heading 0: a common quadratic "
+        "Lyapunov function of those 2^N linear closed loops. It certifies nothing at other "
+        "headings (see closed_loop_abscissa_by_heading), while rotating, or for the nonlinear "
+        "robot."
+    ),
+    "rotating_linearisation_grid": (
+        "At each grid point (speed, rotation rate), a common quadratic Lyapunov function of "
+        "the 2^N modes' velocity linearisations about their own trims (no common equilibrium) "
+        "in the listed travel directions; one P per point, nothing proven between points or "
+        "for sliding wheels. The decay rate is the minimum over the admissible points."
+    ),
+}
+SCOPES["velocity_box_contraction"] = (
+    "One metric P in which the nonlinear velocity dynamics of every contact mode contract on "
+    "the velocity box of what u_max allows (|vx|, |vy| <= v_bar, |omega| <= w_bar), verified "
+    "at every vertex (the Jacobians are affine in the velocity, docs/model.md §12): two "
+    "solutions under the same input and the same state-independent switching signal that stay "
+    "in the box approach each other at this rate, at any heading. It is not a certificate of "
+    "the state-dependent switching or of sliding."
+)
+CHECKS = tuple(SCOPES)
+
+
+def heading_abscissa(
+    params: RobotParameters, K: np.ndarray, headings: Sequence[float] | np.ndarray
+) -> list[float]:
+    """Largest closed-loop spectral abscissa over the modes, per heading, of ``u = -K dx``.
+
+    The pose-and-velocity model linearised at rest about heading ``h`` is
+    :func:`nonrotating_lti` with ``form="full", heading=h``.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    K : ndarray, shape (N, 6)
+        State feedback on ``(x, y, theta, vx, vy, omega)`` deviations.
+    headings : sequence of float
+        Headings [rad].
+
+    Returns
+    -------
+    list of float
+        ``max_i max Re eig(A_i(h) - B_i K)`` [1/s] for each heading (> 0: unstable there).
+    """
+    out = []
+    for h in headings:
+        worst = -np.inf
+        for m in contact_modes(params):
+            sys = nonrotating_lti(m, params, form="full", heading=float(h))
+            closed = np.asarray(sys.A) - np.asarray(sys.B) @ K
+            worst = max(worst, float(np.linalg.eigvals(closed).real.max()))
+        out.append(worst)
+    return out
+
+
+def _check_entry(
+    key: str, res: DecayRateResult | None, rate: float, verified: bool
+) -> dict[str, object]:
+    """One check's JSON entry: what it proves and its certificate."""
+    cert = res.certificate if res is not None else None
+    entry: dict[str, object] = {
+        "proves": SCOPES[key],
+        "feasible": bool(cert is not None and cert.feasible) if res is not None else verified,
+        "verified": bool(verified),
+        "decay_rate": rate if verified else None,
+    }
+    if not verified:
+        entry["decay_rate_reason"] = "no certificate was verified"
+    if res is not None:
+        entry.update(
+            {
+                "upper_bound": res.upper_bound,
+                "status": cert.status if cert is not None else "no certificate",
+                "n_solves": res.n_solves,
+                "solve_time": res.solve_time,
+                "min_eig_P": cert.min_eig_P if cert is not None else None,
+                "max_eig_lmi": list(cert.max_eig_lmi) if cert is not None else None,
+                "balancing": cert.balancing.tolist() if cert is not None else None,
+            }
+        )
+    return entry
+
+
+def apply_requirement(certificates: dict[str, object], min_decay_rate: float) -> dict[str, object]:
+    """Judge certificates against a required decay rate, separately from their validity.
+
+    Parameters
+    ----------
+    certificates : dict
+        The output of :func:`certify` (not modified).
+    min_decay_rate : float
+        Smallest acceptable certified decay rate [1/s].
+
+    Returns
+    -------
+    dict
+        A copy with ``min_decay_rate``, and per check ``meets_min_decay_rate`` and ``passed``
+        (verified and rate >= ``min_decay_rate``), and ``all_passed``. ``verified`` is
+        unchanged: a valid certificate stays verified whatever the requirement.
+    """
+    if not np.isfinite(min_decay_rate):
+        raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
+    out = copy.deepcopy(certificates)
+    out["min_decay_rate"] = float(min_decay_rate)
+    for key in CHECKS:
+        entry = out[key]
+        assert isinstance(entry, dict)
+        rate = entry["decay_rate"]
+        meets = bool(entry["verified"] and rate is not None and rate >= min_decay_rate)
+        entry["meets_min_decay_rate"] = meets
+        entry["passed"] = meets
+    out["all_passed"] = all(bool(out[k]["passed"]) for k in CHECKS)  # type: ignore[index]
+    return out
+
+
+def stability_checks(
+    params: RobotParameters,
+    *,
+    min_decay_rate: float = 0.0,
+    solver: str = "CLARABEL",
+    u_max: float = 24.0,
+    envelope_points: int = 5,
+) -> dict[str, object]:
+    """The ``omni-analysis lmi`` check: :func:`certify`, then :func:`apply_requirement`.
+
+    Each check is ``verified`` when its certificate was verified independently, and
+    ``passed`` when, in addition, its certified common decay rate is at least
+    ``min_decay_rate``. Every check certifies linear models only (see :data:`SCOPES`, copied
+    into each entry as ``"proves"``).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    min_decay_rate : float
+        Smallest acceptable certified decay rate [1/s] (docs/model.md §10 convention).
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    u_max : float
+        Motor voltage limit of the operating envelope [V].
+    envelope_points : int
+        Grid points per axis of the envelope map.
+
+    Returns
+    -------
+    dict
+        Schema ``omni_analysis.lmi/2``: one entry per check (:data:`CHECKS`), and
+        ``all_verified`` / ``all_passed``. Strict JSON: unavailable numbers are ``null``.
+    """
+    if not np.isfinite(min_decay_rate):
+        raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
+    certs = certify(params, solver=solver, u_max=u_max, envelope_points=envelope_points)
+    return apply_requirement(certs, min_decay_rate)
+
+
+def certify(
+    params: RobotParameters,
+    *,
+    solver: str = "CLARABEL",
+    u_max: float = 24.0,
+    envelope_points: int = 5,
+) -> dict[str, object]:
+    """Run the three certificates of linear models (no requirement applied).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    solver : {"CLARABEL", "SCS"}
+        cvxpy solver.
+    u_max : float
+        Motor voltage limit of the operating envelope [V].
+    envelope_points : int
+        Grid points per axis of the envelope map.
+
+    Returns
+    -------
+    dict
+        One entry per check (:data:`CHECKS`) and ``all_verified``. The certificates are a
+        pure function of these (immutable) arguments and are memoised per process: a second
+        call with the same robot returns a copy of the first result at once.
+    """
+    return copy.deepcopy(_certify(params, solver, float(u_max), envelope_points))
+
+
+@functools.lru_cache(maxsize=8)
+def _certify(
+    params: RobotParameters, solver: str, u_max: float, envelope_points: int
+) -> dict[str, object]:
+    if (
+        isinstance(envelope_points, bool)
+        or not isinstance(envelope_points, int)
+        or envelope_points < 1
+    ):
+        raise ValueError(f"envelope_points must be a positive integer; got {envelope_points!r}")
+    nr = nonrotating_check(params, solver=solver)
+    tr = lqr_heading0_check(params, solver=solver)
+    v_max, w_max = default_envelope(params, u_max)
+    env = envelope_map(
+        params,
+        speeds=np.linspace(0.0, v_max, envelope_points),
+        omegas=np.linspace(0.0, w_max, envelope_points),
+        u_max=u_max,
+        solver=solver,
+    )
+    headings = np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False)
+    lqr = _check_entry(
+        "lqr_heading0_linearisation",
+        tr.decay,
+        tr.decay.decay_rate,
+        bool(tr.certificate.verified and tr.decay.verified),
+    )
+    lqr["K"] = tr.K.tolist()
+    lqr["closed_loop_abscissa"] = list(tr.closed_loop_abscissa)
+    lqr["closed_loop_abscissa_by_heading"] = [
+        {"heading": float(h), "max_abscissa": a}
+        for h, a in zip(headings, heading_abscissa(params, tr.K, headings), strict=True)
+    ]
+    grid = _check_entry("rotating_linearisation_grid", None, env.min_decay_rate, env.all_certified)
+    grid.update(
+        {
+            "u_max": env.u_max,
+            "speeds": env.speeds.tolist(),
+            "omegas": env.omegas.tolist(),
+            "directions": env.directions.tolist(),
+            "map": [[r if np.isfinite(r) else None for r in row] for row in env.decay_rate],
+            "admissible": env.admissible.tolist(),
+            "boundary": [[v, w if np.isfinite(w) else None] for v, w in env.boundary()],
+            "n_solves": env.n_solves,
+        }
+    )
+    box = default_box(params, u_max)
+    contraction = contraction_certificate(params, box, which="modes")
+    velocity_box = _check_entry(
+        "velocity_box_contraction", None, contraction.decay_rate, contraction.verified
+    )
+    velocity_box.update(
+        {
+            "v_bar": box.v_bar,
+            "w_bar": box.w_bar,
+            "vertex_jacobians": contraction.n_vertices,
+            "condition_number": contraction.condition_number if contraction.verified else None,
+            "max_eig_lmi": contraction.max_eig_lmi if contraction.verified else None,
+            "n_solves": contraction.n_solves,
+        }
+    )
+    out: dict[str, object] = {
+        "schema": "omni_analysis.lmi/3",
+        "solver": solver,
+        "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
+        "scope": (
+            "Three certificates of linear models of the robot (LTI modes, linearisations at "
+            "grid points) and one of the nonlinear velocity dynamics of every mode on a "
+            "velocity box (velocity_box_contraction, under state-independent switching); none "
+            "of them is a certificate of the robot's state-dependent switching or sliding."
+        ),
+        "nonrotating_velocity_modes": _check_entry(
+            "nonrotating_velocity_modes", nr, nr.decay_rate, nr.verified
+        ),
+        "lqr_heading0_linearisation": lqr,
+        "rotating_linearisation_grid": grid,
+        "velocity_box_contraction": velocity_box,
+    }
+    out["all_verified"] = all(bool(out[k]["verified"]) for k in CHECKS)  # type: ignore[index]
+    return out

@@ -1,0 +1,163 @@
+"""The velocity box, its vertices and the Jacobians of the velocity dynamics there."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .contact import contact_modes
+from .linearization import default_envelope, mode_radii
+from .parameters import RobotParameters
+
+__all__ = ["VelocityBox", "default_box", "jacobian", "vertex_jacobians"]
+
+_S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+_E3 = np.array([0.0, 0.0, 1.0])
+
+
+@dataclass(frozen=True)
+class VelocityBox:
+    """``|vx|, |vy| <= v_bar`` [m/s], ``|omega| <= w_bar`` [rad/s], ``|u_i| <= u_max`` [V].
+
+    Attributes
+    ----------
+    v_bar : float
+        Bound of each moving-frame velocity component [m/s], >= 0.
+    w_bar : float
+        Bound of the rotation rate [rad/s], >= 0.
+    u_max : float
+        Bound of each motor voltage [V], > 0 (used by the perturbation bound only).
+    """
+
+    v_bar: float
+    w_bar: float
+    u_max: float = 24.0
+
+    def __post_init__(self) -> None:
+        for name in ("v_bar", "w_bar", "u_max"):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.floating)):
+                raise ValueError(f"{name} must be a number; got {value!r}")
+            if not math.isfinite(value) or value < 0 or (name == "u_max" and value == 0):
+                raise ValueError(
+                    f"{name} must be finite and {'positive' if name == 'u_max' else '>= 0'}; "
+                    f"got {value!r}"
+                )
+            if value > 1e3:
+                raise ValueError(f"{name} = {value!r} is not a physical bound (at most 1e3)")
+
+    def vertices(self) -> np.ndarray:
+        """The eight vertices ``(vx, vy, omega)`` (fewer where a bound is 0).
+
+        Returns
+        -------
+        ndarray, shape (k, 3)
+            Distinct vertices.
+        """
+        sides = [
+            (-self.v_bar, self.v_bar) if self.v_bar > 0 else (0.0,),
+            (-self.v_bar, self.v_bar) if self.v_bar > 0 else (0.0,),
+            (-self.w_bar, self.w_bar) if self.w_bar > 0 else (0.0,),
+        ]
+        return np.array(list(itertools.product(*sides)), dtype=float)
+
+    def contains(self, V: np.ndarray, *, tol: float = 1e-12) -> np.ndarray:
+        """Whether velocities ``V`` (shape (..., 3)) lie in the box.
+
+        Returns
+        -------
+        ndarray of bool
+            One flag per velocity.
+        """
+        V = np.asarray(V, dtype=float)
+        lim = np.array([self.v_bar, self.v_bar, self.w_bar]) * (1 + tol) + tol
+        return np.all(np.abs(V) <= lim, axis=-1)
+
+    def scaled(self, factor: float) -> VelocityBox:
+        """The box with both velocity bounds times ``factor`` (same ``u_max``).
+
+        Returns
+        -------
+        VelocityBox
+            The scaled box.
+        """
+        return VelocityBox(self.v_bar * factor, self.w_bar * factor, self.u_max)
+
+
+def default_box(params: RobotParameters, u_max: float = 24.0) -> VelocityBox:
+    """The box of what ``u_max`` allows: ``v_bar`` = the largest steady speed of the average
+    model in any direction, ``w_bar`` = its largest steady rotation rate.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    u_max : float
+        Motor voltage limit [V].
+
+    Returns
+    -------
+    VelocityBox
+        The box (its corners, ``sqrt(2) v_bar`` fast, lie beyond what ``u_max`` holds: the
+        box covers every steady motion the voltage allows, and more).
+    """
+    v_bar, w_bar = default_envelope(params, u_max)
+    return VelocityBox(float(v_bar), float(w_bar), float(u_max))
+
+
+def jacobian(params: RobotParameters, radii: tuple[float, ...], V: np.ndarray) -> np.ndarray:
+    """``d Vdot / d V`` of eq. (9) at velocity ``V`` with contact radii ``radii``.
+
+    ``-M2^-1 (p1 J^T J + m omega S + m (S V) e3^T)``: affine in ``V``, independent of ``u``.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    radii : sequence of float
+        Contact radius of each wheel [m].
+    V : ndarray, shape (3,)
+        Moving-frame velocity ``(vx, vy, omega)`` [m/s, m/s, rad/s].
+
+    Returns
+    -------
+    ndarray, shape (3, 3)
+        The Jacobian [1/s].
+    """
+    J = np.column_stack([params.directions, np.asarray(radii, dtype=float)])
+    JtJ = J.T @ J
+    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
+    dC = params.p1 * JtJ + params.m * V[2] * _S + params.m * np.outer(_S @ V, _E3)
+    return -np.linalg.solve(M, dC)
+
+
+def vertex_jacobians(
+    params: RobotParameters, box: VelocityBox, which: str = "modes"
+) -> list[np.ndarray]:
+    """The Jacobians at every vertex of the box, for every mode or the average model.
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    box : VelocityBox
+        The velocity box.
+    which : {"modes", "average"}
+        Every contact mode (``2^N`` radii sets) or the average model alone.
+
+    Returns
+    -------
+    list of ndarray
+        ``len(radii sets) * len(vertices)`` Jacobians.
+    """
+    if which not in ("modes", "average"):
+        raise ValueError(f"which must be 'modes' or 'average'; got {which!r}")
+    radii = (
+        [mode_radii("average", params)]
+        if which == "average"
+        else [m.radii for m in contact_modes(params)]
+    )
+    return [jacobian(params, L, v) for L in radii for v in box.vertices()]

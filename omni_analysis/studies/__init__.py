@@ -1,0 +1,78 @@
+"""What we measure: the open-loop, closed-loop, switching, perturbation and design studies.
+
+Each study simulates the robot and returns a frozen result object; none draws a figure or
+writes Markdown (that is :mod:`omni_analysis.plotting` and :mod:`omni_analysis.reporting`).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from .._lazy import attach
+
+_EXPORTS = {
+    "BoundCheck": ".bound_check",
+    "check_error_bound": ".bound_check",
+    "RobotCertificates": ".certificates",
+    "robot_certificates": ".certificates",
+    "ClosedLoopRun": ".closed_loop",
+    "ClosedLoopStudy": ".closed_loop",
+    "cascade_name": ".closed_loop",
+    "closed_loop_study": ".closed_loop",
+    "offset_convergence": ".closed_loop",
+    "pose_error": ".closed_loop",
+    "study_references": ".closed_loop",
+    "DesignMap": ".design",
+    "WheelAngleStudy": ".design",
+    "design_map": ".design",
+    "paper_design_maps": ".design",
+    "wheel_angle_study": ".design",
+    "OpenLoopStudy": ".open_loop",
+    "open_loop_study": ".open_loop",
+    "PerturbationBound": ".perturbation",
+    "PerturbationTrace": ".perturbation",
+    "perturbation_bound": ".perturbation",
+    "perturbation_trace": ".perturbation",
+    "SwitchesPerTurnStudy": ".switching",
+    "SwitchingAnalysis": ".switching",
+    "predicted_switch_counts": ".switching",
+    "predicted_switching_rate": ".switching",
+    "switches_per_turn_study": ".switching",
+    "switching_analysis": ".switching",
+    "switching_rate_map": ".switching",
+}
+
+__all__ = sorted(_EXPORTS)
+
+__getattr__, __dir__ = attach(__name__, _EXPORTS)
+
+if TYPE_CHECKING:
+    from .bound_check import BoundCheck as BoundCheck
+    from .bound_check import check_error_bound as check_error_bound
+    from .certificates import RobotCertificates as RobotCertificates
+    from .certificates import robot_certificates as robot_certificates
+    from .closed_loop import ClosedLoopRun as ClosedLoopRun
+    from .closed_loop import ClosedLoopStudy as ClosedLoopStudy
+    from .closed_loop import cascade_name as cascade_name
+    from .closed_loop import closed_loop_study as closed_loop_study
+    from .closed_loop import offset_convergence as offset_convergence
+    from .closed_loop import pose_error as pose_error
+    from .closed_loop import study_references as study_references
+    from .design import DesignMap as DesignMap
+    from .design import WheelAngleStudy as WheelAngleStudy
+    from .design import design_map as design_map
+    from .design import paper_design_maps as paper_design_maps
+    from .design import wheel_angle_study as wheel_angle_study
+    from .open_loop import OpenLoopStudy as OpenLoopStudy
+    from .open_loop import open_loop_study as open_loop_study
+    from .perturbation import PerturbationBound as PerturbationBound
+    from .perturbation import PerturbationTrace as PerturbationTrace
+    from .perturbation import perturbation_bound as perturbation_bound
+    from .perturbation import perturbation_trace as perturbation_trace
+    from .switching import SwitchesPerTurnStudy as SwitchesPerTurnStudy
+    from .switching import SwitchingAnalysis as SwitchingAnalysis
+    from .switching import predicted_switch_counts as predicted_switch_counts
+    from .switching import predicted_switching_rate as predicted_switching_rate
+    from .switching import switches_per_turn_study as switches_per_turn_study
+    from .switching import switching_analysis as switching_analysis
+    from .switching import switching_rate_map as switching_rate_map

@@ -1,0 +1,174 @@
+"""Every polytopic certificate of one robot, as the report shows them."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Mapping
+from dataclasses import dataclass
+
+import numpy as np
+
+from ..certify.contraction import (
+    ContractionCertificate,
+    ContractionMap,
+    contraction_certificate,
+    contraction_map,
+    largest_certified_box,
+)
+from ..model.parameters import RobotParameters
+from ..model.velocity_box import VelocityBox, default_box
+from .bound_check import BoundCheck, check_error_bound
+from .open_loop import OpenLoopStudy
+from .perturbation import PerturbationTrace
+
+__all__ = ["RobotCertificates", "robot_certificates"]
+
+# box sizes of the rate map, as multiples of the default box's bounds (the rate depends far
+# more on v_bar than on w_bar)
+MAP_V_FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
+MAP_W_FACTORS = (0.25, 1.0, 4.0)
+
+
+@dataclass(frozen=True)
+class RobotCertificates:
+    """Contraction on the default box, the largest boxes, the rate map and the error bounds.
+
+    Attributes
+    ----------
+    box : VelocityBox
+        What ``u_max`` allows (:func:`default_box`).
+    modes, average : ContractionCertificate
+        Certificates on ``box``: every mode, the average model.
+    largest_modes, largest_average : tuple of (float, ContractionCertificate)
+        The largest multiple of ``box`` with a certified positive rate, and its certificate.
+    rate_map : ContractionMap
+        Every mode's certified rate against ``v_bar`` and ``w_bar`` (:data:`MAP_V_FACTORS`,
+        :data:`MAP_W_FACTORS`; rates to 1 %).
+    checks : dict of str to BoundCheck
+        The detailed-vs-average bound next to the measured error, per case.
+    """
+
+    box: VelocityBox
+    modes: ContractionCertificate
+    average: ContractionCertificate
+    largest_modes: tuple[float, ContractionCertificate]
+    largest_average: tuple[float, ContractionCertificate]
+    rate_map: ContractionMap
+    checks: dict[str, BoundCheck]
+
+    @property
+    def all_verified(self) -> bool:
+        """Both certificates on the default box and every error bound were verified."""
+        return (
+            self.modes.verified
+            and self.average.verified
+            and all(c.bound.verified for c in self.checks.values())
+        )
+
+    def summary(self) -> dict[str, object]:
+        """JSON-ready numbers (strict JSON once passed through ``strict_json``).
+
+        Returns
+        -------
+        dict
+            Certificates, largest boxes, map and bound checks.
+        """
+
+        def cert(c: ContractionCertificate) -> dict[str, object]:
+            return {
+                "box": {"v_bar": c.box.v_bar, "w_bar": c.box.w_bar},
+                "which": c.which,
+                "decay_rate": c.decay_rate if c.verified else None,
+                "verified": c.verified,
+                "condition_number": c.condition_number if c.verified else None,
+                "max_eig_lmi": c.max_eig_lmi if c.verified else None,
+                "vertices": c.n_vertices,
+                "proves": c.proves,
+            }
+
+        return {
+            "box": {"v_bar": self.box.v_bar, "w_bar": self.box.w_bar, "u_max": self.box.u_max},
+            "modes": cert(self.modes),
+            "average": cert(self.average),
+            "largest_box_modes": {"factor": self.largest_modes[0], **cert(self.largest_modes[1])},
+            "largest_box_average": {
+                "factor": self.largest_average[0],
+                **cert(self.largest_average[1]),
+            },
+            "rate_map": {
+                "v_bars": self.rate_map.v_bars.tolist(),
+                "w_bars": self.rate_map.w_bars.tolist(),
+                "decay_rate": [
+                    [float(r) if np.isfinite(r) else None for r in row]
+                    for row in self.rate_map.decay_rate
+                ],
+            },
+            "error_bounds": {k: c.summary() for k, c in self.checks.items()},
+            "all_verified": self.all_verified,
+        }
+
+
+@functools.lru_cache(maxsize=4)
+def _box_certificates(
+    params: RobotParameters, u_max: float
+) -> tuple[
+    VelocityBox,
+    ContractionCertificate,
+    ContractionCertificate,
+    tuple[float, ContractionCertificate],
+    tuple[float, ContractionCertificate],
+    ContractionMap,
+]:
+    """The certificates that depend on the robot alone, once per process (immutable)."""
+    box = default_box(params, u_max)
+    modes = contraction_certificate(params, box, which="modes")
+    average = contraction_certificate(params, box, which="average")
+    largest_modes = largest_certified_box(params, box, which="modes", tol=1e-2)
+    largest_average = largest_certified_box(params, box, which="average", tol=1e-2)
+    rate_map = contraction_map(
+        params,
+        np.array(MAP_V_FACTORS) * box.v_bar,
+        np.array(MAP_W_FACTORS) * box.w_bar,
+        which="modes",
+        tol=1e-2,
+    )
+    return box, modes, average, largest_modes, largest_average, rate_map
+
+
+def robot_certificates(
+    params: RobotParameters,
+    studies: Mapping[str, OpenLoopStudy],
+    *,
+    u_max: float = 24.0,
+    traces: Mapping[str, PerturbationTrace] | None = None,
+) -> RobotCertificates:
+    """Run every polytopic certificate for a robot and its open-loop studies.
+
+    The certificates that depend on the robot alone (the default box, the largest boxes, the
+    rate map) are computed once per process and shared (they are immutable results).
+
+    Parameters
+    ----------
+    params : RobotParameters
+        The robot.
+    studies : mapping of str to OpenLoopStudy
+        Runs (detailed and average, same input) whose error the bound is compared with.
+    u_max : float
+        Voltage limit of the default box [V].
+    traces : mapping of str to PerturbationTrace, optional
+        ``perturbation_trace`` of each study's detailed run, if already computed.
+
+    Returns
+    -------
+    RobotCertificates
+        Everything the certificates report shows.
+    """
+    box, modes, average, largest_modes, largest_average, rate_map = _box_certificates(
+        params, float(u_max)
+    )
+    traces = traces or {}
+    checks = {
+        k: check_error_bound(params, s.detailed, s.average, trace=traces.get(k))
+        for k, s in studies.items()
+    }
+    return RobotCertificates(box, modes, average, largest_modes, largest_average, rate_map, checks)

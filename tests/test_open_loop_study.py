@@ -1,0 +1,135 @@
+"""The open-loop study (paper Section IV) and its figures."""
+
+import re
+
+import numpy as np
+import pytest
+from matplotlib.figure import Figure
+
+from omni_analysis import LineReference, RobotParameters, paper_case
+from omni_analysis.plotting.open_loop import (
+    plot_contact_radius,
+    plot_inputs,
+    plot_path,
+    plot_pose,
+    plot_velocity,
+)
+from omni_analysis.reporting.paper_statements import check_paper_statements
+from omni_analysis.simulation.results import sample
+from omni_analysis.studies.open_loop import open_loop_study
+
+P = RobotParameters.paper()
+
+
+@pytest.fixture(scope="module")
+def studies(paper_studies):
+    return paper_studies[1], paper_studies[2]
+
+
+def test_metrics_are_what_they_say(studies):
+    for st in studies:
+        Xd, Xa = sample(st.detailed, st.timepts), sample(st.average, st.timepts)
+        np.testing.assert_allclose(st.pose_error_max, np.abs(Xd[:3] - Xa[:3]).max(axis=1))
+        np.testing.assert_allclose(
+            st.velocity_ripple_rms, np.sqrt(np.mean((Xd[3:6] - Xa[3:6]) ** 2, axis=1))
+        )
+        np.testing.assert_allclose(sum(st.mode_occupancy.values()), 1.0, rtol=1e-12)
+        np.testing.assert_allclose(st.switching_frequency, np.array(st.switch_counts) / 30.0)
+        assert st.t_final == 30.0 and st.timepts.size == 3001
+        # the average model follows the reference: its input is exact inverse dynamics
+        assert st.average_tracking_error < 1e-8
+        assert st.average.events == ()
+        s = st.summary()
+        assert s["sliding_episodes"] == len(st.detailed.sliding)
+        assert len(s["max_position_error"]) == 3
+
+
+def test_paper_mode_at_three_seconds(studies):
+    # Fig. 10 of the paper: at t = 3 s in Case 1 every wheel is on D_in (mode 1)
+    case1 = studies[0]
+    assert case1.mode_at(3.0) == 1
+    k = np.searchsorted(case1.detailed.time, 3.0)
+    assert np.all(case1.detailed.contact_radius[:, k] == P.D_in)
+
+
+def test_statement_checks_follow_the_numbers(studies):
+    c1, c2 = studies
+    checks = check_paper_statements(P, c1, c2)
+    assert len(checks) == 6
+    assert all(c.verdict in ("holds", "does not hold", "qualified") for c in checks)
+    better = all(c1.pose_error_max < c2.pose_error_max) and all(
+        c1.pose_error_rms < c2.pose_error_rms
+    )
+    assert checks[0].verdict == ("holds" if better else "does not hold")
+    sliding = len(c1.detailed.sliding) + len(c2.detailed.sliding)
+    assert checks[3].verdict == ("holds" if sliding == 0 else "does not hold")
+    # a general claim, proven by a witness, not by the two cases
+    assert checks[4].verdict == "holds" and "witness" in checks[4].measured
+
+
+def test_translation_along_a_wheel_normal_visits_half_the_modes():
+    """The witness of "not all modes always appear", checked independently: wheel 3
+    (psi = 0) does not turn when the robot translates along y, so its contact never changes."""
+    st = open_loop_study(P, LineReference((1.0, 0.0, 0.0), (0.0, 0.2, 0.0)), t_final=10.0)
+    visited = {k for k in st.mode_occupancy if k > 0}
+    assert len(visited) == 4
+    assert np.ptp(st.detailed.states[8]) < 1e-9  # phi3 stays put
+    assert len({m % 2 for m in visited}) == 1  # b3 (mode = 1 + 4 b1 + 2 b2 + b3) is fixed
+
+
+def test_steady_translation_does_not_rotate():
+    st = open_loop_study(P, LineReference((0, 0, 0), (0.15, -0.1, 0.0)), t_final=5.0)
+    assert np.abs(st.detailed.states[2]).max() < 1e-9
+    # integration error only (rtol 1e-9 on a 0.9 m path; the compiled core takes steps of
+    # over a second on this exactly trimmed motion): a switching effect would be > 1e-3 m
+    assert st.pose_error_max.max() < 5e-9
+    assert sum(st.switch_counts) > 0
+
+
+@pytest.mark.parametrize(
+    "plot", [plot_pose, plot_path, plot_velocity, plot_inputs, plot_contact_radius]
+)
+def test_figures_are_labelled(plot, studies, tmp_path):
+    fig = plot(studies[1])
+    assert isinstance(fig, Figure)
+    axes = fig.get_axes()
+    assert axes
+    for ax in axes:
+        assert ax.get_ylabel()
+        assert "[" in ax.get_ylabel()
+    assert "[" in axes[-1].get_xlabel()
+    assert any(ax.get_legend() is not None for ax in axes)
+    assert fig.get_suptitle() or axes[0].get_title()
+    f = tmp_path / "f.png"
+    fig.savefig(f)
+    assert f.stat().st_size > 10_000
+
+
+def test_figures_take_axes(studies):
+    outer = Figure()
+    axes = outer.subplots(3, 1)
+    assert plot_pose(studies[0], ax=axes) is outer
+    with pytest.raises(ValueError, match="this figure needs 3 axes; got 1"):
+        plot_velocity(studies[0], ax=[axes[0]])
+
+
+def test_bad_study_arguments():
+    with pytest.raises(ValueError, match="paper case must be 1 or 2"):
+        open_loop_study(P, 3)
+    with pytest.raises(ValueError, match="reference must be a Reference"):
+        open_loop_study(P, "circle")  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match=r"dt must be in \(0, t_final\]"):
+        open_loop_study(P, paper_case(1), dt=-0.1)
+
+
+def test_round_off_numbers_are_printed_as_a_bound(studies):
+    """6.8e-12 rad here was 1.5e-11 on another BLAS; the reports
+    must not depend on it."""
+    from omni_analysis.reporting._format import format_small
+
+    assert format_small(6.8e-12) == "< 1e-9" and format_small(-1.5e-11) == "< 1e-9"
+    assert format_small(1.45e-3, "{:.2e}") == "1.45e-03"
+    checks = check_paper_statements(P, *studies)
+    text = " ".join(c.measured for c in checks)
+    assert "< 1e-9" in text
+    assert not re.search(r"\de-1\d", text), text  # no round-off-level number printed

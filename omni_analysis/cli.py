@@ -49,6 +49,24 @@ _EPILOG = """exit codes:
   143  terminated (SIGTERM): partial output removed
 """
 
+#: Example files to copy, shown at the end of each command's --help.
+_EXAMPLES = {
+    "report": """examples:
+  omni-analysis report --out reports
+  omni-analysis report --params examples/robot.toml --out my_robot
+      (examples/robot.toml: three wheels, every field with its unit;
+       examples/robot4.toml: four wheels)
+""",
+    "lmi": """examples:
+  omni-analysis lmi --json stability.json
+  omni-analysis lmi --params examples/robot4.toml --min-decay-rate 4
+""",
+    "sweep": """examples:
+  omni-analysis sweep examples/study.toml --workers 2 --out results.csv
+      (examples/study.toml: a grid, random wheel angles and defaults, commented)
+""",
+}
+
 
 #: ``--skip``'s names; the same as ``reporting.OPTIONAL_SECTIONS`` (tested), written out here
 #: so that the arguments parse before the numerical stack is imported.
@@ -102,7 +120,7 @@ def _parser() -> argparse.ArgumentParser:
         "report",
         parents=[common],
         help="write the Markdown/PNG/JSON reports for a robot",
-        epilog=_EPILOG,
+        epilog=_EXAMPLES["report"] + "\n" + _EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     rep.add_argument("--out", default="reports", help="output folder (default: reports/)")
@@ -141,7 +159,7 @@ def _parser() -> argparse.ArgumentParser:
         "sweep",
         parents=[common],
         help="run a study of many simulations (TOML) into a CSV or Parquet table",
-        epilog=_EPILOG,
+        epilog=_EXAMPLES["sweep"] + "\n" + _EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     swp.add_argument("study", help="study file (TOML: defaults, grid, random wheel angles)")
@@ -165,7 +183,7 @@ def _parser() -> argparse.ArgumentParser:
         parents=[common],
         help="LMI certificates (linear models, and contraction of every mode on a velocity "
         "box); exit 0 only when every check passes",
-        epilog=_EPILOG,
+        epilog=_EXAMPLES["lmi"] + "\n" + _EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     lmi.add_argument("--json", default=None, help="write the results as JSON to this file")

@@ -57,3 +57,58 @@ def test_certified_tracking_example(monkeypatch, capsys):
     runpy.run_path(str(EXAMPLES / "certified_tracking.py"), run_name="__main__")
     out = capsys.readouterr().out
     assert "verified True" in out and out.count("(holds: True)") == 2
+
+
+def test_robot_file_is_the_papers_robot_with_every_field_and_unit():
+    """examples/robot.toml spells out the paper's robot, each field commented with its unit."""
+    import tomllib
+
+    from omni_analysis import RobotParameters
+    from omni_analysis.model.parameters import SCALAR_FIELDS
+
+    path = EXAMPLES / "robot.toml"
+    assert RobotParameters.from_file(path) == RobotParameters.paper()
+    given = set(tomllib.loads(path.read_text()))
+    assert set(SCALAR_FIELDS) - {"kb"} <= given and "kb_rpm_per_volt" in given
+    for line in path.read_text().splitlines():
+        if "=" in line and not line.startswith("#"):
+            assert "[" in line.split("#", 1)[1], f"no unit in: {line}"
+
+
+def test_four_wheel_robot_file_runs_the_lmi_check(tmp_path):
+    from omni_analysis import RobotParameters
+    from omni_analysis.cli import main
+
+    robot = RobotParameters.from_file(EXAMPLES / "robot4.toml")
+    assert robot.n_wheels == 4 and robot.m == 40.0
+    out = tmp_path / "stability.json"
+    assert main(["lmi", "--params", str(EXAMPLES / "robot4.toml"), "--json", str(out)]) == 0
+    assert out.exists()
+
+
+def test_study_file_runs_as_a_sweep(tmp_path, capsys):
+    import pandas as pd
+
+    from omni_analysis.cli import main
+
+    out = tmp_path / "results.csv"
+    assert main(["sweep", str(EXAMPLES / "study.toml"), "--out", str(out)]) == 0
+    rows = pd.read_csv(out)
+    assert len(rows) == 48 and (rows["status"] == "ok").all()
+    assert sorted(rows["param_D_in"].unique()) == [0.18, 0.2, 0.22]
+    capsys.readouterr()
+
+
+def test_help_shows_the_example_files(capsys):
+    import pytest
+
+    from omni_analysis.cli import main
+
+    for command, example in (
+        ("report", "examples/robot.toml"),
+        ("lmi", "examples/robot4.toml"),
+        ("sweep", "examples/study.toml"),
+    ):
+        with pytest.raises(SystemExit):
+            main([command, "--help"])
+        assert example in capsys.readouterr().out

@@ -22,11 +22,23 @@ def test_ci_runs_the_readme_test_command():
     assert ci in README.read_text()
 
 
-def test_readme_open_loop_table_is_the_committed_report():
+def test_open_loop_guide_includes_the_committed_report_table():
+    """The guide shows the report's summary table by inclusion, never a typed copy."""
+    guide = (README.parent / "docs" / "guide" / "open_loop.md").read_text()
     report = (README.parent / "reports" / "open_loop.md").read_text()
-    start = report.index("| quantity |")
-    table = report[start : report.index("\n\n", start)]
-    assert table in README.read_text(), "refresh the README table from reports/open_loop.md"
+    start, end = '"## Summary"', '"Errors are detailed minus"'
+    assert f":start-after: {start}" in guide and f":end-before: {end}" in guide
+    assert start.strip('"') in report and end.strip('"') in report
+    assert (
+        report.index(start.strip('"')) < report.index("| quantity |") < report.index(end.strip('"'))
+    )
+
+
+def test_readme_is_a_front_page():
+    text = README.read_text()
+    assert len(text.splitlines()) <= 200
+    for link in ("CITATION.cff", "CONTRIBUTING.md", "CHANGELOG.md", "examples/robot.toml"):
+        assert link in text and (README.parent / link).exists(), link
 
 
 def test_project_cites_its_own_model_document():
@@ -36,6 +48,9 @@ def test_project_cites_its_own_model_document():
     sections = {int(m) for m in re.findall(r"\n## §(\d+) ", model)}
     assert sections == set(range(1, max(sections) + 1)) and max(sections) >= 12
     texts = [README, *sorted((root / "omni_analysis").rglob("*.py"))]
+    texts += [
+        p for d in ("", "guide", "tutorials") for p in sorted((root / "docs" / d).glob("*.md"))
+    ]
     texts += sorted((root / "tests").rglob("*.py")) + sorted((root / "benchmarks").rglob("*.py"))
     outside = ("MODEL" + "_NOTES", "../" + "shared")  # spelled apart: this file is read too
     cited = set()

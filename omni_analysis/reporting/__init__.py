@@ -10,6 +10,7 @@ What it offers:
 - one renderer per report (``model_md``, ``open_loop_md``, ``switching_md``,
   ``perturbation_md``, ``stability_md``, ``certificates_md``, ``closed_loop_md``,
   ``design_md``), each a function of analysis results to Markdown;
+- :func:`markdown_table` (``tables``): the one table helper of every report;
 - ``summary.json``'s schema, validator and strict-JSON conversion (``summary``);
 - the safe writer (``safe_output``): never overwrites a user's file, stages inside the
   output folder, moves files into place atomically, cleans up after any failure.
@@ -32,6 +33,7 @@ from .summary import SUMMARY_SCHEMA as SUMMARY_SCHEMA
 from .summary import strict_json as strict_json
 from .summary import validate_summary as validate_summary
 from .switching_md import switching_report as switching_report
+from .tables import markdown_table as markdown_table
 
 __all__ = [
     "MANIFEST",
@@ -41,6 +43,7 @@ __all__ = [
     "ReportFolder",
     "UnsafeOutputError",
     "closed_loop_report",
+    "markdown_table",
     "model_report",
     "open_loop_report",
     "perturbation_report",

@@ -39,7 +39,7 @@ state are private modules. The integrator exists twice: interpreted (``_integrat
 ``simulate(core=...)`` chooses, by default the compiled one where it applies.
 """
 
-from ._compiled import is_cached as compiled_core_is_cached
+from .driver import compiled_core_is_cached as compiled_core_is_cached
 from .driver import simulate as simulate
 from .errors import SimulationError as SimulationError
 from .errors import ZenoError as ZenoError

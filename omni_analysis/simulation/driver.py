@@ -17,7 +17,24 @@ from .inputs import InputSignal, as_input_signal
 from .loop import FeedbackLaw
 from .results import SimulationResult
 
-__all__ = ["simulate"]
+__all__ = ["compiled_core_is_cached", "simulate"]
+
+
+def compiled_core_is_cached() -> bool:
+    """Whether this machine already holds the compiled simulator core.
+
+    The first compiled run on a machine compiles the core (tens of seconds, once); the command
+    line says so before it starts. Best effort, from numba's cache index.
+
+    Returns
+    -------
+    bool
+        False when the next compiled run will compile the core; True when it is cached,
+        numba is missing, or it cannot be told.
+    """
+    from . import _compiled
+
+    return _compiled.is_cached()
 
 
 def _check_time(t_final: float, t0: float = 0.0) -> tuple[float, float]:

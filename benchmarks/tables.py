@@ -1,0 +1,226 @@
+"""Markdown tables of the stored benchmark results (``benchmarks/results/*.json``).
+
+The docs' benchmark page prints these; no number on it is typed by hand. Each function reads
+one result file written by one ``bench_*.py`` script and returns Markdown: the measured rows
+side by side, and the ratios computed from them.
+
+Run ``python benchmarks/tables.py`` to print every table.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+from omni_analysis.reporting.tables import markdown_table
+
+RESULTS = Path(__file__).resolve().parent / "results"
+
+
+def _load(name: str) -> Any:
+    return json.loads((RESULTS / f"{name}.json").read_text(encoding="utf-8"))
+
+
+def _s(x: float | None) -> str:
+    if x is None:
+        return "–"
+    return f"{x:.3g}" if x < 100 else f"{x:.0f}"
+
+
+def _e(x: float | None) -> str:
+    return "–" if x is None else f"{x:.1e}"
+
+
+def _ratio(a: float, b: float) -> str:
+    return f"{a / b:.1f}×"
+
+
+def _lines(*blocks: list[str] | str) -> str:
+    out: list[str] = []
+    for b in blocks:
+        out += [b] if isinstance(b, str) else b
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+def simulation() -> str:
+    """The detailed model of Case 2, 30 s: ``simulate`` against python-control."""
+    rows = _load("simulation")
+    table = markdown_table(
+        ["method", "best time [s]", "final-state error", "steps", "events"],
+        [
+            [
+                r["method"],
+                _s(r["time"]),
+                _e(r["error"]),
+                r.get("n_steps", "–"),
+                r.get("n_events", "–"),
+            ]
+            for r in rows
+        ],
+    )
+    ours, theirs = rows[0], rows[2]
+    return _lines(
+        table,
+        f"`simulate` is **{_ratio(theirs['time'], ours['time'])}** faster than "
+        f"`control.input_output_response` at `rtol=1e-6`, and its final state is "
+        f"{theirs['error'] / ours['error']:.0e} times closer to the converged solution.",
+    )
+
+
+def compiled_core() -> str:
+    """The compiled (numba) core against the interpreted one, same events."""
+    data = _load("compiled_core")
+    table = markdown_table(
+        [
+            "run (30 s)",
+            "interpreted [s]",
+            "compiled [s]",
+            "ratio",
+            "cores differ by",
+            "same events",
+        ],
+        [
+            [
+                c["case"],
+                _s(c["python_s"]),
+                _s(c["compiled_s"]),
+                _ratio(c["python_s"], c["compiled_s"]),
+                _e(c["cores_differ_by"]),
+                "yes" if c["same_events"] else "no",
+            ]
+            for c in data["cores"]
+        ],
+    )
+    first = data["first_call"]
+    return _lines(
+        table,
+        f"The first run on a machine compiles the core in {first['compile_s']:.0f} s; a new "
+        f"process loads it from numba's cache in {first['cached_first_call_s']:.1f} s.",
+    )
+
+
+def closed_loop() -> str:
+    """Controllers in the loop of Case 2, 30 s."""
+    rows = {r["method"]: r for r in _load("closed_loop")}
+    table = markdown_table(
+        ["method", "time [s]", "differs from the compiled run by"],
+        [[m, _s(r["time"]), _e(r["diff"])] for m, r in rows.items()],
+    )
+    sampled = rows["simulate, 100 Hz controller in the loop"]["time"]
+    chained = rows["chaining simulate per sample (3,000 calls)"]["time"]
+    cont = rows["simulate, continuous controller in the loop"]["time"]
+    pc = rows["python-control interconnect, rtol=1e-6"]["time"]
+    casc = rows["simulate, 100 Hz LMI cascade law"]["time"]
+    casc_py = rows["simulate, 100 Hz LMI cascade law, interpreted core"]["time"]
+    return _lines(
+        table,
+        f"A 100 Hz loop is {_ratio(chained, sampled)} faster than chaining `simulate` per "
+        f"sample; the continuous loop {_ratio(pc, cont)} faster than python-control at "
+        f"`rtol=1e-6`; the LMI cascade law {_ratio(casc_py, casc)} faster compiled than "
+        "interpreted.",
+    )
+
+
+def breakpoints() -> str:
+    """A 10 kHz PWM input with and without ``breakpoints=``."""
+    rows = _load("breakpoints")
+    table = markdown_table(
+        ["method", "time [s]", "steps", "rejected", "error"],
+        [[r["method"], _s(r["time"]), r["steps"], r["rejected"], _e(r["error"])] for r in rows],
+    )
+    return _lines(
+        table,
+        f"Declaring the jumps is {_ratio(rows[1]['time'], rows[0]['time'])} faster and "
+        f"{rows[1]['error'] / rows[0]['error']:.0e} times more accurate.",
+    )
+
+
+def sweep() -> str:
+    """A sweep of open-loop runs on each executor."""
+    data = _load("sweep")
+    table = markdown_table(
+        ["executor", "workers", "time [s]", "runs per second", "parallel efficiency"],
+        [
+            [
+                r["executor"],
+                r["workers"],
+                _s(r["time_s"]),
+                f"{r['runs_per_s']:.1f}",
+                f"{r['efficiency']:.2f}",
+            ]
+            for r in data["rows"]
+        ],
+    )
+    same = "the same rows" if data["same_rows"] else "different rows (a defect)"
+    return _lines(table, f"{data['count']} tasks; every executor wrote {same}.")
+
+
+def lmi() -> str:
+    """LMI programs handed to Clarabel directly against the same problems in cvxpy."""
+    rows = _load("lmi")
+    table = markdown_table(
+        ["stage", "path", "time [s]", "solves", "result"],
+        [
+            [
+                r["stage"],
+                r["method"],
+                _s(r["time"]),
+                r.get("solves", 1),
+                _e(r.get("bound"))
+                if "bound" in r
+                else (f"{r['decay_rate']:.5f}" if "decay_rate" in r else "–"),
+            ]
+            for r in rows
+        ],
+        "llrrr",
+    )
+    stages: dict[str, list[dict[str, Any]]] = {}
+    for r in rows:
+        stages.setdefault(r["stage"], []).append(r)
+    ratios = [
+        f"{stage}: {_ratio(max(r['time'] for r in rs), min(r['time'] for r in rs))}"
+        for stage, rs in stages.items()
+    ]
+    return _lines(table, "Slowest over fastest path per stage: " + "; ".join(ratios) + ".")
+
+
+def report() -> str:
+    """``omni-analysis report`` against the commit before the compiled core."""
+    data = _load("report")
+    rows = data["rows"]
+    table = markdown_table(
+        ["report", "best [s]", "median [s]", "baseline median / this"],
+        [
+            [
+                name,
+                _s(r["best_s"]),
+                _s(r["median_s"]),
+                _ratio(rows["baseline"]["median_s"], r["median_s"]),
+            ]
+            for name, r in rows.items()
+        ],
+    )
+    return _lines(
+        table,
+        f"Medians of {data['repeats']} interleaved runs, one process each; baseline "
+        f"{data['baseline']}. *like-for-like* leaves out the sections the baseline did not "
+        "have (`--skip certificates,design`).",
+    )
+
+
+TABLES: dict[str, Callable[[], str]] = {
+    "simulation": simulation,
+    "compiled_core": compiled_core,
+    "closed_loop": closed_loop,
+    "breakpoints": breakpoints,
+    "sweep": sweep,
+    "lmi": lmi,
+    "report": report,
+}
+
+if __name__ == "__main__":
+    for name, fn in TABLES.items():
+        print(f"## {name}\n\n{fn()}")

@@ -1,0 +1,53 @@
+"""The documentation's code runs as written and its numbers come from stored results."""
+
+import json
+import re
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+GUIDES = sorted((ROOT / "docs" / "guide").glob("*.md"))
+
+
+@pytest.mark.parametrize("page", GUIDES, ids=lambda p: p.stem)
+def test_guide_python_blocks_run(page, capsys):
+    blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)
+    namespace: dict = {}
+    for code in blocks:  # one namespace per page: later blocks may use earlier names
+        exec(compile(code, str(page), "exec"), namespace)
+    capsys.readouterr()
+
+
+def test_every_guide_and_tutorial_is_in_the_site():
+    index = (ROOT / "docs" / "index.md").read_text(encoding="utf-8")
+    pages = GUIDES + sorted((ROOT / "docs" / "tutorials").glob("*.md"))
+    for page in pages:
+        assert f"{page.parent.name}/{page.stem}" in index, page
+
+
+def test_benchmark_tables_quote_the_stored_results():
+    sys.path.insert(0, str(ROOT))
+    from benchmarks import tables
+
+    for name, table in tables.TABLES.items():
+        text = table()
+        assert text.count("\n|") >= 2, name  # a table with rows
+    # a ratio on the page is the ratio of the stored times (computed here independently)
+    rows = {
+        r["method"]: r["time"]
+        for r in json.loads((tables.RESULTS / "closed_loop.json").read_text())
+    }
+    chained = rows["chaining simulate per sample (3,000 calls)"]
+    sampled = rows["simulate, 100 Hz controller in the loop"]
+    assert f"{chained / sampled:.1f}×" in tables.closed_loop()
+    stored = json.loads((tables.RESULTS / "compiled_core.json").read_text())
+    assert f"{stored['first_call']['compile_s']:.0f} s" in tables.compiled_core()
+
+
+def test_docs_quote_no_typed_benchmark_figures():
+    """Speed figures live on the generated benchmark page only."""
+    pattern = re.compile(r"\d+(\.\d+)?× (faster|slower)|faster than [^.]*\d+(\.\d+)?×")
+    for page in [ROOT / "README.md", *GUIDES, *sorted((ROOT / "docs" / "tutorials").glob("*.md"))]:
+        assert not pattern.search(page.read_text(encoding="utf-8")), page

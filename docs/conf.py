@@ -19,6 +19,7 @@ extensions = [
     "sphinx.ext.autodoc",
     "sphinx.ext.autosummary",
     "sphinx.ext.mathjax",
+    "sphinx-mathjax-offline",  # MathJax shipped with the site: maths render offline too
 ]
 
 exclude_patterns = ["_build", "**.ipynb_checkpoints", "figures", "_ext", "jupyter_execute"]

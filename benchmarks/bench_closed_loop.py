@@ -46,7 +46,7 @@ def chained(p, ref, x0):
     """Per sample: measure, compute the held output, simulate one period from the last state."""
     ctrl = computed_torque(p, ref, model="switching", dt=DT)
     x = x0.copy()
-    radii = oa.contact_radius(x[6:], p)  # the plant's contact radii (L* while sliding)
+    radii = oa.contact_radius(p, x[6:])  # the plant's contact radii (L* while sliding)
     n = round(T_FINAL / DT)
     for k in range(n):
         tk = k * DT

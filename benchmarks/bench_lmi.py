@@ -59,7 +59,7 @@ print(json.dumps(out))
 def modes_of(n_wheels: int) -> list[np.ndarray]:
     psi = tuple(np.linspace(0.0, 2 * np.pi, n_wheels, endpoint=False) + 2 * np.pi / 3)
     p = oa.RobotParameters.paper(psi=psi) if n_wheels != 3 else oa.RobotParameters.paper()
-    return [np.asarray(nonrotating_lti(m, p).A) for m in oa.contact_modes(p)]
+    return [np.asarray(nonrotating_lti(p, m).A) for m in oa.contact_modes(p)]
 
 
 def previous_envelope(p: oa.RobotParameters) -> tuple[float, int]:
@@ -73,7 +73,7 @@ def previous_envelope(p: oa.RobotParameters) -> tuple[float, int]:
     for w in np.linspace(0.0, w_max, 5):
         for v in np.linspace(0.0, v_max, 5):
             V0s = [(v * np.cos(d), v * np.sin(d), w) for d in (dirs if v > 0 else dirs[:1])]
-            mats = [linearize_mode(m, p, velocity=V0).A for m in modes for V0 in V0s]
+            mats = [linearize_mode(p, m, velocity=V0).A for m in modes for V0 in V0s]
             res = max_common_decay_rate(mats, tol=1e-3, backend="cvxpy")
             n += res.n_solves
             worst = min(worst, res.decay_rate)

@@ -39,7 +39,7 @@ GRID = np.linspace(0.0, T_FINAL, 3001)
 def _problem():
     p = oa.RobotParameters.paper()
     ref = oa.paper_case(1)
-    u = oa.inverse_dynamics_input(ref, p)
+    u = oa.inverse_dynamics_input(p, ref)
     return p, ref, u, ref.initial_state((0.0, 0.0, 0.0))
 
 

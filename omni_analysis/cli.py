@@ -369,7 +369,7 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
     try:
         df = run_sweep(
             tasks,
-            params=params,
+            robot=params,
             executor=None if client is None else client.get_executor(),
             workers=args.workers,
             out=out,
@@ -414,8 +414,8 @@ def _report(args: argparse.Namespace, params: Any) -> int:
         ReportFolder(args.out, force=args.force).check(report_files(args.cases, args.skip))
         _warm_up(params, say)
         files = write_reports(
-            args.out,
             params,
+            args.out,
             cases=args.cases,
             wheel_angles=args.wheel_angles,
             progress=say,

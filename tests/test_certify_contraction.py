@@ -42,14 +42,14 @@ def test_jacobian_is_the_analytic_linearisation_and_a_finite_difference():
     for mode in oa.contact_modes(P_PAPER):
         V = rng.uniform(-1, 1, 3)
         J = jacobian(P_PAPER, mode.radii, V)
-        np.testing.assert_allclose(J, linearize_mode(mode, P_PAPER, velocity=V).A, rtol=1e-12)
+        np.testing.assert_allclose(J, linearize_mode(P_PAPER, mode, velocity=V).A, rtol=1e-12)
         u = rng.uniform(-10, 10, 3)
         h = 1e-6
         fd = np.column_stack(
             [
                 (
-                    velocity_derivative(mode.radii, V + h * e, u, P_PAPER)
-                    - velocity_derivative(mode.radii, V - h * e, u, P_PAPER)
+                    velocity_derivative(P_PAPER, mode.radii, V + h * e, u)
+                    - velocity_derivative(P_PAPER, mode.radii, V - h * e, u)
                 )
                 / (2 * h)
                 for e in np.eye(3)
@@ -152,14 +152,14 @@ def test_perturbation_bound_covers_random_points_radii_and_sliding():
     for _ in range(3000):
         V = rng.uniform(-1, 1, 3) * [box.v_bar, box.v_bar, box.w_bar]
         u = rng.uniform(-box.u_max, box.u_max, 3)
-        fa = velocity_derivative(La, V, u, P_PAPER)
+        fa = velocity_derivative(P_PAPER, La, V, u)
         L = corners[rng.integers(8)]
-        worst_mode = max(worst_mode, np.linalg.norm(velocity_derivative(L, V, u, P_PAPER) - fa))
+        worst_mode = max(worst_mode, np.linalg.norm(velocity_derivative(P_PAPER, L, V, u) - fa))
         Lc = rng.uniform(P_PAPER.D_in, P_PAPER.D_out, 3)  # equivalent radii anywhere
-        worst_cont = max(worst_cont, np.linalg.norm(velocity_derivative(Lc, V, u, P_PAPER) - fa))
+        worst_cont = max(worst_cont, np.linalg.norm(velocity_derivative(P_PAPER, Lc, V, u) - fa))
         # Filippov: sliding wheels (strictly inside) take the corner combination
         Lf = np.where(rng.random(3) < 0.5, Lc, np.asarray(L))
-        fF = filippov_velocity_derivative(Lf, V, u, P_PAPER)
+        fF = filippov_velocity_derivative(P_PAPER, Lf, V, u)
         worst_filippov = max(worst_filippov, np.linalg.norm(fF - fa))
     assert worst_mode <= modes.norm_2 and worst_filippov <= modes.norm_2
     assert worst_cont <= cont.norm_2
@@ -174,7 +174,7 @@ def test_rates_agree_with_the_dynamics_module():
     f = _rates(P_PAPER, L, V, U)
     for j, k in ((0, 0), (3, 5), (7, 7)):
         np.testing.assert_allclose(
-            f[0, j, k], velocity_derivative(L[0], V[j], U[k], P_PAPER), rtol=1e-12
+            f[0, j, k], velocity_derivative(P_PAPER, L[0], V[j], U[k]), rtol=1e-12
         )
     g = perturbation_samples(P_PAPER, box, "modes")
     assert g.shape == (8 * 8 * 8, 3)
@@ -193,7 +193,7 @@ def test_taylor_remainder_covers_radii_between_grid_points():
         V = rng.choice([-1, 1], 3) * [box.v_bar, box.v_bar, box.w_bar]
         u = rng.choice([-1, 1], 3) * box.u_max
         diff = np.linalg.norm(
-            velocity_derivative(L, V, u, P_PAPER) - velocity_derivative(Lg, V, u, P_PAPER)
+            velocity_derivative(P_PAPER, L, V, u) - velocity_derivative(P_PAPER, Lg, V, u)
         )
         assert diff <= cont.remainder_2
 

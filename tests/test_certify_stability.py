@@ -23,7 +23,7 @@ P = RobotParameters.paper()
 
 def test_nonrotating_modes_share_a_quadratic_lyapunov_function():
     res = nonrotating_check(P)
-    mats = [nonrotating_lti(m, P).A for m in contact_modes(P)]
+    mats = [nonrotating_lti(P, m).A for m in contact_modes(P)]
     slowest = min(-np.linalg.eigvals(A).real.max() for A in mats)
     assert res.verified and 0 < res.decay_rate <= slowest
     assert res.upper_bound <= slowest + 1e-12
@@ -48,7 +48,7 @@ def test_envelope_map_small_grid():
     # at the edge the worst trim voltage is the limit
     dirs = np.linspace(0, 2 * np.pi, 72, endpoint=False)
     worst = max(
-        np.abs(trim_input("average", P, (v_max * np.cos(d), v_max * np.sin(d), 0))).max()
+        np.abs(trim_input(P, "average", (v_max * np.cos(d), v_max * np.sin(d), 0))).max()
         for d in dirs
     )
     np.testing.assert_allclose(worst, 24.0, rtol=1e-9)
@@ -68,7 +68,7 @@ def test_envelope_map_small_grid():
 
 def test_rotating_linearisation_is_hurwitz_in_envelope():
     for m in contact_modes(P):
-        A = linearize_mode(m, P, velocity=(0.8, -0.4, 3.0)).A
+        A = linearize_mode(P, m, velocity=(0.8, -0.4, 3.0)).A
         assert np.all(np.linalg.eigvals(A).real < 0)
 
 
@@ -110,7 +110,7 @@ def test_lqr_certificate_is_about_heading_0_only():
     np.testing.assert_allclose(a0, max(tc.closed_loop_abscissa), rtol=1e-9)
     # independently: heading h rotates the position rows of A
     m = contact_modes(P)[0]
-    sys0 = nonrotating_lti(m, P, form="full")
+    sys0 = nonrotating_lti(P, m, form="full")
     A = np.array(sys0.A)
     c, s_ = np.cos(np.pi), np.sin(np.pi)
     A[:2, 3:5] = [[c, -s_], [s_, c]]

@@ -175,7 +175,7 @@ def test_bad_skip_fails_before_anything_is_written(tmp_path, capsys):
     assert exc.value.code == 2
     assert "expected distinct names among stability,certificates" in capsys.readouterr().err
     with pytest.raises(ValueError, match="skip must name distinct sections"):
-        write_reports(out, RobotParameters.paper(), skip=["plots"])
+        write_reports(RobotParameters.paper(), out, skip=["plots"])
     assert list(tmp_path.iterdir()) == []
 
 

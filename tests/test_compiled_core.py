@@ -137,7 +137,7 @@ def test_line_reference_constant_and_sampled_voltages_match():
 
 
 def test_steps_onto_declared_breakpoints_and_a_late_start_like_the_reference():
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     _assert_same(*_both(P, u, 12.0, t0=2.0, breakpoints=[3.3, 7.1], max_step=0.5))
 
 

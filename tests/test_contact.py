@@ -39,8 +39,8 @@ def test_table_one_order():
     assert [m.radii for m in modes] == TABLE_I
     for m in modes:
         assert mode_index(m.outer) == m.index
-        assert contact_mode(m.index, P) is m
-        assert contact_mode(f"mode:{m.index}", P) is m
+        assert contact_mode(P, m.index) is m
+        assert contact_mode(P, f"mode:{m.index}") is m
     assert modes[2].label == "mode 3 (in, out, in)"
 
 
@@ -80,7 +80,7 @@ BOUNDARY_CASES = [
 
 @pytest.mark.parametrize(("phi", "expected"), BOUNDARY_CASES)
 def test_sector_boundaries(phi, expected):
-    assert float(contact_radius(phi, P)) == expected
+    assert float(contact_radius(P, phi)) == expected
 
 
 def test_contact_radius_matches_paper_inequalities_on_a_fine_grid():
@@ -96,51 +96,51 @@ def test_contact_radius_matches_paper_inequalities_on_a_fine_grid():
                 found.append(IN)
         assert len(found) == 1
         expected[j] = found[0]
-    assert_array_equal(contact_radius(phi, P), expected)
+    assert_array_equal(contact_radius(P, phi), expected)
 
 
 def test_vectorised_shape_and_switching_angles():
     phi = np.zeros((2, 3, 4))
-    assert contact_radius(phi, P).shape == (2, 3, 4)
-    s = sector_index([0.0, 0.5, -0.5, 1.2], P)
+    assert contact_radius(P, phi).shape == (2, 3, 4)
+    s = sector_index(P, [0.0, 0.5, -0.5, 1.2])
     assert s.tolist() == [0, 1, -1, 2]
-    np.testing.assert_allclose(switching_angle(s, +1, P), (s + 0.5) * math.pi / 4)
-    np.testing.assert_allclose(switching_angle(0, -1, P), -math.pi / 8)
+    np.testing.assert_allclose(switching_angle(P, s, +1), (s + 0.5) * math.pi / 4)
+    np.testing.assert_allclose(switching_angle(P, 0, -1), -math.pi / 8)
     # Eight switches per turn: radius changes 8 times on (0, 2 pi].
     grid = np.linspace(1e-6, 2 * math.pi, 100001)
-    assert np.count_nonzero(np.diff(contact_radius(grid, P))) == 8
+    assert np.count_nonzero(np.diff(contact_radius(P, grid))) == 8
 
 
 @pytest.mark.parametrize("spt", [2, 4, 6, 12])
 def test_other_switch_counts(spt):
     p = RobotParameters.paper(switches_per_turn=spt)
     grid = np.linspace(1e-6, 2 * math.pi - 1e-6, 200001)
-    assert np.count_nonzero(np.diff(contact_radius(grid, p))) == spt
-    assert float(contact_radius(0.0, p)) == OUT
-    assert float(contact_radius(math.pi / spt, p)) == OUT
-    assert float(contact_radius(math.pi / spt + 1e-9, p)) == IN
+    assert np.count_nonzero(np.diff(contact_radius(p, grid))) == spt
+    assert float(contact_radius(p, 0.0)) == OUT
+    assert float(contact_radius(p, math.pi / spt)) == OUT
+    assert float(contact_radius(p, math.pi / spt + 1e-9)) == IN
 
 
 def test_bad_inputs():
     with pytest.raises(ValueError, match="wheel angles phi must be finite"):
-        contact_radius([0.0, math.nan], P)
+        contact_radius(P, [0.0, math.nan])
     with pytest.raises(ValueError, match=r"mode number must be in 1\.\.8; got 9"):
-        contact_mode(9, P)
+        contact_mode(P, 9)
     with pytest.raises(ValueError, match=r"mode number must be in 1\.\.8; got 0"):
-        contact_mode(0, P)
+        contact_mode(P, 0)
     with pytest.raises(ValueError, match="must look like 'mode:3'"):
-        contact_mode("third", P)
+        contact_mode(P, "third")
     with pytest.raises(ValueError, match="must look like 'mode:3'"):
-        contact_mode("mode:x", P)
+        contact_mode(P, "mode:x")
     with pytest.raises(ValueError, match="must be an int"):
-        contact_mode(2.0, P)  # type: ignore[arg-type]
+        contact_mode(P, 2.0)  # type: ignore[arg-type]
     other = contact_modes(RobotParameters.paper(D_in=0.1))[0]
     with pytest.raises(ValueError, match="is not a contact mode of these parameters"):
-        contact_mode(other, P)
-    with pytest.raises(ValueError, match="params must be a RobotParameters"):
+        contact_mode(P, other)
+    with pytest.raises(ValueError, match="robot must be a RobotParameters"):
         contact_modes({"m": 1})  # type: ignore[arg-type]
     with pytest.raises(ValueError, match="side must be -1 or"):
-        switching_angle(0, 0, P)
+        switching_angle(P, 0, 0)
 
 
 @pytest.mark.parametrize("phi", [1e300, -1e16, 2e9, [0.0, 1e12]])
@@ -149,15 +149,15 @@ def test_huge_shaft_angles_rejected(phi):
     double cannot resolve the sector at all."""
     p = RobotParameters.paper()
     with pytest.raises(ValueError, match="reduce them modulo 2\\*pi"):
-        sector_index(phi, p)
+        sector_index(p, phi)
     with pytest.raises(ValueError, match="reduce them modulo"):
-        contact_radius(phi, p)
+        contact_radius(p, phi)
 
 
 def test_largest_accepted_shaft_angle_is_resolved():
     p = RobotParameters.paper()
     w = p.sector_width
     phi = MAX_SHAFT_ANGLE
-    s = int(sector_index(phi, p))
+    s = int(sector_index(p, phi))
     assert (s - 0.5) * w < phi <= (s + 0.5) * w
     assert np.spacing(phi) < 1e-6 * w

@@ -24,7 +24,7 @@ def test_each_draw_is_an_independent_detailed_against_average_run(study):
     assert study.wheel_angles.min() >= 0 and study.wheel_angles.max() < 2 * P.sector_width
     phi = study.wheel_angles[4]
     grid = np.linspace(0.0, 30.0, 3001)
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     det = sample(simulate(P, u, 30.0, wheel_angles=phi, timepts=grid, core="python"), grid)
     avg = sample(simulate(P, u, 30.0, model="average", timepts=grid, core="python"), grid)
     expected = np.hypot(*(det[:2] - avg[:2])).max()
@@ -67,7 +67,7 @@ def test_a_map_cell_is_the_open_loop_error_of_its_design():
         lambda v, r: (P, paper_case(1)),
     )
     grid = np.linspace(0.0, 30.0, 3001)
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     det = sample(simulate(P, u, 30.0, timepts=grid), grid)
     avg = sample(simulate(P, u, 30.0, model="average", timepts=grid), grid)
     assert dmap.error[0, 0] == pytest.approx(np.hypot(*(det[:2] - avg[:2])).max(), rel=1e-12)

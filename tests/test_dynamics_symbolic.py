@@ -108,14 +108,14 @@ def test_numeric_matrices_equal_symbolic_derivation(n_wheels):
             *psi,
             *V,
         ]
-        M2, C2, B2 = moving_frame_matrices(L, V[2], params)
+        M2, C2, B2 = moving_frame_matrices(params, L, V[2])
         assert_close_rel(M2, np.array(f_M2(*vals), dtype=float))
         assert_close_rel(B2, np.array(f_B2(*vals), dtype=float))
         assert_close_rel(C2 @ V, np.array(f_C2V(*vals), dtype=float).reshape(-1))
         # Eq. (5) pieces: M1, C1, B1 = J^T.
-        M1, _C1, B1 = rigid_body_matrices(L, V[2], params)
+        M1, _C1, B1 = rigid_body_matrices(params, L, V[2])
         assert_close_rel(M2 - M1, params.p0 * B1 @ B1.T)
-        assert_close_rel(B1, wheel_jacobian(L, params).T)
+        assert_close_rel(B1, wheel_jacobian(params, L).T)
 
 
 def test_world_frame_eq10_is_eq9_transformed():
@@ -124,11 +124,11 @@ def test_world_frame_eq10_is_eq9_transformed():
         params = random_parameters(rng)
         L = rng.choice([params.D_in, params.D_out], 3)
         theta, V, u = rng.uniform(-4, 4), rng.normal(size=3), rng.normal(size=3) * 5
-        Vd = velocity_derivative(L, V, u, params)
+        Vd = velocity_derivative(params, L, V, u)
         Rm, Rd = rotation(theta), rotation_rate(theta, V[2])
         qd = Rm @ V  # eq. (2)
         qdd = Rm @ Vd + Rd @ V
-        M, C, B = world_frame_matrices(L, theta, V[2], params)
+        M, C, B = world_frame_matrices(params, L, theta, V[2])
         assert_close_rel(M @ qdd + C @ qd, B @ u)
         # and the rotation-rate helper is the derivative of the rotation
         h = 1e-6
@@ -139,37 +139,37 @@ def test_world_frame_eq10_is_eq9_transformed():
 def test_average_model_eq11():
     p = random_parameters(np.random.default_rng(3))
     La = (p.D_in + p.D_out) / 2
-    M2a, C2a, Ba = average_matrices(0.3, 0.7, p, frame="moving")
+    M2a, C2a, Ba = average_matrices(p, 0.3, 0.7, frame="moving")
     # The paper's printed M2a, C2a: diagonal, 3 p0 La^2 + Iv and 3 p1 La^2.
     assert_close_rel(M2a, np.diag([1.5 * p.p0 + p.m, 1.5 * p.p0 + p.m, 3 * p.p0 * La**2 + p.Iv]))
     expected_C = np.diag([1.5 * p.p1, 1.5 * p.p1, 3 * p.p1 * La**2])
     expected_C[0, 1], expected_C[1, 0] = -p.m * 0.7, p.m * 0.7
     assert_close_rel(C2a, expected_C)
     assert_close_rel(Ba[2], p.p2 * np.full(3, La))
-    Ma, Ca, _ = average_matrices(0.3, 0.7, p)
-    Mw, Cw, _ = world_frame_matrices((La,) * 3, 0.3, 0.7, p)
+    Ma, Ca, _ = average_matrices(p, 0.3, 0.7)
+    Mw, Cw, _ = world_frame_matrices(p, (La,) * 3, 0.3, 0.7)
     assert_close_rel(Ma, Mw)
     assert_close_rel(Ca, Cw)
     with pytest.raises(ValueError, match="frame must be 'world' or 'moving'"):
-        average_matrices(0.0, 0.0, p, frame="body")
+        average_matrices(p, 0.0, 0.0, frame="body")
 
 
 def test_bad_matrix_arguments():
     p = random_parameters(np.random.default_rng(4))
     with pytest.raises(ValueError, match=r"expected \(3,\) instead of \(2,\)"):
-        wheel_jacobian((0.2, 0.3), p)
+        wheel_jacobian(p, (0.2, 0.3))
     with pytest.raises(ValueError, match="contact radii must be finite and positive"):
-        wheel_jacobian((0.2, -0.3, 0.2), p)
+        wheel_jacobian(p, (0.2, -0.3, 0.2))
     with pytest.raises(ValueError, match="omega must be finite"):
-        moving_frame_matrices((0.2, 0.2, 0.2), np.nan, p)
+        moving_frame_matrices(p, (0.2, 0.2, 0.2), np.nan)
     with pytest.raises(ValueError, match="theta must be finite"):
-        world_frame_matrices((0.2, 0.2, 0.2), np.inf, 0.0, p)
+        world_frame_matrices(p, (0.2, 0.2, 0.2), np.inf, 0.0)
     with pytest.raises(ValueError, match=r"velocity has the wrong shape; expected \(3,\)"):
-        velocity_derivative((0.2, 0.2, 0.2), [0, 0], [0, 0, 0], p)
+        velocity_derivative(p, (0.2, 0.2, 0.2), [0, 0], [0, 0, 0])
     with pytest.raises(ValueError, match=r"input u has the wrong shape; expected \(3,\)"):
-        velocity_derivative((0.2, 0.2, 0.2), [0, 0, 0], [0, 0, 0, 0], p)
+        velocity_derivative(p, (0.2, 0.2, 0.2), [0, 0, 0], [0, 0, 0, 0])
     with pytest.raises(ValueError, match="must be finite"):
-        velocity_derivative((0.2, 0.2, 0.2), [0, 0, 0], [0, np.nan, 0], p)
+        velocity_derivative(p, (0.2, 0.2, 0.2), [0, 0, 0], [0, np.nan, 0])
 
 
 @pytest.mark.parametrize("n_wheels", [4])
@@ -186,13 +186,13 @@ def test_batched_velocity_derivatives_equal_the_symbolic_eq9(n_wheels):
     L = rng.uniform(0.5 * p.D_in, 1.5 * p.D_out, (T, n_wheels))
     V = rng.normal(size=(T, 3))
     U = rng.uniform(-24, 24, (T, n_wheels))
-    got = dynamics.velocity_derivatives(L, V, U, p)
+    got = dynamics.velocity_derivatives(p, L, V, U)
     assert got.shape == (T, 3)
     consts = [p.m, p.Iv, p.R, p.I0, p.kt, p.kb, p.n, p.b0, p.Ra]
     for k in range(T):
         want = np.array(vdot(*consts, *L[k], *psi, *V[k], *U[k]), dtype=float).ravel()
         assert_close_rel(got[k], want, 1e-10)
     with pytest.raises(ValueError, match=rf"expected radii \(T, {n_wheels}\)"):
-        dynamics.velocity_derivatives(L[:, :2], V, U, p)
+        dynamics.velocity_derivatives(p, L[:, :2], V, U)
     with pytest.raises(ValueError, match="must be finite"):
-        dynamics.velocity_derivatives(L, V * np.nan, U, p)
+        dynamics.velocity_derivatives(p, L, V * np.nan, U)

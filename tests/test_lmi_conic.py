@@ -90,9 +90,9 @@ def test_program_shapes_are_checked(expr, match):
 def robot_sets():
     p = oa.RobotParameters.paper()
     modes = oa.contact_modes(p)
-    nonrot = [np.asarray(nonrotating_lti(m, p).A) for m in modes]
+    nonrot = [np.asarray(nonrotating_lti(p, m).A) for m in modes]
     rotating = [
-        np.asarray(linearize_mode(m, p, velocity=(0.3 * np.cos(d), 0.3 * np.sin(d), 2.0)).A)
+        np.asarray(linearize_mode(p, m, velocity=(0.3 * np.cos(d), 0.3 * np.sin(d), 2.0)).A)
         for m in modes
         for d in (0.0, np.pi / 2)
     ]
@@ -114,8 +114,8 @@ def test_backends_agree_on_the_robot(robot_sets):
 def test_warm_start_from_a_neighbour_gives_the_same_rate_with_fewer_solves(robot_sets):
     p = oa.RobotParameters.paper()
     modes = oa.contact_modes(p)
-    near = [np.asarray(linearize_mode(m, p, velocity=(0.3, 0.0, 2.2)).A) for m in modes]
-    here = [np.asarray(linearize_mode(m, p, velocity=(0.3, 0.0, 2.0)).A) for m in modes]
+    near = [np.asarray(linearize_mode(p, m, velocity=(0.3, 0.0, 2.2)).A) for m in modes]
+    here = [np.asarray(linearize_mode(p, m, velocity=(0.3, 0.0, 2.0)).A) for m in modes]
     cold = max_common_decay_rate(here, tol=1e-4)
     neighbour = max_common_decay_rate(near, tol=1e-4)
     warm = max_common_decay_rate(here, tol=1e-4, warm_start=neighbour.certificate.P)

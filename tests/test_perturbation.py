@@ -27,7 +27,7 @@ def test_g_is_the_world_frame_acceleration_difference(study2):
         def qdd(radii, th=th, qd=qd, u=u):
             from omni_analysis import world_frame_matrices
 
-            M, C, B = world_frame_matrices(radii, th, qd[2], P)
+            M, C, B = world_frame_matrices(P, radii, th, qd[2])
             return np.linalg.solve(M, B @ u - C @ qd)
 
         np.testing.assert_allclose(
@@ -52,7 +52,7 @@ def test_bound_is_never_below_the_measured_value(study2):
         m = contact_modes(P)[rng.integers(8)]
 
         def rate(L, V=V, u=u):
-            M2, C2, B2 = moving_frame_matrices(L, V[2], P)
+            M2, C2, B2 = moving_frame_matrices(P, L, V[2])
             return np.linalg.solve(M2, B2 @ u - C2 @ V)
 
         g = np.linalg.norm(rate(m.radii) - rate(La))
@@ -85,7 +85,7 @@ def test_trace_uses_the_vector_field_of_the_sliding_model(sliding):
     p = RobotParameters.paper()
     ref = LineReference((0.0, 0.0, 0.0), (0.125, 0.0, 0.5))  # wheel 3 slides near t = 6 s
     grid = np.concatenate([[0.0], np.linspace(6.3, 6.6, 6001)])
-    res = simulate(p, inverse_dynamics_input(ref, p), 6.6, sliding=sliding, timepts=grid)
+    res = simulate(p, inverse_dynamics_input(p, ref), 6.6, sliding=sliding, timepts=grid)
     assert res.sliding_model == sliding
     other = velocity_derivative if sliding == "filippov" else filippov_velocity_derivative
     trace = perturbation_trace(res)
@@ -97,9 +97,9 @@ def test_trace_uses_the_vector_field_of_the_sliding_model(sliding):
         if res.mode[k] != 0 or t_prev < 6.3 or np.any((events >= t_prev) & (events <= t_next)):
             continue
         V, u, L = res.states[3:6, k], res.inputs[:, k], res.contact_radius[:, k]
-        detailed = rotation(res.states[2, k]).T @ trace.g[:, k] + velocity_derivative(La, V, u, p)
+        detailed = rotation(res.states[2, k]).T @ trace.g[:, k] + velocity_derivative(p, La, V, u)
         fd = (res.states[3:6, k + 1] - res.states[3:6, k - 1]) / (t_next - t_prev)
         np.testing.assert_allclose(detailed, fd, rtol=0, atol=2e-6)
-        assert np.abs(other(L, V, u, p) - fd).max() > 1e-4  # the check can tell them apart
+        assert np.abs(other(p, L, V, u) - fd).max() > 1e-4  # the check can tell them apart
         checked += 1
     assert checked > 100

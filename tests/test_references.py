@@ -90,7 +90,7 @@ def _track(sys, u, ref, t_final, wheel_angles=(0.0, 0.0, 0.0)):
 def test_average_model_follows_reference_under_its_inverse_dynamics(case):
     p = RobotParameters.paper()
     ref = paper_case(case)
-    u = inverse_dynamics_input(ref, p)
+    u = inverse_dynamics_input(p, ref)
     sol = _track(average_system(p), u, ref, 10.0)
     ts = np.linspace(0, 10.0, 21)
     np.testing.assert_allclose(sol.sol(ts)[:3], ref.pose(ts), atol=1e-8)
@@ -101,27 +101,27 @@ def test_mode_inverse_and_four_wheel_least_norm():
     rng = np.random.default_rng(2)
     p = random_parameters(rng)
     ref = REFS[2]
-    u = inverse_dynamics_input(ref, p, model="mode:5")
+    u = inverse_dynamics_input(p, ref, model="mode:5")
     assert u.model == "mode:5" and u.radii == (p.D_out, p.D_in, p.D_in)
-    sol = _track(mode_system(5, p), u, ref, 3.0)
+    sol = _track(mode_system(p, 5), u, ref, 3.0)
     np.testing.assert_allclose(sol.y[:3, -1], ref.pose(3.0), atol=1e-8)
     p4 = RobotParameters.paper(psi=tuple(np.deg2rad([30, 120, 210, 300])))
-    u4 = inverse_dynamics_input(ref, p4, model=16)
+    u4 = inverse_dynamics_input(p4, ref, model=16)
     U = u4(np.linspace(0, 3, 4))
     assert U.shape == (4, 4)
-    sol = _track(mode_system(16, p4), u4, ref, 3.0, (0.0,) * 4)
+    sol = _track(mode_system(p4, 16), u4, ref, 3.0, (0.0,) * 4)
     np.testing.assert_allclose(sol.y[:3, -1], ref.pose(3.0), atol=1e-8)
     # least norm: orthogonal to the null space of B2
     from omni_analysis import moving_frame_matrices
 
-    _, _, B2 = moving_frame_matrices(u4.radii, ref.body_velocity(1.0)[2], p4)
+    _, _, B2 = moving_frame_matrices(p4, u4.radii, ref.body_velocity(1.0)[2])
     null = np.linalg.svd(B2)[2][3:]
     np.testing.assert_allclose(null @ u4(1.0), 0.0, atol=1e-10)
 
 
 def test_vectorised_input_matches_scalar_calls():
     p = RobotParameters.paper()
-    u = inverse_dynamics_input(paper_case(2), p)
+    u = inverse_dynamics_input(p, paper_case(2))
     ts = np.linspace(0, 30, 13)
     U = u(ts)
     assert U.shape == (3, 13)
@@ -145,11 +145,11 @@ def test_bad_reference_arguments():
         paper_case(1).pose(np.zeros((2, 2)))
     p = RobotParameters.paper()
     with pytest.raises(ValueError, match="model must be 'average' or 'mode:K'"):
-        inverse_dynamics_input(paper_case(1), p, model="detailed")
+        inverse_dynamics_input(p, paper_case(1), model="detailed")
     with pytest.raises(ValueError, match="reference must be a Reference"):
-        inverse_dynamics_input(lambda t: t, p)  # type: ignore[arg-type]
-    with pytest.raises(ValueError, match="params must be a RobotParameters"):
-        inverse_dynamics_input(paper_case(1), {"m": 1})  # type: ignore[arg-type]
+        inverse_dynamics_input(p, lambda t: t)  # type: ignore[arg-type]
+    with pytest.raises(ValueError, match="robot must be a RobotParameters"):
+        inverse_dynamics_input({"m": 1}, paper_case(1))  # type: ignore[arg-type]
 
 
 @pytest.mark.parametrize("ref", REFS, ids=lambda r: r.name)
@@ -158,10 +158,10 @@ def test_inverse_dynamics_solves_eq9_directly(ref):
     from omni_analysis import moving_frame_matrices
 
     p = random_parameters(np.random.default_rng(9))
-    u = inverse_dynamics_input(ref, p)
+    u = inverse_dynamics_input(p, ref)
     for t in (0.0, 1.3, 7.7, 29.0):
         V, Vd = ref.body_velocity(t), ref.body_acceleration(t)
-        M2, C2, B2 = moving_frame_matrices(u.radii, V[2], p)
+        M2, C2, B2 = moving_frame_matrices(p, u.radii, V[2])
         np.testing.assert_allclose(
             u(t), np.linalg.solve(B2, M2 @ Vd + C2 @ V), rtol=1e-11, atol=1e-11
         )

@@ -32,12 +32,12 @@ W = math.pi / 4
 
 @pytest.fixture(scope="module")
 def case1():
-    return simulate(P, inverse_dynamics_input(paper_case(1), P), 30.0)
+    return simulate(P, inverse_dynamics_input(P, paper_case(1)), 30.0)
 
 
 @pytest.fixture(scope="module")
 def case2():
-    return simulate(P, inverse_dynamics_input(paper_case(2), P), 30.0)
+    return simulate(P, inverse_dynamics_input(P, paper_case(2)), 30.0)
 
 
 def _event_slices(res):
@@ -83,7 +83,7 @@ def test_events_land_on_switching_angles(case, request):
 def test_hybrid_solution_equals_single_mode_between_events(case1):
     """Between events the detailed solution is one mode's, integrated independently here."""
     res = case1
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     slices = _event_slices(res)
     checked = 0
     for k in range(0, len(res.events) - 1, 7):
@@ -91,7 +91,7 @@ def test_hybrid_solution_equals_single_mode_between_events(case1):
         m = res.mode[slices[k][1]]
         if m == 0 or e1.time - e0.time < 1e-3:
             continue
-        sys = mode_system(int(m), P)
+        sys = mode_system(P, int(m))
         x0 = res.states[:, slices[k][1]]
         sol = solve_ivp(
             lambda t, x, sys=sys: sys.dynamics(t, x, u(t)),
@@ -110,7 +110,7 @@ def test_hybrid_solution_equals_single_mode_between_events(case1):
 @pytest.mark.parametrize("case", [1, 2])
 def test_default_tolerances_converge_to_1e8(case, request):
     res = request.getfixturevalue(f"case{case}")
-    u = inverse_dynamics_input(paper_case(case), P)
+    u = inverse_dynamics_input(P, paper_case(case))
     tight = simulate(P, u, 30.0, rtol=1e-13, atol=1e-15)
     assert [(e.kind, e.wheel) for e in res.events] == [(e.kind, e.wheel) for e in tight.events]
     dt = np.array([e.time for e in res.events]) - np.array([e.time for e in tight.events])
@@ -123,7 +123,7 @@ def _sliding_case():
     # translational speed 0.125 cos(theta) dwells in the window (-D_out w, -D_in w) =
     # (-0.15, -0.10) m/s for about 2.5 s around theta = pi.
     ref = LineReference((0.0, 0.0, 0.0), (0.125, 0.0, 0.5))
-    return ref, inverse_dynamics_input(ref, P)
+    return ref, inverse_dynamics_input(P, ref)
 
 
 def test_sliding_holds_wheel_on_boundary_with_equivalent_radius():
@@ -188,19 +188,19 @@ def test_power_balance_within_a_mode(case2):
     k = int(np.argmax(np.diff([e.time for e in res.events])))
     t0, t1 = res.events[k].time, res.events[k + 1].time
     mode = contact_modes(P)[int(res.mode[sl[k][1]]) - 1]
-    u = inverse_dynamics_input(paper_case(2), P)
+    u = inverse_dynamics_input(P, paper_case(2))
     ts = np.linspace(t0, t1, 2001)[1:-1]
     fine = simulate(P, u, 30.0, timepts=ts)
     V = fine.states[3:6, np.isin(fine.time, ts)]
     U = u(ts)
-    M2 = moving_frame_matrices(mode, 0.0, P).M
+    M2 = moving_frame_matrices(P, mode, 0.0).M
     energy = 0.5 * np.einsum("it,ij,jt->t", V, M2, V)
     power = np.array(
         [
             V[:, j]
             @ (
-                moving_frame_matrices(mode, V[2, j], P).B @ U[:, j]
-                - moving_frame_matrices(mode, V[2, j], P).C @ V[:, j]
+                moving_frame_matrices(P, mode, V[2, j]).B @ U[:, j]
+                - moving_frame_matrices(P, mode, V[2, j]).C @ V[:, j]
             )
             for j in range(ts.size)
         ]
@@ -214,7 +214,7 @@ def test_power_balance_within_a_mode(case2):
 
 def test_average_and_fixed_mode_models():
     ref = paper_case(2)
-    u = inverse_dynamics_input(ref, P)
+    u = inverse_dynamics_input(P, ref)
     avg = simulate(P, u, 10.0, model="average")
     assert avg.events == () and avg.model == "average"
     np.testing.assert_allclose(avg.states[:3], ref.pose(avg.time), atol=1e-8)
@@ -233,7 +233,7 @@ def test_average_and_fixed_mode_models():
     k = np.searchsorted(avg.time, 2.0)
     np.testing.assert_allclose(avg.states[:3, k], ref.pose(avg.time[k]), atol=1e-8)
     m3 = simulate(P, u, 2.0, model="mode:3")
-    sys = mode_system(3, P)
+    sys = mode_system(P, 3)
     sol = solve_ivp(
         lambda t, x: sys.dynamics(t, x, u(t)),
         (0, 2.0),
@@ -248,7 +248,7 @@ def test_average_and_fixed_mode_models():
 
 
 def test_impact_reset_is_momentum_consistent():
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     res = simulate(P, u, 5.0, reset="impact")
     switches = res.events_of("switch")
     assert switches
@@ -257,8 +257,8 @@ def test_impact_reset_is_momentum_consistent():
         Lm, Lp = res.contact_radius[:, left], res.contact_radius[:, right]
         Vm, Vp = res.states[3:6, left], res.states[3:6, right]
         M1 = np.diag([P.m, P.m, P.Iv])
-        lhs = moving_frame_matrices(Lp, 0.0, P).M @ Vp
-        rhs = M1 @ Vm + P.p0 * wheel_jacobian(Lp, P).T @ (wheel_jacobian(Lm, P) @ Vm)
+        lhs = moving_frame_matrices(P, Lp, 0.0).M @ Vp
+        rhs = M1 @ Vm + P.p0 * wheel_jacobian(P, Lp).T @ (wheel_jacobian(P, Lm) @ Vm)
         np.testing.assert_allclose(lhs, rhs, rtol=1e-12, atol=1e-14)
         assert np.linalg.norm(Vp - Vm) > 0
     cont = simulate(P, u, 5.0)
@@ -284,7 +284,7 @@ def test_array_input_equals_callable():
 
 def test_four_wheels():
     p4 = RobotParameters.paper(psi=tuple(np.deg2rad([45, 135, 225, 315])))
-    u = inverse_dynamics_input(paper_case(2), p4)
+    u = inverse_dynamics_input(p4, paper_case(2))
     res = simulate(p4, u, 5.0)
     assert res.states.shape[0] == 10 and res.contact_radius.shape[0] == 4
     assert set(res.mode.tolist()) <= set(range(0, 17))
@@ -312,7 +312,7 @@ def test_time_response_and_summary(case1):
 
 
 def test_zeno_guard_raises_instead_of_hanging():
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     with pytest.raises(ZenoError, match=r"3 events \(switch x3; wheels \[.*\]\) within"):
         simulate(P, u, 30.0, zeno_events=3, zeno_window=10.0)
     with pytest.raises(SimulationError, match="work budget max_steps=50 exhausted at t = "):
@@ -365,10 +365,10 @@ def test_bad_arguments(kwargs, match):
 
 
 def test_input_built_for_other_parameters_rejected():
-    u = inverse_dynamics_input(paper_case(1), P.replace(m=40.0))
+    u = inverse_dynamics_input(P.replace(m=40.0), paper_case(1))
     with pytest.raises(ValueError, match="built for other robot parameters"):
         simulate(P, u, 1.0)
-    with pytest.raises(ValueError, match="params must be a RobotParameters"):
+    with pytest.raises(ValueError, match="robot must be a RobotParameters"):
         simulate({"m": 1.0}, u, 1.0)  # type: ignore[arg-type]
 
 
@@ -378,7 +378,7 @@ def test_two_wheels_slide_at_once(sliding):
     # have d·v = -0.25 omega, inside their window. Started exactly on a switching angle they
     # slide from t = 0 (both events are due at the first instant).
     ref = CircleReference(0.5, 0.6, 0.6, phase=-math.pi / 2)
-    u = inverse_dynamics_input(ref, P)
+    u = inverse_dynamics_input(P, ref)
     res = simulate(P, u, 2.0, wheel_angles=(math.pi / 8, math.pi / 8, 0.0), sliding=sliding)
     first = res.events[:2]
     assert [(e.time, e.kind) for e in first] == [(0.0, "slide_start")] * 2
@@ -407,7 +407,7 @@ def test_random_motions_finish_consistently(radius, alpha, beta, angles, scale):
     sliding intervals are consistent (never hangs: the Zeno guard and step budget stand by)."""
     p = P.replace(m=P.m * scale, D_out=P.D_in * (1.1 + scale / 2))
     ref = CircleReference(radius, alpha, beta)
-    res = simulate(p, inverse_dynamics_input(ref, p), 2.0, wheel_angles=angles)
+    res = simulate(p, inverse_dynamics_input(p, ref), 2.0, wheel_angles=angles)
     assert res.time[-1] == 2.0 and np.all(np.diff(res.time) >= 0)
     assert np.all(np.isfinite(res.states))
     w = p.sector_width

@@ -73,7 +73,7 @@ def test_slide_exit_at_a_tiny_rotation_rate_does_not_crash():
 
 def _energy(res, k):
     V = res.states[3:6, k]
-    return 0.5 * V @ moving_frame_matrices(res.contact_radius[:, k], V[2], P).M @ V
+    return 0.5 * V @ moving_frame_matrices(P, res.contact_radius[:, k], V[2]).M @ V
 
 
 @pytest.mark.parametrize("seed", range(6))
@@ -88,7 +88,7 @@ def test_impact_reset_never_raises_kinetic_energy(seed):
         rng.uniform(-3, 3),
     )
     res = simulate(
-        P, inverse_dynamics_input(ref, P), 4.0, reset="impact", wheel_angles=rng.uniform(-3, 3, 3)
+        P, inverse_dynamics_input(P, ref), 4.0, reset="impact", wheel_angles=rng.uniform(-3, 3, 3)
     )
     assert res.events
     for e in res.events:
@@ -103,7 +103,7 @@ def test_impact_applies_while_another_wheel_slides():
     for seed in range(30):
         rng = np.random.default_rng(seed)
         ref = CircleReference(rng.uniform(0.1, 1.0), rng.uniform(0.2, 1.0), rng.uniform(1.0, 3.0))
-        res = simulate(P, inverse_dynamics_input(ref, P), 4.0, reset="impact")
+        res = simulate(P, inverse_dynamics_input(P, ref), 4.0, reset="impact")
         for s in res.sliding:
             for e in res.events:
                 if e.kind == "switch" and e.wheel != s.wheel and s.start < e.time < s.end:
@@ -156,7 +156,7 @@ def test_declared_breakpoints_step_onto_pwm_edges():
         c, s = np.cos(x[2]), np.sin(x[2])
         pose = [c * V[0] - s * V[1], s * V[0] + c * V[1], V[2]]
         phi = (np.array(P.directions) @ V[:2] + La * V[2]) / P.R
-        return np.concatenate([pose, velocity_derivative(La, V, u, P), phi])
+        return np.concatenate([pose, velocity_derivative(P, La, V, u), phi])
 
     x = res.states[:, 0].copy()
     knots = np.concatenate([edges, [t_final]])
@@ -232,12 +232,12 @@ def test_input_callable_defects_are_named(inputs, match):
 
 
 def test_result_repr_is_one_short_line_and_eq_is_identity():
-    res = simulate(P, inverse_dynamics_input(CircleReference(1.0, 0.2, 0.3), P), 2.0)
+    res = simulate(P, inverse_dynamics_input(P, CircleReference(1.0, 0.2, 0.3)), 2.0)
     text = repr(res)
     assert "\n" not in text and len(text) < 200
     assert text.startswith("<SimulationResult model='detailed' t_final=2 s, ")
     assert f"{len(res.events)} events" in text and "modes visited" in text
-    other = simulate(P, inverse_dynamics_input(CircleReference(1.0, 0.2, 0.3), P), 2.0)
+    other = simulate(P, inverse_dynamics_input(P, CircleReference(1.0, 0.2, 0.3)), 2.0)
     assert res == res and res != other  # identity: no elementwise array comparison
 
 

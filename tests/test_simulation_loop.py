@@ -26,7 +26,7 @@ P = RobotParameters.paper()
 def _velocity_feedback(gain):
     """Velocity regulation ``u = -gain * J_a V``: each motor opposes its wheel's surface speed
     (``B2 u = -gain p2 J^T J_a V``, dissipative for gain > 0)."""
-    J = wheel_jacobian((P.L_average,) * 3, P)
+    J = wheel_jacobian(P, (P.L_average,) * 3)
 
     def k(t, x):
         return -gain * (J @ x[3:6])
@@ -35,7 +35,7 @@ def _velocity_feedback(gain):
 
 
 def test_zero_controller_reproduces_the_open_loop_run_exactly():
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     # the same (interpreted) core: a zero controller must change nothing at all
     open_loop = simulate(P, u, 30.0, core="python")
     closed = simulate(P, u, 30.0, controller=lambda t, x: np.zeros(3))
@@ -58,7 +58,7 @@ def test_state_feedback_equals_an_independent_integration(model):
     u_ff = np.array([3.0, -2.0, 1.0])
     x0 = np.array([0.0, 0.0, 0.3, 0.4, -0.2, 1.0, 0.0, 0.0, 0.0])
     res = simulate(P, u_ff, 2.0, model=model, initial_state=x0, controller=k, rtol=1e-12)
-    sys_ = average_system(P) if model == "average" else mode_system(3, P)
+    sys_ = average_system(P) if model == "average" else mode_system(P, 3)
 
     def f(t, x):
         return sys_.dynamics(t, x, u_ff + k(t, x))
@@ -73,8 +73,8 @@ def test_feedback_on_the_switched_robot_keeps_events_consistent():
     velocity error. It switches often; every event sits on a switching angle, the applied
     voltage is what the controller said, and the velocity error is a small ripple."""
     V_star = np.array([0.3, 0.0, 2.0])
-    u_ff = trim_input("average", P, V_star)
-    J = wheel_jacobian((P.L_average,) * 3, P)
+    u_ff = trim_input(P, "average", V_star)
+    J = wheel_jacobian(P, (P.L_average,) * 3)
 
     def k(t, x):
         return -10.0 * (J @ (x[3:6] - V_star))
@@ -226,7 +226,7 @@ def test_discrete_controller_equals_chaining_simulate_per_sample():
     not fragmented by the sample instants (the chained run's pieces merged give the list)."""
     dt, t_final = 0.01, 2.5
     ctrl = _linear_controller(dt, feedthrough=-2.0)
-    u_ff = inverse_dynamics_input(paper_case(2), P)
+    u_ff = inverse_dynamics_input(P, paper_case(2))
     x0 = paper_case(2).initial_state(np.zeros(3))
     res = simulate(P, u_ff, t_final, controller=ctrl)
     x_chain, slides, events = _chained(u_ff, ctrl, x0, t_final, dt)
@@ -276,7 +276,7 @@ def test_bad_python_control_controllers(controller, match):
 def test_t0_starts_the_clock_and_pieces_concatenate_into_the_whole_run():
     """Case 2 in three pieces (t0 = 0, 4, 7.5 s) equals the one run: events, sliding
     intervals (one across a seam when a wheel slides there) and the final state."""
-    u = inverse_dynamics_input(paper_case(2), P)
+    u = inverse_dynamics_input(P, paper_case(2))
     whole = simulate(P, u, 12.0)
     seams = [0.0, 4.0, 7.5, 12.0]
     pieces, x = [], None
@@ -298,7 +298,7 @@ def test_t0_starts_the_clock_and_pieces_concatenate_into_the_whole_run():
 
 
 def test_a_slide_across_a_seam_stays_one_interval():
-    u = inverse_dynamics_input(paper_case(2), P)
+    u = inverse_dynamics_input(P, paper_case(2))
     whole = simulate(P, u, 12.0)
     s = max(whole.sliding, key=lambda s: s.duration)
     seam = 0.5 * (s.start + s.end)  # cut in the middle of the longest slide
@@ -312,7 +312,7 @@ def test_a_slide_across_a_seam_stays_one_interval():
 
 
 def test_concatenate_refuses_pieces_that_do_not_continue():
-    u = inverse_dynamics_input(paper_case(1), P)
+    u = inverse_dynamics_input(P, paper_case(1))
     a = simulate(P, u, 1.0)
     with pytest.raises(ValueError, match="starts at t0 = 0"):
         concatenate([a, simulate(P, u, 2.0)])

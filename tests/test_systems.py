@@ -72,7 +72,7 @@ def test_mode_systems_equal_paper_equations(mode):
     rng = np.random.default_rng(mode)
     for _ in range(10):
         p = random_parameters(rng)
-        sys = mode_system(mode, p)
+        sys = mode_system(p, mode)
         L = contact_modes(p)[mode - 1].radii
         x, u = random_state(rng), rng.normal(size=3) * 12
         assert_close_rel(sys.dynamics(0.0, x, u), paper_rhs(x, u, L, p))
@@ -84,7 +84,7 @@ def test_params_mechanism_overrides_and_validates():
     rng = np.random.default_rng(11)
     p = RobotParameters.paper()
     q = random_parameters(rng)
-    sys = mode_system(3, p)
+    sys = mode_system(p, 3)
     x, u = random_state(rng), rng.normal(size=3)
     override = {k: v for k, v in q.to_dict().items() if k != "psi"}
     L = contact_modes(q)[2].radii
@@ -117,7 +117,7 @@ def test_average_and_switched_systems():
 
 def test_signal_names():
     p = RobotParameters.paper()
-    for sys in (mode_system(2, p), average_system(p), switched_system(p)):
+    for sys in (mode_system(p, 2), average_system(p), switched_system(p)):
         assert sys.state_labels == ["x", "y", "theta", "vx", "vy", "omega", "phi1", "phi2", "phi3"]
         assert sys.input_labels == ["u1", "u2", "u3"]
         assert sys.output_labels == output_names(3)
@@ -154,7 +154,7 @@ def test_four_wheels(psi_deg):
     modes = contact_modes(p)
     assert len(modes) == 16
     for mode in modes:
-        sys = mode_system(mode, p)
+        sys = mode_system(p, mode)
         assert sys.nstates == 10 and sys.ninputs == 4 and sys.noutputs == 14
         x, u = random_state(rng, 4), rng.normal(size=4) * 12
         assert_close_rel(sys.dynamics(0, x, u), generic_rhs(x, u, mode.radii, p))
@@ -166,15 +166,15 @@ def test_four_wheels(psi_deg):
 
 def test_wrong_shapes_raise():
     p = RobotParameters.paper()
-    for sys in (mode_system(1, p), average_system(p), switched_system(p)):
+    for sys in (mode_system(p, 1), average_system(p), switched_system(p)):
         with pytest.raises(ValueError, match=r"state has the wrong shape; expected \(9,\)"):
             sys.dynamics(0.0, np.zeros(8), np.zeros(3))
         with pytest.raises(ValueError, match=r"input has the wrong shape; expected \(3,\)"):
             sys.dynamics(0.0, np.zeros(9), np.zeros(4))
-    with pytest.raises(ValueError, match="params must be a RobotParameters"):
+    with pytest.raises(ValueError, match="robot must be a RobotParameters"):
         average_system({"m": 1.0})  # type: ignore[arg-type]
     with pytest.raises(ValueError, match=r"mode number must be in 1\.\.8"):
-        mode_system(12, p)
+        mode_system(p, 12)
 
 
 def test_works_with_input_output_response():
@@ -182,7 +182,7 @@ def test_works_with_input_output_response():
     from scipy.integrate import solve_ivp
 
     p = RobotParameters.paper()
-    sys = mode_system(6, p)
+    sys = mode_system(p, 6)
     T = np.linspace(0, 1.0, 51)
     U = np.vstack([np.sin(T) * 3, np.cos(T) * 2, np.ones_like(T)])
     x0 = np.zeros(9)

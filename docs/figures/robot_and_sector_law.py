@@ -49,7 +49,7 @@ def draw(path: str) -> None:
     geo.legend(loc="upper left", fontsize=8, frameon=False)
     # right: the contact law L(phi) and the switching angles
     phi = np.linspace(0.0, 2 * np.pi, 4001)
-    L = oa.contact_radius(phi, p)
+    L = oa.contact_radius(p, phi)
     law.step(
         np.degrees(phi), L * 1e3, where="post", color="C0", lw=1.4, label="contact radius L_i(φ_i)"
     )

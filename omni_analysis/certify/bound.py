@@ -75,84 +75,84 @@ class BoxPerturbationBound:
     P: np.ndarray | None
 
 
-def _mass(params: RobotParameters, L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def _mass(robot: RobotParameters, L: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Kinematic matrices (k, N, 3) and ``M2`` (k, 3, 3) of every radii set."""
-    d = np.broadcast_to(params.directions, (L.shape[0], *params.directions.shape))
+    d = np.broadcast_to(robot.directions, (L.shape[0], *robot.directions.shape))
     J = np.concatenate([d, L[:, :, None]], axis=2)
     JtJ = J.transpose(0, 2, 1) @ J
-    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
+    M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
     return J, M
 
 
-def _rates(params: RobotParameters, L: np.ndarray, V: np.ndarray, U: np.ndarray) -> np.ndarray:
+def _rates(robot: RobotParameters, L: np.ndarray, V: np.ndarray, U: np.ndarray) -> np.ndarray:
     """``f(L_k, V_j, U_l)`` for every radii set, velocity and input: shape (k, j, l, 3)."""
-    J, M = _mass(params, L)
+    J, M = _mass(robot, L)
     JtJ = J.transpose(0, 2, 1) @ J
     SV = np.column_stack([-V[:, 1], V[:, 0], np.zeros(len(V))])
-    drift = -(params.p1 * np.einsum("kab,jb->kja", JtJ, V) + params.m * (V[:, 2:3] * SV)[None])
-    push = params.p2 * np.einsum("kna,ln->kla", J, U)
+    drift = -(robot.p1 * np.einsum("kab,jb->kja", JtJ, V) + robot.m * (V[:, 2:3] * SV)[None])
+    push = robot.p2 * np.einsum("kna,ln->kla", J, U)
     rhs = drift[:, :, None, :] + push[:, None, :, :]  # (k, j, l, 3)
     k, j, l_ = rhs.shape[:3]
     out = np.linalg.solve(M, rhs.reshape(k, j * l_, 3).transpose(0, 2, 1))
     return out.transpose(0, 2, 1).reshape(k, j, l_, 3)
 
 
-def _crude_bounds(params: RobotParameters, box: VelocityBox) -> tuple[float, float, float]:
+def _crude_bounds(robot: RobotParameters, box: VelocityBox) -> tuple[float, float, float]:
     """Global bounds over the box: ``||M2^-1||``, ``sup ||f||``, ``sup ||df/dL_i||``.
 
     From ``M2 >= M1`` (``p0 J^T J >= 0``), ``||J|| <= ||J||_F``, and
     ``||e3 j^T + j e3^T|| = |L_i| + ||j_i||`` for the derivative of ``J^T J`` in ``L_i``.
     """
-    N = params.n_wheels
-    Dout = params.D_out
-    minv = 1.0 / min(params.m, params.Iv)
+    N = robot.n_wheels
+    Dout = robot.D_out
+    minv = 1.0 / min(robot.m, robot.Iv)
     norm_J = math.sqrt(N * (1.0 + Dout**2))
     norm_V = math.sqrt(2.0 * box.v_bar**2 + box.w_bar**2)
     sup_f = minv * (
-        params.p2 * norm_J * math.sqrt(N) * box.u_max
-        + params.p1 * norm_J**2 * norm_V
-        + params.m * box.w_bar * math.sqrt(2.0) * box.v_bar
+        robot.p2 * norm_J * math.sqrt(N) * box.u_max
+        + robot.p1 * norm_J**2 * norm_V
+        + robot.m * box.w_bar * math.sqrt(2.0) * box.v_bar
     )
     d = Dout + math.sqrt(1.0 + Dout**2)
-    sup_df = minv * (params.p0 * d * sup_f + params.p2 * box.u_max + params.p1 * d * norm_V)
+    sup_df = minv * (robot.p0 * d * sup_f + robot.p2 * box.u_max + robot.p1 * d * norm_V)
     return minv, sup_f, sup_df
 
 
-def _remainder(params: RobotParameters, box: VelocityBox, L: np.ndarray, spacing: float) -> float:
+def _remainder(robot: RobotParameters, box: VelocityBox, L: np.ndarray, spacing: float) -> float:
     """Proven bound of ``||f(L') - f(L)||_2`` for ``L`` on the grid, ``|L'_i - L_i| <= h/2``.
 
     Taylor to first order at the grid point (the gradient's norm is maximised over the
     vertices, where its multi-affine components peak) plus the second-order remainder with a
     global bound of the second derivatives.
     """
-    N = params.n_wheels
-    minv, sup_f, sup_df = _crude_bounds(params, box)
+    N = robot.n_wheels
+    minv, sup_f, sup_df = _crude_bounds(robot, box)
     norm_V = math.sqrt(2.0 * box.v_bar**2 + box.w_bar**2)
-    d = params.D_out + math.sqrt(1.0 + params.D_out**2)
+    d = robot.D_out + math.sqrt(1.0 + robot.D_out**2)
     # d2 f / dL_i dL_j: cross terms p0 (D_i df_j + D_j df_i); on the diagonal also
     # the derivative of D_i itself (2 e3 e3^T) times p0 f + p1 V
-    off = minv * 2.0 * params.p0 * d * sup_df
-    diag = off + minv * 2.0 * (params.p0 * sup_f + params.p1 * norm_V)
+    off = minv * 2.0 * robot.p0 * d * sup_df
+    diag = off + minv * 2.0 * (robot.p0 * sup_f + robot.p1 * norm_V)
     second = 0.5 * (N * diag + N * (N - 1) * off) * (spacing / 2.0) ** 2
     U = np.array(list(itertools.product((-box.u_max, box.u_max), repeat=N)))
     V = box.vertices()
-    f = _rates(params, L, V, U)  # (k, j, l, 3)
-    J, M = _mass(params, L)
+    f = _rates(robot, L, V, U)  # (k, j, l, 3)
+    J, M = _mass(robot, L)
     Minv = np.linalg.inv(M)
     e3 = np.array([0.0, 0.0, 1.0])
     grad = np.zeros(f.shape[:3])
     for i in range(N):  # d f / d L_i = M2^-1 (-p0 D_i f + p2 e3 u_i - p1 D_i V)
         ji = J[:, i, :]  # (k, 3)
         Di = e3[None, :, None] * ji[:, None, :] + ji[:, :, None] * e3[None, None, :]
-        term = -params.p0 * np.einsum("kab,kjlb->kjla", Di, f)
-        term -= params.p1 * np.einsum("kab,jb->kja", Di, V)[:, :, None, :]
-        term += params.p2 * U[None, None, :, i, None] * e3
+        term = -robot.p0 * np.einsum("kab,kjlb->kjla", Di, f)
+        term -= robot.p1 * np.einsum("kab,jb->kja", Di, V)[:, :, None, :]
+        term += robot.p2 * U[None, None, :, i, None] * e3
         grad += np.linalg.norm(np.einsum("kab,kjlb->kjla", Minv, term), axis=-1)
     return float(grad.max()) * spacing / 2.0 + second
 
 
 def perturbation_samples(
-    params: RobotParameters, box: VelocityBox, radii: str = "modes", grid: int = 17
+    robot: RobotParameters, box: VelocityBox, radii: str = "modes", grid: int = 17
 ) -> np.ndarray:
     """``g`` at every vertex of the velocity and input box, for every radii set.
 
@@ -161,7 +161,7 @@ def perturbation_samples(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox
         Velocities and inputs.
@@ -177,24 +177,24 @@ def perturbation_samples(
     """
     if radii not in RADII:
         raise ValueError(f"radii must be one of {RADII}; got {radii!r}")
-    N = params.n_wheels
+    N = robot.n_wheels
     if isinstance(grid, bool) or not isinstance(grid, int) or not 2 <= grid <= 33:
         raise ValueError(f"grid must be an integer from 2 to 33; got {grid!r}")
     if radii == "continuum" and grid**N > 100_000:
         raise ValueError(f"grid**N = {grid**N} radius sets is too many (at most 1e5)")
     if radii == "modes":
-        L = np.array(list(itertools.product((params.D_in, params.D_out), repeat=N)))
+        L = np.array(list(itertools.product((robot.D_in, robot.D_out), repeat=N)))
     else:
-        axis = np.linspace(params.D_in, params.D_out, grid)
+        axis = np.linspace(robot.D_in, robot.D_out, grid)
         L = np.array(list(itertools.product(axis, repeat=N)))
     U = np.array(list(itertools.product((-box.u_max, box.u_max), repeat=N)))
     V = box.vertices()
-    g = _rates(params, L, V, U) - _rates(params, np.full((1, N), params.L_average), V, U)
+    g = _rates(robot, L, V, U) - _rates(robot, np.full((1, N), robot.L_average), V, U)
     return g.reshape(-1, 3)
 
 
 def box_perturbation_bound(
-    params: RobotParameters,
+    robot: RobotParameters,
     box: VelocityBox,
     *,
     P: np.ndarray | None = None,
@@ -206,7 +206,7 @@ def box_perturbation_bound(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox
         Velocities ``|vx|, |vy| <= v_bar``, ``|omega| <= w_bar`` and inputs
@@ -229,16 +229,16 @@ def box_perturbation_bound(
         P = np.asarray(P, dtype=float)
         if P.shape != (3, 3) or not np.all(np.isfinite(P)) or np.linalg.eigvalsh(P)[0] <= 0:
             raise ValueError("P must be a finite positive definite (3, 3) matrix")
-    g = perturbation_samples(params, box, radii, grid) if samples is None else samples
+    g = perturbation_samples(robot, box, radii, grid) if samples is None else samples
     peaks = np.abs(g).max(axis=0)
     norm_2 = float(np.linalg.norm(g, axis=1).max())
     norm_P = float(np.sqrt(np.einsum("ij,jk,ik->i", g, P, g).max())) if P is not None else math.nan
     grid_P = norm_P
     rem = 0.0
     if radii == "continuum":
-        axis = np.linspace(params.D_in, params.D_out, grid)
-        L = np.array(list(itertools.product(axis, repeat=params.n_wheels)))
-        rem = _remainder(params, box, L, (params.D_out - params.D_in) / (grid - 1))
+        axis = np.linspace(robot.D_in, robot.D_out, grid)
+        L = np.array(list(itertools.product(axis, repeat=robot.n_wheels)))
+        rem = _remainder(robot, box, L, (robot.D_out - robot.D_in) / (grid - 1))
         norm_2 += rem
         peaks = peaks + rem
         if P is not None:
@@ -441,7 +441,7 @@ def _best_component(
 
 
 def error_bound(
-    params: RobotParameters,
+    robot: RobotParameters,
     contraction: ContractionCertificate,
     *,
     radii: str = "modes",
@@ -459,7 +459,7 @@ def error_bound(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     contraction : ContractionCertificate
         A verified certificate with ``which="average"``: its box and rate (the largest
@@ -479,10 +479,10 @@ def error_bound(
             "error_bound needs a verified contraction certificate of the average model"
         )
     box = contraction.box
-    samples = perturbation_samples(params, box, radii, grid)
-    pert = box_perturbation_bound(params, box, radii=radii, grid=grid, samples=samples)
+    samples = perturbation_samples(robot, box, radii, grid)
+    pert = box_perturbation_bound(robot, box, radii=radii, grid=grid, samples=samples)
     g = _extreme(samples)
-    mats = vertex_jacobians(params, box, "average")
+    mats = vertex_jacobians(robot, box, "average")
     comps: dict[str, ComponentBound] = {}
     n = 0
     for name in TARGETS:

@@ -102,10 +102,10 @@ class CascadeBound:
         }
 
 
-def _input_matrices(params: RobotParameters, L: np.ndarray) -> np.ndarray:
+def _input_matrices(robot: RobotParameters, L: np.ndarray) -> np.ndarray:
     """``M2(L)^-1 p2 J(L)^T`` (T, 3, N): how the voltages enter eq. (9) at each time."""
-    J, M = _mass(params, L)
-    return np.linalg.solve(M, params.p2 * J.transpose(0, 2, 1))
+    J, M = _mass(robot, L)
+    return np.linalg.solve(M, robot.p2 * J.transpose(0, 2, 1))
 
 
 def _convolve(t: np.ndarray, drive: np.ndarray, rate: float, start: float) -> np.ndarray:
@@ -121,7 +121,7 @@ def _convolve(t: np.ndarray, drive: np.ndarray, rate: float, start: float) -> np
 
 
 def cascade_bound(
-    params: RobotParameters,
+    robot: RobotParameters,
     result: SimulationResult,
     reference: Reference,
     feedback: VelocityFeedback,
@@ -133,7 +133,7 @@ def cascade_bound(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     result : SimulationResult
         A run of ``cascade_tracking(params, reference, feedback.K, kp=kp, model=model)``.
@@ -153,23 +153,23 @@ def cascade_bound(
     """
     if not feedback.verified:
         raise ValueError("cascade_bound needs a verified velocity-feedback certificate")
-    law = CascadeLaw(params, reference, model, feedback.K, kp)
+    law = CascadeLaw(robot, reference, model, feedback.K, kp)
     keep = np.concatenate([result.time[1:] != result.time[:-1], [True]])
     t = result.time[keep]
     X, U, Lr = result.states[:, keep], result.inputs[:, keep], result.contact_radius[:, keep]
-    lo, hi = params.D_in, params.D_out
+    lo, hi = robot.D_in, robot.D_out
     P, lam = feedback.P, feedback.decay_rate
     Vc, Vc_dot, u_ff = law.commands(t, X[:6], Lr)
     V, u, L = X[3:6].T, U.T, Lr.T
     corner = np.where(L - lo <= hi - L, lo, hi)
     e_T = Vc - V
-    B = _input_matrices(params, corner)
-    at_corner = velocity_derivatives(corner, V, u, params)
-    slide = velocity_derivatives(L, V, u, params) - at_corner
+    B = _input_matrices(robot, corner)
+    at_corner = velocity_derivatives(robot, corner, V, u)
+    slide = velocity_derivatives(robot, L, V, u) - at_corner
     fb = u - u_ff - e_T @ feedback.K.T  # applied minus the ideal continuous law
     w = (
         Vc_dot
-        - velocity_derivatives(corner, Vc, u_ff, params)
+        - velocity_derivatives(robot, corner, Vc, u_ff)
         - np.einsum("tij,tj->ti", B, fb)
         - slide
     )

@@ -99,7 +99,7 @@ def _which(which: str) -> str:
 
 
 def contraction_certificate(
-    params: RobotParameters,
+    robot: RobotParameters,
     box: VelocityBox | None = None,
     *,
     which: str = "modes",
@@ -110,7 +110,7 @@ def contraction_certificate(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox, optional
         Default :func:`default_box` (what 24 V allows).
@@ -127,8 +127,8 @@ def contraction_certificate(
         Verified only when the independent eigenvalue check at every vertex passes with a
         positive rate.
     """
-    box = default_box(params) if box is None else box
-    mats = vertex_jacobians(params, box, _which(which))
+    box = default_box(robot) if box is None else box
+    mats = vertex_jacobians(robot, box, _which(which))
     res = max_common_decay_rate(mats, tol=tol, warm_start=warm_start)
     cert = res.certificate
     if cert is None or cert.P is None or not (res.decay_rate > 0):
@@ -158,7 +158,7 @@ def contraction_certificate(
 
 
 def largest_certified_box(
-    params: RobotParameters,
+    robot: RobotParameters,
     box: VelocityBox | None = None,
     *,
     which: str = "modes",
@@ -174,7 +174,7 @@ def largest_certified_box(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox, optional
         The shape of the box (its ``v_bar : w_bar`` ratio); default :func:`default_box`.
@@ -193,14 +193,14 @@ def largest_certified_box(
         ``(s, certificate on s * box)``; ``s = 0`` with an unverified certificate when not
         even the smallest box tried is certified.
     """
-    box = default_box(params) if box is None else box
+    box = default_box(robot) if box is None else box
     if not (math.isfinite(min_rate) and min_rate >= 0):
         raise ValueError(f"min_rate must be finite and >= 0 [1/s]; got {min_rate!r}")
 
     def ok(s: float) -> bool:
         # one feasibility solve: a verified common function at rate min_rate (every LMI
         # strictly negative) proves a rate above min_rate
-        mats = vertex_jacobians(params, box.scaled(s), _which(which))
+        mats = vertex_jacobians(robot, box.scaled(s), _which(which))
         return common_lyapunov(mats, decay_rate=min_rate).verified
 
     lo, hi = 0.0, 1.0
@@ -209,16 +209,16 @@ def largest_certified_box(
         lo, hi = hi, 2.0 * hi
         found = ok(hi)
     if found:  # certified up to max_factor
-        return hi, contraction_certificate(params, box.scaled(hi), which=which)
+        return hi, contraction_certificate(robot, box.scaled(hi), which=which)
     while hi - lo > tol * hi and hi > 1e-3:
         mid = 0.5 * (lo + hi)
         if ok(mid):
             lo = mid
         else:
             hi = mid
-    best = contraction_certificate(params, box.scaled(lo), which=which) if lo > 0 else None
+    best = contraction_certificate(robot, box.scaled(lo), which=which) if lo > 0 else None
     if best is None or not (best.verified and best.decay_rate > min_rate):
-        return 0.0, contraction_certificate(params, box.scaled(hi), which=which)
+        return 0.0, contraction_certificate(robot, box.scaled(hi), which=which)
     return lo, best
 
 
@@ -248,7 +248,7 @@ class ContractionMap:
 
 
 def contraction_map(
-    params: RobotParameters,
+    robot: RobotParameters,
     v_bars: Sequence[float] | np.ndarray,
     w_bars: Sequence[float] | np.ndarray,
     *,
@@ -261,7 +261,7 @@ def contraction_map(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     v_bars, w_bars : sequence of float
         Grid of bounds [m/s], [rad/s] (at most 64 values each).
@@ -287,7 +287,7 @@ def contraction_map(
         for j, v in enumerate(vs):
             near = metrics.get((i, j - 1), metrics.get((i - 1, j)))
             c = contraction_certificate(
-                params, VelocityBox(float(v), float(w)), which=which, tol=tol, warm_start=near
+                robot, VelocityBox(float(v), float(w)), which=which, tol=tol, warm_start=near
             )
             n += c.n_solves
             if c.verified and c.P is not None:

@@ -50,13 +50,13 @@ __all__ = [
 
 
 def nonrotating_check(
-    params: RobotParameters, *, tol: float = 1e-6, solver: str = "CLARABEL"
+    robot: RobotParameters, *, tol: float = 1e-6, solver: str = "CLARABEL"
 ) -> DecayRateResult:
     """Largest common decay rate of the non-rotating velocity dynamics of every mode.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     tol : float
         Relative tolerance of the rate.
@@ -69,7 +69,7 @@ def nonrotating_check(
         The largest verified common decay rate of the ``2^N`` LTI velocity models (a
         certificate of those linear models while ``omega = 0``, not of the rotating robot).
     """
-    mats = [nonrotating_lti(m, params).A for m in contact_modes(params)]
+    mats = [nonrotating_lti(robot, m).A for m in contact_modes(robot)]
     return max_common_decay_rate(mats, tol=tol, solver=solver)
 
 
@@ -129,7 +129,7 @@ class EnvelopeMap:
 
 
 def envelope_map(
-    params: RobotParameters,
+    robot: RobotParameters,
     *,
     speeds: Sequence[float] | np.ndarray | None = None,
     omegas: Sequence[float] | np.ndarray | None = None,
@@ -146,7 +146,7 @@ def envelope_map(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     speeds, omegas : sequence of float, optional
         Grid [m/s] and [rad/s]; default 5 points each up to what ``u_max`` allows
@@ -170,14 +170,14 @@ def envelope_map(
         raise ValueError(f"u_max must be finite and positive [V]; got {u_max!r}")
     if isinstance(n_directions, bool) or not isinstance(n_directions, int) or n_directions < 1:
         raise ValueError(f"n_directions must be a positive integer; got {n_directions!r}")
-    v_max, w_max = default_envelope(params, u_max)
+    v_max, w_max = default_envelope(robot, u_max)
     sp = np.linspace(0.0, v_max, 5) if speeds is None else np.asarray(speeds, dtype=float)
     om = np.linspace(0.0, w_max, 5) if omegas is None else np.asarray(omegas, dtype=float)
     for name, arr in (("speeds", sp), ("omegas", om)):
         if arr.ndim != 1 or arr.size == 0 or not np.all(np.isfinite(arr)):
             raise ValueError(f"{name} must be a non-empty 1-D array of finite values")
     dirs = np.linspace(0.0, 2.0 * np.pi, n_directions, endpoint=False)
-    modes = contact_modes(params)
+    modes = contact_modes(robot)
     rate = np.full((om.size, sp.size), -np.inf)
     adm = np.zeros((om.size, sp.size), dtype=bool)
     certs: dict[tuple[int, int], np.ndarray] = {}
@@ -185,10 +185,9 @@ def envelope_map(
     for i, w in enumerate(om):
         for j, v in enumerate(sp):
             V0s = [(v * np.cos(d), v * np.sin(d), w) for d in (dirs if v > 0 else dirs[:1])]
-            mats = [velocity_jacobians(m, params, V0)[0] for m in modes for V0 in V0s]
+            mats = [velocity_jacobians(robot, m, V0)[0] for m in modes for V0 in V0s]
             adm[i, j] = all(
-                np.abs(trim_input("average", params, V0)).max() <= u_max * (1.0 + 1e-9)
-                for V0 in V0s
+                np.abs(trim_input(robot, "average", V0)).max() <= u_max * (1.0 + 1e-9) for V0 in V0s
             )
             # the neighbour's certificate (left, else below) starts the search
             near = certs.get((i, j - 1), certs.get((i - 1, j)))
@@ -227,7 +226,7 @@ class LQRHeading0Check:
 
 
 def lqr_heading0_check(
-    params: RobotParameters,
+    robot: RobotParameters,
     *,
     Q: np.ndarray | None = None,
     R: np.ndarray | None = None,
@@ -243,7 +242,7 @@ def lqr_heading0_check(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     Q, R : ndarray, optional
         LQR weights, (6, 6) and (N, N).
@@ -255,7 +254,7 @@ def lqr_heading0_check(
     LQRHeading0Check
         The gain, its common certificate and decay rate, and each mode's spectral abscissa.
     """
-    N = params.n_wheels
+    N = robot.n_wheels
     if Q is None:
         Q = np.diag(1.0 / np.array([0.01, 0.01, 0.02, 0.05, 0.05, 0.2]) ** 2)
     if R is None:
@@ -265,12 +264,12 @@ def lqr_heading0_check(
         raise ValueError(f"Q has the wrong shape; expected (6, 6) instead of {Q.shape}")
     if R.shape != (N, N):
         raise ValueError(f"R has the wrong shape; expected ({N}, {N}) instead of {R.shape}")
-    design = nonrotating_lti("average", params, form="full")
+    design = nonrotating_lti(robot, "average", form="full")
     K, _, _ = control.lqr(design, Q, R)
     K = np.asarray(K)
     closed = []
-    for m in contact_modes(params):
-        sys = nonrotating_lti(m, params, form="full")
+    for m in contact_modes(robot):
+        sys = nonrotating_lti(robot, m, form="full")
         closed.append(np.asarray(sys.A) - np.asarray(sys.B) @ K)
     decay = max_common_decay_rate(closed, tol=1e-4, solver=solver)
     # a verified certificate at a positive rate is a common Lyapunov function already
@@ -314,7 +313,7 @@ CHECKS = tuple(SCOPES)
 
 
 def heading_abscissa(
-    params: RobotParameters, K: np.ndarray, headings: Sequence[float] | np.ndarray
+    robot: RobotParameters, K: np.ndarray, headings: Sequence[float] | np.ndarray
 ) -> list[float]:
     """Largest closed-loop spectral abscissa over the modes, per heading, of ``u = -K dx``.
 
@@ -323,7 +322,7 @@ def heading_abscissa(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     K : ndarray, shape (N, 6)
         State feedback on ``(x, y, theta, vx, vy, omega)`` deviations.
@@ -338,8 +337,8 @@ def heading_abscissa(
     out = []
     for h in headings:
         worst = -np.inf
-        for m in contact_modes(params):
-            sys = nonrotating_lti(m, params, form="full", heading=float(h))
+        for m in contact_modes(robot):
+            sys = nonrotating_lti(robot, m, form="full", heading=float(h))
             closed = np.asarray(sys.A) - np.asarray(sys.B) @ K
             worst = max(worst, float(np.linalg.eigvals(closed).real.max()))
         out.append(worst)
@@ -407,7 +406,7 @@ def apply_requirement(certificates: dict[str, object], min_decay_rate: float) ->
 
 
 def stability_checks(
-    params: RobotParameters,
+    robot: RobotParameters,
     *,
     min_decay_rate: float = 0.0,
     solver: str = "CLARABEL",
@@ -423,7 +422,7 @@ def stability_checks(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     min_decay_rate : float
         Smallest acceptable certified decay rate [1/s] (docs/model.md §10 convention).
@@ -442,12 +441,12 @@ def stability_checks(
     """
     if not np.isfinite(min_decay_rate):
         raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
-    certs = certify(params, solver=solver, u_max=u_max, envelope_points=envelope_points)
+    certs = certify(robot, solver=solver, u_max=u_max, envelope_points=envelope_points)
     return apply_requirement(certs, min_decay_rate)
 
 
 def certify(
-    params: RobotParameters,
+    robot: RobotParameters,
     *,
     solver: str = "CLARABEL",
     u_max: float = 24.0,
@@ -457,7 +456,7 @@ def certify(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     solver : {"CLARABEL", "SCS"}
         cvxpy solver.
@@ -473,12 +472,12 @@ def certify(
         pure function of these (immutable) arguments and are memoised per process: a second
         call with the same robot returns a copy of the first result at once.
     """
-    return copy.deepcopy(_certify(params, solver, float(u_max), envelope_points))
+    return copy.deepcopy(_certify(robot, solver, float(u_max), envelope_points))
 
 
 @functools.lru_cache(maxsize=8)
 def _certify(
-    params: RobotParameters, solver: str, u_max: float, envelope_points: int
+    robot: RobotParameters, solver: str, u_max: float, envelope_points: int
 ) -> dict[str, object]:
     if (
         isinstance(envelope_points, bool)
@@ -486,11 +485,11 @@ def _certify(
         or envelope_points < 1
     ):
         raise ValueError(f"envelope_points must be a positive integer; got {envelope_points!r}")
-    nr = nonrotating_check(params, solver=solver)
-    tr = lqr_heading0_check(params, solver=solver)
-    v_max, w_max = default_envelope(params, u_max)
+    nr = nonrotating_check(robot, solver=solver)
+    tr = lqr_heading0_check(robot, solver=solver)
+    v_max, w_max = default_envelope(robot, u_max)
     env = envelope_map(
-        params,
+        robot,
         speeds=np.linspace(0.0, v_max, envelope_points),
         omegas=np.linspace(0.0, w_max, envelope_points),
         u_max=u_max,
@@ -507,7 +506,7 @@ def _certify(
     lqr["closed_loop_abscissa"] = list(tr.closed_loop_abscissa)
     lqr["closed_loop_abscissa_by_heading"] = [
         {"heading": float(h), "max_abscissa": a}
-        for h, a in zip(headings, heading_abscissa(params, tr.K, headings), strict=True)
+        for h, a in zip(headings, heading_abscissa(robot, tr.K, headings), strict=True)
     ]
     grid = _check_entry("rotating_linearisation_grid", None, env.min_decay_rate, env.all_certified)
     grid.update(
@@ -522,8 +521,8 @@ def _certify(
             "n_solves": env.n_solves,
         }
     )
-    box = default_box(params, u_max)
-    contraction = contraction_certificate(params, box, which="modes")
+    box = default_box(robot, u_max)
+    contraction = contraction_certificate(robot, box, which="modes")
     velocity_box = _check_entry(
         "velocity_box_contraction", None, contraction.decay_rate, contraction.verified
     )

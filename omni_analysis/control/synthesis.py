@@ -111,24 +111,24 @@ class VelocityFeedback:
         }
 
 
-def _vertex_pairs(params: RobotParameters, box: VelocityBox) -> list[tuple[np.ndarray, np.ndarray]]:
+def _vertex_pairs(robot: RobotParameters, box: VelocityBox) -> list[tuple[np.ndarray, np.ndarray]]:
     """``(A, B)`` of every mode at every vertex: Jacobian and input matrix ``M2^-1 p2 J^T``."""
     out = []
-    for mode in contact_modes(params):
-        J = np.column_stack([params.directions, mode.radii])
-        M = np.diag([params.m, params.m, params.Iv]) + params.p0 * J.T @ J
-        B = np.linalg.solve(M, params.p2 * J.T)
-        out += [(jacobian(params, mode.radii, v), B) for v in box.vertices()]
+    for mode in contact_modes(robot):
+        J = np.column_stack([robot.directions, mode.radii])
+        M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * J.T @ J
+        B = np.linalg.solve(M, robot.p2 * J.T)
+        out += [(jacobian(robot, mode.radii, v), B) for v in box.vertices()]
     return out
 
 
 def _check(
-    params: RobotParameters,
+    robot: RobotParameters,
     box: VelocityBox | None,
     u_bar: float,
     initial_error: Sequence[float],
 ) -> tuple[VelocityBox, float, np.ndarray]:
-    box = default_box(params) if box is None else box
+    box = default_box(robot) if box is None else box
     if not (isinstance(u_bar, (int, float)) and math.isfinite(u_bar) and u_bar > 0):
         raise ValueError(f"u_bar must be a finite positive voltage [V]; got {u_bar!r}")
     e0 = np.asarray(initial_error, dtype=float)
@@ -232,7 +232,7 @@ def _solve(prog: LMIProgram, Q: Affine, Y: Affine) -> tuple[np.ndarray, np.ndarr
 
 
 def synthesize_velocity_feedback(
-    params: RobotParameters,
+    robot: RobotParameters,
     box: VelocityBox | None = None,
     *,
     u_bar: float = 6.0,
@@ -244,7 +244,7 @@ def synthesize_velocity_feedback(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox, optional
         Velocities the plant and the command stay in; default :func:`default_box`.
@@ -263,8 +263,8 @@ def synthesize_velocity_feedback(
     VelocityFeedback
         ``kind="decay"``; ``verified`` only after the independent checks.
     """
-    box, u_bar, e0 = _check(params, box, u_bar, initial_error)
-    pairs = _vertex_pairs(params, box)
+    box, u_bar, e0 = _check(robot, box, u_bar, initial_error)
+    pairs = _vertex_pairs(robot, box)
     n = 0
     best: tuple[float, np.ndarray, np.ndarray] | None = None
 
@@ -293,7 +293,7 @@ def synthesize_velocity_feedback(
             else:
                 hi = mid
     if best is None:
-        zero = np.zeros((params.n_wheels, 3))
+        zero = np.zeros((robot.n_wheels, 3))
         return VelocityFeedback(
             "decay", zero, np.eye(3), -math.inf, math.nan, box, u_bar, tuple(e0), False,
             math.nan, n,
@@ -306,7 +306,7 @@ def synthesize_velocity_feedback(
 
 
 def hinf_velocity_feedback(
-    params: RobotParameters,
+    robot: RobotParameters,
     box: VelocityBox | None = None,
     *,
     u_bar: float = 6.0,
@@ -317,7 +317,7 @@ def hinf_velocity_feedback(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox, optional
         Velocities the plant and the command stay in; default :func:`default_box`.
@@ -333,13 +333,13 @@ def hinf_velocity_feedback(
     VelocityFeedback
         ``kind="l2"``; ``verified`` only after the independent checks.
     """
-    box, u_bar, e0 = _check(params, box, u_bar, initial_error)
+    box, u_bar, e0 = _check(robot, box, u_bar, initial_error)
     if not (math.isfinite(decay_rate) and decay_rate >= 0):
         raise ValueError(f"decay_rate must be finite and >= 0 [1/s]; got {decay_rate!r}")
-    pairs = _vertex_pairs(params, box)
+    pairs = _vertex_pairs(robot, box)
     prog, Q, Y, gamma = _program(pairs, u_bar, e0, decay_rate or None, l2=True)
     sol = prog.solve()
-    zero = np.zeros((params.n_wheels, 3))
+    zero = np.zeros((robot.n_wheels, 3))
     if sol.status != "optimal" or sol.x is None or gamma is None:
         return VelocityFeedback(
             "l2", zero, np.eye(3), -math.inf, math.inf, box, u_bar, tuple(e0), False, math.nan, 1
@@ -384,13 +384,13 @@ class CascadeCertificate:
 
 
 def cascade_certificate(
-    params: RobotParameters, feedback: VelocityFeedback, kp: float, *, fraction: float = 0.9
+    robot: RobotParameters, feedback: VelocityFeedback, kp: float, *, fraction: float = 0.9
 ) -> CascadeCertificate:
     """Certify the pose-and-velocity error of the cascade law at ``fraction * min(k_p, lambda)``.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     feedback : VelocityFeedback
         A verified velocity-feedback certificate (its ``K``, ``P``, box).
@@ -411,7 +411,7 @@ def cascade_certificate(
     if not 0.0 < fraction < 1.0:
         raise ValueError(f"fraction must be in (0, 1); got {fraction!r}")
     rate = fraction * min(kp, feedback.decay_rate)
-    closed = [A - B @ feedback.K for A, B in _vertex_pairs(params, feedback.box)]
+    closed = [A - B @ feedback.K for A, B in _vertex_pairs(robot, feedback.box)]
     P = feedback.P
     margin = -max(
         float(np.linalg.eigvalsh(Acl.T @ P + P @ Acl + 2.0 * rate * P).max()) for Acl in closed

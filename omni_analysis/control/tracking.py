@@ -150,26 +150,26 @@ class _Law:
 
     def __init__(
         self,
-        params: RobotParameters,
+        robot: RobotParameters,
         reference: Reference,
         model: str,
         gains: TrackingGains,
         encoder_counts: int | None,
     ) -> None:
-        self.p, self.ref, self.model, self.gains = params, reference, model, gains
-        self.dirs = np.asarray(params.directions)
-        self.N = params.n_wheels
-        self.La = np.full(self.N, params.L_average)
-        self.w = params.sector_width
+        self.p, self.ref, self.model, self.gains = robot, reference, model, gains
+        self.dirs = np.asarray(robot.directions)
+        self.N = robot.n_wheels
+        self.La = np.full(self.N, robot.L_average)
+        self.w = robot.sector_width
         self.quantum = None if encoder_counts is None else 2.0 * math.pi / encoder_counts
-        self.M1 = np.array([params.m, params.m, params.Iv])
+        self.M1 = np.array([robot.m, robot.m, robot.Iv])
 
     def radii(self, phi: np.ndarray, V: np.ndarray) -> np.ndarray:
         """Contact radii from the measured shaft angles (``L*`` on a switching angle)."""
         if self.quantum is not None:
             phi = np.round(phi / self.quantum) * self.quantum
         check_shaft_angles(phi)
-        L = np.asarray(contact_radius(phi, self.p), dtype=float)
+        L = np.asarray(contact_radius(self.p, phi), dtype=float)
         # a wheel on a switching angle (within the measurement's resolution) slides: L*
         k = np.round(phi / self.w - 0.5)
         boundary = (k + 0.5) * self.w
@@ -212,7 +212,7 @@ class _Law:
 
 
 def computed_torque(
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference,
     *,
     model: str = "average",
@@ -225,7 +225,7 @@ def computed_torque(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot the controller is designed for.
     reference : Reference
         The motion to track (pose, rate and acceleration as functions of time).
@@ -255,7 +255,7 @@ def computed_torque(
     >>> ctrl.input_labels[-1], ctrl.output_labels
     ('L3', ['u1', 'u2', 'u3'])
     """
-    _check_law_arguments(params, reference, model)
+    _check_law_arguments(robot, reference, model)
     gains = tracking_gains() if gains is None else gains
     if not isinstance(gains, TrackingGains):
         raise ValueError(f"gains must be TrackingGains; got {type(gains).__name__}")
@@ -271,7 +271,7 @@ def computed_torque(
                 "encoder_counts needs a sampled (dt > 0) switching controller: a quantised "
                 "angle in a continuous law would jump inside the integrator's steps"
             )
-    law = _Law(params, reference, model, gains, encoder_counts)
+    law = _Law(robot, reference, model, gains, encoder_counts)
     compiled = {
         "law": "computed_torque",
         "kp": gains.kp.copy(),
@@ -279,13 +279,13 @@ def computed_torque(
         "encoder_counts": encoder_counts,
     }
     signal = "phi" if encoder_counts is not None else "L"
-    return _law_system(law, params, reference, model, signal, dt, name or f"ct_{model}", compiled)
+    return _law_system(law, robot, reference, model, signal, dt, name or f"ct_{model}", compiled)
 
 
 def _check_law_arguments(params: object, reference: object, model: object) -> None:
     """The arguments every tracking law shares: a robot, a reference, a known model."""
     if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+        raise ValueError(f"robot must be a RobotParameters; got {type(params).__name__}")
     if not isinstance(reference, Reference):
         raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
     if model not in MODELS:
@@ -294,7 +294,7 @@ def _check_law_arguments(params: object, reference: object, model: object) -> No
 
 def _law_system(
     law: object,
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference,
     model: str,
     signal: str,
@@ -307,7 +307,7 @@ def _law_system(
     Its inputs are the pose and velocity, and ``signal1..N`` (contact radii or shaft angles)
     for the switching model; ``compiled_law`` holds what the compiled core needs (plain data).
     """
-    N = params.n_wheels
+    N = robot.n_wheels
     inputs = ["x", "y", "theta", "vx", "vy", "omega"]
     if model == "switching":
         inputs += [f"{signal}{i + 1}" for i in range(N)]
@@ -323,7 +323,7 @@ def _law_system(
         dt=0 if dt is None else float(dt),
         name=name,
     )
-    system.compiled_law = {"params": params, "reference": reference, "model": model, **compiled}
+    system.compiled_law = {"params": robot, "reference": reference, "model": model, **compiled}
     return system
 
 
@@ -332,17 +332,17 @@ class CascadeLaw:
 
     def __init__(
         self,
-        params: RobotParameters,
+        robot: RobotParameters,
         reference: Reference,
         model: str,
         K: np.ndarray,
         kp: float,
     ) -> None:
-        self.p, self.ref, self.model, self.K, self.kp = params, reference, model, K, kp
-        self.dirs = np.asarray(params.directions)
-        self.N = params.n_wheels
-        self.La = np.full(self.N, params.L_average)
-        self.M1 = np.array([params.m, params.m, params.Iv])
+        self.p, self.ref, self.model, self.K, self.kp = robot, reference, model, K, kp
+        self.dirs = np.asarray(robot.directions)
+        self.N = robot.n_wheels
+        self.La = np.full(self.N, robot.L_average)
+        self.M1 = np.array([robot.m, robot.m, robot.Iv])
 
     def command(
         self, t: float, meas: np.ndarray, radii: np.ndarray
@@ -410,7 +410,7 @@ class CascadeLaw:
 
 
 def cascade_tracking(
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference,
     K: Sequence[Sequence[float]] | np.ndarray,
     *,
@@ -429,7 +429,7 @@ def cascade_tracking(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     reference : Reference
         The motion to track.
@@ -450,8 +450,8 @@ def cascade_tracking(
         Static; inputs ``x, y, theta, vx, vy, omega`` (and ``L1..LN`` for the switching
         model), outputs ``u1..uN``.
     """
-    _check_law_arguments(params, reference, model)
-    N = params.n_wheels
+    _check_law_arguments(robot, reference, model)
+    N = robot.n_wheels
     gain = np.asarray(K, dtype=float)
     if gain.shape != (N, 3) or not np.all(np.isfinite(gain)):
         raise ValueError(f"K must be a finite ({N}, 3) matrix; got shape {gain.shape}")
@@ -459,6 +459,6 @@ def cascade_tracking(
         raise ValueError(f"kp must be a finite positive gain [1/s]; got {kp!r}")
     if dt is not None and not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt > 0):
         raise ValueError(f"dt must be a positive sample time [s]; got {dt!r}")
-    law = CascadeLaw(params, reference, model, gain, float(kp))
+    law = CascadeLaw(robot, reference, model, gain, float(kp))
     compiled = {"law": "cascade", "kp": float(kp), "K": gain.copy()}
-    return _law_system(law, params, reference, model, "L", dt, name or f"cascade_{model}", compiled)
+    return _law_system(law, robot, reference, model, "L", dt, name or f"cascade_{model}", compiled)

@@ -91,8 +91,8 @@ class ContactMode:
         return f"mode {self.index} ({parts})"
 
 
-def _radii(outer: tuple[bool, ...], params: RobotParameters) -> tuple[float, ...]:
-    return tuple(params.D_out if b else params.D_in for b in outer)
+def _radii(outer: tuple[bool, ...], robot: RobotParameters) -> tuple[float, ...]:
+    return tuple(robot.D_out if b else robot.D_in for b in outer)
 
 
 def mode_index(outer: tuple[bool, ...] | list[bool] | np.ndarray) -> int:
@@ -117,13 +117,13 @@ def mode_index(outer: tuple[bool, ...] | list[bool] | np.ndarray) -> int:
     return 1 + sum(b << (len(bits) - 1 - i) for i, b in enumerate(bits))
 
 
-def contact_modes(params: RobotParameters) -> tuple[ContactMode, ...]:
+def contact_modes(robot: RobotParameters) -> tuple[ContactMode, ...]:
     """All ``2**N`` contact modes in Table I order (mode 1 = every wheel on ``D_in``).
 
     Parameters
     ----------
-    params : RobotParameters
-        Robot parameters; ``params.n_wheels`` sets N.
+    robot : RobotParameters
+        Robot parameters; ``robot.n_wheels`` sets N.
 
     Returns
     -------
@@ -136,28 +136,28 @@ def contact_modes(params: RobotParameters) -> tuple[ContactMode, ...]:
     >>> len(modes), modes[1].radii
     (8, (0.2, 0.2, 0.3))
     """
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
-    return _modes_cached(params)
+    if not isinstance(robot, RobotParameters):
+        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
+    return _modes_cached(robot)
 
 
 @lru_cache(maxsize=64)
-def _modes_cached(params: RobotParameters) -> tuple[ContactMode, ...]:
+def _modes_cached(robot: RobotParameters) -> tuple[ContactMode, ...]:
     modes = []
-    for k, outer in enumerate(itertools.product((False, True), repeat=params.n_wheels)):
-        modes.append(ContactMode(index=k + 1, outer=outer, radii=_radii(outer, params)))
+    for k, outer in enumerate(itertools.product((False, True), repeat=robot.n_wheels)):
+        modes.append(ContactMode(index=k + 1, outer=outer, radii=_radii(outer, robot)))
     return tuple(modes)
 
 
-def contact_mode(mode: int | str | ContactMode, params: RobotParameters) -> ContactMode:
+def contact_mode(robot: RobotParameters, mode: int | str | ContactMode) -> ContactMode:
     """Look a mode up by Table I number, by ``"mode:K"``, or pass a :class:`ContactMode` through.
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot (number of wheels, radii).
     mode : int, str or ContactMode
         Table I number ``1..2**N``, ``"mode:K"``, or a mode of these parameters.
-    params : RobotParameters
-        The robot (number of wheels, radii).
 
     Returns
     -------
@@ -166,7 +166,7 @@ def contact_mode(mode: int | str | ContactMode, params: RobotParameters) -> Cont
 
     Raises ``ValueError`` for a number outside ``1..2**N`` or a mode of another geometry.
     """
-    modes = contact_modes(params)
+    modes = contact_modes(robot)
     if isinstance(mode, ContactMode):
         if mode not in modes:
             raise ValueError(
@@ -189,7 +189,7 @@ def contact_mode(mode: int | str | ContactMode, params: RobotParameters) -> Cont
     return modes[int(mode) - 1]
 
 
-def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray:
+def sector_index(robot: RobotParameters, phi: float | np.ndarray) -> np.ndarray:
     """Sector number ``s`` of each shaft angle: sector ``s`` is ``(w*(s-1/2), w*(s+1/2)]``.
 
     Even sectors are outer contacts. The switching angles are the floating-point numbers
@@ -200,10 +200,10 @@ def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray
 
     Parameters
     ----------
+    robot : RobotParameters
+        Supplies ``switches_per_turn``.
     phi : float or array_like
         Wheel shaft angle(s) [rad], any shape.
-    params : RobotParameters
-        Supplies ``switches_per_turn``.
 
     Returns
     -------
@@ -213,11 +213,11 @@ def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray
     Examples
     --------
     >>> p = RobotParameters.paper()
-    >>> sector_index([0.0, np.pi / 8, 0.5, -0.5], p).tolist()
+    >>> sector_index(p, [0.0, np.pi / 8, 0.5, -0.5]).tolist()
     [0, 0, 1, -1]
     """
     phi_arr = check_shaft_angles(phi)
-    w = params.sector_width
+    w = robot.sector_width
     s = np.ceil(phi_arr / w - 0.5)
     # One correction each way makes the float comparison with the boundaries exact.
     s = np.where(phi_arr > (s + 0.5) * w, s + 1.0, s)
@@ -225,15 +225,15 @@ def sector_index(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray
     return s.astype(np.int64)
 
 
-def contact_radius(phi: float | np.ndarray, params: RobotParameters) -> np.ndarray:
+def contact_radius(robot: RobotParameters, phi: float | np.ndarray) -> np.ndarray:
     """Contact radius ``L(phi)`` [m] of the paper's half-open sector law, vectorised.
 
     Parameters
     ----------
+    robot : RobotParameters
+        Supplies ``D_in``, ``D_out`` and ``switches_per_turn``.
     phi : float or array_like
         Wheel shaft angle(s) [rad], any shape.
-    params : RobotParameters
-        Supplies ``D_in``, ``D_out`` and ``switches_per_turn``.
 
     Returns
     -------
@@ -243,24 +243,24 @@ def contact_radius(phi: float | np.ndarray, params: RobotParameters) -> np.ndarr
     Examples
     --------
     >>> p = RobotParameters.paper()
-    >>> contact_radius([0.0, np.pi / 8, np.pi / 8 + 1e-9, -np.pi / 8], p).tolist()
+    >>> contact_radius(p, [0.0, np.pi / 8, np.pi / 8 + 1e-9, -np.pi / 8]).tolist()
     [0.3, 0.3, 0.2, 0.2]
     """
-    s = sector_index(phi, params)
-    return np.where(s % 2 == 0, params.D_out, params.D_in)
+    s = sector_index(robot, phi)
+    return np.where(s % 2 == 0, robot.D_out, robot.D_in)
 
 
-def switching_angle(sector: int | np.ndarray, side: int, params: RobotParameters) -> np.ndarray:
+def switching_angle(robot: RobotParameters, sector: int | np.ndarray, side: int) -> np.ndarray:
     """Switching angle bounding ``sector`` above (``side=+1``) or below (``-1``) [rad].
 
     Parameters
     ----------
+    robot : RobotParameters
+        Supplies ``switches_per_turn``.
     sector : int or array_like of int
         Sector number(s) (see :func:`sector_index`).
     side : {-1, +1}
         Lower or upper end of the sector.
-    params : RobotParameters
-        Supplies ``switches_per_turn``.
 
     Returns
     -------
@@ -269,4 +269,4 @@ def switching_angle(sector: int | np.ndarray, side: int, params: RobotParameters
     """
     if side not in (-1, 1):
         raise ValueError(f"side must be -1 or +1; got {side!r}")
-    return (np.asarray(sector, dtype=float) + 0.5 * side) * params.sector_width
+    return (np.asarray(sector, dtype=float) + 0.5 * side) * robot.sector_width

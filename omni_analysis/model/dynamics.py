@@ -49,13 +49,13 @@ class ModelMatrices(NamedTuple):
     B: np.ndarray
 
 
-def _radii_array(radii: Radii, params: RobotParameters) -> np.ndarray:
+def _radii_array(radii: Radii, robot: RobotParameters) -> np.ndarray:
     if isinstance(radii, ContactMode):
         radii = radii.radii
     arr = np.asarray(radii, dtype=float)
-    if arr.shape != (params.n_wheels,):
+    if arr.shape != (robot.n_wheels,):
         raise ValueError(
-            f"contact radii have the wrong shape; expected ({params.n_wheels},) "
+            f"contact radii have the wrong shape; expected ({robot.n_wheels},) "
             f"instead of {arr.shape}"
         )
     if not np.all(np.isfinite(arr)) or np.any(arr <= 0.0):
@@ -70,15 +70,15 @@ def _finite_scalar(name: str, value: float) -> float:
     return out
 
 
-def wheel_jacobian(radii: Radii, params: RobotParameters) -> np.ndarray:
+def wheel_jacobian(robot: RobotParameters, radii: Radii) -> np.ndarray:
     """Kinematic matrix ``J_M`` of eq. (7), shape (N, 3): ``R*phi_dot = J_M V_M``.
 
     Parameters
     ----------
+    robot : RobotParameters
+        Supplies the traction directions ``psi``.
     radii : sequence of float or ContactMode
         Contact radius ``L_i`` of each wheel [m].
-    params : RobotParameters
-        Supplies the traction directions ``psi``.
 
     Returns
     -------
@@ -88,26 +88,26 @@ def wheel_jacobian(radii: Radii, params: RobotParameters) -> np.ndarray:
     Examples
     --------
     >>> p = RobotParameters.paper()
-    >>> np.round(wheel_jacobian((0.2, 0.2, 0.3), p), 4).tolist()
+    >>> np.round(wheel_jacobian(p, (0.2, 0.2, 0.3)), 4).tolist()
     [[-0.5, 0.866, 0.2], [-0.5, -0.866, 0.2], [1.0, 0.0, 0.3]]
     """
-    L = _radii_array(radii, params)
-    return np.column_stack([params.directions, L])
+    L = _radii_array(radii, robot)
+    return np.column_stack([robot.directions, L])
 
 
-def rigid_body_matrices(radii: Radii, omega: float, params: RobotParameters) -> ModelMatrices:
+def rigid_body_matrices(robot: RobotParameters, radii: Radii, omega: float) -> ModelMatrices:
     """Eq. (5): ``M1 Vdot + C1 V = B1 T`` with traction forces ``T`` [N].
 
     ``M1 = diag(m, m, Iv)``, ``C1 = m*omega*S``, ``B1 = J_M^T``.
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     radii : sequence of float or ContactMode
         Contact radius of each wheel [m].
     omega : float
         Rotation rate [rad/s].
-    params : RobotParameters
-        Robot parameters.
 
     Returns
     -------
@@ -115,24 +115,24 @@ def rigid_body_matrices(radii: Radii, omega: float, params: RobotParameters) -> 
         ``M1`` (3, 3), ``C1`` (3, 3), ``B1 = J_M^T`` (3, N).
     """
     omega = _finite_scalar("omega", omega)
-    M1 = np.diag([params.m, params.m, params.Iv])
+    M1 = np.diag([robot.m, robot.m, robot.Iv])
     C1 = np.zeros((3, 3))
-    C1[0, 1] = -params.m * omega
-    C1[1, 0] = params.m * omega
-    return ModelMatrices(M1, C1, wheel_jacobian(radii, params).T)
+    C1[0, 1] = -robot.m * omega
+    C1[1, 0] = robot.m * omega
+    return ModelMatrices(M1, C1, wheel_jacobian(robot, radii).T)
 
 
-def moving_frame_matrices(radii: Radii, omega: float, params: RobotParameters) -> ModelMatrices:
+def moving_frame_matrices(robot: RobotParameters, radii: Radii, omega: float) -> ModelMatrices:
     """Eq. (9): ``M2 Vdot + C2 V = B2 u`` in the moving frame, for contact radii ``radii``.
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     radii : sequence of float or ContactMode
         Contact radius of each wheel [m] (a mode's radii, or ``L_a`` for the average model).
     omega : float
         Rotation rate ``theta_dot`` [rad/s] (enters the Coriolis block of ``C2``).
-    params : RobotParameters
-        Robot parameters.
 
     Returns
     -------
@@ -140,11 +140,11 @@ def moving_frame_matrices(radii: Radii, omega: float, params: RobotParameters) -
         ``M2`` (3, 3) [kg, kg*m, kg*m^2], ``C2`` (3, 3), ``B2`` (3, N) [N/V, N*m/V].
     """
     omega = _finite_scalar("omega", omega)
-    return moving_frame_from_jacobian(wheel_jacobian(radii, params), omega, params)
+    return moving_frame_from_jacobian(wheel_jacobian(robot, radii), omega, robot)
 
 
 def moving_frame_from_jacobian(
-    J: np.ndarray, omega: float, params: RobotParameters
+    J: np.ndarray, omega: float, robot: RobotParameters
 ) -> ModelMatrices:
     """Eq. (9) from a kinematic matrix ``J`` (N, 3), without validating it.
 
@@ -158,7 +158,7 @@ def moving_frame_from_jacobian(
         Rows ``[cos psi_i, sin psi_i, L_i]``.
     omega : float
         Rotation rate [rad/s].
-    params : RobotParameters
+    robot : RobotParameters
         Robot parameters.
 
     Returns
@@ -167,11 +167,11 @@ def moving_frame_from_jacobian(
         ``M2``, ``C2``, ``B2`` as in :func:`moving_frame_matrices`.
     """
     JtJ = J.T @ J
-    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
-    C = params.p1 * JtJ
-    C[0, 1] -= params.m * omega
-    C[1, 0] += params.m * omega
-    return ModelMatrices(M, C, params.p2 * J.T)
+    M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
+    C = robot.p1 * JtJ
+    C[0, 1] -= robot.m * omega
+    C[1, 0] += robot.m * omega
+    return ModelMatrices(M, C, robot.p2 * J.T)
 
 
 def rotation(theta: float) -> np.ndarray:
@@ -211,7 +211,7 @@ def rotation_rate(theta: float, theta_dot: float) -> np.ndarray:
 
 
 def world_frame_matrices(
-    radii: Radii, theta: float, theta_dot: float, params: RobotParameters
+    robot: RobotParameters, radii: Radii, theta: float, theta_dot: float
 ) -> ModelMatrices:
     """Eq. (10): ``M qdd + C qd = B u`` in the world frame, ``q = (x, y, theta)``.
 
@@ -219,12 +219,12 @@ def world_frame_matrices(
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     radii : sequence of float or ContactMode
         Contact radius of each wheel [m].
     theta, theta_dot : float
         Heading [rad] and rotation rate [rad/s].
-    params : RobotParameters
-        Robot parameters.
 
     Returns
     -------
@@ -233,23 +233,23 @@ def world_frame_matrices(
     """
     theta = _finite_scalar("theta", theta)
     theta_dot = _finite_scalar("theta_dot", theta_dot)
-    M2, C2, B2 = moving_frame_matrices(radii, theta_dot, params)
+    M2, C2, B2 = moving_frame_matrices(robot, radii, theta_dot)
     Rt = rotation(theta).T
     Rdot = rotation_rate(theta, theta_dot)
     return ModelMatrices(M2 @ Rt, C2 @ Rt - M2 @ Rt @ Rdot @ Rt, B2)
 
 
 def average_matrices(
-    theta: float, theta_dot: float, params: RobotParameters, *, frame: str = "world"
+    robot: RobotParameters, theta: float, theta_dot: float, *, frame: str = "world"
 ) -> ModelMatrices:
     """Eq. (11): the average model, every ``L_i = L_a = (D_in + D_out)/2``.
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     theta, theta_dot : float
         Heading [rad] and rotation rate [rad/s] of the average model.
-    params : RobotParameters
-        Robot parameters.
     frame : {"world", "moving"}
         ``"world"`` gives ``(M_a, C_a, B_a)`` of eq. (11); ``"moving"`` gives
         ``(M2a, C2a, B_a)``.
@@ -259,32 +259,32 @@ def average_matrices(
     ModelMatrices
         ``M2``, ``C2``, ``B2`` of eq. (11) at the average radius.
     """
-    radii = np.full(params.n_wheels, params.L_average)
+    radii = np.full(robot.n_wheels, robot.L_average)
     if frame == "world":
-        return world_frame_matrices(radii, theta, theta_dot, params)
+        return world_frame_matrices(robot, radii, theta, theta_dot)
     if frame == "moving":
-        return moving_frame_matrices(radii, theta_dot, params)
+        return moving_frame_matrices(robot, radii, theta_dot)
     raise ValueError(f"frame must be 'world' or 'moving'; got {frame!r}")
 
 
 def velocity_derivative(
+    robot: RobotParameters,
     radii: Radii,
     velocity: Sequence[float] | np.ndarray,
     u: Sequence[float] | np.ndarray,
-    params: RobotParameters,
 ) -> np.ndarray:
     """``Vdot = M2^-1 (B2 u - C2 V)`` [m/s^2, m/s^2, rad/s^2] of eq. (9).
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     radii : sequence of float or ContactMode
         Contact radii [m].
     velocity : array_like, shape (3,)
         ``V_M = (vx, vy, omega)`` [m/s, m/s, rad/s].
     u : array_like, shape (N,)
         Motor voltages [V].
-    params : RobotParameters
-        Robot parameters.
 
     Returns
     -------
@@ -295,18 +295,18 @@ def velocity_derivative(
     if V.shape != (3,):
         raise ValueError(f"velocity has the wrong shape; expected (3,) instead of {V.shape}")
     u_arr = np.asarray(u, dtype=float)
-    if u_arr.shape != (params.n_wheels,):
+    if u_arr.shape != (robot.n_wheels,):
         raise ValueError(
-            f"input u has the wrong shape; expected ({params.n_wheels},) instead of {u_arr.shape}"
+            f"input u has the wrong shape; expected ({robot.n_wheels},) instead of {u_arr.shape}"
         )
     if not (np.all(np.isfinite(V)) and np.all(np.isfinite(u_arr))):
         raise ValueError("velocity and input must be finite")
-    M2, C2, B2 = moving_frame_matrices(radii, V[2], params)
+    M2, C2, B2 = moving_frame_matrices(robot, radii, V[2])
     return np.linalg.solve(M2, B2 @ u_arr - C2 @ V)
 
 
 def velocity_derivatives(
-    radii: np.ndarray, velocity: np.ndarray, u: np.ndarray, params: RobotParameters
+    robot: RobotParameters, radii: np.ndarray, velocity: np.ndarray, u: np.ndarray
 ) -> np.ndarray:
     """:func:`velocity_derivative` at many points at once (eq. (9), batched).
 
@@ -315,14 +315,14 @@ def velocity_derivatives(
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     radii : ndarray, shape (T, N)
         Contact radii at each point [m].
     velocity : ndarray, shape (T, 3)
         ``V_M`` at each point [m/s, m/s, rad/s].
     u : ndarray, shape (T, N)
         Motor voltages at each point [V].
-    params : RobotParameters
-        Robot parameters.
 
     Returns
     -------
@@ -330,7 +330,7 @@ def velocity_derivatives(
         ``Vdot`` at each point [m/s^2, m/s^2, rad/s^2].
     """
     L, V, U = (np.asarray(a, dtype=float) for a in (radii, velocity, u))
-    N = params.n_wheels
+    N = robot.n_wheels
     T = V.shape[0] if V.ndim == 2 else -1
     if V.shape != (T, 3) or L.shape != (T, N) or U.shape != (T, N):
         raise ValueError(
@@ -340,21 +340,21 @@ def velocity_derivatives(
     if not (np.all(np.isfinite(L)) and np.all(np.isfinite(V)) and np.all(np.isfinite(U))):
         raise ValueError("radii, velocity and input must be finite")
     J = np.empty((T, N, 3))
-    J[:, :, :2] = params.directions
+    J[:, :, :2] = robot.directions
     J[:, :, 2] = L
     JtJ = J.transpose(0, 2, 1) @ J
-    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
-    rhs = params.p2 * np.einsum("tni,tn->ti", J, U) - params.p1 * np.einsum("tij,tj->ti", JtJ, V)
-    rhs[:, 0] += params.m * V[:, 2] * V[:, 1]  # -C2's Coriolis block: -m omega S V
-    rhs[:, 1] -= params.m * V[:, 2] * V[:, 0]
+    M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
+    rhs = robot.p2 * np.einsum("tni,tn->ti", J, U) - robot.p1 * np.einsum("tij,tj->ti", JtJ, V)
+    rhs[:, 0] += robot.m * V[:, 2] * V[:, 1]  # -C2's Coriolis block: -m omega S V
+    rhs[:, 1] -= robot.m * V[:, 2] * V[:, 0]
     return np.linalg.solve(M, rhs[:, :, None])[:, :, 0]
 
 
 def filippov_velocity_derivative(
+    robot: RobotParameters,
     radii: Radii,
     velocity: Sequence[float] | np.ndarray,
     u: Sequence[float] | np.ndarray,
-    params: RobotParameters,
 ) -> np.ndarray:
     """``Vdot`` of Filippov's continuation on the switching surfaces (docs/model.md §6).
 
@@ -367,22 +367,22 @@ def filippov_velocity_derivative(
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     radii : sequence of float or ContactMode
         Contact radii [m]; ``L*`` for the sliding wheels.
     velocity : array_like, shape (3,)
         ``V_M = (vx, vy, omega)`` [m/s, m/s, rad/s].
     u : array_like, shape (N,)
         Motor voltages [V].
-    params : RobotParameters
-        Robot parameters.
 
     Returns
     -------
     ndarray, shape (3,)
         ``Vdot`` [m/s^2, m/s^2, rad/s^2].
     """
-    L = _radii_array(radii, params)
-    lo, hi = params.D_in, params.D_out
+    L = _radii_array(radii, robot)
+    lo, hi = robot.D_in, robot.D_out
     sliding = np.nonzero((L > lo) & (L < hi))[0]
     weight_in = (hi - L[sliding]) / (hi - lo)
     out = np.zeros(3)
@@ -392,5 +392,5 @@ def filippov_velocity_derivative(
         radii_c[sliding] = np.where(take_in, lo, hi)
         weight = float(np.prod(np.where(take_in, weight_in, 1.0 - weight_in)))
         if weight:
-            out += weight * velocity_derivative(radii_c, velocity, u, params)
+            out += weight * velocity_derivative(robot, radii_c, velocity, u)
     return out

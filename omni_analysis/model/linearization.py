@@ -35,15 +35,15 @@ _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 VELOCITY_STATES = ["vx", "vy", "omega"]
 
 
-def mode_radii(mode: int | str | ContactMode, params: RobotParameters) -> tuple[float, ...]:
+def mode_radii(robot: RobotParameters, mode: int | str | ContactMode) -> tuple[float, ...]:
     """Contact radii of a mode, or of the average model for ``mode="average"``.
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     mode : int, str or ContactMode
         Table I mode (``3``, ``"mode:3"``, a :class:`ContactMode`) or ``"average"``.
-    params : RobotParameters
-        The robot.
 
     Returns
     -------
@@ -51,14 +51,14 @@ def mode_radii(mode: int | str | ContactMode, params: RobotParameters) -> tuple[
         The contact radius of each wheel [m].
     """
     if isinstance(mode, str) and mode == "average":
-        return (params.L_average,) * params.n_wheels
-    return contact_mode(mode, params).radii
+        return (robot.L_average,) * robot.n_wheels
+    return contact_mode(robot, mode).radii
 
 
-def _label(mode: int | str | ContactMode, params: RobotParameters) -> str:
+def _label(mode: int | str | ContactMode, robot: RobotParameters) -> str:
     if isinstance(mode, str) and mode == "average":
         return "average"
-    return f"mode_{contact_mode(mode, params).index}"
+    return f"mode_{contact_mode(robot, mode).index}"
 
 
 def _velocity(velocity: Sequence[float] | np.ndarray) -> np.ndarray:
@@ -73,18 +73,16 @@ def _velocity(velocity: Sequence[float] | np.ndarray) -> np.ndarray:
 
 
 def trim_input(
-    mode: int | str | ContactMode,
-    params: RobotParameters,
-    velocity: Sequence[float] | np.ndarray,
+    robot: RobotParameters, mode: int | str | ContactMode, velocity: Sequence[float] | np.ndarray
 ) -> np.ndarray:
     """Voltages that hold the steady motion ``V_M = velocity`` in a mode: ``B2^+ C2 V0`` [V].
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     mode : int, str or ContactMode
         Table I mode or ``"average"``.
-    params : RobotParameters
-        The robot.
     velocity : array_like, shape (3,)
         ``(vx, vy, omega)`` [m/s, m/s, rad/s].
 
@@ -94,13 +92,13 @@ def trim_input(
         The trim voltages ``u0`` [V].
     """
     V0 = _velocity(velocity)
-    _, C2, B2 = moving_frame_matrices(mode_radii(mode, params), V0[2], params)
+    _, C2, B2 = moving_frame_matrices(robot, mode_radii(robot, mode), V0[2])
     return np.linalg.lstsq(B2, C2 @ V0, rcond=None)[0]
 
 
 def velocity_jacobians(
+    robot: RobotParameters,
     mode: int | str | ContactMode,
-    params: RobotParameters,
     velocity: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(A, B)`` of :func:`linearize_mode` as arrays, without building the system.
@@ -109,10 +107,10 @@ def velocity_jacobians(
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     mode : int, str or ContactMode
         Table I mode (or ``"average"`` for eq. 11).
-    params : RobotParameters
-        The robot.
     velocity : array_like, shape (3,)
         Operating point ``V0`` [m/s, m/s, rad/s].
 
@@ -122,15 +120,15 @@ def velocity_jacobians(
         ``A`` (3, 3) and ``B`` (3, N) of the velocity dynamics about ``V0``.
     """
     V0 = _velocity(velocity)
-    M2, C2, B2 = moving_frame_matrices(mode_radii(mode, params), V0[2], params)
+    M2, C2, B2 = moving_frame_matrices(robot, mode_radii(robot, mode), V0[2])
     Minv = np.linalg.inv(M2)
-    dC = C2 + params.m * np.outer(_S @ V0, [0.0, 0.0, 1.0])
+    dC = C2 + robot.m * np.outer(_S @ V0, [0.0, 0.0, 1.0])
     return -Minv @ dC, Minv @ B2
 
 
 def linearize_mode(
+    robot: RobotParameters,
     mode: int | str | ContactMode,
-    params: RobotParameters,
     *,
     velocity: Sequence[float] | np.ndarray = (0.0, 0.0, 0.0),
 ) -> control.StateSpace:
@@ -138,10 +136,10 @@ def linearize_mode(
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     mode : int, str or ContactMode
         Table I mode (or ``"average"`` for eq. 11).
-    params : RobotParameters
-        The robot.
     velocity : array_like, shape (3,)
         Operating point ``V0 = (vx, vy, omega)`` [m/s, m/s, rad/s], held by the trim input.
 
@@ -154,13 +152,13 @@ def linearize_mode(
 
     Examples
     --------
-    >>> lin = linearize_mode(3, RobotParameters.paper(), velocity=(0.2, 0.0, 0.5))
+    >>> lin = linearize_mode(RobotParameters.paper(), 3, velocity=(0.2, 0.0, 0.5))
     >>> lin.nstates, lin.ninputs, bool(np.all(np.linalg.eigvals(lin.A).real < 0))
     (3, 3, True)
     """
     V0 = _velocity(velocity)
-    A, B = velocity_jacobians(mode, params, V0)
-    N = params.n_wheels
+    A, B = velocity_jacobians(robot, mode, V0)
+    N = robot.n_wheels
     sys = control.ss(
         A,
         B,
@@ -169,16 +167,16 @@ def linearize_mode(
         states=VELOCITY_STATES,
         inputs=input_names(N),
         outputs=VELOCITY_STATES,
-        name=f"{_label(mode, params)}_lin",
+        name=f"{_label(mode, robot)}_lin",
     )
-    u0 = trim_input(mode, params, V0)
+    u0 = trim_input(robot, mode, V0)
     sys.operating_point = control.OperatingPoint(V0.copy(), u0, V0.copy())
     return sys
 
 
 def nonrotating_lti(
+    robot: RobotParameters,
     mode: int | str | ContactMode,
-    params: RobotParameters,
     *,
     form: str = "velocity",
     heading: float = 0.0,
@@ -187,10 +185,10 @@ def nonrotating_lti(
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     mode : int, str or ContactMode
         Table I mode or ``"average"``.
-    params : RobotParameters
-        The robot.
     form : {"velocity", "full"}
         ``"velocity"``: states ``vx, vy, omega`` with ``A = -M2^-1 p1 J^T J``,
         ``B = M2^-1 B2``. ``"full"``: states ``x, y, theta, vx, vy, omega`` with
@@ -204,12 +202,12 @@ def nonrotating_lti(
     control.StateSpace
         With named states, inputs ``u1..uN`` and the states as outputs.
     """
-    radii = mode_radii(mode, params)
-    M2, C2, B2 = moving_frame_matrices(radii, 0.0, params)
+    radii = mode_radii(robot, mode)
+    M2, C2, B2 = moving_frame_matrices(robot, radii, 0.0)
     Av = -np.linalg.solve(M2, C2)
     Bv = np.linalg.solve(M2, B2)
-    N = params.n_wheels
-    name = f"{_label(mode, params)}_nonrotating"
+    N = robot.n_wheels
+    name = f"{_label(mode, robot)}_nonrotating"
     if form == "velocity":
         return control.ss(
             Av,
@@ -242,14 +240,14 @@ def nonrotating_lti(
     )
 
 
-def default_envelope(params: RobotParameters, u_max: float) -> tuple[float, float]:
+def default_envelope(robot: RobotParameters, u_max: float) -> tuple[float, float]:
     """Largest speed [m/s] and rotation rate [rad/s] the average model holds with ``|u| <= u_max``.
 
     Speed: the worst direction of pure translation; rotation rate: pure rotation.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     u_max : float
         Motor voltage limit [V].
@@ -261,7 +259,7 @@ def default_envelope(params: RobotParameters, u_max: float) -> tuple[float, floa
     """
     dirs = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
     per_speed = max(
-        np.abs(trim_input("average", params, (np.cos(d), np.sin(d), 0.0))).max() for d in dirs
+        np.abs(trim_input(robot, "average", (np.cos(d), np.sin(d), 0.0))).max() for d in dirs
     )
-    per_rate = np.abs(trim_input("average", params, (0.0, 0.0, 1.0))).max()
+    per_rate = np.abs(trim_input(robot, "average", (0.0, 0.0, 1.0))).max()
     return u_max / per_speed, u_max / per_rate

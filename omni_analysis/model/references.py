@@ -357,7 +357,7 @@ class InverseDynamicsInput:
 
     def __post_init__(self) -> None:
         # u = B2^+ (M2 V_dot + p1 J^T J V + m omega S V): three constant gains (eq. 9).
-        M2, C2_0, B2 = moving_frame_matrices(self.radii, 0.0, self.params)
+        M2, C2_0, B2 = moving_frame_matrices(self.params, self.radii, 0.0)
         B2_pinv = np.linalg.inv(B2) if B2.shape[1] == 3 else np.linalg.pinv(B2)
         S = np.zeros((3, 3))
         S[0, 1], S[1, 0] = -self.params.m, self.params.m
@@ -421,18 +421,16 @@ class InverseDynamicsInput:
 
 
 def inverse_dynamics_input(
-    reference: Reference,
-    params: RobotParameters,
-    model: str | int | ContactMode = "average",
+    robot: RobotParameters, reference: Reference, model: str | int | ContactMode = "average"
 ) -> InverseDynamicsInput:
     """The open-loop input of the paper's Section IV: inverse dynamics along a reference.
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters.
     reference : Reference
         Reference motion (e.g. :func:`paper_case`).
-    params : RobotParameters
-        Robot parameters.
     model : str, int or ContactMode
         ``"average"`` (eq. 11, the paper's choice) or one contact mode (``"mode:K"``, ``K`` or a
         :class:`ContactMode`), whose fixed radii are used in eq. (9).
@@ -446,20 +444,20 @@ def inverse_dynamics_input(
     Examples
     --------
     >>> p = RobotParameters.paper()
-    >>> u = inverse_dynamics_input(paper_case(1), p)
+    >>> u = inverse_dynamics_input(p, paper_case(1))
     >>> u(0.0).shape
     (3,)
     """
     if not isinstance(reference, Reference):
         raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    if not isinstance(robot, RobotParameters):
+        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
     if isinstance(model, str) and model == "average":
-        radii = (params.L_average,) * params.n_wheels
+        radii = (robot.L_average,) * robot.n_wheels
         label = "average"
     elif isinstance(model, str) and not model.lower().startswith("mode:"):
         raise ValueError(f"model must be 'average' or 'mode:K'; got {model!r}")
     else:
-        m = contact_mode(model, params)
+        m = contact_mode(robot, model)
         radii, label = m.radii, f"mode:{m.index}"
-    return InverseDynamicsInput(reference, params, label, tuple(radii))
+    return InverseDynamicsInput(reference, robot, label, tuple(radii))

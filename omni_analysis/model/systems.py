@@ -89,10 +89,10 @@ def output_names(n_wheels: int = 3) -> list[str]:
     return state_names(n_wheels) + [f"L{i}" for i in range(1, n_wheels + 1)]
 
 
-def _system_params(params: RobotParameters) -> dict[str, Any]:
-    out: dict[str, Any] = {name: getattr(params, name) for name in SCALAR_FIELDS}
-    out["psi"] = params.psi
-    out["switches_per_turn"] = params.switches_per_turn
+def _system_params(robot: RobotParameters) -> dict[str, Any]:
+    out: dict[str, Any] = {name: getattr(robot, name) for name in SCALAR_FIELDS}
+    out["psi"] = robot.psi
+    out["switches_per_turn"] = robot.switches_per_turn
     return out
 
 
@@ -140,7 +140,7 @@ def _state_derivative(
 ) -> np.ndarray:
     """Eqs. (2), (9), (7): pose rate, velocity rate, shaft rates for fixed contact radii."""
     theta, V = x[2], x[3:6]
-    M2, C2, B2 = moving_frame_matrices(radii, V[2], robot)
+    M2, C2, B2 = moving_frame_matrices(robot, radii, V[2])
     c, s = np.cos(theta), np.sin(theta)
     dx = np.empty_like(x)
     dx[0] = c * V[0] - s * V[1]
@@ -152,9 +152,9 @@ def _state_derivative(
 
 
 def _make_system(
-    radii_of: RadiiRule, params: RobotParameters, extra: dict[str, Any], name: str
+    radii_of: RadiiRule, robot: RobotParameters, extra: dict[str, Any], name: str
 ) -> control.NonlinearIOSystem:
-    N = params.n_wheels
+    N = robot.n_wheels
     updfcn, outfcn = _functions(radii_of)
     return control.nlsys(
         updfcn,
@@ -162,18 +162,18 @@ def _make_system(
         inputs=input_names(N),
         outputs=output_names(N),
         states=state_names(N),
-        params={**_system_params(params), **extra},
+        params={**_system_params(robot), **extra},
         name=name,
     )
 
 
-def _check_params(params: RobotParameters) -> None:
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+def _check_params(robot: RobotParameters) -> None:
+    if not isinstance(robot, RobotParameters):
+        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
 
 
 def _mode_radii(x: np.ndarray, p: Mapping[str, Any], robot: RobotParameters) -> np.ndarray:
-    outer = contact_mode(int(p["mode"]), robot).outer
+    outer = contact_mode(robot, int(p["mode"])).outer
     return np.where(outer, robot.D_out, robot.D_in)
 
 
@@ -182,7 +182,7 @@ def _average_radii(x: np.ndarray, p: Mapping[str, Any], robot: RobotParameters) 
 
 
 def _switched_radii(x: np.ndarray, p: Mapping[str, Any], robot: RobotParameters) -> np.ndarray:
-    return np.asarray(contact_radius(x[6:], robot), dtype=float)
+    return np.asarray(contact_radius(robot, x[6:]), dtype=float)
 
 
 RadiiRule = Callable[[np.ndarray, Mapping[str, Any], RobotParameters], np.ndarray]
@@ -204,17 +204,17 @@ def _functions(radii_of: RadiiRule) -> tuple[Callable[..., np.ndarray], Callable
 
 
 def mode_system(
-    mode: int | str | ContactMode, params: RobotParameters, *, name: str | None = None
+    robot: RobotParameters, mode: int | str | ContactMode, *, name: str | None = None
 ) -> control.NonlinearIOSystem:
     """One contact mode of Table I as a smooth nonlinear system with fixed radii.
 
     Parameters
     ----------
-    mode : int, str or ContactMode
-        Table I mode number (1..2**N), ``"mode:K"``, or a mode from :func:`contact_modes`.
-    params : RobotParameters
+    robot : RobotParameters
         Robot parameters (become the system's default ``params``; the mode number is the
         ``"mode"`` entry).
+    mode : int, str or ContactMode
+        Table I mode number (1..2**N), ``"mode:K"``, or a mode from :func:`contact_modes`.
     name : str, optional
         System name; default ``"mode_K"``.
 
@@ -227,19 +227,19 @@ def mode_system(
     Examples
     --------
     >>> p = RobotParameters.paper()
-    >>> sys = mode_system(1, p)
+    >>> sys = mode_system(p, 1)
     >>> sys.nstates, sys.ninputs
     (9, 3)
     >>> dx = sys.dynamics(0.0, np.zeros(9), [1.0, 1.0, 1.0])
     >>> bool(dx[5] > 0)  # equal voltages spin the robot
     True
     """
-    _check_params(params)
-    m = contact_mode(mode, params)
-    return _make_system(_mode_radii, params, {"mode": m.index}, name or f"mode_{m.index}")
+    _check_params(robot)
+    m = contact_mode(robot, mode)
+    return _make_system(_mode_radii, robot, {"mode": m.index}, name or f"mode_{m.index}")
 
 
-def average_system(params: RobotParameters, *, name: str = "average") -> control.NonlinearIOSystem:
+def average_system(robot: RobotParameters, *, name: str = "average") -> control.NonlinearIOSystem:
     """The average model, eq. (11): every contact radius is ``L_a = (D_in + D_out)/2``.
 
     The shaft angles are integrated with ``J_M(L_a)`` so the state layout matches the other
@@ -247,7 +247,7 @@ def average_system(params: RobotParameters, *, name: str = "average") -> control
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         Robot parameters.
     name : str
         System name.
@@ -263,13 +263,11 @@ def average_system(params: RobotParameters, *, name: str = "average") -> control
     >>> sys.output_labels[-3:]
     ['L1', 'L2', 'L3']
     """
-    _check_params(params)
-    return _make_system(_average_radii, params, {}, name)
+    _check_params(robot)
+    return _make_system(_average_radii, robot, {}, name)
 
 
-def switched_system(
-    params: RobotParameters, *, name: str = "switched"
-) -> control.NonlinearIOSystem:
+def switched_system(robot: RobotParameters, *, name: str = "switched") -> control.NonlinearIOSystem:
     """The detailed switched model, eqs. (2), (7), (9): ``L_i`` chosen from ``phi_i`` each call.
 
     The right-hand side is discontinuous: the contact radius of wheel i jumps when ``phi_i``
@@ -284,7 +282,7 @@ def switched_system(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         Robot parameters.
     name : str
         System name.
@@ -299,9 +297,9 @@ def switched_system(
     >>> p = RobotParameters.paper()
     >>> sys = switched_system(p)
     >>> x = np.zeros(9)
-    >>> dx_mode8 = mode_system(8, p).dynamics(0, x, [1, 2, 3])  # phi = 0: all outer
+    >>> dx_mode8 = mode_system(p, 8).dynamics(0, x, [1, 2, 3])  # phi = 0: all outer
     >>> bool(np.allclose(sys.dynamics(0, x, [1, 2, 3]), dx_mode8))
     True
     """
-    _check_params(params)
-    return _make_system(_switched_radii, params, {}, name)
+    _check_params(robot)
+    return _make_system(_switched_radii, robot, {}, name)

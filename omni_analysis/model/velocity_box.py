@@ -87,13 +87,13 @@ class VelocityBox:
         return VelocityBox(self.v_bar * factor, self.w_bar * factor, self.u_max)
 
 
-def default_box(params: RobotParameters, u_max: float = 24.0) -> VelocityBox:
+def default_box(robot: RobotParameters, u_max: float = 24.0) -> VelocityBox:
     """The box of what ``u_max`` allows: ``v_bar`` = the largest steady speed of the average
     model in any direction, ``w_bar`` = its largest steady rotation rate.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     u_max : float
         Motor voltage limit [V].
@@ -104,18 +104,18 @@ def default_box(params: RobotParameters, u_max: float = 24.0) -> VelocityBox:
         The box (its corners, ``sqrt(2) v_bar`` fast, lie beyond what ``u_max`` holds: the
         box covers every steady motion the voltage allows, and more).
     """
-    v_bar, w_bar = default_envelope(params, u_max)
+    v_bar, w_bar = default_envelope(robot, u_max)
     return VelocityBox(float(v_bar), float(w_bar), float(u_max))
 
 
-def jacobian(params: RobotParameters, radii: tuple[float, ...], V: np.ndarray) -> np.ndarray:
+def jacobian(robot: RobotParameters, radii: tuple[float, ...], V: np.ndarray) -> np.ndarray:
     """``d Vdot / d V`` of eq. (9) at velocity ``V`` with contact radii ``radii``.
 
     ``-M2^-1 (p1 J^T J + m omega S + m (S V) e3^T)``: affine in ``V``, independent of ``u``.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     radii : sequence of float
         Contact radius of each wheel [m].
@@ -127,21 +127,21 @@ def jacobian(params: RobotParameters, radii: tuple[float, ...], V: np.ndarray) -
     ndarray, shape (3, 3)
         The Jacobian [1/s].
     """
-    J = np.column_stack([params.directions, np.asarray(radii, dtype=float)])
+    J = np.column_stack([robot.directions, np.asarray(radii, dtype=float)])
     JtJ = J.T @ J
-    M = np.diag([params.m, params.m, params.Iv]) + params.p0 * JtJ
-    dC = params.p1 * JtJ + params.m * V[2] * _S + params.m * np.outer(_S @ V, _E3)
+    M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
+    dC = robot.p1 * JtJ + robot.m * V[2] * _S + robot.m * np.outer(_S @ V, _E3)
     return -np.linalg.solve(M, dC)
 
 
 def vertex_jacobians(
-    params: RobotParameters, box: VelocityBox, which: str = "modes"
+    robot: RobotParameters, box: VelocityBox, which: str = "modes"
 ) -> list[np.ndarray]:
     """The Jacobians at every vertex of the box, for every mode or the average model.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     box : VelocityBox
         The velocity box.
@@ -156,8 +156,8 @@ def vertex_jacobians(
     if which not in ("modes", "average"):
         raise ValueError(f"which must be 'modes' or 'average'; got {which!r}")
     radii = (
-        [mode_radii("average", params)]
+        [mode_radii(robot, "average")]
         if which == "average"
-        else [m.radii for m in contact_modes(params)]
+        else [m.radii for m in contact_modes(robot)]
     )
-    return [jacobian(params, L, v) for L in radii for v in box.vertices()]
+    return [jacobian(robot, L, v) for L in radii for v in box.vertices()]

@@ -131,8 +131,8 @@ def _closed_loop_references(cases: Sequence[int]) -> list[Reference]:
 
 
 def write_reports(
+    robot: RobotParameters,
     out: str | os.PathLike[str],
-    params: RobotParameters,
     *,
     cases: Sequence[int] = (1, 2),
     wheel_angles: Sequence[float] | None = None,
@@ -152,10 +152,10 @@ def write_reports(
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     out : path
         Output folder (created if missing). Not ``/`` nor the home folder.
-    params : RobotParameters
-        The robot.
     cases : sequence of int
         The paper's open-loop cases to run (1, 2 or both).
     wheel_angles : sequence of float, optional
@@ -178,16 +178,16 @@ def write_reports(
     list of Path
         The files written.
     """
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    if not isinstance(robot, RobotParameters):
+        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
     cases = tuple(cases)
     if not cases or any(c not in (1, 2) for c in cases) or len(set(cases)) != len(cases):
         raise ValueError(f"cases must be distinct values among 1 and 2; got {list(cases)}")
     if wheel_angles is not None:
         wa = np.asarray(wheel_angles, dtype=float)
-        if wa.shape != (params.n_wheels,) or not np.all(np.isfinite(wa)):
+        if wa.shape != (robot.n_wheels,) or not np.all(np.isfinite(wa)):
             raise ValueError(
-                f"wheel_angles must be {params.n_wheels} finite angles [rad]; got {wheel_angles!r}"
+                f"wheel_angles must be {robot.n_wheels} finite angles [rad]; got {wheel_angles!r}"
             )
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
@@ -197,9 +197,9 @@ def write_reports(
     folder.check(planned)
     say = progress or (lambda msg: None)
     with folder:  # staging exists from here on: an unwritable folder fails before computing
-        results = _analyse(params, cases, wheel_angles, say, DESIGN_SIZES[design], sections)
+        results = _analyse(robot, cases, wheel_angles, say, DESIGN_SIZES[design], sections)
         say(f"writing {folder.out}/")
-        _render(folder, params, results)
+        _render(folder, robot, results)
         assert sorted(folder.staged) == sorted(planned), f"report_files() is stale: {folder.staged}"
         return folder.commit()
 
@@ -208,20 +208,20 @@ def write_reports(
 # once per process: a second report of the same robot (another case, other angles) reuses
 # them. They are read, never changed, by the renderers.
 @functools.lru_cache(maxsize=4)
-def _feedback(params: RobotParameters) -> dict[str, VelocityFeedback]:
+def _feedback(robot: RobotParameters) -> dict[str, VelocityFeedback]:
     return {
-        "decay": synthesize_velocity_feedback(params),
-        "L2": hinf_velocity_feedback(params, decay_rate=10.0),
+        "decay": synthesize_velocity_feedback(robot),
+        "L2": hinf_velocity_feedback(robot, decay_rate=10.0),
     }
 
 
 @functools.lru_cache(maxsize=4)
-def _design_maps(params: RobotParameters, size: int) -> tuple[DesignMap, ...]:
-    return paper_design_maps(params, size)
+def _design_maps(robot: RobotParameters, size: int) -> tuple[DesignMap, ...]:
+    return paper_design_maps(robot, size)
 
 
 def _analyse(
-    params: RobotParameters,
+    robot: RobotParameters,
     cases: tuple[int, ...],
     wheel_angles: Sequence[float] | None,
     say: Callable[[str], None],
@@ -230,44 +230,44 @@ def _analyse(
 ) -> dict[str, Any]:
     """Run every analysis the reports of ``sections`` (and the four always written) show."""
     say(f"open-loop study, cases {', '.join(map(str, cases))}")
-    studies = {str(c): open_loop_study(params, c, wheel_angles=wheel_angles) for c in cases}
+    studies = {str(c): open_loop_study(robot, c, wheel_angles=wheel_angles) for c in cases}
     checks: tuple[StatementCheck, ...] = ()
     if set(cases) == {1, 2}:
         say("checking the paper's statements")
-        checks = check_paper_statements(params, studies["1"], studies["2"])
+        checks = check_paper_statements(robot, studies["1"], studies["2"])
     say("switching analysis (and other switch-wheel mechanisms)")
-    v_max, w_max = default_envelope(params, 24.0)
+    v_max, w_max = default_envelope(robot, 24.0)
     rm_speeds = np.linspace(0.0, v_max, 5)
     rm_omegas = np.linspace(0.0, w_max, 5)
     say("perturbation term and bound")
-    bound = perturbation_bound(params)
+    bound = perturbation_bound(robot)
     traces = {k: perturbation_trace(s, bound) for k, s in studies.items()}
     r: dict[str, Any] = dict(
         sections=sections,
         studies=studies,
         checks=checks,
         analyses={k: switching_analysis(s) for k, s in studies.items()},
-        spt=switches_per_turn_study(params, cases[0], wheel_angles=wheel_angles),
-        rate_map=(rm_speeds, rm_omegas, switching_rate_map(params, rm_speeds, rm_omegas)),
+        spt=switches_per_turn_study(robot, cases[0], wheel_angles=wheel_angles),
+        rate_map=(rm_speeds, rm_omegas, switching_rate_map(robot, rm_speeds, rm_omegas)),
         bound=bound,
         traces=traces,
         case_bounds={k: _case_bound(bound, s) for k, s in studies.items()},
-        dwell=minimum_dwell_time([nonrotating_lti(m, params).A for m in contact_modes(params)]),
+        dwell=minimum_dwell_time([nonrotating_lti(robot, m).A for m in contact_modes(robot)]),
         cases=cases,
     )
     if "closed_loop" in sections:
-        r.update(_closed_loop_analyses(params, cases, wheel_angles, say))
+        r.update(_closed_loop_analyses(robot, cases, wheel_angles, say))
     if "stability" in sections:
         say("LMI certificates of linear models")
-        r["stab"] = stability_checks(params)
+        r["stab"] = stability_checks(robot)
     if "certificates" in sections:
         say("LMI certificates of the nonlinear velocity dynamics on a box")
-        r["certs"] = robot_certificates(params, studies, traces=traces)
+        r["certs"] = robot_certificates(robot, studies, traces=traces)
     if "design" in sections:
         draws, size = design_size
         say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
-        r["wheel"] = [wheel_angle_study(params, c, draws=draws, seed=c) for c in cases]
-        r["maps"] = _design_maps(params, size)
+        r["wheel"] = [wheel_angle_study(robot, c, draws=draws, seed=c) for c in cases]
+        r["maps"] = _design_maps(robot, size)
     return r
 
 
@@ -284,15 +284,15 @@ def _case_bound(bound: Any, study: OpenLoopStudy) -> float:
 
 
 def _closed_loop_analyses(
-    params: RobotParameters,
+    robot: RobotParameters,
     cases: tuple[int, ...],
     wheel_angles: Sequence[float] | None,
     say: Callable[[str], None],
 ) -> dict[str, Any]:
     """The LMI feedback designs, the closed-loop runs and the cascades' certified bounds."""
     say("LMI synthesis of velocity feedback (one P for every mode at every vertex)")
-    feedback = _feedback(params)
-    wholes = {k: cascade_certificate(params, f, 5.0) for k, f in feedback.items() if f.verified}
+    feedback = _feedback(robot)
+    wholes = {k: cascade_certificate(robot, f, 5.0) for k, f in feedback.items() if f.verified}
     cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {
         k: (f.K, ("average", "switching") if k == "decay" else ("average",))
         for k, f in feedback.items()
@@ -300,12 +300,12 @@ def _closed_loop_analyses(
     }
     say("closed loop: open loop and the tracking controllers, continuous and sampled")
     closed = [
-        closed_loop_study(params, ref, wheel_angles=wheel_angles, cascades=cascades)
+        closed_loop_study(robot, ref, wheel_angles=wheel_angles, cascades=cascades)
         for ref in _closed_loop_references(cases)
     ]
     cascade_bounds = {
         (st.name, r.controller, r.timing): cascade_bound(
-            params,
+            robot,
             r.result,
             st.reference,
             feedback[design],
@@ -322,11 +322,11 @@ def _closed_loop_analyses(
         feedback=feedback,
         wholes=wholes,
         cascade_bounds=cascade_bounds,
-        offsets=offset_convergence(params, cases[0]),
+        offsets=offset_convergence(robot, cases[0]),
     )
 
 
-def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) -> None:
+def _render(folder: ReportFolder, robot: RobotParameters, r: dict[str, Any]) -> None:
     """Stage every file of the reports into ``folder``."""
     studies, analyses, traces = r["studies"], r["analyses"], r["traces"]
     sections = r["sections"]
@@ -335,7 +335,7 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
         folder.stage(rel, lambda path: fig.savefig(path, dpi=110, metadata={"Software": None}))
         return rel
 
-    text, model = model_report(params)
+    text, model = model_report(robot)
     folder.write_text("model.md", text)
     ol_figs: dict[str, dict[str, str]] = {}
     sw_figs: dict[str, dict[str, str]] = {}
@@ -382,8 +382,8 @@ def _render(folder: ReportFolder, params: RobotParameters, r: dict[str, Any]) ->
         _render_closed_loop(folder, figure, r)
     if "design" in sections:
         _render_design(folder, figure, r)
-    folder.write_text("README.md", _index(params, r))
-    folder.write_text("summary.json", _summary_json(params, model, r))
+    folder.write_text("README.md", _index(robot, r))
+    folder.write_text("summary.json", _summary_json(robot, model, r))
 
 
 def _render_design(
@@ -446,12 +446,12 @@ def _render_closed_loop(
     )
 
 
-def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, Any]) -> str:
+def _summary_json(robot: RobotParameters, model: dict[str, Any], r: dict[str, Any]) -> str:
     """``summary.json``: strict JSON, validated against the schema."""
     traces, analyses, dwell = r["traces"], r["analyses"], r["dwell"]
     summary: dict[str, Any] = {
         "schema": "omni_analysis.summary/2",
-        "parameters": params.to_dict(),
+        "parameters": robot.to_dict(),
         "model": model,
         "cases": {
             k: {
@@ -492,14 +492,14 @@ def _summary_json(params: RobotParameters, model: dict[str, Any], r: dict[str, A
     return json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n"
 
 
-def _index(params: RobotParameters, r: dict[str, Any]) -> str:
+def _index(robot: RobotParameters, r: dict[str, Any]) -> str:
     """``README.md``: one line per report written, with the verdict of the certificates."""
     sections = r["sections"]
     lines = [
         "# Reports",
         "",
         "Written by `omni-analysis report` for the robot in [model.md](model.md) "
-        f"({params.n_wheels} wheels, {params.switches_per_turn} switches per wheel turn).",
+        f"({robot.n_wheels} wheels, {robot.switches_per_turn} switches per wheel turn).",
         "",
         "- [model.md](model.md): parameters, derived constants, Table I's contact modes",
         "- [open_loop.md](open_loop.md): the open-loop study (Figs. 6–10), measured, "

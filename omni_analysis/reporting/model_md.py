@@ -31,12 +31,12 @@ def _fmt(x: float) -> str:
     return f"{x:.6g}"
 
 
-def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
+def model_report(robot: RobotParameters) -> tuple[str, dict[str, Any]]:
     """The model report: parameters, derived constants, contact modes and their time constants.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
 
     Returns
@@ -44,33 +44,33 @@ def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
     (str, dict)
         The Markdown and the JSON-ready model summary.
     """
-    modes = contact_modes(params)
+    modes = contact_modes(robot)
     lines = [
         "# Robot model",
         "",
         "The detailed model (eq. 9 of the paper) in each contact mode, and the average model "
         "(eq. 11). All values SI; `kb` is the back-emf constant in V·s/rad "
-        f"(the paper's 328 rpm/V gives {params.kb:.6g}).",
+        f"(the paper's 328 rpm/V gives {robot.kb:.6g}).",
         "",
         "## Parameters",
         "",
         "| parameter | value | unit |",
         "|---|---:|---|",
     ]
-    lines += [f"| `{k}` | {_fmt(getattr(params, k))} | {_UNITS[k]} |" for k in SCALAR_FIELDS]
-    psi_deg = ", ".join(f"{np.degrees(a):.1f}°" for a in params.psi)
+    lines += [f"| `{k}` | {_fmt(getattr(robot, k))} | {_UNITS[k]} |" for k in SCALAR_FIELDS]
+    psi_deg = ", ".join(f"{np.degrees(a):.1f}°" for a in robot.psi)
     lines += [
         f"| `psi` (traction directions) | {psi_deg} | – |",
-        f"| switches per shaft turn | {params.switches_per_turn} | – |",
+        f"| switches per shaft turn | {robot.switches_per_turn} | – |",
         "",
         "## Derived constants (eq. 9)",
         "",
         "| constant | formula | value | unit |",
         "|---|---|---:|---|",
-        f"| `p0` | n² I0 / R² | {_fmt(params.p0)} | kg |",
-        f"| `p1` | (n²/R²)(b0 + kt kb / Ra) | {_fmt(params.p1)} | N·s/m |",
-        f"| `p2` | n kt / (R Ra) | {_fmt(params.p2)} | N/V |",
-        f"| `L_a` | (D_in + D_out)/2 | {_fmt(params.L_average)} | m |",
+        f"| `p0` | n² I0 / R² | {_fmt(robot.p0)} | kg |",
+        f"| `p1` | (n²/R²)(b0 + kt kb / Ra) | {_fmt(robot.p1)} | N·s/m |",
+        f"| `p2` | n kt / (R Ra) | {_fmt(robot.p2)} | N/V |",
+        f"| `L_a` | (D_in + D_out)/2 | {_fmt(robot.L_average)} | m |",
         "",
         "## Contact modes (Table I order)",
         "",
@@ -78,15 +78,15 @@ def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
         "`V' = -M2⁻¹ C2 V` (ω = 0) of each mode: `1/λ` for the eigenvalues `λ` of `M2⁻¹ C2`.",
         "",
         "| mode | "
-        + " | ".join(f"L{i} [m]" for i in range(1, params.n_wheels + 1))
+        + " | ".join(f"L{i} [m]" for i in range(1, robot.n_wheels + 1))
         + " | time constants [ms] |",
-        "|---|" + "---:|" * params.n_wheels + "---|",
+        "|---|" + "---:|" * robot.n_wheels + "---|",
     ]
     table = []
     entries = [(f"{m.index}", m.radii) for m in modes]
-    entries.append(("average", (params.L_average,) * params.n_wheels))
+    entries.append(("average", (robot.L_average,) * robot.n_wheels))
     for label, radii in entries:
-        M2, C2, _ = moving_frame_matrices(radii, 0.0, params)
+        M2, C2, _ = moving_frame_matrices(robot, radii, 0.0)
         lam = np.sort(np.linalg.eigvals(np.linalg.solve(M2, C2)).real)
         tau_ms = 1e3 / lam
         table.append({"mode": label, "radii": list(radii), "time_constants_s": list(1 / lam)})
@@ -99,12 +99,12 @@ def model_report(params: RobotParameters) -> tuple[str, dict[str, Any]]:
         )
     lines.append("")
     data = {
-        "parameters": params.to_dict(),
+        "parameters": robot.to_dict(),
         "derived": {
-            "p0": params.p0,
-            "p1": params.p1,
-            "p2": params.p2,
-            "L_average": params.L_average,
+            "p0": robot.p0,
+            "p1": robot.p1,
+            "p2": robot.p2,
+            "L_average": robot.L_average,
         },
         "modes": table,
     }

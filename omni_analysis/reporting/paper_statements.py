@@ -37,22 +37,22 @@ class StatementCheck:
 
 
 def _modes_statement(
-    params: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
+    robot: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
 ) -> StatementCheck:
     """ "Not all modes always appear": a general claim, proven by a simulated witness.
 
     Steady translation along the normal of the last wheel leaves that wheel's shaft at rest,
     so at most half of the ``2^N`` modes can appear; the witness is simulated for 10 s.
     """
-    n_modes = 2**params.n_wheels
-    psi = params.psi[-1]
+    n_modes = 2**robot.n_wheels
+    psi = robot.psi[-1]
     speed = 0.2
     witness = open_loop_study(
-        params,
+        robot,
         LineReference(
             (1.0, 0.0, 0.0),
             (-speed * math.sin(psi), speed * math.cos(psi), 0.0),
-            name=f"translation along wheel {params.n_wheels}'s normal",
+            name=f"translation along wheel {robot.n_wheels}'s normal",
         ),
         t_final=10.0,
     )
@@ -61,7 +61,7 @@ def _modes_statement(
     modes2 = sorted(k for k in case2.mode_occupancy if k > 0)
     return StatementCheck(
         f"II-B: not all of the {n_modes} contact modes always appear in the robot motion",
-        f"witness: steady translation at {speed:g} m/s along wheel {params.n_wheels}'s normal "
+        f"witness: steady translation at {speed:g} m/s along wheel {robot.n_wheels}'s normal "
         f"for 10 s visits {len(seen)} of {n_modes} modes ({', '.join(map(str, seen))}); the "
         f"paper's cases visit {len(modes1)} (case 1) and {len(modes2)} (case 2) of {n_modes}",
         _verdict(len(seen) < n_modes),
@@ -69,7 +69,7 @@ def _modes_statement(
 
 
 def check_paper_statements(
-    params: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
+    robot: RobotParameters, case1: OpenLoopStudy, case2: OpenLoopStudy
 ) -> tuple[StatementCheck, ...]:
     """Check the paper's claims about its open-loop study against the simulations.
 
@@ -78,7 +78,7 @@ def check_paper_statements(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     case1, case2 : OpenLoopStudy
         The studies of the paper's Cases 1 and 2.
@@ -136,9 +136,9 @@ def check_paper_statements(
             _verdict(n_slide == 0),
         )
     )
-    out.append(_modes_statement(params, case1, case2))
+    out.append(_modes_statement(robot, case1, case2))
     circle = open_loop_study(
-        params,
+        robot,
         CircleReference(
             1.0,
             case1.reference.alpha if isinstance(case1.reference, CircleReference) else math.pi / 15,
@@ -147,7 +147,7 @@ def check_paper_statements(
         ),
     )
     line = open_loop_study(
-        params,
+        robot,
         LineReference((1.0, 0.0, 0.0), (0.1, 0.2, 0.0), name="steady line"),
         t_final=10.0,
     )

@@ -15,17 +15,17 @@ from ..model.parameters import RobotParameters
 class _Plant:
     """Precomputed per-robot data and right-hand sides (the hot path)."""
 
-    def __init__(self, params: RobotParameters) -> None:
-        self.p = params
-        self.N = params.n_wheels
+    def __init__(self, robot: RobotParameters) -> None:
+        self.p = robot
+        self.N = robot.n_wheels
         self.n = 6 + self.N
-        self.dirs = np.asarray(params.directions)
-        self.w = params.sector_width
+        self.dirs = np.asarray(robot.directions)
+        self.w = robot.sector_width
         self._fixed: dict[tuple[float, ...], Callable[..., np.ndarray]] = {}
         self._matrices: dict[tuple[float, ...], np.ndarray] = {}
         S = np.zeros((3, 3))
         S[0, 1], S[1, 0] = -1.0, 1.0
-        self.mS = params.m * S  # the Coriolis block of C2, per unit omega
+        self.mS = robot.m * S  # the Coriolis block of C2, per unit omega
 
     def radius_of_sector(self, s: int) -> float:
         return self.p.D_out if s % 2 == 0 else self.p.D_in
@@ -35,13 +35,13 @@ class _Plant:
         P = self._matrices.get(radii)
         if P is None:
             p, N = self.p, self.N
-            M2, C2_0, B2 = moving_frame_matrices(radii, 0.0, p)
+            M2, C2_0, B2 = moving_frame_matrices(p, radii, 0.0)
             Minv = np.linalg.inv(M2)
             P = np.zeros((3 + N, 6 + N))
             P[:3, :3] = -Minv @ C2_0
             P[:3, 3:6] = -Minv @ self.mS
             P[:3, 6:] = Minv @ B2
-            P[3:, :3] = wheel_jacobian(radii, p) / p.R
+            P[3:, :3] = wheel_jacobian(p, radii) / p.R
             self._matrices[radii] = P
         return P
 
@@ -160,8 +160,8 @@ def _impact(
     p: RobotParameters, radii_old: np.ndarray, radii_new: np.ndarray, V: np.ndarray
 ) -> np.ndarray:
     """Plastic impact at the new contact (docs/model.md §5)."""
-    J_old = wheel_jacobian(radii_old, p)
-    J_new = wheel_jacobian(radii_new, p)
-    M2_new = moving_frame_matrices(radii_new, float(V[2]), p).M
+    J_old = wheel_jacobian(p, radii_old)
+    J_new = wheel_jacobian(p, radii_new)
+    M2_new = moving_frame_matrices(p, radii_new, float(V[2])).M
     M1 = np.diag([p.m, p.m, p.Iv])
     return np.linalg.solve(M2_new, M1 @ V + p.p0 * J_new.T @ (J_old @ V))

@@ -111,7 +111,7 @@ def _resolve_model(
 ) -> ModelSpec:
     p = plant.p
     if isinstance(model, str) and model == "detailed":
-        return ModelSpec("detailed", sector_index(x0[6:], p), None, 0, sliding)
+        return ModelSpec("detailed", sector_index(p, x0[6:]), None, 0, sliding)
     if isinstance(model, str) and model == "average":
         return ModelSpec("average", None, (p.L_average,) * plant.N, 0, "equivalent")
     if isinstance(model, str) and model.lower().startswith("constant:"):
@@ -120,12 +120,12 @@ def _resolve_model(
         raise ValueError(
             f"model must be 'detailed', 'average', 'constant:L' or 'mode:K'; got {model!r}"
         )
-    m = contact_mode(model, p)
+    m = contact_mode(p, model)
     return ModelSpec(f"mode:{m.index}", None, tuple(m.radii), m.index, "equivalent")
 
 
 def simulate(
-    params: RobotParameters,
+    robot: RobotParameters,
     inputs: Any,
     t_final: float,
     *,
@@ -153,7 +153,7 @@ def simulate(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     inputs : callable, Reference, array_like or None
         Motor voltages [V] (the feedforward when a ``controller`` is given; None: zero):
@@ -254,8 +254,8 @@ def simulate(
     >>> all(e.kind in ("switch", "slide_start", "slide_end") for e in res.events)
     True
     """
-    if not isinstance(params, RobotParameters):
-        raise ValueError(f"params must be a RobotParameters; got {type(params).__name__}")
+    if not isinstance(robot, RobotParameters):
+        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
     t_final, t0 = _check_time(t_final, t0)
     if reset not in ("continuous", "impact"):
         raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
@@ -278,13 +278,13 @@ def simulate(
     if not settings.max_step > 0.0:
         raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
     tp = _check_timepts(timepts, t_final, t0)
-    plant = _Plant(params)
+    plant = _Plant(robot)
     law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)
     if inputs is None:
         if controller is None:
             raise ValueError("inputs may be None only with a controller (zero feedforward)")
         inputs = np.zeros(plant.N)
-    signal = as_input_signal(inputs, params, t_final, tp, t0)
+    signal = as_input_signal(robot, inputs, t_final, tp, t0)
     x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
     spec = _resolve_model(model, plant, x0, sliding)
     bps = _check_breakpoints(breakpoints)

@@ -92,8 +92,8 @@ def _checked(fn: Callable[[np.ndarray], np.ndarray], n: int) -> Callable[[np.nda
 
 
 def as_input_signal(
+    robot: RobotParameters,
     inputs: object,
-    params: RobotParameters,
     t_final: float,
     timepts: np.ndarray | None = None,
     t0: float = 0.0,
@@ -102,12 +102,12 @@ def as_input_signal(
 
     Parameters
     ----------
+    robot : RobotParameters
+        Robot parameters (N wheels).
     inputs : callable, Reference, or array_like
         ``u(t) -> (N,)`` voltages [V]; a :class:`Reference` (its average-model inverse dynamics,
         as in the paper); a constant ``(N,)`` array; or an ``(N, len(timepts))`` array sampled
         on ``timepts`` and interpolated linearly between them (python-control's convention).
-    params : RobotParameters
-        Robot parameters (N wheels).
     t_final : float
         End of the simulation [s]; a sampled input must cover ``[0, t_final]``.
     timepts : ndarray, optional
@@ -120,11 +120,11 @@ def as_input_signal(
     InputSignal
         The voltages in the simulator's form.
     """
-    N = params.n_wheels
+    N = robot.n_wheels
     if isinstance(inputs, Reference):
-        inputs = _inverse_dynamics(inputs, params)
+        inputs = _inverse_dynamics(inputs, robot)
     if isinstance(inputs, InverseDynamicsInput):
-        if inputs.params != params:
+        if inputs.params != robot:
             raise ValueError(
                 "the input was built for other robot parameters than the ones simulated; "
                 "build it with inverse_dynamics_input(reference, params)"
@@ -189,20 +189,20 @@ def as_input_signal(
 
 
 @functools.lru_cache(maxsize=32)
-def _cached_inverse_dynamics(reference: Reference, params: RobotParameters) -> InverseDynamicsInput:
-    return inverse_dynamics_input(reference, params)
+def _cached_inverse_dynamics(reference: Reference, robot: RobotParameters) -> InverseDynamicsInput:
+    return inverse_dynamics_input(robot, reference)
 
 
-def _inverse_dynamics(reference: Reference, params: RobotParameters) -> InverseDynamicsInput:
+def _inverse_dynamics(reference: Reference, robot: RobotParameters) -> InverseDynamicsInput:
     """The reference's average-model inverse dynamics, built once per (reference, robot).
 
     Both are immutable, so a sweep or a benchmark that simulates one reference many times does
     not rebuild it each time; a reference that cannot be hashed is built anew.
     """
     try:
-        return _cached_inverse_dynamics(reference, params)
+        return _cached_inverse_dynamics(reference, robot)
     except TypeError:  # an unhashable user-defined reference
-        return inverse_dynamics_input(reference, params)
+        return inverse_dynamics_input(robot, reference)
 
 
 def _closed_form(inputs: InverseDynamicsInput) -> tuple[Any, ...] | None:

@@ -268,12 +268,12 @@ class SimulationResult:
         """
         if self.sliding_model != "filippov":
             return velocity_derivatives(
-                self.contact_radius.T, self.states[3:6].T, self.inputs.T, self.params
+                self.params, self.contact_radius.T, self.states[3:6].T, self.inputs.T
             ).T
         out = np.empty((3, self.time.size))
         for k in range(self.time.size):
             out[:, k] = filippov_velocity_derivative(
-                self.contact_radius[:, k], self.states[3:6, k], self.inputs[:, k], self.params
+                self.params, self.contact_radius[:, k], self.states[3:6, k], self.inputs[:, k]
             )
         return out
 

@@ -131,7 +131,7 @@ def _on_grid(res: SimulationResult, t: np.ndarray) -> np.ndarray:
 
 
 def check_error_bound(
-    params: RobotParameters,
+    robot: RobotParameters,
     detailed: SimulationResult,
     average: SimulationResult,
     *,
@@ -143,7 +143,7 @@ def check_error_bound(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     detailed, average : SimulationResult
         The same input and initial velocity. With ``reset="impact"`` only the bound from
@@ -173,8 +173,8 @@ def check_error_bound(
     u_max = float(np.abs(np.concatenate([detailed.inputs, average.inputs], axis=1)).max())
     box = VelocityBox(v_bar, w_bar, max(u_max * margin, 1e-9))
     radii = "continuum" if detailed.sliding and detailed.sliding_model == "equivalent" else "modes"
-    cert = contraction_certificate(params, box, which="average")
-    bound = error_bound(params, cert, radii=radii)
+    cert = contraction_certificate(robot, box, which="average")
+    bound = error_bound(robot, cert, radii=radii)
     t_end = min(detailed.t_final, average.t_final)
     t = np.arange(0.0, t_end + 0.5 * dt, dt) + detailed.t0
     t = t[t <= t_end + detailed.t0]

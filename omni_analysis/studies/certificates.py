@@ -110,7 +110,7 @@ class RobotCertificates:
 
 @functools.lru_cache(maxsize=4)
 def _box_certificates(
-    params: RobotParameters, u_max: float
+    robot: RobotParameters, u_max: float
 ) -> tuple[
     VelocityBox,
     ContractionCertificate,
@@ -120,13 +120,13 @@ def _box_certificates(
     ContractionMap,
 ]:
     """The certificates that depend on the robot alone, once per process (immutable)."""
-    box = default_box(params, u_max)
-    modes = contraction_certificate(params, box, which="modes")
-    average = contraction_certificate(params, box, which="average")
-    largest_modes = largest_certified_box(params, box, which="modes", tol=1e-2)
-    largest_average = largest_certified_box(params, box, which="average", tol=1e-2)
+    box = default_box(robot, u_max)
+    modes = contraction_certificate(robot, box, which="modes")
+    average = contraction_certificate(robot, box, which="average")
+    largest_modes = largest_certified_box(robot, box, which="modes", tol=1e-2)
+    largest_average = largest_certified_box(robot, box, which="average", tol=1e-2)
     rate_map = contraction_map(
-        params,
+        robot,
         np.array(MAP_V_FACTORS) * box.v_bar,
         np.array(MAP_W_FACTORS) * box.w_bar,
         which="modes",
@@ -136,7 +136,7 @@ def _box_certificates(
 
 
 def robot_certificates(
-    params: RobotParameters,
+    robot: RobotParameters,
     studies: Mapping[str, OpenLoopStudy],
     *,
     u_max: float = 24.0,
@@ -149,7 +149,7 @@ def robot_certificates(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     studies : mapping of str to OpenLoopStudy
         Runs (detailed and average, same input) whose error the bound is compared with.
@@ -164,11 +164,11 @@ def robot_certificates(
         Everything the certificates report shows.
     """
     box, modes, average, largest_modes, largest_average, rate_map = _box_certificates(
-        params, float(u_max)
+        robot, float(u_max)
     )
     traces = traces or {}
     checks = {
-        k: check_error_bound(params, s.detailed, s.average, trace=traces.get(k))
+        k: check_error_bound(robot, s.detailed, s.average, trace=traces.get(k))
         for k, s in studies.items()
     }
     return RobotCertificates(box, modes, average, largest_modes, largest_average, rate_map, checks)

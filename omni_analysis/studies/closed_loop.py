@@ -238,7 +238,7 @@ def _measure(
 
 
 def closed_loop_study(
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference | int,
     *,
     t_final: float | None = None,
@@ -258,7 +258,7 @@ def closed_loop_study(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     reference : Reference or int
         The motion (1 or 2: the paper's cases).
@@ -289,16 +289,16 @@ def closed_loop_study(
         t_final = float(ref.period) if isinstance(ref, CircleReference) else 10.0
     if not (math.isfinite(offset) and abs(offset) < 1.0):
         raise ValueError(f"offset must be a finite distance below 1 m; got {offset!r}")
-    phi = np.zeros(params.n_wheels) if wheel_angles is None else np.asarray(wheel_angles, float)
+    phi = np.zeros(robot.n_wheels) if wheel_angles is None else np.asarray(wheel_angles, float)
     x0 = ref.initial_state(phi)
     x0[0] += offset
-    u_ff = inverse_dynamics_input(ref, params)
+    u_ff = inverse_dynamics_input(robot, ref)
     grid = _grid(0.0, float(t_final))
     runs = [
         _measure(
             CONTROLLERS[0],
             "open loop",
-            simulate(params, u_ff, t_final, initial_state=x0, timepts=grid),
+            simulate(robot, u_ff, t_final, initial_state=x0, timepts=grid),
             ref,
             u_ff,
             u_max,
@@ -313,11 +313,11 @@ def closed_loop_study(
     for name, model, gain in laws:
         for timing, sample in (("continuous", None), ("sampled", dt)):
             if gain is None:
-                ctrl = computed_torque(params, ref, model=model, dt=sample)
+                ctrl = computed_torque(robot, ref, model=model, dt=sample)
             else:
-                ctrl = cascade_tracking(params, ref, gain, kp=kp, model=model, dt=sample)
+                ctrl = cascade_tracking(robot, ref, gain, kp=kp, model=model, dt=sample)
             res = simulate(
-                params,
+                robot,
                 None,
                 t_final,
                 initial_state=x0,
@@ -330,7 +330,7 @@ def closed_loop_study(
 
 
 def offset_convergence(
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference | int,
     *,
     offset: float = 0.05,
@@ -341,7 +341,7 @@ def offset_convergence(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     reference : Reference or int
         The motion.
@@ -359,12 +359,12 @@ def offset_convergence(
     """
     ref = paper_case(reference) if isinstance(reference, int) else reference
     T = np.asarray(times, dtype=float)
-    x0 = ref.initial_state(np.zeros(params.n_wheels))
+    x0 = ref.initial_state(np.zeros(robot.n_wheels))
     x0[0] += offset
     out = {}
     for name, model in zip(CONTROLLERS[1:], ("average", "switching"), strict=True):
-        ctrl = computed_torque(params, ref, model=model, dt=dt)
-        res = simulate(params, None, float(T[-1]), initial_state=x0, controller=ctrl, timepts=T)
+        ctrl = computed_torque(robot, ref, model=model, dt=dt)
+        res = simulate(robot, None, float(T[-1]), initial_state=x0, controller=ctrl, timepts=T)
         e = pose_error(ref, T, res.states[:, np.searchsorted(res.time, T)])
         out[name] = [
             (float(t), float(np.hypot(e[0, j], e[1, j])), float(abs(e[2, j])))

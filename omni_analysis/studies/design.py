@@ -153,7 +153,7 @@ def _statistic(errors: np.ndarray, statistic: str) -> np.ndarray:
 
 
 def wheel_angle_study(
-    params: RobotParameters,
+    robot: RobotParameters,
     case: int,
     *,
     draws: int = 64,
@@ -164,7 +164,7 @@ def wheel_angle_study(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     case : {1, 2}
         The paper's case.
@@ -186,18 +186,18 @@ def wheel_angle_study(
         raise ValueError(f"n_radii must be an integer from 2 to 1001; got {n_radii!r}")
     ref = paper_case(case)
     grid = _grid(T_FINAL)
-    u = inverse_dynamics_input(ref, params)
-    avg = sample(simulate(params, u, T_FINAL, model="average", timepts=grid), grid)[:2]
-    radii = np.linspace(params.D_in, params.D_out, n_radii)
+    u = inverse_dynamics_input(robot, ref)
+    avg = sample(simulate(robot, u, T_FINAL, model="average", timepts=grid), grid)[:2]
+    radii = np.linspace(robot.D_in, robot.D_out, n_radii)
     const = [
-        sample(simulate(params, u, T_FINAL, model=f"constant:{float(L)!r}", timepts=grid), grid)[:2]
+        sample(simulate(robot, u, T_FINAL, model=f"constant:{float(L)!r}", timepts=grid), grid)[:2]
         for L in radii
     ]
     rng = np.random.default_rng(seed)
-    phis = rng.uniform(0.0, 2.0 * params.sector_width, (draws, params.n_wheels))
+    phis = rng.uniform(0.0, 2.0 * robot.sector_width, (draws, robot.n_wheels))
 
     def measure(phi: np.ndarray) -> tuple[float, float, int, np.ndarray]:
-        det = simulate(params, u, T_FINAL, wheel_angles=phi, timepts=grid)
+        det = simulate(robot, u, T_FINAL, wheel_angles=phi, timepts=grid)
         pos = sample(det, grid)[:2]
         by_radius = np.array([_position_error(pos, c) for c in const])
         sliding = float(sum(s.duration for s in det.sliding))
@@ -207,7 +207,7 @@ def wheel_angle_study(
     err = np.array([r[0] for r in rows])
     sld = np.array([r[1] for r in rows])
     sw = np.array([r[2] for r in rows])
-    e0, s0, n0, _ = measure(np.zeros(params.n_wheels))
+    e0, s0, n0, _ = measure(np.zeros(robot.n_wheels))
     paper = {
         "position_error": e0,
         "sliding_time": s0,
@@ -225,7 +225,7 @@ def wheel_angle_study(
         paper,
         radii,
         np.array([r[3] for r in rows]),
-        params.L_average,
+        robot.L_average,
     )
 
 
@@ -311,7 +311,7 @@ def design_map(
     for j, yv in enumerate(y):
         for i, xv in enumerate(x):
             params, ref = cell(float(xv), float(yv))
-            u = inverse_dynamics_input(ref, params)
+            u = inverse_dynamics_input(params, ref)
             try:
                 det = simulate(params, u, T_FINAL, timepts=grid)
                 avg = simulate(params, u, T_FINAL, model="average", timepts=grid)
@@ -323,13 +323,13 @@ def design_map(
     return DesignMap(title, x_name, y_name, np.asarray(x), np.asarray(y), err, rate, failures)
 
 
-def _with_ratio(params: RobotParameters, ratio: float) -> RobotParameters:
+def _with_ratio(robot: RobotParameters, ratio: float) -> RobotParameters:
     """``D_in/D_out = ratio`` at the same mean radius."""
-    La = params.L_average
-    return params.replace(D_in=2.0 * La * ratio / (1.0 + ratio), D_out=2.0 * La / (1.0 + ratio))
+    La = robot.L_average
+    return robot.replace(D_in=2.0 * La * ratio / (1.0 + ratio), D_out=2.0 * La / (1.0 + ratio))
 
 
-def paper_design_maps(params: RobotParameters, size: int = 6) -> tuple[DesignMap, ...]:
+def paper_design_maps(robot: RobotParameters, size: int = 6) -> tuple[DesignMap, ...]:
     """The three maps of the design report (``size`` x ``size`` points each).
 
     - ``D_in/D_out`` (at the same mean radius) against the speed along Case 1's circle;
@@ -338,7 +338,7 @@ def paper_design_maps(params: RobotParameters, size: int = 6) -> tuple[DesignMap
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     size : int
         Points per axis (2 to 24).
@@ -366,7 +366,7 @@ def paper_design_maps(params: RobotParameters, size: int = 6) -> tuple[DesignMap
             speeds,
             "D_in / D_out",
             ratios,
-            lambda v, r: (_with_ratio(params, r), circle(v, base.beta)),
+            lambda v, r: (_with_ratio(robot, r), circle(v, base.beta)),
         ),
         design_map(
             "rotation rate against speed",
@@ -374,7 +374,7 @@ def paper_design_maps(params: RobotParameters, size: int = 6) -> tuple[DesignMap
             speeds,
             "rotation rate beta [rad/s]",
             betas,
-            lambda v, b: (params, circle(v, b)),
+            lambda v, b: (robot, circle(v, b)),
         ),
         design_map(
             "switches per shaft turn against D_in/D_out",
@@ -383,7 +383,7 @@ def paper_design_maps(params: RobotParameters, size: int = 6) -> tuple[DesignMap
             "switches per shaft turn",
             spts.astype(float),
             lambda r, s: (
-                _with_ratio(params, r).replace(switches_per_turn=int(s)),
+                _with_ratio(robot, r).replace(switches_per_turn=int(s)),
                 circle(base.radius * base.alpha, base.beta),
             ),
         ),

@@ -120,7 +120,7 @@ class OpenLoopStudy:
 
 
 def open_loop_study(
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference | int,
     *,
     t_final: float | None = None,
@@ -135,7 +135,7 @@ def open_loop_study(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     reference : Reference or int
         A reference, or ``1``/``2`` for the paper's cases.
@@ -171,9 +171,9 @@ def open_loop_study(
         raise ValueError(f"dt must be in (0, t_final]; got {dt!r}")
     n = int(np.ceil(t_final / dt - 1e-9))
     timepts = np.linspace(0.0, t_final, n + 1)
-    u = inverse_dynamics_input(ref, params)
+    u = inverse_dynamics_input(robot, ref)
     det = simulate(
-        params,
+        robot,
         u,
         t_final,
         wheel_angles=wheel_angles,
@@ -184,7 +184,7 @@ def open_loop_study(
         max_events=max_events,
     )
     avg = simulate(
-        params,
+        robot,
         u,
         t_final,
         wheel_angles=wheel_angles,

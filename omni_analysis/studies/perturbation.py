@@ -140,12 +140,12 @@ class PerturbationBound:
         return self.velocity_gain(om) * np.hypot(sp, om) + self.dB_norm * un
 
 
-def perturbation_bound(params: RobotParameters, *, grid: int = 5) -> PerturbationBound:
+def perturbation_bound(robot: RobotParameters, *, grid: int = 5) -> PerturbationBound:
     """The worst-case bound over every mode and a grid of intermediate (sliding) radii.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     grid : int
         Radii per wheel on ``[D_in, D_out]`` (``grid >= 2``; 2 means the ``2^N`` modes only).
@@ -158,20 +158,20 @@ def perturbation_bound(params: RobotParameters, *, grid: int = 5) -> Perturbatio
     """
     if isinstance(grid, bool) or not isinstance(grid, int) or grid < 2:
         raise ValueError(f"grid must be an integer >= 2; got {grid!r}")
-    values = np.linspace(params.D_in, params.D_out, grid)
-    radii = np.array(list(itertools.product(values, repeat=params.n_wheels)))
-    La = np.full(params.n_wheels, params.L_average)
+    values = np.linspace(robot.D_in, robot.D_out, grid)
+    radii = np.array(list(itertools.product(values, repeat=robot.n_wheels)))
+    La = np.full(robot.n_wheels, robot.L_average)
     S = np.zeros((3, 3))
-    S[0, 1], S[1, 0] = -params.m, params.m
-    M2a, C2a, B2a = moving_frame_matrices(La, 0.0, params)
+    S[0, 1], S[1, 0] = -robot.m, robot.m
+    M2a, C2a, B2a = moving_frame_matrices(robot, La, 0.0)
     A0a, Sa, Ba = (np.linalg.solve(M2a, X) for X in (C2a, S, B2a))
     a, b, dB = [], [], 0.0
     for L in radii:
-        M2, C2, B2 = moving_frame_matrices(L, 0.0, params)
+        M2, C2, B2 = moving_frame_matrices(robot, L, 0.0)
         a.append(np.linalg.norm(np.linalg.solve(M2, C2) - A0a, 2))
         b.append(np.linalg.norm(np.linalg.solve(M2, S) - Sa, 2))
         dB = max(dB, float(np.linalg.norm(np.linalg.solve(M2, B2) - Ba, 2)))
-    return PerturbationBound(params, radii, np.array(a), np.array(b), dB)
+    return PerturbationBound(robot, radii, np.array(a), np.array(b), dB)
 
 
 def perturbation_trace(
@@ -199,7 +199,7 @@ def perturbation_trace(
         bound = perturbation_bound(p)
     La = np.full((res.time.size, p.n_wheels), p.L_average)
     V = res.states[3:6].T
-    d = res.velocity_derivative() - velocity_derivatives(La, V, res.inputs.T, p).T
+    d = res.velocity_derivative() - velocity_derivatives(p, La, V, res.inputs.T).T
     c, s = np.cos(res.states[2]), np.sin(res.states[2])
     g = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]])  # rotation(theta) @ d
     speed = np.hypot(res.states[3], res.states[4])

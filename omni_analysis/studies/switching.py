@@ -31,7 +31,7 @@ __all__ = [
 
 
 def predicted_switching_rate(
-    params: RobotParameters, velocity: Sequence[float] | np.ndarray
+    robot: RobotParameters, velocity: Sequence[float] | np.ndarray
 ) -> np.ndarray:
     """Switches per second of each wheel at moving-frame velocity ``(vx, vy, omega)`` [Hz].
 
@@ -39,7 +39,7 @@ def predicted_switching_rate(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     velocity : array_like, shape (3,) or (3, M)
         ``V_M`` [m/s, m/s, rad/s].
@@ -52,12 +52,12 @@ def predicted_switching_rate(
     V = np.asarray(velocity, dtype=float)
     if V.shape[0] != 3:
         raise ValueError(f"velocity must have 3 rows (vx, vy, omega); got shape {V.shape}")
-    phidot = (params.directions @ V[:2] + params.L_average * V[2]) / params.R
-    return params.switches_per_turn * np.abs(phidot) / (2.0 * np.pi)
+    phidot = (robot.directions @ V[:2] + robot.L_average * V[2]) / robot.R
+    return robot.switches_per_turn * np.abs(phidot) / (2.0 * np.pi)
 
 
 def switching_rate_map(
-    params: RobotParameters,
+    robot: RobotParameters,
     speeds: Sequence[float] | np.ndarray,
     omegas: Sequence[float] | np.ndarray,
     *,
@@ -70,7 +70,7 @@ def switching_rate_map(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     speeds : sequence of float
         Translational speeds [m/s].
@@ -91,18 +91,18 @@ def switching_rate_map(
     for i, w in enumerate(om):
         for j, v in enumerate(sp):
             V = np.array([v * np.cos(dirs), v * np.sin(dirs), np.full(dirs.size, w)])
-            out[i, j] = predicted_switching_rate(params, V).sum(axis=0).mean()
+            out[i, j] = predicted_switching_rate(robot, V).sum(axis=0).mean()
     return out
 
 
 def predicted_switch_counts(
-    params: RobotParameters, reference: Reference, t_final: float, *, n: int = 6001
+    robot: RobotParameters, reference: Reference, t_final: float, *, n: int = 6001
 ) -> np.ndarray:
     """Expected switches of each wheel along a reference: the integral of the predicted rate.
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     reference : Reference
         The motion (its moving-frame velocity).
@@ -117,7 +117,7 @@ def predicted_switch_counts(
         Predicted switches of each wheel.
     """
     t = np.linspace(0.0, t_final, n)
-    rate = predicted_switching_rate(params, reference.body_velocity(t))
+    rate = predicted_switching_rate(robot, reference.body_velocity(t))
     return np.trapezoid(rate, t, axis=1)
 
 
@@ -260,7 +260,7 @@ class SwitchesPerTurnStudy:
 
 
 def switches_per_turn_study(
-    params: RobotParameters,
+    robot: RobotParameters,
     reference: Reference | int = 1,
     *,
     switches: Sequence[int] = (2, 4, 8, 16, 24),
@@ -272,7 +272,7 @@ def switches_per_turn_study(
 
     Parameters
     ----------
-    params : RobotParameters
+    robot : RobotParameters
         The robot.
     reference : Reference or int
         The motion (default the paper's Case 1).
@@ -288,7 +288,7 @@ def switches_per_turn_study(
     """
     rows = []
     for k in switches:
-        p = params.replace(switches_per_turn=int(k))
+        p = robot.replace(switches_per_turn=int(k))
         st = open_loop_study(p, reference, wheel_angles=wheel_angles)
         rows.append((st, predicted_switch_counts(p, st.reference, st.t_final)))
     return SwitchesPerTurnStudy(

@@ -38,9 +38,9 @@ def _vector(row: dict[str, Any], name: str, values: Iterable[float], axes: tuple
         row[f"{name}_{axis}"] = float(v)
 
 
-def _open_loop(task: Mapping[str, Any], params: RobotParameters) -> dict[str, Any]:
+def _open_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, Any]:
     st = open_loop_study(
-        params,
+        robot,
         reference_of(task),
         t_final=task["t_final"],
         wheel_angles=task["wheel_angles"],
@@ -63,14 +63,14 @@ def _open_loop(task: Mapping[str, Any], params: RobotParameters) -> dict[str, An
     return row
 
 
-def _closed_loop(task: Mapping[str, Any], params: RobotParameters) -> dict[str, Any]:
+def _closed_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, Any]:
     ref = reference_of(task)
     x0 = ref.initial_state(task["wheel_angles"])
     x0[0] += task["offset"]
-    ctrl = computed_torque(params, ref, model=task["controller"], dt=task["dt"])
+    ctrl = computed_torque(robot, ref, model=task["controller"], dt=task["dt"])
     grid = np.linspace(0.0, task["t_final"], round(task["t_final"] / 0.01) + 1)
     res = simulate(
-        params,
+        robot,
         None,
         task["t_final"],
         initial_state=x0,
@@ -84,7 +84,7 @@ def _closed_loop(task: Mapping[str, Any], params: RobotParameters) -> dict[str, 
     )
     k = np.searchsorted(res.time, grid)
     e = pose_error(ref, grid, res.states[:, k])
-    u_ff = inverse_dynamics_input(ref, params)(grid)
+    u_ff = inverse_dynamics_input(robot, ref)(grid)
     row: dict[str, Any] = {
         "n_events": len(res.events),
         "n_switches": sum(res.switch_counts),
@@ -164,7 +164,7 @@ def _progress(total: int, enabled: bool | None) -> Any:
 def run_sweep(
     tasks: Iterable[Mapping[str, Any]] | Any,
     *,
-    params: RobotParameters | None = None,
+    robot: RobotParameters | None = None,
     executor: Executor | None = None,
     workers: int | None = None,
     out: str | os.PathLike[str] | None = None,
@@ -178,7 +178,7 @@ def run_sweep(
     ----------
     tasks : iterable of mapping or pandas.DataFrame
         The task table (keys: :data:`~omni_analysis.sweep.tasks.TASK_KEYS`).
-    params : RobotParameters, optional
+    robot : RobotParameters, optional
         The robot the tasks' ``params`` override (default: the paper's).
     executor : concurrent.futures.Executor, optional
         Where the tasks run: e.g. ``distributed.Client(...).get_executor()`` for a Dask
@@ -205,7 +205,7 @@ def run_sweep(
         ``failed``, ``reused``, ``ran``), the wall time and the runs per second.
     """
 
-    base = RobotParameters.paper() if params is None else params
+    base = RobotParameters.paper() if robot is None else robot
     table = normalise_tasks(tasks, base)
     if workers is not None and (isinstance(workers, bool) or not 1 <= int(workers) <= 512):
         raise ValueError(f"workers must be an integer from 1 to 512; got {workers!r}")

@@ -55,7 +55,9 @@ def main() -> None:
     args = ap.parse_args()
     p = oa.RobotParameters.paper()
     bp = edges()
-    ref = oa.simulate(p, pwm, T_FINAL, breakpoints=bp, rtol=1e-12, atol=1e-14)
+    ref = oa.simulate(
+        p, pwm, T_FINAL, breakpoints=bp, tolerances=oa.Tolerances(rtol=1e-12, atol=1e-14)
+    )
     rows = []
     for label, kwargs in (("with breakpoints=", {"breakpoints": bp}), ("without", {})):
         t, res = best_of(lambda kwargs=kwargs: oa.simulate(p, pwm, T_FINAL, **kwargs), args.repeats)

@@ -63,7 +63,9 @@ def bench_cores(repeats: int) -> list[dict]:
     for label, kw in _cases():
         kw = dict(kw)
         inputs = kw.pop("inputs")
-        tight = oa.simulate(p, inputs, 30.0, core="python", rtol=1e-13, atol=1e-15, **kw)
+        tight = oa.simulate(
+            p, inputs, 30.0, core="python", **kw, tolerances=oa.Tolerances(rtol=1e-13, atol=1e-15)
+        )
         oa.simulate(p, inputs, 30.0, core="compiled", **kw)  # warm-up (compile or load)
 
         def run(core, inputs=inputs, kw=kw):

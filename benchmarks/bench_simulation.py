@@ -79,7 +79,7 @@ def main() -> None:
 
     # 1. omni_analysis.simulate with the callable input
     best, med, res = _timed(lambda: oa.simulate(p, u, T_FINAL), args.repeats)
-    tight = oa.simulate(p, u, T_FINAL, rtol=1e-13, atol=1e-15)
+    tight = oa.simulate(p, u, T_FINAL, tolerances=oa.Tolerances(rtol=1e-13, atol=1e-15))
     err = float(np.abs(res.states[:, -1] - tight.states[:, -1]).max())
     ev_err = float(
         np.abs(
@@ -99,11 +99,24 @@ def main() -> None:
 
     # 2. the sampled-input problem python-control solves, and its exact solution
     U = u(GRID)
-    exact = oa.simulate(p, U, T_FINAL, timepts=GRID, initial_state=x0, rtol=1e-13, atol=1e-15)
+    exact = oa.simulate(
+        p,
+        U,
+        T_FINAL,
+        timepts=GRID,
+        initial_state=x0,
+        tolerances=oa.Tolerances(rtol=1e-13, atol=1e-15),
+    )
     # A chattering integrator tends to the Filippov continuation on sliding surfaces, not to
     # the equivalent-radius one (docs/model.md §6): measure against both.
     filippov = oa.simulate(
-        p, U, T_FINAL, timepts=GRID, initial_state=x0, rtol=1e-13, atol=1e-15, sliding="filippov"
+        p,
+        U,
+        T_FINAL,
+        timepts=GRID,
+        initial_state=x0,
+        sliding="filippov",
+        tolerances=oa.Tolerances(rtol=1e-13, atol=1e-15),
     )
     best_s, med_s, res_s = _timed(
         lambda: oa.simulate(p, U, T_FINAL, timepts=GRID, initial_state=x0), args.repeats

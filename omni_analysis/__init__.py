@@ -75,7 +75,9 @@ _EXPORTS: dict[str, str] = {
     "Reference": ".model.references",
     "inverse_dynamics_input": ".model.references",
     "paper_case": ".model.references",
+    "Budgets": ".simulation",
     "SimulationError": ".simulation",
+    "Tolerances": ".simulation",
     "ZenoError": ".simulation",
     "simulate": ".simulation",
     "Event": ".simulation.results",
@@ -95,6 +97,7 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = [
+    "Budgets",
     "CircleReference",
     "ContactMode",
     "DecayRateResult",
@@ -110,6 +113,7 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SlidingInterval",
+    "Tolerances",
     "TrackingGains",
     "ZenoError",
     "average_dwell_time",
@@ -197,6 +201,8 @@ if TYPE_CHECKING:  # the static view of the same names
     from .simulation.driver import simulate as simulate
     from .simulation.errors import SimulationError as SimulationError
     from .simulation.errors import ZenoError as ZenoError
+    from .simulation.options import Budgets as Budgets
+    from .simulation.options import Tolerances as Tolerances
     from .simulation.results import Event as Event
     from .simulation.results import EventKind as EventKind
     from .simulation.results import SimulationResult as SimulationResult

@@ -25,6 +25,7 @@ from omni_analysis import (
     simulate,
 )
 from omni_analysis.control.tracking import computed_torque
+from omni_analysis.simulation import Budgets, Tolerances
 
 P = RobotParameters.paper()
 TOL = 1e-9
@@ -138,14 +139,16 @@ def test_line_reference_constant_and_sampled_voltages_match():
 
 def test_steps_onto_declared_breakpoints_and_a_late_start_like_the_reference():
     u = inverse_dynamics_input(P, paper_case(1))
-    _assert_same(*_both(P, u, 12.0, t0=2.0, breakpoints=[3.3, 7.1], max_step=0.5))
+    _assert_same(
+        *_both(P, u, 12.0, t0=2.0, breakpoints=[3.3, 7.1], tolerances=Tolerances(max_step=0.5))
+    )
 
 
 def test_budget_failures_raise_the_reference_core_errors():
     for kw, kind in (
-        ({"max_events": 5}, SimulationError),
-        ({"max_steps": 40}, SimulationError),
-        ({"zeno_events": 3, "zeno_window": 1.0}, ZenoError),
+        ({"budgets": Budgets(max_events=5)}, SimulationError),
+        ({"budgets": Budgets(max_steps=40)}, SimulationError),
+        ({"budgets": Budgets(zeno_events=3, zeno_window=1.0)}, ZenoError),
     ):
         with pytest.raises(kind) as expected:
             simulate(P, paper_case(1), 30.0, core="python", **kw)
@@ -212,7 +215,7 @@ def test_compiled_core_refuses_what_it_cannot_run_and_unknown_cores():
     with pytest.raises(ValueError, match="for these parameters"):
         simulate(P, None, 1.0, core="compiled", controller=other)
     with pytest.raises(ValueError, match="1 GiB"):
-        simulate(P, paper_case(1), 1.0, core="compiled", max_steps=10**9)
+        simulate(P, paper_case(1), 1.0, core="compiled", budgets=Budgets(max_steps=10**9))
     with pytest.raises(ValueError, match="core must be 'auto', 'compiled' or 'python'"):
         simulate(P, paper_case(1), 1.0, core="numba")
 

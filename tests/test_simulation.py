@@ -25,6 +25,7 @@ from omni_analysis import (
     switched_system,
     wheel_jacobian,
 )
+from omni_analysis.simulation import Budgets, Tolerances
 
 P = RobotParameters.paper()
 W = math.pi / 4
@@ -111,7 +112,7 @@ def test_hybrid_solution_equals_single_mode_between_events(case1):
 def test_default_tolerances_converge_to_1e8(case, request):
     res = request.getfixturevalue(f"case{case}")
     u = inverse_dynamics_input(P, paper_case(case))
-    tight = simulate(P, u, 30.0, rtol=1e-13, atol=1e-15)
+    tight = simulate(P, u, 30.0, tolerances=Tolerances(rtol=1e-13, atol=1e-15))
     assert [(e.kind, e.wheel) for e in res.events] == [(e.kind, e.wheel) for e in tight.events]
     dt = np.array([e.time for e in res.events]) - np.array([e.time for e in tight.events])
     assert np.max(np.abs(dt)) < 1e-8
@@ -274,7 +275,7 @@ def test_array_input_equals_callable():
         lambda t: np.array([np.interp(t, T, r) for r in U]),
         3.0,
         wheel_angles=(0.1, 0.2, 0.3),
-        max_step=0.1,
+        tolerances=Tolerances(max_step=0.1),
     )
     assert set(T) <= set(a.time.tolist())
     np.testing.assert_allclose(a.states[:, -1], b.states[:, -1], atol=1e-8)
@@ -314,9 +315,9 @@ def test_time_response_and_summary(case1):
 def test_zeno_guard_raises_instead_of_hanging():
     u = inverse_dynamics_input(P, paper_case(1))
     with pytest.raises(ZenoError, match=r"3 events \(switch x3; wheels \[.*\]\) within"):
-        simulate(P, u, 30.0, zeno_events=3, zeno_window=10.0)
+        simulate(P, u, 30.0, budgets=Budgets(zeno_events=3, zeno_window=10.0))
     with pytest.raises(SimulationError, match="work budget max_steps=50 exhausted at t = "):
-        simulate(P, u, 30.0, max_steps=50)
+        simulate(P, u, 30.0, budgets=Budgets(max_steps=50))
 
 
 def _nan_after_one(t):
@@ -344,13 +345,12 @@ def _nan_after_one(t):
         (dict(wheel_angles=(0.0, math.nan, 0.0)), "wheel_angles must be finite"),
         (dict(initial_state=np.zeros(6)), r"initial_state has the wrong shape; expected \(9,\)"),
         (dict(initial_state=np.zeros(9), wheel_angles=(0, 0, 0)), "either initial_state"),
-        (dict(rtol=0.0), "rtol must be finite and positive"),
-        (dict(rtol=1e-16), "rtol must be at least 1e-14"),
+        (dict(tolerances={"rtol": 1e-9}), "tolerances must be a Tolerances"),
+        (dict(budgets=(100, 10)), "budgets must be a Budgets"),
         (dict(timepts=[0.0, 2.0, 1.0]), "strictly increasing"),
         (dict(timepts=[0.0, 20.0]), r"timepts must lie in \[t0, t_final\] = \[0, 2\] s"),
-        (dict(max_steps=0), "max_steps must be an integer >= 1"),
-        (dict(max_events=0), "max_events must be an integer >= 1"),
-        (dict(zeno_events=1), "zeno_events must be an integer >= 2"),
+        (dict(params=[("m", 40.0)]), "params must be a dict of the robot's fields"),
+        (dict(params={"m": -1.0}), "m must be"),
         (dict(breakpoints=[0.5, math.nan]), "breakpoints must be finite"),
         (dict(breakpoints="soon"), "breakpoints must be"),
         (dict(wheel_angles=(0.0, 1e12, 0.0)), "reduce them modulo"),
@@ -362,6 +362,34 @@ def test_bad_arguments(kwargs, match):
     inputs, t_final = args.pop("inputs"), args.pop("t_final")
     with pytest.raises(ValueError, match=match):
         simulate(P, inputs, t_final, **args)
+
+
+@pytest.mark.parametrize(
+    ("options", "match"),
+    [
+        (lambda: Tolerances(rtol=0.0), "rtol must be finite and positive"),
+        (lambda: Tolerances(rtol=1e-16), "rtol must be at least 1e-14"),
+        (lambda: Tolerances(atol=math.nan), "atol must be finite and positive"),
+        (lambda: Tolerances(max_step=0.0), "max_step must be positive"),
+        (lambda: Tolerances(rtol="1e-9"), "rtol must be a number"),
+        (lambda: Budgets(max_steps=0), "max_steps must be an integer >= 1"),
+        (lambda: Budgets(max_events=2.5), "max_events must be an integer >= 1"),
+        (lambda: Budgets(zeno_events=1), "zeno_events must be an integer >= 2"),
+        (lambda: Budgets(zeno_window=-1.0), "zeno_window must be finite and positive"),
+    ],
+)
+def test_bad_option_groups(options, match):
+    with pytest.raises(ValueError, match=match):
+        options()
+
+
+def test_params_overrides_the_robot_as_in_python_control():
+    u = [6.0, -3.0, 1.0]  # translates (equal voltages only turn the robot: m would not show)
+    heavy = simulate(P, u, 1.0, params={"m": 40.0})
+    same = simulate(P.replace(m=40.0), u, 1.0)
+    light = simulate(P, u, 1.0)
+    np.testing.assert_array_equal(heavy.states, same.states)
+    assert np.abs(heavy.states[:, -1] - light.states[:, -1]).max() > 1e-3
 
 
 def test_input_built_for_other_parameters_rejected():

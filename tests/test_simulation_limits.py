@@ -14,6 +14,7 @@ from omni_analysis import (
     moving_frame_matrices,
     simulate,
 )
+from omni_analysis.simulation import Budgets
 
 P = RobotParameters.paper()
 B = math.pi / 8  # the first switching angle: phi = 0 is an outer (D_out) contact
@@ -183,14 +184,14 @@ def test_accumulating_discontinuities_raise_instead_of_hanging():
         return v * gains[:, None] if t.ndim else v * gains
 
     with pytest.raises(SimulationError, match=r"max_steps=5000 exhausted at t = 0\.9") as info:
-        simulate(P, chirp, 1.0, max_steps=5_000)
+        simulate(P, chirp, 1.0, budgets=Budgets(max_steps=5_000))
     assert "breakpoints=" in str(info.value)
 
 
 def test_huge_voltages_hit_the_event_budget():
     """u = (1e6, -1e6, 1e6) V switched millions of times (> 600 s, growing memory before)."""
     with pytest.raises(SimulationError, match=r"event budget max_events=2000 exhausted at t = "):
-        simulate(P, np.array([1e6, -1e6, 1e6]), 1.0, max_events=2000)
+        simulate(P, np.array([1e6, -1e6, 1e6]), 1.0, budgets=Budgets(max_events=2000))
 
 
 def test_turning_point_on_a_surface_is_a_touch_not_a_zeno_loop():

@@ -19,6 +19,7 @@ from omni_analysis import (
     wheel_jacobian,
 )
 from omni_analysis.model.linearization import trim_input
+from omni_analysis.simulation import Tolerances
 
 P = RobotParameters.paper()
 
@@ -57,7 +58,9 @@ def test_state_feedback_equals_an_independent_integration(model):
     k = _velocity_feedback(20.0)
     u_ff = np.array([3.0, -2.0, 1.0])
     x0 = np.array([0.0, 0.0, 0.3, 0.4, -0.2, 1.0, 0.0, 0.0, 0.0])
-    res = simulate(P, u_ff, 2.0, model=model, initial_state=x0, controller=k, rtol=1e-12)
+    res = simulate(
+        P, u_ff, 2.0, model=model, initial_state=x0, controller=k, tolerances=Tolerances(rtol=1e-12)
+    )
     sys_ = average_system(P) if model == "average" else mode_system(P, 3)
 
     def f(t, x):
@@ -172,8 +175,8 @@ def test_continuous_linear_controller_equals_python_controls_interconnection():
         initial_state=x0[:9],
         controller=ctrl,
         controller_state0=x0[9:],
-        rtol=1e-12,
         timepts=T,
+        tolerances=Tolerances(rtol=1e-12),
     )
     np.testing.assert_allclose(res.states, ref.states[:9], rtol=0, atol=1e-8)
     np.testing.assert_allclose(res.controller_states, ref.states[9:], rtol=0, atol=1e-8)

@@ -43,6 +43,8 @@ from .driver import compiled_core_is_cached as compiled_core_is_cached
 from .driver import simulate as simulate
 from .errors import SimulationError as SimulationError
 from .errors import ZenoError as ZenoError
+from .options import Budgets as Budgets
+from .options import Tolerances as Tolerances
 from .results import Event as Event
 from .results import EventKind as EventKind
 from .results import SimulationResult as SimulationResult
@@ -50,11 +52,13 @@ from .results import SlidingInterval as SlidingInterval
 from .results import concatenate as concatenate
 
 __all__ = [
+    "Budgets",
     "Event",
     "EventKind",
     "SimulationError",
     "SimulationResult",
     "SlidingInterval",
+    "Tolerances",
     "ZenoError",
     "compiled_core_is_cached",
     "concatenate",

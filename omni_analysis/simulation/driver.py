@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from typing import Any
 
 import numpy as np
@@ -15,6 +15,7 @@ from ._integrator import _Integrator, _Settings
 from ._plant import _Plant
 from .inputs import InputSignal, as_input_signal
 from .loop import FeedbackLaw
+from .options import Budgets, Tolerances
 from .results import SimulationResult
 
 __all__ = ["compiled_core_is_cached", "simulate"]
@@ -49,6 +50,40 @@ def _check_time(t_final: float, t0: float = 0.0) -> tuple[float, float]:
             raise ValueError(f"t_final must be finite and positive [s]; got {t_final!r}")
         raise ValueError(f"t_final must be after t0 = {t0!r} s; got {t_final!r}")
     return float(t_final), float(t0)
+
+
+def _robot_with(robot: RobotParameters, params: Mapping[str, Any] | None) -> RobotParameters:
+    if not isinstance(robot, RobotParameters):
+        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
+    if params is None:
+        return robot
+    if not isinstance(params, Mapping):
+        raise ValueError(
+            "params must be a dict of the robot's fields to override (python-control's "
+            f"params=), e.g. {{'m': 40.0}}; got {type(params).__name__}"
+        )
+    return robot.replace(**params)
+
+
+def _settings(
+    t_final: float, t0: float, reset: str, tolerances: Tolerances, budgets: Budgets
+) -> _Settings:
+    if not isinstance(tolerances, Tolerances):
+        raise ValueError(f"tolerances must be a Tolerances; got {type(tolerances).__name__}")
+    if not isinstance(budgets, Budgets):
+        raise ValueError(f"budgets must be a Budgets; got {type(budgets).__name__}")
+    return _Settings(
+        t_final=t_final,
+        t0=t0,
+        reset=reset,
+        rtol=float(tolerances.rtol),
+        atol=float(tolerances.atol),
+        max_step=float(tolerances.max_step),
+        max_steps=int(budgets.max_steps),
+        max_events=int(budgets.max_events),
+        zeno_events=int(budgets.zeno_events),
+        zeno_window=float(budgets.zeno_window),
+    )
 
 
 def _positive(name: str, value: float) -> float:
@@ -135,19 +170,15 @@ def simulate(
     reset: str = "continuous",
     sliding: str = "equivalent",
     timepts: Sequence[float] | np.ndarray | None = None,
-    rtol: float = 1e-9,
-    atol: float = 1e-11,
-    max_step: float = math.inf,
-    max_steps: int = 500_000,
-    max_events: int = 100_000,
-    zeno_events: int = 200,
-    zeno_window: float = 1e-9,
     breakpoints: Sequence[float] | np.ndarray | None = None,
     controller: object = None,
     saturation: float | Sequence[float] | np.ndarray | None = None,
     controller_state0: Sequence[float] | np.ndarray | None = None,
     t0: float = 0.0,
+    tolerances: Tolerances = Tolerances(),  # noqa: B008 - a frozen value, safe to share
+    budgets: Budgets = Budgets(),  # noqa: B008
     core: str = "auto",
+    params: Mapping[str, Any] | None = None,
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
@@ -189,22 +220,6 @@ def simulate(
     timepts : array_like, optional
         Output times [s] in ``[0, t_final]``: the output is there plus at every event (and it
         is the sample grid of an array input). Default: every integrator step and event.
-    rtol, atol : float
-        Integrator tolerances. The defaults give event times and final states within 1e-8
-        of a tightly converged solution on the paper's cases.
-    max_step : float
-        Largest step [s].
-    max_steps : int
-        Work budget: integrator steps (accepted and rejected, each 12 right-hand-side
-        evaluations); exceeding it raises :class:`SimulationError` with the time reached. The
-        default, about 3 minutes of work at most, is 250 times what the paper's 30 s cases
-        need. Counts work, not wall-clock time, so results never depend on machine speed.
-    max_events : int
-        Event budget (switches, slide starts and ends); exceeding it raises
-        :class:`SimulationError`. The paper's cases have about 300.
-    zeno_events, zeno_window : int, float
-        Raise :class:`ZenoError` when ``zeno_events`` events fall within ``zeno_window``
-        seconds.
     breakpoints : array_like, optional
         Times [s] at which the input is discontinuous (PWM edges, steps): the integrator
         steps onto each one and restarts there with ``u(t_b)``, instead of hunting the jump
@@ -228,6 +243,11 @@ def simulate(
     t0 : float
         Start time [s] (default 0): the clock, the input, the reference's default initial
         state and a sampled controller's instants ``t0 + k*dt`` start there.
+    tolerances : Tolerances
+        The integrator's ``rtol``, ``atol`` and ``max_step`` (:class:`Tolerances`).
+    budgets : Budgets
+        Caps on steps and events and the Zeno guard (:class:`Budgets`); a run that exceeds
+        one raises :class:`SimulationError` or :class:`ZenoError` with the time reached.
     core : {"auto", "compiled", "python"}
         The integrator: ``"compiled"`` is the numba core (built-in inputs: a reference's
         inverse dynamics, constant or sampled voltages; open loop, saturated, or with a
@@ -237,6 +257,9 @@ def simulate(
         ``"auto"`` (default) takes the compiled core whenever it applies. Both give the same
         events and states within round-off. The first compiled run on a machine compiles
         the core (tens of seconds, once: it is cached on disk).
+    params : dict, optional
+        Overrides of the robot's fields, as python-control's ``params=``:
+        ``params={"m": 40.0}`` simulates ``robot.replace(m=40.0)``.
 
     Returns
     -------
@@ -254,29 +277,13 @@ def simulate(
     >>> all(e.kind in ("switch", "slide_start", "slide_end") for e in res.events)
     True
     """
-    if not isinstance(robot, RobotParameters):
-        raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
+    robot = _robot_with(robot, params)
     t_final, t0 = _check_time(t_final, t0)
     if reset not in ("continuous", "impact"):
         raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
     if sliding not in ("equivalent", "filippov"):
         raise ValueError(f"sliding must be 'equivalent' or 'filippov'; got {sliding!r}")
-    settings = _Settings(
-        t_final=t_final,
-        t0=t0,
-        reset=reset,
-        rtol=_positive("rtol", rtol),
-        atol=_positive("atol", atol),
-        max_step=float(max_step),
-        max_steps=_count("max_steps", max_steps, 1),
-        max_events=_count("max_events", max_events, 1),
-        zeno_events=_count("zeno_events", zeno_events, 2),
-        zeno_window=_positive("zeno_window", zeno_window),
-    )
-    if settings.rtol < 1e-14:
-        raise ValueError(f"rtol must be at least 1e-14 (double precision); got {rtol!r}")
-    if not settings.max_step > 0.0:
-        raise ValueError(f"max_step must be positive [s]; got {max_step!r}")
+    settings = _settings(t_final, t0, reset, tolerances, budgets)
     tp = _check_timepts(timepts, t_final, t0)
     plant = _Plant(robot)
     law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)

@@ -19,6 +19,7 @@ from ..model.references import (
     inverse_dynamics_input,
     paper_case,
 )
+from ..simulation import Budgets
 from ..simulation.driver import simulate
 from ..simulation.results import SimulationResult, sample
 
@@ -180,8 +181,7 @@ def open_loop_study(
         timepts=timepts,
         reset=reset,
         sliding=sliding,
-        max_steps=max_steps,
-        max_events=max_events,
+        budgets=Budgets(max_steps=max_steps, max_events=max_events),
     )
     avg = simulate(
         robot,
@@ -190,8 +190,7 @@ def open_loop_study(
         wheel_angles=wheel_angles,
         timepts=timepts,
         model="average",
-        max_steps=max_steps,
-        max_events=max_events,
+        budgets=Budgets(max_steps=max_steps, max_events=max_events),
     )
     Xd, Xa = sample(det, timepts), sample(avg, timepts)
     dpose = Xd[:3] - Xa[:3]

@@ -21,6 +21,7 @@ import numpy as np
 from ..control.tracking import computed_torque
 from ..model.parameters import RobotParameters
 from ..model.references import inverse_dynamics_input
+from ..simulation import Budgets
 from ..simulation.driver import simulate
 from ..studies.closed_loop import pose_error
 from ..studies.open_loop import open_loop_study
@@ -79,8 +80,7 @@ def _closed_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, A
         timepts=grid,
         reset=task["reset"],
         sliding=task["sliding"],
-        max_steps=task["max_steps"],
-        max_events=task["max_events"],
+        budgets=Budgets(max_steps=task["max_steps"], max_events=task["max_events"]),
     )
     k = np.searchsorted(res.time, grid)
     e = pose_error(ref, grid, res.states[:, k])

@@ -71,6 +71,9 @@ _EXAMPLES = {
 #: ``--skip``'s names; the same as ``reporting.OPTIONAL_SECTIONS`` (tested), written out here
 #: so that the arguments parse before the numerical stack is imported.
 REPORT_SECTIONS = ("stability", "certificates", "closed_loop", "design")
+#: ``--u-max``'s default: ``omni_analysis.model.parameters.U_MAX`` (tested), written out here
+#: for the same reason.
+U_MAX = 24.0
 
 
 def _section_list(text: str) -> list[str]:
@@ -198,8 +201,8 @@ def _parser() -> argparse.ArgumentParser:
     lmi.add_argument(
         "--u-max",
         type=float,
-        default=24.0,
-        help="motor voltage limit of the operating envelope [V] (default 24)",
+        default=U_MAX,
+        help=f"motor voltage limit of the operating envelope [V] (default {U_MAX:g})",
     )
     return parser
 

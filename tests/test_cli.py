@@ -154,9 +154,17 @@ def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_r
     assert not list(out.glob(".omni-report-*"))
 
 
+def test_cli_voltage_limit_default_is_the_packages():
+    from omni_analysis.cli import U_MAX as CLI_U_MAX
+    from omni_analysis.model.parameters import U_MAX
+
+    assert CLI_U_MAX == U_MAX
+
+
 def test_skip_names_the_optional_sections():
     full = report_files((1, 2))
     assert set(OPTIONAL_SECTIONS) == set(REPORT_SECTIONS)  # the CLI's copy of the names
+
     every = report_files((1, 2), skip=OPTIONAL_SECTIONS)
     assert set(every) < set(full)
     assert not any(n.startswith(("figures/design", "figures/closed_loop")) for n in every)

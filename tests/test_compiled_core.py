@@ -279,3 +279,5 @@ def test_core_cache_key_covers_every_kernel_source():
     here = Path(_compiled.__file__).parent
     kernels = {p.stem for p in here.glob("*.py")} - {"__init__", "bridge"}
     assert set(_compiled._SOURCES) == kernels
+    # the step-size controller's constants live in the shared _dop853.py, also hashed
+    assert "_dop853.py" in Path(_compiled.__file__).read_text()

@@ -29,7 +29,7 @@ from ..lmi.certificate import LyapunovCertificate
 from ..lmi.common import DecayRateResult, common_lyapunov, max_common_decay_rate
 from ..model.contact import contact_modes
 from ..model.linearization import default_envelope, nonrotating_lti, trim_input, velocity_jacobians
-from ..model.parameters import RobotParameters
+from ..model.parameters import U_MAX, RobotParameters
 from ..model.velocity_box import default_box
 from .contraction import contraction_certificate
 
@@ -134,7 +134,7 @@ def envelope_map(
     speeds: Sequence[float] | np.ndarray | None = None,
     omegas: Sequence[float] | np.ndarray | None = None,
     n_directions: int = 4,
-    u_max: float = 24.0,
+    u_max: float = U_MAX,
     tol: float = 1e-3,
     solver: str = "CLARABEL",
 ) -> EnvelopeMap:
@@ -154,7 +154,7 @@ def envelope_map(
     n_directions : int
         Travel directions per point.
     u_max : float
-        Motor voltage limit [V] (the paper gives none; 24 V is a common supply).
+        Motor voltage limit [V] (default :data:`~omni_analysis.model.parameters.U_MAX`).
     tol : float
         Relative tolerance of each rate.
     solver : {"CLARABEL", "SCS"}
@@ -410,7 +410,7 @@ def stability_checks(
     *,
     min_decay_rate: float = 0.0,
     solver: str = "CLARABEL",
-    u_max: float = 24.0,
+    u_max: float = U_MAX,
     envelope_points: int = 5,
 ) -> dict[str, object]:
     """The ``omni-analysis lmi`` check: :func:`certify`, then :func:`apply_requirement`.
@@ -449,7 +449,7 @@ def certify(
     robot: RobotParameters,
     *,
     solver: str = "CLARABEL",
-    u_max: float = 24.0,
+    u_max: float = U_MAX,
     envelope_points: int = 5,
 ) -> dict[str, object]:
     """Run the three certificates of linear models (no requirement applied).

@@ -19,11 +19,14 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MAX_WHEELS", "RobotParameters", "speed_constant_to_back_emf"]
+__all__ = ["MAX_WHEELS", "U_MAX", "RobotParameters", "speed_constant_to_back_emf"]
 
 #: Most wheels a robot may have: the toolbox builds the ``2**N`` contact modes (Table I) in
 #: many places, and 2**12 = 4096 modes is the largest table that stays quick to build.
 MAX_WHEELS = 12
+#: The motor voltage limit [V] the analyses assume unless told otherwise (``u_max``): the paper
+#: gives none, and 24 V is a common supply for such drives.
+U_MAX = 24.0
 #: Largest parameter file read [bytes].
 _MAX_FILE_BYTES = 1 << 20
 

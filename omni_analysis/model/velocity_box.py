@@ -10,7 +10,7 @@ import numpy as np
 
 from .contact import contact_modes
 from .linearization import default_envelope, mode_radii
-from .parameters import RobotParameters
+from .parameters import U_MAX, RobotParameters
 
 __all__ = ["VelocityBox", "default_box", "jacobian", "vertex_jacobians"]
 
@@ -34,7 +34,7 @@ class VelocityBox:
 
     v_bar: float
     w_bar: float
-    u_max: float = 24.0
+    u_max: float = U_MAX
 
     def __post_init__(self) -> None:
         for name in ("v_bar", "w_bar", "u_max"):
@@ -87,7 +87,7 @@ class VelocityBox:
         return VelocityBox(self.v_bar * factor, self.w_bar * factor, self.u_max)
 
 
-def default_box(robot: RobotParameters, u_max: float = 24.0) -> VelocityBox:
+def default_box(robot: RobotParameters, u_max: float = U_MAX) -> VelocityBox:
     """The box of what ``u_max`` allows: ``v_bar`` = the largest steady speed of the average
     model in any direction, ``w_bar`` = its largest steady rotation rate.
 

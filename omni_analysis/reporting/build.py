@@ -23,7 +23,7 @@ from ..control.synthesis import (
 from ..lmi.dwell import minimum_dwell_time
 from ..model.contact import contact_modes
 from ..model.linearization import nonrotating_lti
-from ..model.parameters import RobotParameters
+from ..model.parameters import U_MAX, RobotParameters
 from ..model.references import Reference
 from ..plotting.certificates import plot_contraction_map, plot_error_bounds
 from ..plotting.closed_loop import plot_closed_loop_error, plot_closed_loop_radii
@@ -236,7 +236,7 @@ def _analyse(
         say("checking the paper's statements")
         checks = check_paper_statements(robot, studies["1"], studies["2"])
     say("switching analysis (and other switch-wheel mechanisms)")
-    v_max, w_max = default_envelope(robot, 24.0)
+    v_max, w_max = default_envelope(robot, U_MAX)
     rm_speeds = np.linspace(0.0, v_max, 5)
     rm_omegas = np.linspace(0.0, w_max, 5)
     say("perturbation term and bound")

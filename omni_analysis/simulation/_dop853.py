@@ -16,6 +16,10 @@ import numpy as np
 from scipy.integrate import DOP853
 
 __all__ = [
+    "ERROR_EXPONENT",
+    "MAX_GROWTH",
+    "MAX_SHRINK",
+    "SAFETY",
     "STAGE_NODES",
     "DenseStep",
     "Workspace",
@@ -33,6 +37,16 @@ _D = np.asarray(DOP853.D, dtype=float)
 _A_EXTRA = np.asarray(DOP853.A_EXTRA, dtype=float)
 _C_EXTRA = np.asarray(DOP853.C_EXTRA, dtype=float)
 _N_STAGES = 12
+
+# The step-size controller of both simulator cores (the interpreted one and the compiled one
+# read these; the compiled core's cache key covers this file): after a step with error norm
+# ``err``, the next step is ``h * min(MAX_GROWTH, SAFETY * err**ERROR_EXPONENT)`` if accepted
+# (no growth right after a rejection) and ``h * max(MAX_SHRINK, SAFETY * err**ERROR_EXPONENT)``
+# if rejected (Hairer, Nørsett & Wanner, II.4, for an 8th-order method).
+SAFETY = 0.9
+MAX_GROWTH = 10.0
+MAX_SHRINK = 0.2
+ERROR_EXPONENT = -1.0 / 8.0
 
 #: Fractions of a step at which the main stages and the end point evaluate the input.
 STAGE_NODES = np.concatenate([_C, [1.0]])

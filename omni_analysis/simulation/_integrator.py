@@ -219,10 +219,14 @@ class _Integrator:
                 err = rk.error_norm(self.ws, h_try, scale)
                 if not math.isfinite(err):
                     self.n_rejected += 1
-                    h = 0.2 * h_try
+                    h = rk.MAX_SHRINK * h_try
                     continue
                 if err <= 1.0:
-                    factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+                    factor = (
+                        rk.MAX_GROWTH
+                        if err == 0.0
+                        else min(rk.MAX_GROWTH, rk.SAFETY * err**rk.ERROR_EXPONENT)
+                    )
                     if rejected:
                         factor = min(1.0, factor)
                     # a step cut short to land on a stop does not shrink the next one
@@ -230,7 +234,7 @@ class _Integrator:
                     break
                 self.n_rejected += 1
                 rejected = True
-                h = h_try * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+                h = h_try * max(rk.MAX_SHRINK, rk.SAFETY * err**rk.ERROR_EXPONENT)
             self.n_steps += 1
             t1 = t_stop if last else t + h_try
             dense = None

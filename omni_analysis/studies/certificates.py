@@ -15,7 +15,7 @@ from ..certify.contraction import (
     contraction_map,
     largest_certified_box,
 )
-from ..model.parameters import RobotParameters
+from ..model.parameters import U_MAX, RobotParameters
 from ..model.velocity_box import VelocityBox, default_box
 from .bound_check import BoundCheck, check_error_bound
 from .open_loop import OpenLoopStudy
@@ -139,7 +139,7 @@ def robot_certificates(
     robot: RobotParameters,
     studies: Mapping[str, OpenLoopStudy],
     *,
-    u_max: float = 24.0,
+    u_max: float = U_MAX,
     traces: Mapping[str, PerturbationTrace] | None = None,
 ) -> RobotCertificates:
     """Run every polytopic certificate for a robot and its open-loop studies.

@@ -21,7 +21,7 @@ from typing import Any
 import numpy as np
 
 from ..control.tracking import cascade_tracking, computed_torque
-from ..model.parameters import RobotParameters
+from ..model.parameters import U_MAX, RobotParameters
 from ..model.references import (
     CircleReference,
     LineReference,
@@ -243,7 +243,7 @@ def closed_loop_study(
     *,
     t_final: float | None = None,
     dt: float = 0.01,
-    u_max: float = 24.0,
+    u_max: float = U_MAX,
     offset: float = 0.0,
     wheel_angles: Sequence[float] | None = None,
     cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] | None = None,

@@ -122,9 +122,8 @@ def fresh_cache() -> None:
 
         folder = Path(run._cache._cache_path)  # type: ignore[attr-defined]
         here = Path(__file__).parent
-        digest = hashlib.sha256(
-            b"".join((here / f"{name}.py").read_bytes() for name in _SOURCES)
-        ).hexdigest()
+        files = [here / f"{name}.py" for name in _SOURCES] + [here.parent / "_dop853.py"]
+        digest = hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
         refresh(folder, digest)
     except Exception:  # numba's internals moved, or the cache is read-only: leave it be
         return

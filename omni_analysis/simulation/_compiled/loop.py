@@ -13,6 +13,7 @@ import math
 
 import numpy as np
 
+from .._dop853 import ERROR_EXPONENT, MAX_GROWTH, MAX_SHRINK, SAFETY
 from .discrete import n_rows, rhs
 from .events import (
     C_NEXT_TP,
@@ -159,17 +160,17 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
             err = error_norm(W, h_try, scale)
             if not math.isfinite(err):
                 cnt[C_REJECTED] += 1
-                h = 0.2 * h_try
+                h = MAX_SHRINK * h_try
                 continue
             if err <= 1.0:
-                factor = 10.0 if err == 0.0 else min(10.0, 0.9 * err ** (-1.0 / 8.0))
+                factor = MAX_GROWTH if err == 0.0 else min(MAX_GROWTH, SAFETY * err**ERROR_EXPONENT)
                 if rejected:
                     factor = min(1.0, factor)
                 h = max(h_try * factor, h) if last else h_try * factor
                 break
             cnt[C_REJECTED] += 1
             rejected = True
-            h = h_try * max(0.2, 0.9 * err ** (-1.0 / 8.0))
+            h = h_try * max(MAX_SHRINK, SAFETY * err**ERROR_EXPONENT)
         cnt[C_STEPS] += 1
         t1 = t_stop if last else t + h_try
         have_dense = False

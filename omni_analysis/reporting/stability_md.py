@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
+from .tables import markdown_table
+
 __all__ = ["stability_report"]
 
 
@@ -35,29 +37,48 @@ def stability_report(res: dict[str, Any]) -> str:
         "([certificates.md](certificates.md) has it in full, with the detailed-vs-average "
         "bound). None is a certificate of the robot's state-dependent switching or of sliding.",
         "",
-        "| check | verified | certified common decay rate [1/s] |",
-        "|---|---|---:|",
+        *markdown_table(
+            ["check", "verified", "certified common decay rate [1/s]"],
+            [
+                [
+                    label,
+                    "**yes**" if res[key]["verified"] else "**NO**",
+                    _rate(res[key]["decay_rate"]),
+                ]
+                for key, label in _LABELS.items()
+            ],
+            "llr",
+        ),
+        "",
+        "What each certificate proves:",
+        "",
+        *(f"- *{label}*: {res[key]['proves']}" for key, label in _LABELS.items()),
+        *_lqr_section(lqr),
+        *_grid_section(grid),
+        "",
+        "Overall: **"
+        + ("all certificates verified" if res["all_verified"] else "NOT all verified")
+        + "**.",
     ]
-    labels = {
-        "nonrotating_velocity_modes": "non-rotating LTI velocity models, all modes",
-        "lqr_heading0_linearisation": "LQR (average model) × every mode, linearised at heading 0",
-        "rotating_linearisation_grid": "rotating linearisations at the grid points (minimum)",
-        "velocity_box_contraction": "nonlinear velocity dynamics, every mode, on the velocity box",
-    }
-    for key, label in labels.items():
-        r = res[key]
-        rate = r["decay_rate"]
-        lines.append(
-            f"| {label} | {'**yes**' if r['verified'] else '**NO**'} | "
-            + (f"{rate:.6g}" if rate is not None else "none verified")
-            + " |"
-        )
-    lines += ["", "What each certificate proves:", ""]
-    for key, label in labels.items():
-        lines.append(f"- *{label}*: {res[key]['proves']}")
+    return "\n".join(lines)
+
+
+_LABELS = {
+    "nonrotating_velocity_modes": "non-rotating LTI velocity models, all modes",
+    "lqr_heading0_linearisation": "LQR (average model) × every mode, linearised at heading 0",
+    "rotating_linearisation_grid": "rotating linearisations at the grid points (minimum)",
+    "velocity_box_contraction": "nonlinear velocity dynamics, every mode, on the velocity box",
+}
+
+
+def _rate(rate: float | None) -> str:
+    return f"{rate:.6g}" if rate is not None else "none verified"
+
+
+def _lqr_section(lqr: dict[str, Any]) -> list[str]:
     by_heading = lqr["closed_loop_abscissa_by_heading"]
     unstable = [h for h in by_heading if h["max_abscissa"] >= 0]
-    lines += [
+    return [
         "",
         "## The LQR gain at other headings",
         "",
@@ -65,9 +86,10 @@ def stability_report(res: dict[str, Any]) -> str:
         "heading. Largest spectral abscissa over the modes (linearised at rest about each "
         "heading; > 0 means unstable there):",
         "",
-        "| heading [rad] | " + " | ".join(f"{h['heading']:.3f}" for h in by_heading) + " |",
-        "|---|" + "---:|" * len(by_heading),
-        "| max Re λ [1/s] | " + " | ".join(f"{h['max_abscissa']:.3f}" for h in by_heading) + " |",
+        *markdown_table(
+            ["heading [rad]", *(f"{h['heading']:.3f}" for h in by_heading)],
+            [["max Re λ [1/s]", *(f"{h['max_abscissa']:.3f}" for h in by_heading)]],
+        ),
         "",
         (
             f"It is unstable at {len(unstable)} of these {len(by_heading)} headings: the "
@@ -76,6 +98,22 @@ def stability_report(res: dict[str, Any]) -> str:
             if unstable
             else "It is stable at each of these headings (linearised), certified at 0 only."
         ),
+    ]
+
+
+def _grid_section(grid: dict[str, Any]) -> list[str]:
+    rows = [
+        [
+            f"{w:.3g}",
+            *(
+                (f"{r:.3f}" if r is not None else "none") + ("" if a else " (beyond u_max)")
+                for r, a in zip(row_, adm, strict=True)
+            ),
+        ]
+        for w, row_, adm in zip(grid["omegas"], grid["map"], grid["admissible"], strict=True)
+    ]
+    every = all(r is not None for row_ in grid["map"] for r in row_)
+    return [
         "",
         "## The rotating linearisations, grid point by grid point",
         "",
@@ -85,26 +123,11 @@ def stability_report(res: dict[str, Any]) -> str:
         "each mode linearised about its own trim. Each cell is the common decay rate [1/s] of "
         "one certificate for that point alone:",
         "",
-        "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.3g}" for v in grid["speeds"]) + " |",
-        "|---|" + "---:|" * len(grid["speeds"]),
-    ]
-    for w, row_, adm in zip(grid["omegas"], grid["map"], grid["admissible"], strict=True):
-        cells = [
-            (f"{r:.3f}" if r is not None else "none") + ("" if a else " (beyond u_max)")
-            for r, a in zip(row_, adm, strict=True)
-        ]
-        lines.append(f"| {w:.3g} | " + " | ".join(cells) + " |")
-    every = all(r is not None for row_ in grid["map"] for r in row_)
-    lines += [
+        *markdown_table(["ω [rad/s] \\ speed [m/s]", *(f"{v:.3g}" for v in grid["speeds"])], rows),
         "",
         (
             "A common quadratic function was verified at every grid point."
             if every
             else "At the points marked *none* no common quadratic function was verified."
         ),
-        "",
-        "Overall: **"
-        + ("all certificates verified" if res["all_verified"] else "NOT all verified")
-        + "**.",
     ]
-    return "\n".join(lines)

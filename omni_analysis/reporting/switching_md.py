@@ -9,6 +9,7 @@ import numpy as np
 from ..lmi.dwell import DwellTimeResult
 from ..studies.switching import SwitchesPerTurnStudy, SwitchingAnalysis
 from ._format import format_vector as _vec
+from .tables import markdown_table
 
 __all__ = ["switching_report"]
 
@@ -52,39 +53,7 @@ def switching_report(
         "",
         "## Per case",
         "",
-        "| quantity | " + " | ".join(a.name for a in analyses.values()) + " |",
-        "|---|" + "---:|" * len(analyses),
-    ]
-
-    def row(label: str, fn: Callable[[SwitchingAnalysis], str]) -> None:
-        lines.append(f"| {label} | " + " | ".join(fn(a) for a in analyses.values()) + " |")
-
-    row("switches per wheel (simulated)", lambda a: ", ".join(map(str, a.switch_counts)))
-    row(
-        "switches per wheel (predicted, 4·∫abs(φ̇_i)dt/π)",
-        lambda a: ", ".join(f"{x:.1f}" for x in a.predicted_counts),
-    )
-    row(
-        "switching frequency per wheel [Hz]",
-        lambda a: _vec(a.switching_frequency, "{:.2f}"),
-    )
-    row("subsystem changes per second [Hz]", lambda a: f"{a.subsystem_frequency:.2f}")
-    row(
-        f"Table I modes visited (of {n_modes})",
-        lambda a: ", ".join(str(m) for m in a.modes_visited if m > 0),
-    )
-    row(
-        "dwell time min / median / max [ms]",
-        lambda a: "{:.1f} / {:.1f} / {:.1f}".format(
-            *(1e3 * a.dwell_statistics()[k] for k in ("min", "median", "max"))
-        ),
-    )
-    row("sliding episodes", lambda a: str(a.sliding_durations.size))
-    row(
-        "sliding durations [ms]",
-        lambda a: ", ".join(f"{1e3 * d:.0f}" for d in a.sliding_durations) or "–",
-    )
-    lines += [
+        *_per_case_table(analyses, n_modes),
         "",
         _modes_sentence(analyses, n_modes),
         "",
@@ -95,65 +64,10 @@ def switching_report(
         "",
     ]
     if rate_map is not None:
-        speeds, omegas, table = rate_map
-        lines += [
-            "| ω [rad/s] \\ speed [m/s] | " + " | ".join(f"{v:.2g}" for v in speeds) + " |",
-            "|---|" + "---:|" * len(speeds),
-        ]
-        for w, r in zip(omegas, table, strict=True):
-            lines.append(f"| {w:.2g} | " + " | ".join(f"{x:.1f}" for x in r) + " |")
-        lines += [
-            "",
-            "Translation alone and rotation alone each give a rate proportional to their "
-            "size. Together the rate is close to the larger of the two, not their sum: the "
-            "mean over directions of abs(a cos χ + b) is abs(b) while abs(b) ≥ abs(a), so "
-            "while `L_a abs(ω)` exceeds the speed, translating adds no switches on average.",
-        ]
-    lines += [
-        "",
-        "## Dwell-time bounds of the LMI layer",
-        "",
-    ]
-    if dwell.verified and dwell.bound == 0.0:
-        lines.append(
-            "The non-rotating velocity dynamics of all modes share a common quadratic Lyapunov "
-            "function (see [stability.md](stability.md)), so the minimum dwell time "
-            "(Geromel–Colaneri) is **0**: switching between them at any rate is stable, and "
-            "the shortest dwell times above cannot destabilise the linear velocity dynamics."
-        )
-    elif dwell.verified:
-        lines.append(
-            f"Minimum dwell time (Geromel–Colaneri): {dwell.bound:.4g} s, against a "
-            "shortest simulated dwell of "
-            f"{1e3 * min(a.dwell_statistics()['min'] for a in analyses.values()):.2f} ms."
-        )
-    else:
-        lines.append("No dwell-time bound could be certified for the non-rotating modes.")
+        lines += _rate_map_section(*rate_map)
+    lines += ["", "## Dwell-time bounds of the LMI layer", "", _dwell_sentence(dwell, analyses)]
     if spt is not None:
-        lines += [
-            "",
-            "## Other switch-wheel mechanisms (Remark 1)",
-            "",
-            "The same robot and input with contact laws of `k` switches per wheel turn (only "
-            f"the contact law changes), {spt.t_final:g} s of Case 1:",
-            "",
-            "| switches per turn k | switches per wheel (simulated) | predicted | subsystem "
-            "changes [Hz] | sliding episodes | max pose error x, y [mm]; θ [mrad] |",
-            "|---:|---|---|---:|---:|---|",
-        ]
-        for i, k in enumerate(spt.switches_per_turn):
-            lines.append(
-                f"| {k} | {', '.join(map(str, spt.switch_counts[i]))} | "
-                f"{', '.join(f'{x:.1f}' for x in spt.predicted_counts[i])} | "
-                f"{spt.subsystem_frequency[i]:.2f} | {spt.sliding_episodes[i]} | "
-                f"{_vec(1e3 * spt.max_pose_error[i], '{:.1f}')} |"
-            )
-        lines += [
-            "",
-            "The switching frequency grows linearly with `k` as predicted; the model error does "
-            "not fall monotonically with it (see the last column): more, smaller switches "
-            "average better, but where they fall against the wheel reversals matters too.",
-        ]
+        lines += _switches_per_turn_section(spt)
     for key, a in analyses.items():
         lines += ["", f"## Figures, {a.name}", ""]
         lines += [f"![{t}]({rel})\n" for t, rel in figures[key].items()]
@@ -161,6 +75,104 @@ def switching_report(
         lines += ["", "## Figure, switches per turn", ""]
         lines += [f"![{t}]({rel})\n" for t, rel in figures["spt"].items()]
     return "\n".join(lines)
+
+
+def _per_case_table(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> list[str]:
+    def dwell(a: SwitchingAnalysis) -> str:
+        stats = a.dwell_statistics()
+        return "{:.1f} / {:.1f} / {:.1f}".format(
+            *(1e3 * stats[k] for k in ("min", "median", "max"))
+        )
+
+    rows: list[tuple[str, Callable[[SwitchingAnalysis], str]]] = [
+        ("switches per wheel (simulated)", lambda a: ", ".join(map(str, a.switch_counts))),
+        (
+            "switches per wheel (predicted, 4·∫abs(φ̇_i)dt/π)",
+            lambda a: ", ".join(f"{x:.1f}" for x in a.predicted_counts),
+        ),
+        ("switching frequency per wheel [Hz]", lambda a: _vec(a.switching_frequency, "{:.2f}")),
+        ("subsystem changes per second [Hz]", lambda a: f"{a.subsystem_frequency:.2f}"),
+        (
+            f"Table I modes visited (of {n_modes})",
+            lambda a: ", ".join(str(m) for m in a.modes_visited if m > 0),
+        ),
+        ("dwell time min / median / max [ms]", dwell),
+        ("sliding episodes", lambda a: str(a.sliding_durations.size)),
+        (
+            "sliding durations [ms]",
+            lambda a: ", ".join(f"{1e3 * d:.0f}" for d in a.sliding_durations) or "–",
+        ),
+    ]
+    return markdown_table(
+        ["quantity", *(a.name for a in analyses.values())],
+        [[label, *(fn(a) for a in analyses.values())] for label, fn in rows],
+    )
+
+
+def _rate_map_section(speeds: np.ndarray, omegas: np.ndarray, table: np.ndarray) -> list[str]:
+    return [
+        *markdown_table(
+            ["ω [rad/s] \\ speed [m/s]", *(f"{v:.2g}" for v in speeds)],
+            [[f"{w:.2g}", *(f"{x:.1f}" for x in r)] for w, r in zip(omegas, table, strict=True)],
+        ),
+        "",
+        "Translation alone and rotation alone each give a rate proportional to their "
+        "size. Together the rate is close to the larger of the two, not their sum: the "
+        "mean over directions of abs(a cos χ + b) is abs(b) while abs(b) ≥ abs(a), so "
+        "while `L_a abs(ω)` exceeds the speed, translating adds no switches on average.",
+    ]
+
+
+def _dwell_sentence(dwell: DwellTimeResult, analyses: dict[str, SwitchingAnalysis]) -> str:
+    if dwell.verified and dwell.bound == 0.0:
+        return (
+            "The non-rotating velocity dynamics of all modes share a common quadratic Lyapunov "
+            "function (see [stability.md](stability.md)), so the minimum dwell time "
+            "(Geromel–Colaneri) is **0**: switching between them at any rate is stable, and "
+            "the shortest dwell times above cannot destabilise the linear velocity dynamics."
+        )
+    if dwell.verified:
+        return (
+            f"Minimum dwell time (Geromel–Colaneri): {dwell.bound:.4g} s, against a "
+            "shortest simulated dwell of "
+            f"{1e3 * min(a.dwell_statistics()['min'] for a in analyses.values()):.2f} ms."
+        )
+    return "No dwell-time bound could be certified for the non-rotating modes."
+
+
+def _switches_per_turn_section(spt: SwitchesPerTurnStudy) -> list[str]:
+    rows = [
+        [
+            k,
+            ", ".join(map(str, spt.switch_counts[i])),
+            ", ".join(f"{x:.1f}" for x in spt.predicted_counts[i]),
+            f"{spt.subsystem_frequency[i]:.2f}",
+            spt.sliding_episodes[i],
+            _vec(1e3 * spt.max_pose_error[i], "{:.1f}"),
+        ]
+        for i, k in enumerate(spt.switches_per_turn)
+    ]
+    header = [
+        "switches per turn k",
+        "switches per wheel (simulated)",
+        "predicted",
+        "subsystem changes [Hz]",
+        "sliding episodes",
+        "max pose error x, y [mm]; θ [mrad]",
+    ]
+    return [
+        "",
+        "## Other switch-wheel mechanisms (Remark 1)",
+        "",
+        "The same robot and input with contact laws of `k` switches per wheel turn (only "
+        f"the contact law changes), {spt.t_final:g} s of Case 1:",
+        "",
+        *markdown_table(header, rows, "rllrrl"),
+        "",
+        "The switching frequency grows linearly with `k` as predicted; the model error does "
+        "not fall monotonically with it (see the last column): more, smaller switches "
+        "average better, but where they fall against the wheel reversals matters too.",
+    ]
 
 
 def _modes_sentence(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> str:

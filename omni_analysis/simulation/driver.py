@@ -66,8 +66,12 @@ def _robot_with(robot: RobotParameters, params: Mapping[str, Any] | None) -> Rob
 
 
 def _settings(
-    t_final: float, t0: float, reset: str, tolerances: Tolerances, budgets: Budgets
+    t_final: float, t0: float, reset: str, sliding: str, tolerances: Tolerances, budgets: Budgets
 ) -> _Settings:
+    if reset not in ("continuous", "impact"):
+        raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
+    if sliding not in ("equivalent", "filippov"):
+        raise ValueError(f"sliding must be 'equivalent' or 'filippov'; got {sliding!r}")
     if not isinstance(tolerances, Tolerances):
         raise ValueError(f"tolerances must be a Tolerances; got {type(tolerances).__name__}")
     if not isinstance(budgets, Budgets):
@@ -182,91 +186,64 @@ def simulate(
 ) -> SimulationResult:
     """Simulate the detailed switched model (or the average model, or one mode) exactly.
 
+    Every switch is located on its switching angle (docs/model.md §5, §6, §11).
+
     Parameters
     ----------
     robot : RobotParameters
         The robot.
     inputs : callable, Reference, array_like or None
-        Motor voltages [V] (the feedforward when a ``controller`` is given; None: zero):
-        ``u(t) -> (N,)`` (e.g. :func:`inverse_dynamics_input`; called with
-        an array of times when it supports that, which is faster); a :class:`Reference`, whose
-        average-model inverse dynamics is used (the paper's open-loop input); a constant
-        ``(N,)`` array; or an ``(N, len(timepts))`` array sampled on ``timepts``, linearly
-        interpolated (the integrator steps onto every sample time).
+        Motor voltages [V], the feedforward when a ``controller`` is given: ``u(t) -> (N,)``
+        (e.g. :func:`inverse_dynamics_input`), a :class:`Reference` (its average-model inverse
+        dynamics, the paper's open-loop input), a constant ``(N,)`` array, an ``(N,
+        len(timepts))`` array sampled on ``timepts`` (linearly interpolated), or None (zero).
     t_final : float
         End time [s], after ``t0``.
     model : str, int or ContactMode
-        ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), one fixed
-        mode (``"mode:3"``, ``3`` or a :class:`ContactMode`), or ``"constant:L"``: every
-        wheel on the constant contact radius ``L`` [m] (the average model is
-        ``constant:(D_in+D_out)/2``; another ``L`` asks which constant radius predicts the
-        robot best).
+        ``"detailed"`` (the switched model, default), ``"average"`` (eq. 11), one fixed mode
+        (``"mode:3"``, ``3`` or a :class:`ContactMode`), or ``"constant:L"``: every wheel on
+        the constant contact radius ``L`` [m].
     wheel_angles : array_like, shape (N,), optional
         Initial shaft angles [rad]; default zeros (docs/model.md §9).
     initial_state : array_like, shape (6 + N,), optional
-        Full initial state. Default: the reference's pose and velocity at ``t = 0`` when the
-        input came from a reference (the paper starts at ``(1 m, 0, 0)``), else rest at the
-        origin; the wheel angles from ``wheel_angles``.
+        Full initial state; default the reference's pose and velocity at ``t0`` when the input
+        came from a reference, else rest at the origin, with the wheels at ``wheel_angles``.
     reset : {"continuous", "impact"}
-        Velocity at a switch: continuous (the paper's model (9)), or the plastic impact map of
-        docs/model.md §5.
+        Velocity at a switch: kept (the paper's eq. 9) or the plastic impact (docs/model.md §5).
     sliding : {"equivalent", "filippov"}
-        Continuation on an attractive switching surface. ``"equivalent"`` (default,
-        docs/model.md §6): eq. (9) with the equivalent radius ``L*`` of each sliding wheel.
-        ``"filippov"``: the convex combination of the two sectors' vector fields whose shaft
-        rate vanishes — the limit of ever finer chattering. Both put ``L*`` at the same place
-        and leave the surface at the same conditions, but differ in the velocity rate because
-        eq. (9) is nonlinear in ``L``.
+        Continuation on an attractive switching surface (docs/model.md §6): eq. (9) with the
+        equivalent radius ``L*``, or the convex combination of the two sectors' fields.
     timepts : array_like, optional
-        Output times [s] in ``[0, t_final]``: the output is there plus at every event (and it
-        is the sample grid of an array input). Default: every integrator step and event.
+        Output times [s] in ``[t0, t_final]`` (events are added); default every step and event.
     breakpoints : array_like, optional
-        Times [s] at which the input is discontinuous (PWM edges, steps): the integrator
-        steps onto each one and restarts there with ``u(t_b)``, instead of hunting the jump
-        with rejected steps. Times outside ``(0, t_final)`` are ignored.
+        Times [s] at which the input jumps (PWM edges, steps): the integrator steps onto each.
     controller : callable or control.InputOutputSystem, optional
-        In the loop; the applied voltage is ``u(t)`` plus its output. A callable
-        ``k(t, x) -> (N,)`` volts is memoryless state feedback on the plant state
-        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``. A python-control system
-        (``NonlinearIOSystem``, ``StateSpace``, ``TransferFunction``) has its inputs matched
-        by name to the plant's outputs ``x .. phiN, L1..LN`` and its N outputs are the
-        voltages (by name ``u1..uN``, else in order). A continuous one is evaluated at every
-        integrator stage and its states are integrated with the plant's (the closed loop is
-        one system, events and sliding handled as in open loop); a discrete-time one
-        (``dt > 0``) is a zero-order hold updated at ``k*dt``: the sample instants are time
-        events, not switching events.
+        In the loop, added to the input: ``k(t, x) -> (N,)`` volts on the plant state
+        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``, or a python-control system whose
+        inputs are matched by name to ``x .. phiN, L1..LN`` and whose N outputs are volts;
+        continuous ones are integrated with the plant, discrete ones (``dt > 0``) are held.
     saturation : float or sequence of float, optional
-        Limit of the applied voltage per motor [V] (clipped to ``±saturation``); the result's
-        ``time_saturated`` says how long some motor sat on it.
+        Limit of the applied voltage per motor [V] (clipped to ``±saturation``).
     controller_state0 : array_like, optional
         Initial state of a python-control controller (default zeros).
     t0 : float
-        Start time [s] (default 0): the clock, the input, the reference's default initial
-        state and a sampled controller's instants ``t0 + k*dt`` start there.
+        Start time [s] of the clock, the input and a sampled controller's instants.
     tolerances : Tolerances
-        The integrator's ``rtol``, ``atol`` and ``max_step`` (:class:`Tolerances`).
+        The integrator's ``rtol``, ``atol`` and ``max_step``.
     budgets : Budgets
-        Caps on steps and events and the Zeno guard (:class:`Budgets`); a run that exceeds
-        one raises :class:`SimulationError` or :class:`ZenoError` with the time reached.
+        Caps on steps and events and the Zeno guard; exceeding one raises
+        :class:`SimulationError` or :class:`ZenoError` with the time reached.
     core : {"auto", "compiled", "python"}
-        The integrator: ``"compiled"`` is the numba core (built-in inputs: a reference's
-        inverse dynamics, constant or sampled voltages; open loop, saturated, or with a
-        :func:`~omni_analysis.control.tracking.computed_torque` controller without encoders),
-        ``"python"`` the interpreted reference core (everything, including callables and
-        other controllers).
-        ``"auto"`` (default) takes the compiled core whenever it applies. Both give the same
-        events and states within round-off. The first compiled run on a machine compiles
-        the core (tens of seconds, once: it is cached on disk).
+        The numba core (built-in inputs; open loop, saturated or a ``computed_torque`` law),
+        the interpreted reference core (everything), or ``"auto"``: compiled where it applies.
     params : dict, optional
-        Overrides of the robot's fields, as python-control's ``params=``:
-        ``params={"m": 40.0}`` simulates ``robot.replace(m=40.0)``.
+        Overrides of the robot's fields, as python-control's ``params=``.
 
     Returns
     -------
     SimulationResult
-        Time grid with every event time (twice: just before and just after) and ``t_final``
-        exactly; states, inputs, contact radii, Table I mode (0 while a wheel slides), events
-        and sliding intervals.
+        Every event time twice (just before and after) and ``t_final`` exactly; states,
+        inputs, contact radii, Table I mode (0 while a wheel slides), events, sliding.
 
     Examples
     --------
@@ -274,27 +251,40 @@ def simulate(
     >>> res = simulate(p, paper_case(1), 2.0)
     >>> float(res.time[-1]), res.states.shape[0]
     (2.0, 9)
-    >>> all(e.kind in ("switch", "slide_start", "slide_end") for e in res.events)
-    True
     """
     robot = _robot_with(robot, params)
     t_final, t0 = _check_time(t_final, t0)
-    if reset not in ("continuous", "impact"):
-        raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
-    if sliding not in ("equivalent", "filippov"):
-        raise ValueError(f"sliding must be 'equivalent' or 'filippov'; got {sliding!r}")
-    settings = _settings(t_final, t0, reset, tolerances, budgets)
+    settings = _settings(t_final, t0, reset, sliding, tolerances, budgets)
     tp = _check_timepts(timepts, t_final, t0)
     plant = _Plant(robot)
     law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)
+    signal = as_input_signal(robot, _feedforward(inputs, controller, plant.N), t_final, tp, t0)
+    x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
+    spec = _resolve_model(model, plant, x0, sliding)
+    return _run(core, plant, spec, signal, x0, settings, tp, _check_breakpoints(breakpoints), law)
+
+
+def _feedforward(inputs: Any, controller: object, n_wheels: int) -> Any:
     if inputs is None:
         if controller is None:
             raise ValueError("inputs may be None only with a controller (zero feedforward)")
-        inputs = np.zeros(plant.N)
-    signal = as_input_signal(robot, inputs, t_final, tp, t0)
-    x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
-    spec = _resolve_model(model, plant, x0, sliding)
-    bps = _check_breakpoints(breakpoints)
+        return np.zeros(n_wheels)
+    return inputs
+
+
+def _run(
+    core: str,
+    plant: _Plant,
+    spec: ModelSpec,
+    signal: InputSignal,
+    x0: np.ndarray,
+    settings: _Settings,
+    tp: np.ndarray | None,
+    bps: np.ndarray,
+    law: FeedbackLaw,
+) -> SimulationResult:
+    """Integrate with the compiled core where it applies (and ``core`` allows), else the
+    interpreted one."""
     ctl = _compiled_plan(core, law, signal, settings, tp, plant)
     if ctl is not None:
         from ._compiled.bridge import input_arrays, simulate_compiled

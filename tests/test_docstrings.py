@@ -42,7 +42,7 @@ def _objects():
                 continue
             seen.add(id(obj))
             yield f"{obj.__module__}.{obj.__qualname__}", obj
-            if False and inspect.isclass(obj) and not issubclass(obj, BaseException):
+            if inspect.isclass(obj) and not issubclass(obj, BaseException):
                 for attr, member in vars(obj).items():
                     if attr.startswith("_") or not inspect.isfunction(member):
                         continue
@@ -121,6 +121,19 @@ def test_documented(name, obj):
     returns_none = inspect.signature(obj).return_annotation in (None, "None")
     if not returns_none and not isinstance(inspect.getattr_static(obj, "__wrapped__", 0), property):
         assert doc["Returns"] or doc["Yields"], f"{name} has no Returns section"
+
+
+@pytest.mark.parametrize("entry", sorted(ENTRY_POINTS))
+def test_entry_points_have_examples(entry):
+    found = [o for n, o in OBJECTS if n.rsplit(".", 1)[-1] == entry]
+    assert found, f"{entry} is not a public object"
+    assert _doc(found[0])["Examples"], f"{entry} has no Examples section"
+
+
+def test_most_public_functions_have_examples():
+    with_examples = [n for n, o in FUNCTIONS if _doc(o)["Examples"]]
+    share = len(with_examples) / len(FUNCTIONS)
+    assert share >= 0.40, f"{len(with_examples)} of {len(FUNCTIONS)} public functions ({share:.0%})"
 
 
 def test_the_checker_catches_a_missing_parameter():

@@ -338,6 +338,13 @@ class ErrorBound:
         |e_theta|)`` with ``speed`` a bound of the average run's speed [m/s] (``R(a) - R(b)``
         has norm at most ``|a - b|``).
 
+        Parameters
+        ----------
+        t : ndarray
+            Times [s] from the start of the run.
+        speed : float
+            A bound of the average run's speed [m/s].
+
         Returns
         -------
         tuple of ndarray

@@ -126,6 +126,13 @@ def contraction_certificate(
     ContractionCertificate
         Verified only when the independent eigenvalue check at every vertex passes with a
         positive rate.
+
+    Examples
+    --------
+    >>> from omni_analysis.certify import contraction_certificate
+    >>> cert = contraction_certificate(RobotParameters.paper())  # every mode, the 24 V box
+    >>> cert.verified, round(cert.decay_rate, 1)
+    (True, 12.5)
     """
     box = default_box(robot) if box is None else box
     mats = vertex_jacobians(robot, box, _which(which))

@@ -68,6 +68,13 @@ def nonrotating_check(
     DecayRateResult
         The largest verified common decay rate of the ``2^N`` LTI velocity models (a
         certificate of those linear models while ``omega = 0``, not of the rotating robot).
+
+    Examples
+    --------
+    >>> from omni_analysis.certify import nonrotating_check
+    >>> rate = nonrotating_check(RobotParameters.paper())
+    >>> rate.verified, round(float(rate.decay_rate), 2)
+    (True, 14.08)
     """
     mats = [nonrotating_lti(robot, m).A for m in contact_modes(robot)]
     return max_common_decay_rate(mats, tol=tol, solver=solver)
@@ -118,7 +125,11 @@ class EnvelopeMap:
     def boundary(self) -> list[tuple[float, float]]:
         """For each speed, the largest rotation rate up to which every point is certified.
 
-        ``nan`` where not even ``omega = omegas[0]`` is.
+        Returns
+        -------
+        list of (float, float)
+            ``(speed [m/s], rotation rate [rad/s])`` per speed; the rate is ``nan`` where not even
+            ``omega = omegas[0]`` is certified.
         """
         out = []
         for j, v in enumerate(self.speeds):
@@ -438,6 +449,13 @@ def stability_checks(
     dict
         Schema ``omni_analysis.lmi/2``: one entry per check (:data:`CHECKS`), and
         ``all_verified`` / ``all_passed``. Strict JSON: unavailable numbers are ``null``.
+
+    Examples
+    --------
+    >>> from omni_analysis.certify import stability_checks
+    >>> checks = stability_checks(RobotParameters.paper(), envelope_points=2)
+    >>> checks["all_verified"], round(float(checks["nonrotating_velocity_modes"]["decay_rate"]), 2)
+    (True, 14.08)
     """
     if not np.isfinite(min_decay_rate):
         raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")

@@ -262,6 +262,13 @@ def synthesize_velocity_feedback(
     -------
     VelocityFeedback
         ``kind="decay"``; ``verified`` only after the independent checks.
+
+    Examples
+    --------
+    >>> from omni_analysis.control import synthesize_velocity_feedback
+    >>> fb = synthesize_velocity_feedback(RobotParameters.paper(), u_bar=6.0)
+    >>> fb.verified, fb.K.shape, round(fb.decay_rate)
+    (True, (3, 3), 43)
     """
     box, u_bar, e0 = _check(robot, box, u_bar, initial_error)
     pairs = _vertex_pairs(robot, box)

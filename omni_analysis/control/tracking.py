@@ -105,6 +105,12 @@ def tracking_gains(
     -------
     TrackingGains
         ``K_p``, ``K_d`` for (x, y, theta).
+
+    Examples
+    --------
+    >>> gains = tracking_gains(position=0.01)
+    >>> bool(np.all(gains.poles.real < 0))
+    True
     """
     values = (position, speed, acceleration, heading, rate, angular_acceleration)
     if not all(isinstance(v, (int, float)) and math.isfinite(v) and v > 0 for v in values):
@@ -449,6 +455,15 @@ def cascade_tracking(
     control.NonlinearIOSystem
         Static; inputs ``x, y, theta, vx, vy, omega`` (and ``L1..LN`` for the switching
         model), outputs ``u1..uN``.
+
+    Examples
+    --------
+    >>> from omni_analysis.control import cascade_tracking
+    >>> p, ref = RobotParameters.paper(), paper_case(2)
+    >>> law = cascade_tracking(p, ref, 20.0 * np.eye(3), kp=5.0, dt=0.01)  # a python-control system
+    >>> res = simulate(p, None, 2.0, initial_state=ref.initial_state((0, 0, 0)), controller=law)
+    >>> bool(np.abs(res.states[:2, -1] - ref.pose(2.0)[:2]).max() < 0.01)
+    True
     """
     _check_law_arguments(robot, reference, model)
     N = robot.n_wheels

@@ -120,7 +120,13 @@ class LyapunovCertificate:
         return self.verified and self.decay_rate >= 0.0
 
     def summary(self) -> dict[str, object]:
-        """JSON-ready fields (without ``P``)."""
+        """JSON-ready fields (without ``P``).
+
+        Returns
+        -------
+        dict
+            Status, verification, decay rate, margins and condition number.
+        """
         return {
             "feasible": self.feasible,
             "verified": self.verified,
@@ -177,6 +183,13 @@ def verify_certificate(
         Smallest eigenvalue of ``(P + P^T)/2`` (of ``D P D`` with a balancing).
     max_eig_lmi : tuple of float
         Largest eigenvalue of each ``A_i^T P + P A_i + 2 alpha P`` (balanced likewise).
+
+    Examples
+    --------
+    >>> A = [np.array([[-1.0, 0.0], [0.0, -2.0]])]
+    >>> ok, margin, _ = verify_certificate(A, np.eye(2), 0.5)
+    >>> ok
+    True
     """
     if not (math.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be finite and positive; got {tol!r}")

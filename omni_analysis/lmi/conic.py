@@ -80,6 +80,13 @@ def pack(S: np.ndarray) -> np.ndarray:
     -------
     ndarray, shape (..., n (n + 1) / 2)
         Upper triangles by columns, off-diagonal entries times ``sqrt(2)``.
+
+    Examples
+    --------
+    >>> from omni_analysis.lmi.conic import pack, unpack
+    >>> S = np.array([[1.0, 2.0], [2.0, 3.0]])
+    >>> np.array_equal(unpack(pack(S), 2), S)
+    True
     """
     rows, cols, scale = _triu(S.shape[-1])
     return S[..., rows, cols] * scale
@@ -99,6 +106,12 @@ def unpack(v: np.ndarray, n: int) -> np.ndarray:
     -------
     ndarray, shape (n, n)
         The symmetric matrix.
+
+    Examples
+    --------
+    >>> from omni_analysis.lmi.conic import pack, unpack
+    >>> float(unpack(pack(np.eye(3)), 3).trace())
+    3.0
     """
     rows, cols, scale = _triu(n)
     S = np.zeros((n, n))
@@ -175,7 +188,18 @@ class Affine:
         return Affine(np.einsum("ij,kjl->kil", np.asarray(M, dtype=float), self.coef))
 
     def times_identity(self, n: int) -> Affine:
-        """A ``1 x 1`` expression times the ``n x n`` identity."""
+        """A ``1 x 1`` expression times the ``n x n`` identity.
+
+        Parameters
+        ----------
+        n : int
+            Size of the identity.
+
+        Returns
+        -------
+        Affine
+            The ``n x n`` expression.
+        """
         if self.shape != (1, 1):
             raise ValueError(f"times_identity needs a 1 x 1 expression; got {self.shape}")
         return Affine(self.coef[:, 0, 0][:, None, None] * np.eye(n))
@@ -186,7 +210,18 @@ class Affine:
         return Affine(self.coef.transpose(0, 2, 1))
 
     def value(self, x: np.ndarray) -> np.ndarray:
-        """The expression's value at the unknowns ``x``."""
+        """The expression's value at the unknowns ``x``.
+
+        Parameters
+        ----------
+        x : ndarray
+            Values of all the program's unknowns.
+
+        Returns
+        -------
+        ndarray
+            The matrix the expression takes.
+        """
         k = self.coef.shape[0] - 1
         return self.coef[0] + np.tensordot(x[:k], self.coef[1:], axes=1)
 
@@ -253,6 +288,11 @@ class LMIProgram:
     def symmetric(self, n: int) -> Affine:
         """A symmetric ``n x n`` unknown, as an expression.
 
+        Parameters
+        ----------
+        n : int
+            Size of the matrix.
+
         Returns
         -------
         Affine
@@ -266,6 +306,13 @@ class LMIProgram:
 
     def matrix(self, rows: int, cols: int) -> Affine:
         """A general ``rows x cols`` unknown.
+
+        Parameters
+        ----------
+        rows : int
+            Number of rows.
+        cols : int
+            Number of columns.
 
         Returns
         -------
@@ -292,20 +339,38 @@ class LMIProgram:
         return Affine(coef)
 
     def psd(self, F: Affine) -> None:
-        """Add the LMI ``F >= 0`` (``F`` is symmetrised)."""
+        """Add the LMI ``F >= 0`` (``F`` is symmetrised).
+
+        Parameters
+        ----------
+        F : Affine
+            A square expression.
+        """
         rows, cols = F.shape
         if rows != cols:
             raise ValueError(f"an LMI needs a square expression; got {F.shape}")
         self._lmis.append(Affine(0.5 * (F.coef + F.coef.transpose(0, 2, 1))))
 
     def nonneg(self, g: Affine) -> None:
-        """Add the scalar inequality ``g >= 0`` (a ``1 x 1`` expression)."""
+        """Add the scalar inequality ``g >= 0`` (a ``1 x 1`` expression).
+
+        Parameters
+        ----------
+        g : Affine
+            The ``1 x 1`` expression.
+        """
         if g.shape != (1, 1):
             raise ValueError(f"a scalar inequality needs a 1 x 1 expression; got {g.shape}")
         self._scalars.append(g.coef[:, 0, 0])
 
     def minimize(self, objective: Affine) -> None:
-        """Set the objective: a ``1 x 1`` expression (its constant is dropped)."""
+        """Set the objective: a ``1 x 1`` expression (its constant is dropped).
+
+        Parameters
+        ----------
+        objective : Affine
+            The ``1 x 1`` expression to minimise.
+        """
         if objective.shape != (1, 1):
             raise ValueError(f"the objective must be a 1 x 1 expression; got {objective.shape}")
         self._objective = {k: float(v) for k, v in enumerate(objective.coef[1:, 0, 0]) if v != 0.0}

@@ -316,6 +316,12 @@ def minimum_dwell_time(
     DwellTimeResult
         ``bound = 0`` when a common quadratic function exists, ``inf`` (unverified) when none
         was certified up to ``t_max``.
+
+    Examples
+    --------
+    >>> A = [np.diag([-1.0, -2.0]), np.diag([-2.0, -1.0])]  # a common P = I exists
+    >>> minimum_dwell_time(A).bound
+    0.0
     """
     mats = _matrices(A_list)
     solver = _solver(solver)

@@ -165,6 +165,11 @@ def contact_mode(robot: RobotParameters, mode: int | str | ContactMode) -> Conta
         The mode of these parameters.
 
     Raises ``ValueError`` for a number outside ``1..2**N`` or a mode of another geometry.
+
+    Examples
+    --------
+    >>> contact_mode(RobotParameters.paper(), "mode:8").radii
+    (0.3, 0.3, 0.3)
     """
     modes = contact_modes(robot)
     if isinstance(mode, ContactMode):
@@ -266,6 +271,12 @@ def switching_angle(robot: RobotParameters, sector: int | np.ndarray, side: int)
     -------
     ndarray
         The switching angle(s) [rad], with the shape of ``sector``.
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> float(switching_angle(p, 0, 1)) == np.pi / 8  # upper end of sector 0
+    True
     """
     if side not in (-1, 1):
         raise ValueError(f"side must be -1 or +1; got {side!r}")

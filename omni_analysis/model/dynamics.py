@@ -113,6 +113,12 @@ def rigid_body_matrices(robot: RobotParameters, radii: Radii, omega: float) -> M
     -------
     ModelMatrices
         ``M1`` (3, 3), ``C1`` (3, 3), ``B1 = J_M^T`` (3, N).
+
+    Examples
+    --------
+    >>> mats = rigid_body_matrices(RobotParameters.paper(), (0.2, 0.2, 0.3), 0.0)
+    >>> np.diag(mats.M).tolist()
+    [33.0, 33.0, 1.35]
     """
     omega = _finite_scalar("omega", omega)
     M1 = np.diag([robot.m, robot.m, robot.Iv])
@@ -138,6 +144,12 @@ def moving_frame_matrices(robot: RobotParameters, radii: Radii, omega: float) ->
     -------
     ModelMatrices
         ``M2`` (3, 3) [kg, kg*m, kg*m^2], ``C2`` (3, 3), ``B2`` (3, N) [N/V, N*m/V].
+
+    Examples
+    --------
+    >>> mats = moving_frame_matrices(RobotParameters.paper(), (0.2, 0.2, 0.3), 0.5)
+    >>> np.allclose(mats.M, mats.M.T)
+    True
     """
     omega = _finite_scalar("omega", omega)
     return moving_frame_from_jacobian(wheel_jacobian(robot, radii), omega, robot)
@@ -186,6 +198,11 @@ def rotation(theta: float) -> np.ndarray:
     -------
     ndarray, shape (3, 3)
         ``R(theta)``.
+
+    Examples
+    --------
+    >>> np.round(rotation(np.pi / 2) @ [1.0, 0.0, 0.0], 12).tolist()
+    [0.0, 1.0, 0.0]
     """
     c, s = np.cos(theta), np.sin(theta)
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
@@ -205,6 +222,12 @@ def rotation_rate(theta: float, theta_dot: float) -> np.ndarray:
     -------
     ndarray, shape (3, 3)
         ``dR/dt`` at ``theta`` and ``omega`` [1/s].
+
+    Examples
+    --------
+    >>> fd = (rotation(0.3 + 1e-7) - rotation(0.3)) / 1e-7 * 2.0  # d/dt R at theta_dot = 2
+    >>> np.allclose(rotation_rate(0.3, 2.0), fd, atol=1e-6)
+    True
     """
     c, s = np.cos(theta), np.sin(theta)
     return theta_dot * np.array([[-s, -c, 0.0], [c, -s, 0.0], [0.0, 0.0, 0.0]])
@@ -230,6 +253,12 @@ def world_frame_matrices(
     -------
     ModelMatrices
         ``M``, ``C``, ``B`` of eq. (10) in the world frame.
+
+    Examples
+    --------
+    >>> mats = world_frame_matrices(RobotParameters.paper(), (0.2, 0.2, 0.3), 0.0, 0.0)
+    >>> mats.B.shape
+    (3, 3)
     """
     theta = _finite_scalar("theta", theta)
     theta_dot = _finite_scalar("theta_dot", theta_dot)
@@ -258,6 +287,12 @@ def average_matrices(
     -------
     ModelMatrices
         ``M2``, ``C2``, ``B2`` of eq. (11) at the average radius.
+
+    Examples
+    --------
+    >>> mats = average_matrices(RobotParameters.paper(), 0.0, 0.0)
+    >>> mats.M.shape
+    (3, 3)
     """
     radii = np.full(robot.n_wheels, robot.L_average)
     if frame == "world":
@@ -290,6 +325,12 @@ def velocity_derivative(
     -------
     ndarray, shape (3,)
         ``Vdot`` [m/s^2, m/s^2, rad/s^2].
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> velocity_derivative(p, (0.25, 0.25, 0.25), [0.0, 0.0, 0.0], [0.0, 0.0, 0.0]).tolist()
+    [0.0, 0.0, 0.0]
     """
     V = np.asarray(velocity, dtype=float)
     if V.shape != (3,):
@@ -328,6 +369,13 @@ def velocity_derivatives(
     -------
     ndarray, shape (T, 3)
         ``Vdot`` at each point [m/s^2, m/s^2, rad/s^2].
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> L = np.full((4, 3), p.L_average)
+    >>> velocity_derivatives(p, L, np.zeros((4, 3)), np.ones((4, 3))).shape
+    (4, 3)
     """
     L, V, U = (np.asarray(a, dtype=float) for a in (radii, velocity, u))
     N = robot.n_wheels

@@ -49,6 +49,11 @@ def mode_radii(robot: RobotParameters, mode: int | str | ContactMode) -> tuple[f
     -------
     tuple of float
         The contact radius of each wheel [m].
+
+    Examples
+    --------
+    >>> mode_radii(RobotParameters.paper(), 2)
+    (0.2, 0.2, 0.3)
     """
     if isinstance(mode, str) and mode == "average":
         return (robot.L_average,) * robot.n_wheels
@@ -90,6 +95,12 @@ def trim_input(
     -------
     ndarray, shape (N,)
         The trim voltages ``u0`` [V].
+
+    Examples
+    --------
+    >>> u0 = trim_input(RobotParameters.paper(), 3, (0.2, 0.0, 0.0))  # volts for steady motion
+    >>> u0.shape
+    (3,)
     """
     V0 = _velocity(velocity)
     _, C2, B2 = moving_frame_matrices(robot, mode_radii(robot, mode), V0[2])
@@ -201,6 +212,12 @@ def nonrotating_lti(
     -------
     control.StateSpace
         With named states, inputs ``u1..uN`` and the states as outputs.
+
+    Examples
+    --------
+    >>> sys = nonrotating_lti(RobotParameters.paper(), 1)  # mode 1, velocity form
+    >>> bool(np.all(np.linalg.eigvals(sys.A).real < 0))
+    True
     """
     radii = mode_radii(robot, mode)
     M2, C2, B2 = moving_frame_matrices(robot, radii, 0.0)
@@ -256,6 +273,12 @@ def default_envelope(robot: RobotParameters, u_max: float) -> tuple[float, float
     -------
     tuple of float
         ``(speed [m/s], rotation rate [rad/s])``.
+
+    Examples
+    --------
+    >>> v, w = default_envelope(RobotParameters.paper(), 24.0)
+    >>> round(float(v), 2), round(float(w), 2)
+    (1.58, 6.32)
     """
     dirs = np.linspace(0.0, 2.0 * np.pi, 72, endpoint=False)
     per_speed = max(

@@ -354,14 +354,41 @@ class RobotParameters:
         return cls.from_file(path)
 
     def to_dict(self) -> dict[str, Any]:
-        """The parameters as a plain dict (JSON-serialisable), all SI."""
+        """The parameters as a plain dict (JSON-serialisable), all SI.
+
+        Returns
+        -------
+        dict
+            Field name to value (``psi`` as a list of angles [rad]).
+
+        Examples
+        --------
+        >>> RobotParameters.paper().to_dict()["D_out"]
+        0.3
+        """
         out: dict[str, Any] = {name: getattr(self, name) for name in SCALAR_FIELDS}
         out["psi"] = list(self.psi)
         out["switches_per_turn"] = self.switches_per_turn
         return out
 
     def replace(self, **changes: Any) -> RobotParameters:
-        """A copy with some fields changed (validated again)."""
+        """A copy with some fields changed (validated again).
+
+        Parameters
+        ----------
+        **changes
+            Fields and their new values, SI (``m=40.0``, ``D_in=0.18``).
+
+        Returns
+        -------
+        RobotParameters
+            The changed copy.
+
+        Examples
+        --------
+        >>> RobotParameters.paper().replace(m=40.0).m
+        40.0
+        """
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ derived

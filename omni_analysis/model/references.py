@@ -69,25 +69,80 @@ class Reference(abc.ABC):
 
     @abc.abstractmethod
     def pose(self, t: float | np.ndarray) -> np.ndarray:
-        """``q(t) = (x, y, theta)`` [m, m, rad]."""
+        """``q(t) = (x, y, theta)`` [m, m, rad].
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape (3,) or (3, len(t))
+            The pose.
+        """
 
     @abc.abstractmethod
     def pose_rate(self, t: float | np.ndarray) -> np.ndarray:
-        """``q_dot(t)`` [m/s, m/s, rad/s]."""
+        """``q_dot(t)`` [m/s, m/s, rad/s].
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape (3,) or (3, len(t))
+            The world-frame pose rate.
+        """
 
     @abc.abstractmethod
     def pose_acceleration(self, t: float | np.ndarray) -> np.ndarray:
-        """``q_ddot(t)`` [m/s^2, m/s^2, rad/s^2]."""
+        """``q_ddot(t)`` [m/s², m/s², rad/s²].
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape (3,) or (3, len(t))
+            The world-frame pose acceleration.
+        """
 
     def body_velocity(self, t: float | np.ndarray) -> np.ndarray:
-        """``V_M(t) = R(theta)^T q_dot`` = ``(vx, vy, omega)`` in the moving frame."""
+        """``V_M(t) = R(theta)^T q_dot`` [m/s, m/s, rad/s], the moving-frame velocity.
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape (3,) or (3, len(t))
+            The moving-frame velocity.
+        """
         theta = self.pose(t)[2]
         qd = self.pose_rate(t)
         c, s = np.cos(theta), np.sin(theta)
         return np.array([c * qd[0] + s * qd[1], -s * qd[0] + c * qd[1], qd[2]])
 
     def body_acceleration(self, t: float | np.ndarray) -> np.ndarray:
-        """``d/dt V_M(t) = R^T q_ddot + Rdot^T q_dot`` [m/s^2, m/s^2, rad/s^2]."""
+        """``d/dt V_M(t)`` [m/s², m/s², rad/s²].
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        ndarray, shape (3,) or (3, len(t))
+            The rate of the moving-frame velocity.
+        """
         theta = self.pose(t)[2]
         qd = self.pose_rate(t)
         qdd = self.pose_acceleration(t)
@@ -100,7 +155,18 @@ class Reference(abc.ABC):
         )
 
     def body_motion(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(V_M(t), d/dt V_M(t))`` together (what the inverse dynamics needs)."""
+        """``(V_M(t), d/dt V_M(t))`` together (what the inverse dynamics needs).
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        tuple of ndarray
+            The moving-frame velocity and its rate, each of shape (3,) or (3, len(t)).
+        """
         return self.body_velocity(t), self.body_acceleration(t)
 
     def pose_derivatives(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -241,8 +307,20 @@ class CircleReference(Reference):
         return np.array([-ra2 * np.cos(a), -ra2 * np.sin(a), np.zeros_like(t)])
 
     def body_motion(self, t: float | np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Closed form: ``V_M`` has speed ``r*alpha`` and turns at ``alpha - beta`` in the
-        moving frame."""
+        """``(V_M(t), d/dt V_M(t))`` in closed form.
+
+        ``V_M`` has speed ``r*alpha`` and turns at ``alpha - beta`` in the moving frame.
+
+        Parameters
+        ----------
+        t : float or ndarray
+            Time(s) [s].
+
+        Returns
+        -------
+        tuple of ndarray
+            The moving-frame velocity and its rate, each of shape (3,) or (3, len(t)).
+        """
         t = _time(t)
         # direction of travel in the moving frame: (alpha t + phase + pi/2) - theta(t)
         chi = (self.alpha - self.beta) * t + (self.phase + 0.5 * math.pi - self.theta0)
@@ -409,7 +487,18 @@ class InverseDynamicsInput:
         return self.evaluate(t_arr)
 
     def evaluate(self, times: np.ndarray) -> np.ndarray:
-        """Voltages at a 1-D array of finite times [s], shape (N, len(times)); no checks."""
+        """Voltages at a 1-D array of finite times (no checks: the simulator's fast path).
+
+        Parameters
+        ----------
+        times : ndarray
+            Times [s].
+
+        Returns
+        -------
+        ndarray, shape (N, len(times))
+            Motor voltages [V].
+        """
         harmonic = self._harmonic  # type: ignore[attr-defined]
         if harmonic is not None:
             coef, rate, phase = harmonic

@@ -53,6 +53,11 @@ def state_names(n_wheels: int = 3) -> list[str]:
     -------
     list of str
         ``x, y, theta, vx, vy, omega, phi1..phiN``.
+
+    Examples
+    --------
+    >>> state_names(3)
+    ['x', 'y', 'theta', 'vx', 'vy', 'omega', 'phi1', 'phi2', 'phi3']
     """
     return ["x", "y", "theta", "vx", "vy", "omega"] + [f"phi{i}" for i in range(1, n_wheels + 1)]
 
@@ -69,6 +74,11 @@ def input_names(n_wheels: int = 3) -> list[str]:
     -------
     list of str
         ``u1..uN``.
+
+    Examples
+    --------
+    >>> input_names(3)
+    ['u1', 'u2', 'u3']
     """
     return [f"u{i}" for i in range(1, n_wheels + 1)]
 
@@ -85,6 +95,11 @@ def output_names(n_wheels: int = 3) -> list[str]:
     -------
     list of str
         The state names followed by ``L1..LN``.
+
+    Examples
+    --------
+    >>> output_names(3)[-3:]
+    ['L1', 'L2', 'L3']
     """
     return state_names(n_wheels) + [f"L{i}" for i in range(1, n_wheels + 1)]
 

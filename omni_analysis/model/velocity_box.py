@@ -67,6 +67,13 @@ class VelocityBox:
     def contains(self, V: np.ndarray, *, tol: float = 1e-12) -> np.ndarray:
         """Whether velocities ``V`` (shape (..., 3)) lie in the box.
 
+        Parameters
+        ----------
+        V : ndarray, shape (..., 3)
+            Moving-frame velocities ``(vx, vy, omega)`` [m/s, m/s, rad/s].
+        tol : float
+            Slack on each bound, relative to it.
+
         Returns
         -------
         ndarray of bool
@@ -78,6 +85,11 @@ class VelocityBox:
 
     def scaled(self, factor: float) -> VelocityBox:
         """The box with both velocity bounds times ``factor`` (same ``u_max``).
+
+        Parameters
+        ----------
+        factor : float
+            Positive scale.
 
         Returns
         -------
@@ -103,6 +115,13 @@ def default_box(robot: RobotParameters, u_max: float = U_MAX) -> VelocityBox:
     VelocityBox
         The box (its corners, ``sqrt(2) v_bar`` fast, lie beyond what ``u_max`` holds: the
         box covers every steady motion the voltage allows, and more).
+
+    Examples
+    --------
+    >>> from omni_analysis.model import default_box
+    >>> box = default_box(RobotParameters.paper())
+    >>> round(box.v_bar, 2), round(box.w_bar, 2), box.u_max
+    (1.58, 6.32, 24.0)
     """
     v_bar, w_bar = default_envelope(robot, u_max)
     return VelocityBox(float(v_bar), float(w_bar), float(u_max))
@@ -126,6 +145,13 @@ def jacobian(robot: RobotParameters, radii: tuple[float, ...], V: np.ndarray) ->
     -------
     ndarray, shape (3, 3)
         The Jacobian [1/s].
+
+    Examples
+    --------
+    >>> from omni_analysis.model.velocity_box import jacobian
+    >>> J = jacobian(RobotParameters.paper(), (0.25, 0.25, 0.25), np.zeros(3))
+    >>> bool(np.all(np.linalg.eigvals(J).real < 0))  # at rest: the viscous and back-emf damping
+    True
     """
     J = np.column_stack([robot.directions, np.asarray(radii, dtype=float)])
     JtJ = J.T @ J
@@ -152,6 +178,13 @@ def vertex_jacobians(
     -------
     list of ndarray
         ``len(radii sets) * len(vertices)`` Jacobians.
+
+    Examples
+    --------
+    >>> from omni_analysis.model import default_box, vertex_jacobians
+    >>> p = RobotParameters.paper()
+    >>> len(vertex_jacobians(p, default_box(p)))  # 8 modes x 8 vertices
+    64
     """
     if which not in ("modes", "average"):
         raise ValueError(f"which must be 'modes' or 'average'; got {which!r}")

@@ -88,6 +88,12 @@ def report_files(cases: Sequence[int], skip: Sequence[str] = ()) -> list[str]:
     -------
     list of str
         Relative paths (Markdown, figures, ``summary.json``).
+
+    Examples
+    --------
+    >>> from omni_analysis.reporting import report_files
+    >>> "switching.md" in report_files((1, 2)), "design.md" in report_files((1,), skip=["design"])
+    (True, False)
     """
     sections = _sections(skip)
     names = ["model.md"]
@@ -177,6 +183,13 @@ def write_reports(
     -------
     list of Path
         The files written.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from omni_analysis.reporting import write_reports
+    >>> with tempfile.TemporaryDirectory() as out:  # doctest: +SKIP
+    ...     files = write_reports(RobotParameters.paper(), out, cases=(1,), skip=["design"])
     """
     if not isinstance(robot, RobotParameters):
         raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")

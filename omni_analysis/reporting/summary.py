@@ -118,6 +118,12 @@ def strict_json(obj: Any) -> Any:
     -------
     object
         The same structure, strict-JSON serialisable with ``allow_nan=False``.
+
+    Examples
+    --------
+    >>> from omni_analysis.reporting import strict_json
+    >>> strict_json({"rate": float("nan"), "v": [1.0, float("inf")]})
+    {'rate': None, 'rate_reason': 'not finite: nan', 'v': [1.0, None]}
     """
     if isinstance(obj, dict):
         out: dict[str, Any] = {}

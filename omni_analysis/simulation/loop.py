@@ -307,6 +307,13 @@ def time_saturated(time: np.ndarray, saturated: np.ndarray) -> float:
     -------
     float
         The saturated time [s].
+
+    Examples
+    --------
+    >>> from omni_analysis.simulation.loop import time_saturated
+    >>> t, flags = np.array([0.0, 1.0, 2.0, 3.0]), np.array([False, True, True, False])
+    >>> time_saturated(t, flags)  # the samples at 1 s and 2 s count for the steps they start
+    2.0
     """
     if time.size < 2:
         return 0.0

@@ -182,14 +182,44 @@ class SimulationResult:
         return state_names(self.params.n_wheels)
 
     def state(self, name: str) -> np.ndarray:
-        """One state trajectory by name (``"x"``, ``"omega"``, ``"phi2"``, ...)."""
+        """One state trajectory by name (``"x"``, ``"omega"``, ``"phi2"``, ...).
+
+        Parameters
+        ----------
+        name : str
+            A state name of :func:`~omni_analysis.model.systems.state_names`.
+
+        Returns
+        -------
+        ndarray
+            The state on the result's time grid.
+        """
         labels = self.state_labels
         if name not in labels:
             raise ValueError(f"unknown state {name!r}; expected one of {labels}")
         return self.states[labels.index(name)]
 
     def events_of(self, kind: str | None = None, wheel: int | None = None) -> tuple[Event, ...]:
-        """Events filtered by kind and/or wheel (1-based)."""
+        """Events filtered by kind and/or wheel.
+
+        Parameters
+        ----------
+        kind : str, optional
+            ``"switch"``, ``"slide_start"`` or ``"slide_end"``; default every kind.
+        wheel : int, optional
+            Wheel number, 1-based; default every wheel.
+
+        Returns
+        -------
+        tuple of Event
+            The matching events, in time order.
+
+        Examples
+        --------
+        >>> res = simulate(RobotParameters.paper(), paper_case(1), 1.0)
+        >>> all(e.wheel == 3 for e in res.events_of("switch", wheel=3))
+        True
+        """
         kinds = {k.value for k in EventKind}
         if kind is not None and kind not in kinds:
             raise ValueError(f"unknown event kind {kind!r}; expected one of {sorted(kinds)}")
@@ -296,6 +326,17 @@ class SimulationResult:
         """The response as a :class:`control.TimeResponseData` with named signals.
 
         Outputs are the states followed by the contact radii ``L1..LN``, as for the systems.
+
+        Returns
+        -------
+        control.TimeResponseData
+            Time, states, inputs and outputs, with python-control's signal names.
+
+        Examples
+        --------
+        >>> resp = simulate(RobotParameters.paper(), paper_case(1), 1.0).to_time_response()
+        >>> resp.output_labels[-1]
+        'L3'
         """
         N = self.params.n_wheels
         return control.TimeResponseData(
@@ -311,7 +352,13 @@ class SimulationResult:
         )
 
     def summary(self) -> dict[str, Any]:
-        """A JSON-ready summary: counts of events and sliding, final state."""
+        """A JSON-ready summary: counts of events and sliding, final state.
+
+        Returns
+        -------
+        dict
+            Counts and the final state.
+        """
         return {
             "model": self.model,
             "reset": self.reset,

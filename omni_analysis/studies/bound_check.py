@@ -83,6 +83,11 @@ class BoundCheck:
     def ratio(self, name: str) -> float:
         """Certified bound over measured error of a component (``inf`` if none measured).
 
+        Parameters
+        ----------
+        name : str
+            The component: ``"vx"``, ``"vy"``, ``"omega"``, ``"speed"``.
+
         Returns
         -------
         float

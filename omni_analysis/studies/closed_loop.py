@@ -203,6 +203,14 @@ def pose_error(reference: Reference, time: np.ndarray, states: np.ndarray) -> np
     -------
     ndarray, shape (3, M)
         The pose error.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import pose_error
+    >>> ref = paper_case(1)
+    >>> x = np.vstack([ref.pose(np.array([0.0, 1.0])), np.zeros((6, 2))])
+    >>> float(np.abs(pose_error(ref, np.array([0.0, 1.0]), x)).max())
+    0.0
     """
     e = states[:3] - reference.pose(time)
     e[2] = np.remainder(e[2] + math.pi, 2 * math.pi) - math.pi
@@ -283,6 +291,13 @@ def closed_loop_study(
     ClosedLoopStudy
         Five runs (open loop, each computed-torque controller continuous and sampled), and
         two more per cascade gain and feedforward.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import closed_loop_study
+    >>> study = closed_loop_study(RobotParameters.paper(), 1, t_final=2.0)
+    >>> sorted({run.timing for run in study.runs})
+    ['continuous', 'open loop', 'sampled']
     """
     ref = paper_case(reference) if isinstance(reference, int) else reference
     if t_final is None:

@@ -179,6 +179,13 @@ def wheel_angle_study(
     -------
     WheelAngleStudy
         Distributions, the paper's point, and the errors of every constant radius.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import wheel_angle_study
+    >>> st = wheel_angle_study(RobotParameters.paper(), 1, draws=4)
+    >>> st.wheel_angles.shape, st.position_error.shape
+    ((4, 3), (4,))
     """
     if isinstance(draws, bool) or not isinstance(draws, int) or not 1 <= draws <= 100_000:
         raise ValueError(f"draws must be an integer from 1 to 100000; got {draws!r}")

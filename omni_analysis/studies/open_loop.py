@@ -90,13 +90,30 @@ class OpenLoopStudy:
         return len(self.detailed.mode_change_times) / self.t_final
 
     def mode_at(self, t: float) -> int:
-        """Active Table I mode of the detailed model at time ``t`` (0 while sliding)."""
+        """Active Table I mode of the detailed model at time ``t`` (0 while sliding).
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+
+        Returns
+        -------
+        int
+            The mode number.
+        """
         res = self.detailed
         k = int(np.searchsorted(res.time, t, side="right")) - 1
         return int(res.mode[max(k, 0)])
 
     def summary(self) -> dict[str, object]:
-        """JSON-ready numbers of the study."""
+        """JSON-ready numbers of the study.
+
+        Returns
+        -------
+        dict
+            Switches, sliding, pose errors and ripple, mode occupancy.
+        """
         d = self.detailed
         return {
             "name": self.name,

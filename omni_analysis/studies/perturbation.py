@@ -116,6 +116,11 @@ class PerturbationBound:
         ----------
         omega : float or array_like
             Rotation rate(s) [rad/s].
+
+        Returns
+        -------
+        ndarray
+            The gain at each rotation rate [1/s].
         """
         w = np.abs(np.asarray(omega, dtype=float))
         return (self.a + self.b * w[..., None]).max(axis=-1)
@@ -155,6 +160,13 @@ def perturbation_bound(robot: RobotParameters, *, grid: int = 5) -> Perturbation
     -------
     PerturbationBound
         The bound as a function of speed, rotation rate and input norm.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import perturbation_bound
+    >>> bound = perturbation_bound(RobotParameters.paper())
+    >>> bool(bound.velocity_gain(0.0) > 0)
+    True
     """
     if isinstance(grid, bool) or not isinstance(grid, int) or grid < 2:
         raise ValueError(f"grid must be an integer >= 2; got {grid!r}")

@@ -48,6 +48,13 @@ def predicted_switching_rate(
     -------
     ndarray
         Predicted switches per second [Hz].
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import predicted_switching_rate
+    >>> rate = predicted_switching_rate(RobotParameters.paper(), (0.0, 0.0, 1.2))  # turning
+    >>> np.round(rate, 3).tolist()
+    [6.366, 6.366, 6.366]
     """
     V = np.asarray(velocity, dtype=float)
     if V.shape[0] != 3:
@@ -161,7 +168,13 @@ class SwitchingAnalysis:
     sliding_durations: np.ndarray
 
     def dwell_statistics(self) -> dict[str, float]:
-        """Min, median, mean and max dwell time [s] (the first and last intervals included)."""
+        """Min, median, mean and max dwell time [s] (the first and last intervals included).
+
+        Returns
+        -------
+        dict of str to float
+            ``min``, ``median``, ``mean`` and ``max`` [s].
+        """
         d = self.dwell_times
         return {
             "min": float(d.min()),
@@ -172,7 +185,13 @@ class SwitchingAnalysis:
         }
 
     def summary(self) -> dict[str, object]:
-        """JSON-ready numbers."""
+        """JSON-ready numbers.
+
+        Returns
+        -------
+        dict
+            Predicted and simulated switching, dwell times, sliding durations.
+        """
         return {
             "switch_counts": list(self.switch_counts),
             "predicted_switch_counts": self.predicted_counts.tolist(),
@@ -196,6 +215,13 @@ def switching_analysis(study: OpenLoopStudy) -> SwitchingAnalysis:
     -------
     SwitchingAnalysis
         Counts, frequencies, modes, dwell times and sliding.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import open_loop_study, switching_analysis
+    >>> sa = switching_analysis(open_loop_study(RobotParameters.paper(), 1, t_final=2.0))
+    >>> len(sa.switch_counts), bool(sa.subsystem_frequency > 0)
+    (3, True)
     """
     d = study.detailed
     return SwitchingAnalysis(
@@ -246,7 +272,13 @@ class SwitchesPerTurnStudy:
     t_final: float
 
     def summary(self) -> dict[str, object]:
-        """JSON-ready numbers."""
+        """JSON-ready numbers.
+
+        Returns
+        -------
+        dict
+            Per contact law: switches, frequencies, sliding episodes and pose errors.
+        """
         return {
             "t_final": self.t_final,
             "switches_per_turn": list(self.switches_per_turn),

@@ -203,6 +203,15 @@ def run_sweep(
     pandas.DataFrame
         One row per task, in task order; ``df.attrs["sweep"]`` holds the counts (``ok``,
         ``failed``, ``reused``, ``ran``), the wall time and the runs per second.
+
+    Examples
+    --------
+    >>> from omni_analysis.sweep import expand_study, run_sweep
+    >>> tasks = expand_study({"defaults": {"case": 1, "t_final": 1.0}, "random": {"count": 2}},
+    ...                      RobotParameters.paper())
+    >>> rows = run_sweep(tasks, progress=False)
+    >>> len(rows), set(rows["status"])
+    (2, {'ok'})
     """
 
     base = RobotParameters.paper() if robot is None else robot

@@ -85,6 +85,12 @@ def reference_of(task: Mapping[str, Any]) -> Reference:
     -------
     Reference
         The paper's case, or the circle or line the task describes.
+
+    Examples
+    --------
+    >>> from omni_analysis.sweep import reference_of
+    >>> reference_of({"case": 2}).name
+    'case 2'
     """
     if task.get("case") is not None:
         return paper_case(int(task["case"]))

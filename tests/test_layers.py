@@ -17,6 +17,7 @@ ROOT = Path(__file__).resolve().parent.parent / "omni_analysis"
 #: independent of each other.
 LAYERS = {
     "_lazy": 0,
+    "_files": 0,
     "model": 1,
     "simulation": 2,
     "lmi": 2,
@@ -109,7 +110,7 @@ def test_no_private_names_across_packages(path):
     me = _top(_module_name(path)[0])
     for line, module, name in _imports(path):
         other = _top(module)
-        if other in (me, "_lazy", "__init__"):
+        if other == me or LAYERS.get(other) == 0 or other == "__init__":  # shared infrastructure
             continue
         assert not _is_private(module, name), (
             f"{path.relative_to(ROOT)}:{line} reaches into {module}.{name} of another package"

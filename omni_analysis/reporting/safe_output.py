@@ -28,6 +28,8 @@ from collections.abc import Callable, Iterable
 from pathlib import Path
 from types import TracebackType
 
+from .._files import write_atomic
+
 __all__ = [
     "MANIFEST",
     "OutputWriteError",
@@ -313,16 +315,6 @@ class ReportFolder:
         self._created = []
 
 
-def _file_mode(target: Path) -> int:
-    """The mode a new file gets by the umask (mkstemp would give 0600), or the old file's."""
-    try:
-        return target.stat().st_mode & 0o777
-    except OSError:
-        umask = os.umask(0)
-        os.umask(umask)
-        return 0o666 & ~umask
-
-
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
     """Write ``text`` to ``path`` through a temporary file beside it and one rename.
 
@@ -342,18 +334,6 @@ def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:
     if target.is_dir():
         raise UnsafeOutputError(f"{target} is a folder; give a file name")
     try:
-        fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+        return write_atomic(target, lambda tmp: tmp.write_text(text, encoding="utf-8"))
     except OSError as exc:
         raise _io_error("write", target, exc) from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-        os.chmod(tmp, _file_mode(target))
-        os.replace(tmp, target)
-    except OSError as exc:
-        Path(tmp).unlink(missing_ok=True)
-        raise _io_error("write", target, exc) from None
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return target

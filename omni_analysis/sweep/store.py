@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import contextlib
 import os
-import tempfile
 from pathlib import Path
 from typing import Any
+
+from .._files import write_atomic
 
 __all__ = ["FORMATS", "read_results", "write_results"]
 
@@ -59,7 +59,10 @@ def read_results(path: str | os.PathLike[str]) -> Any:
 
 
 def write_results(path: str | os.PathLike[str], df: Any) -> None:
-    """Write ``df`` to ``path`` atomically (a temporary file in the same folder, then a rename).
+    """Write ``df`` to ``path`` atomically, with the package's one writer.
+
+    A temporary file beside ``path``, then one rename; the file gets the mode a new file gets
+    from the umask, like any file a user makes.
 
     Parameters
     ----------
@@ -76,15 +79,7 @@ def write_results(path: str | os.PathLike[str], df: Any) -> None:
     suffix = _format(p)
     if not p.parent.is_dir():
         raise ValueError(f"the folder of the results file does not exist: {p.parent}")
-    fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", suffix=".tmp", dir=p.parent)
-    os.close(fd)
-    try:
-        if suffix == ".csv":
-            df.to_csv(tmp, index=False)
-        else:
-            df.to_parquet(tmp, index=False)
-        os.replace(tmp, p)
-    except BaseException:
-        with contextlib.suppress(OSError):
-            os.unlink(tmp)
-        raise
+    if suffix == ".csv":
+        write_atomic(p, lambda tmp: df.to_csv(tmp, index=False))
+    else:
+        write_atomic(p, lambda tmp: df.to_parquet(tmp, index=False))

@@ -119,6 +119,13 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="replace output files that omni-analysis did not write",
     )
+    _report_arguments(sub, common)
+    _sweep_arguments(sub, common)
+    _lmi_arguments(sub, common)
+    return parser
+
+
+def _report_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
     rep = sub.add_parser(
         "report",
         parents=[common],
@@ -158,6 +165,9 @@ def _parser() -> argparse.ArgumentParser:
         + ", ".join(REPORT_SECTIONS)
         + " (the model, open-loop, switching and perturbation reports are always written)",
     )
+
+
+def _sweep_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
     swp = sub.add_parser(
         "sweep",
         parents=[common],
@@ -181,6 +191,9 @@ def _parser() -> argparse.ArgumentParser:
         metavar="SECONDS",
         help="seconds between writes of --out while the sweep runs (default 10)",
     )
+
+
+def _lmi_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
     lmi = sub.add_parser(
         "lmi",
         parents=[common],
@@ -204,7 +217,6 @@ def _parser() -> argparse.ArgumentParser:
         default=U_MAX,
         help=f"motor voltage limit of the operating envelope [V] (default {U_MAX:g})",
     )
-    return parser
 
 
 class _Terminated(BaseException):

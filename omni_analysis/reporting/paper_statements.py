@@ -137,6 +137,12 @@ def check_paper_statements(
         )
     )
     out.append(_modes_statement(robot, case1, case2))
+    out.append(_rotation_statement(robot, case1))
+    return tuple(out)
+
+
+def _rotation_statement(robot: RobotParameters, case1: OpenLoopStudy) -> StatementCheck:
+    """II-B's claim that switching matters only when the robot rotates, with two more runs."""
     circle = open_loop_study(
         robot,
         CircleReference(
@@ -153,19 +159,14 @@ def check_paper_statements(
     )
     theta_circle = float(np.abs(circle.detailed.states[2]).max())
     theta_line = float(np.abs(line.detailed.states[2]).max())
-    out.append(
-        StatementCheck(
-            "II-B: nonlinearity and switching are introduced only when the robot rotates",
-            "steady translation: the detailed model keeps its heading "
-            f"(max abs θ: {format_small(theta_line)} rad) and stays on the average model's path "
-            f"(max error: {format_small(line.pose_error_max[:2].max())} m); accelerating "
-            "translation on a "
-            f"circle without rotation: it switches {sum(circle.switch_counts)} times, turns by up "
-            f"to {theta_circle:.2e} rad and leaves the average path by "
-            f"{circle.pose_error_max[:2].max() * 1e3:.2f} mm",
-            "holds"
-            if theta_circle < 1e-9
-            else ("qualified" if theta_line < 1e-9 else "does not hold"),
-        )
+    return StatementCheck(
+        "II-B: nonlinearity and switching are introduced only when the robot rotates",
+        "steady translation: the detailed model keeps its heading "
+        f"(max abs θ: {format_small(theta_line)} rad) and stays on the average model's path "
+        f"(max error: {format_small(line.pose_error_max[:2].max())} m); accelerating "
+        "translation on a "
+        f"circle without rotation: it switches {sum(circle.switch_counts)} times, turns by up "
+        f"to {theta_circle:.2e} rad and leaves the average path by "
+        f"{circle.pose_error_max[:2].max() * 1e3:.2f} mm",
+        "holds" if theta_circle < 1e-9 else ("qualified" if theta_line < 1e-9 else "does not hold"),
     )
-    return tuple(out)

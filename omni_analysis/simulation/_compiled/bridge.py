@@ -240,14 +240,7 @@ def simulate_compiled(
     """
     prm, dirs = robot_arrays(plant)
     N, n = plant.N, plant.n
-    filippov = spec.sliding_model == "filippov"
-    if spec.sectors is not None:
-        disc = new_discrete_state(prm, dirs, np.asarray(spec.sectors), None, 0, filippov, n)
-    else:
-        radii = np.asarray(spec.radii, dtype=float)
-        disc = new_discrete_state(
-            prm, dirs, np.zeros(N, dtype=np.int64), radii, spec.index, False, n
-        )
+    disc = _discrete_state(prm, dirs, spec, N, n)
     stops, breaks, samples = time_stops(settings, signal.breakpoints, breakpoints, law.sample_time)
     stop_break = np.array(
         [2 if s in samples else 1 if s in breaks else 0 for s in stops.tolist()], dtype=np.int64
@@ -258,6 +251,38 @@ def simulate_compiled(
     evs = np.empty((settings.max_events + 1, 8))
     cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
+    iset, fset = _settings_arrays(settings)
+    ctx = (prm, dirs, disc, inp, ctl)
+    status = run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
+    events = _events(evs[: cnt[ev.C_EVENTS]])
+    if status != ev.S_OK:
+        raise _error(status, info, settings, cnt, events)
+    return _result(
+        rec[: cnt[ev.C_RECORDS]],
+        smp[: cnt[ev.C_SAMPLES]],
+        cnt,
+        events,
+        plant,
+        spec,
+        signal,
+        settings,
+        law,
+    )
+
+
+def _discrete_state(
+    prm: np.ndarray, dirs: np.ndarray, spec: ModelSpec, N: int, n: int
+) -> tuple[np.ndarray, ...]:
+    """The kernels' discrete state: the sectors of the detailed model, or a fixed model."""
+    if spec.sectors is not None:
+        filippov = spec.sliding_model == "filippov"
+        return new_discrete_state(prm, dirs, np.asarray(spec.sectors), None, 0, filippov, n)
+    radii = np.asarray(spec.radii, dtype=float)
+    return new_discrete_state(prm, dirs, np.zeros(N, dtype=np.int64), radii, spec.index, False, n)
+
+
+def _settings_arrays(settings: _Settings) -> tuple[np.ndarray, np.ndarray]:
+    """The budgets and options as the kernels' integer and float arrays."""
     iset = np.array(
         [
             settings.max_steps,
@@ -277,12 +302,22 @@ def simulate_compiled(
             settings.zeno_window,
         ]
     )
-    ctx = (prm, dirs, disc, inp, ctl)
-    status = run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
-    events = _events(evs[: cnt[ev.C_EVENTS]])
-    if status != ev.S_OK:
-        raise _error(status, info, settings, cnt, events)
-    rec = rec[: cnt[ev.C_RECORDS]]
+    return iset, fset
+
+
+def _result(
+    rec: np.ndarray,
+    smp: np.ndarray,
+    cnt: np.ndarray,
+    events: tuple[Event, ...],
+    plant: _Plant,
+    spec: ModelSpec,
+    signal: InputSignal,
+    settings: _Settings,
+    law: FeedbackLaw,
+) -> SimulationResult:
+    """The result object from the kernels' record rows."""
+    N, n = plant.N, plant.n
     time = rec[:, 0].copy()
     states = np.ascontiguousarray(rec[:, 1 : 1 + n].T)
     feedforward = signal.at(time) if time.size else np.zeros((N, 0))
@@ -302,7 +337,7 @@ def simulate_compiled(
         sliding_model=spec.sliding_model,
         feedforward=None if law.is_open_loop else feedforward,
         time_saturated=time_saturated(time, law.saturated(inputs)),
-        controller_samples=_samples(smp[: cnt[ev.C_SAMPLES]], law),
+        controller_samples=_samples(smp, law),
         stats={
             "n_steps": int(cnt[ev.C_STEPS]),
             "n_rejected": int(cnt[ev.C_REJECTED]),

@@ -490,6 +490,7 @@ def _lmi(args: argparse.Namespace, params: Any) -> int:
 
     from .certify.stability import stability_checks
     from .reporting.safe_output import OutputWriteError, write_text_atomic
+    from .reporting.stability_json import stability_summary
     from .reporting.summary import strict_json
 
     target = None
@@ -503,12 +504,13 @@ def _lmi(args: argparse.Namespace, params: Any) -> int:
             _error(str(exc))
             return EXIT_IO
     try:
-        res = stability_checks(
+        checks = stability_checks(
             params, min_decay_rate=args.min_decay_rate, solver=args.solver, u_max=args.u_max
         )
     except ValueError as exc:
         _error(f"the analysis could not finish: {exc}")
         return EXIT_FAILED
+    res = stability_summary(checks)
     failures = _print_checks(res, args.min_decay_rate, args.quiet)
     if target is not None:
         try:

@@ -1,7 +1,6 @@
 """Expensive runs shared by the tests (one report, one set of LMI certificates per session)."""
 
 import contextlib
-import copy
 import io
 
 import pytest
@@ -27,7 +26,7 @@ def certify_once(monkeypatch, paper_certificates):
 
     def cached(params, **kwargs):
         calls.append((params, kwargs))
-        return copy.deepcopy(paper_certificates)
+        return paper_certificates  # frozen: shared safely
 
     monkeypatch.setattr(stability, "certify", cached)
     return calls

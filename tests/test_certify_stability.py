@@ -131,3 +131,27 @@ def test_lmi_command_bad_parameters(tmp_path, capsys):
     bad.write_text('{"R": 0}')
     assert main(["lmi", "--params", str(bad)]) == 2
     assert "parameter R must be finite and positive" in capsys.readouterr().err
+
+
+def test_stability_checks_is_a_frozen_result_judged_apart_from_its_validity(paper_certificates):
+    import dataclasses
+
+    from omni_analysis.certify import CHECKS, apply_requirement
+
+    checks = paper_certificates
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        checks.min_decay_rate = 5.0
+    assert checks.all_verified and checks.all_passed  # no requirement: verified is passed
+    strict = apply_requirement(checks, 13.5)
+    assert strict.all_verified  # a valid certificate stays verified
+    for key in CHECKS:
+        rate = checks.decay_rate(key)
+        assert strict.verified(key) == checks.verified(key)
+        assert strict.passed(key) == (rate is not None and rate >= 13.5)
+    assert not strict.all_passed  # the LQR linearisation certifies about 5 1/s only
+    text = repr(strict)
+    assert "min_decay_rate=13.5" in text and len(text) < 300
+    with pytest.raises(ValueError, match="check must be one of"):
+        checks.passed("bogus")
+    with pytest.raises(ValueError, match="min_decay_rate must be finite"):
+        apply_requirement(checks, float("nan"))

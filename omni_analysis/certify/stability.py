@@ -17,10 +17,9 @@ Three checks, each certified by :mod:`omni_analysis.lmi`. Every one is a certifi
 
 from __future__ import annotations
 
-import copy
 import functools
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import control
 import numpy as np
@@ -30,14 +29,15 @@ from ..lmi.common import DecayRateResult, common_lyapunov, max_common_decay_rate
 from ..model.contact import contact_modes
 from ..model.linearization import default_envelope, nonrotating_lti, trim_input, velocity_jacobians
 from ..model.parameters import U_MAX, RobotParameters
-from ..model.velocity_box import default_box
-from .contraction import contraction_certificate
+from ..model.velocity_box import VelocityBox, default_box
+from .contraction import ContractionCertificate, contraction_certificate
 
 __all__ = [
     "CHECKS",
     "SCOPES",
     "EnvelopeMap",
     "LQRHeading0Check",
+    "StabilityChecks",
     "apply_requirement",
     "certify",
     "default_envelope",
@@ -356,64 +356,152 @@ def heading_abscissa(
     return out
 
 
-def _check_entry(
-    key: str, res: DecayRateResult | None, rate: float, verified: bool
-) -> dict[str, object]:
-    """One check's JSON entry: what it proves and its certificate."""
-    cert = res.certificate if res is not None else None
-    entry: dict[str, object] = {
-        "proves": SCOPES[key],
-        "feasible": bool(cert is not None and cert.feasible) if res is not None else verified,
-        "verified": bool(verified),
-        "decay_rate": rate if verified else None,
-    }
-    if not verified:
-        entry["decay_rate_reason"] = "no certificate was verified"
-    if res is not None:
-        entry.update(
-            {
-                "upper_bound": res.upper_bound,
-                "status": cert.status if cert is not None else "no certificate",
-                "n_solves": res.n_solves,
-                "solve_time": res.solve_time,
-                "min_eig_P": cert.min_eig_P if cert is not None else None,
-                "max_eig_lmi": list(cert.max_eig_lmi) if cert is not None else None,
-                "balancing": cert.balancing.tolist() if cert is not None else None,
-            }
+@dataclass(frozen=True)
+class StabilityChecks:
+    """The four certificates of the ``omni-analysis lmi`` check, and a required decay rate.
+
+    Each check is *verified* when its certificate was confirmed independently (``eigvalsh``
+    in the original coordinates) and *passed* when, in addition, its certified decay rate is
+    at least ``min_decay_rate``. What each one proves is :data:`SCOPES` (linear models, and
+    the velocity box): none is a certificate of the robot's state-dependent switching.
+
+    Attributes
+    ----------
+    robot : RobotParameters
+        The robot.
+    solver : str
+        The LMI solver used.
+    u_max : float
+        Motor voltage limit of the operating envelope [V].
+    nonrotating : DecayRateResult
+        ``nonrotating_velocity_modes``: the ``2^N`` non-rotating LTI velocity models.
+    lqr : LQRHeading0Check
+        ``lqr_heading0_linearisation``: the LQR gain with every mode, at rest about heading 0.
+    lqr_by_heading : tuple of (float, float)
+        ``(heading [rad], largest closed-loop spectral abscissa [1/s])`` at eight headings.
+    envelope : EnvelopeMap
+        ``rotating_linearisation_grid``: one certificate per grid point.
+    box : VelocityBox
+        The velocity box of ``velocity_box_contraction``.
+    contraction : ContractionCertificate
+        ``velocity_box_contraction``: every mode's nonlinear velocity dynamics on ``box``.
+    min_decay_rate : float
+        The required certified decay rate [1/s] (0: any).
+    """
+
+    robot: RobotParameters
+    solver: str
+    u_max: float
+    nonrotating: DecayRateResult
+    lqr: LQRHeading0Check
+    lqr_by_heading: tuple[tuple[float, float], ...]
+    envelope: EnvelopeMap
+    box: VelocityBox
+    contraction: ContractionCertificate
+    min_decay_rate: float = 0.0
+
+    def verified(self, check: str) -> bool:
+        """Whether the certificate of ``check`` (one of :data:`CHECKS`) was verified.
+
+        Parameters
+        ----------
+        check : str
+            A name of :data:`CHECKS`.
+
+        Returns
+        -------
+        bool
+            True when its certificate holds, checked independently.
+        """
+        return {
+            "nonrotating_velocity_modes": bool(self.nonrotating.verified),
+            "lqr_heading0_linearisation": bool(
+                self.lqr.certificate.verified and self.lqr.decay.verified
+            ),
+            "rotating_linearisation_grid": bool(self.envelope.all_certified),
+            "velocity_box_contraction": bool(self.contraction.verified),
+        }[_check_name(check)]
+
+    def decay_rate(self, check: str) -> float | None:
+        """The certified decay rate of ``check`` [1/s], or None when none was verified.
+
+        Parameters
+        ----------
+        check : str
+            A name of :data:`CHECKS`.
+
+        Returns
+        -------
+        float or None
+            The rate (the grid's smallest over its admissible points).
+        """
+        rate = {
+            "nonrotating_velocity_modes": self.nonrotating.decay_rate,
+            "lqr_heading0_linearisation": self.lqr.decay.decay_rate,
+            "rotating_linearisation_grid": self.envelope.min_decay_rate,
+            "velocity_box_contraction": self.contraction.decay_rate,
+        }[_check_name(check)]
+        return float(rate) if self.verified(check) else None
+
+    def passed(self, check: str) -> bool:
+        """Verified and at least :attr:`min_decay_rate`.
+
+        Parameters
+        ----------
+        check : str
+            A name of :data:`CHECKS`.
+
+        Returns
+        -------
+        bool
+            Whether ``check`` meets the requirement.
+        """
+        rate = self.decay_rate(check)
+        return rate is not None and rate >= self.min_decay_rate
+
+    @property
+    def all_verified(self) -> bool:
+        """Every certificate verified."""
+        return all(self.verified(k) for k in CHECKS)
+
+    @property
+    def all_passed(self) -> bool:
+        """Every check verified and at least :attr:`min_decay_rate`."""
+        return all(self.passed(k) for k in CHECKS)
+
+    def __repr__(self) -> str:
+        rates = ", ".join(
+            f"{k}={r:.4g}" if (r := self.decay_rate(k)) is not None else f"{k}=not verified"
+            for k in CHECKS
         )
-    return entry
+        return f"StabilityChecks({rates}; min_decay_rate={self.min_decay_rate:g})"
 
 
-def apply_requirement(certificates: dict[str, object], min_decay_rate: float) -> dict[str, object]:
-    """Judge certificates against a required decay rate, separately from their validity.
+def _check_name(check: str) -> str:
+    if check not in CHECKS:
+        raise ValueError(f"check must be one of {list(CHECKS)}; got {check!r}")
+    return check
+
+
+def apply_requirement(checks: StabilityChecks, min_decay_rate: float) -> StabilityChecks:
+    """The same certificates judged against a required decay rate.
 
     Parameters
     ----------
-    certificates : dict
-        The output of :func:`certify` (not modified).
+    checks : StabilityChecks
+        The output of :func:`certify`.
     min_decay_rate : float
         Smallest acceptable certified decay rate [1/s].
 
     Returns
     -------
-    dict
-        A copy with ``min_decay_rate``, and per check ``meets_min_decay_rate`` and ``passed``
-        (verified and rate >= ``min_decay_rate``), and ``all_passed``. ``verified`` is
-        unchanged: a valid certificate stays verified whatever the requirement.
+    StabilityChecks
+        A copy with ``min_decay_rate`` set; ``verified`` is unchanged: a valid certificate
+        stays verified whatever the requirement, ``passed`` says whether it meets it.
     """
     if not np.isfinite(min_decay_rate):
         raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
-    out = copy.deepcopy(certificates)
-    out["min_decay_rate"] = float(min_decay_rate)
-    for key in CHECKS:
-        entry = out[key]
-        assert isinstance(entry, dict)
-        rate = entry["decay_rate"]
-        meets = bool(entry["verified"] and rate is not None and rate >= min_decay_rate)
-        entry["meets_min_decay_rate"] = meets
-        entry["passed"] = meets
-    out["all_passed"] = all(bool(out[k]["passed"]) for k in CHECKS)  # type: ignore[index]
-    return out
+    return replace(checks, min_decay_rate=float(min_decay_rate))
 
 
 def stability_checks(
@@ -423,13 +511,8 @@ def stability_checks(
     solver: str = "CLARABEL",
     u_max: float = U_MAX,
     envelope_points: int = 5,
-) -> dict[str, object]:
+) -> StabilityChecks:
     """The ``omni-analysis lmi`` check: :func:`certify`, then :func:`apply_requirement`.
-
-    Each check is ``verified`` when its certificate was verified independently, and
-    ``passed`` when, in addition, its certified common decay rate is at least
-    ``min_decay_rate``. Every check certifies linear models only (see :data:`SCOPES`, copied
-    into each entry as ``"proves"``).
 
     Parameters
     ----------
@@ -446,15 +529,15 @@ def stability_checks(
 
     Returns
     -------
-    dict
-        Schema ``omni_analysis.lmi/2``: one entry per check (:data:`CHECKS`), and
-        ``all_verified`` / ``all_passed``. Strict JSON: unavailable numbers are ``null``.
+    StabilityChecks
+        The four certificates and the requirement (JSON: the reporting layer's
+        ``stability_summary``, schema ``omni_analysis.lmi/3``).
 
     Examples
     --------
     >>> from omni_analysis.certify import stability_checks
     >>> checks = stability_checks(RobotParameters.paper(), envelope_points=2)
-    >>> checks["all_verified"], round(float(checks["nonrotating_velocity_modes"]["decay_rate"]), 2)
+    >>> checks.all_verified, round(checks.decay_rate("nonrotating_velocity_modes"), 2)
     (True, 14.08)
     """
     if not np.isfinite(min_decay_rate):
@@ -469,8 +552,8 @@ def certify(
     solver: str = "CLARABEL",
     u_max: float = U_MAX,
     envelope_points: int = 5,
-) -> dict[str, object]:
-    """Run the three certificates of linear models (no requirement applied).
+) -> StabilityChecks:
+    """Run the four certificates (no requirement applied).
 
     Parameters
     ----------
@@ -485,28 +568,26 @@ def certify(
 
     Returns
     -------
-    dict
-        One entry per check (:data:`CHECKS`) and ``all_verified``. The certificates are a
-        pure function of these (immutable) arguments and are memoised per process: a second
-        call with the same robot returns a copy of the first result at once.
+    StabilityChecks
+        With ``min_decay_rate = 0``. A pure function of these (immutable) arguments,
+        memoised per process: a second call with the same robot returns the same object.
     """
-    return copy.deepcopy(_certify(robot, solver, float(u_max), envelope_points))
+    return _certify(robot, solver, float(u_max), envelope_points)
 
 
 @functools.lru_cache(maxsize=8)
 def _certify(
     robot: RobotParameters, solver: str, u_max: float, envelope_points: int
-) -> dict[str, object]:
+) -> StabilityChecks:
     if (
         isinstance(envelope_points, bool)
         or not isinstance(envelope_points, int)
         or envelope_points < 1
     ):
         raise ValueError(f"envelope_points must be a positive integer; got {envelope_points!r}")
-    nr = nonrotating_check(robot, solver=solver)
-    tr = lqr_heading0_check(robot, solver=solver)
+    lqr = lqr_heading0_check(robot, solver=solver)
     v_max, w_max = default_envelope(robot, u_max)
-    env = envelope_map(
+    envelope = envelope_map(
         robot,
         speeds=np.linspace(0.0, v_max, envelope_points),
         omegas=np.linspace(0.0, w_max, envelope_points),
@@ -514,62 +595,19 @@ def _certify(
         solver=solver,
     )
     headings = np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False)
-    lqr = _check_entry(
-        "lqr_heading0_linearisation",
-        tr.decay,
-        tr.decay.decay_rate,
-        bool(tr.certificate.verified and tr.decay.verified),
-    )
-    lqr["K"] = tr.K.tolist()
-    lqr["closed_loop_abscissa"] = list(tr.closed_loop_abscissa)
-    lqr["closed_loop_abscissa_by_heading"] = [
-        {"heading": float(h), "max_abscissa": a}
-        for h, a in zip(headings, heading_abscissa(robot, tr.K, headings), strict=True)
-    ]
-    grid = _check_entry("rotating_linearisation_grid", None, env.min_decay_rate, env.all_certified)
-    grid.update(
-        {
-            "u_max": env.u_max,
-            "speeds": env.speeds.tolist(),
-            "omegas": env.omegas.tolist(),
-            "directions": env.directions.tolist(),
-            "map": [[r if np.isfinite(r) else None for r in row] for row in env.decay_rate],
-            "admissible": env.admissible.tolist(),
-            "boundary": [[v, w if np.isfinite(w) else None] for v, w in env.boundary()],
-            "n_solves": env.n_solves,
-        }
+    by_heading = tuple(
+        (float(h), float(a))
+        for h, a in zip(headings, heading_abscissa(robot, lqr.K, headings), strict=True)
     )
     box = default_box(robot, u_max)
-    contraction = contraction_certificate(robot, box, which="modes")
-    velocity_box = _check_entry(
-        "velocity_box_contraction", None, contraction.decay_rate, contraction.verified
+    return StabilityChecks(
+        robot=robot,
+        solver=solver,
+        u_max=u_max,
+        nonrotating=nonrotating_check(robot, solver=solver),
+        lqr=lqr,
+        lqr_by_heading=by_heading,
+        envelope=envelope,
+        box=box,
+        contraction=contraction_certificate(robot, box, which="modes"),
     )
-    velocity_box.update(
-        {
-            "v_bar": box.v_bar,
-            "w_bar": box.w_bar,
-            "vertex_jacobians": contraction.n_vertices,
-            "condition_number": contraction.condition_number if contraction.verified else None,
-            "max_eig_lmi": contraction.max_eig_lmi if contraction.verified else None,
-            "n_solves": contraction.n_solves,
-        }
-    )
-    out: dict[str, object] = {
-        "schema": "omni_analysis.lmi/3",
-        "solver": solver,
-        "convention": "decay rate alpha: A^T P + P A <= -2 alpha P (||x|| <= k e^{-alpha t})",
-        "scope": (
-            "Three certificates of linear models of the robot (LTI modes, linearisations at "
-            "grid points) and one of the nonlinear velocity dynamics of every mode on a "
-            "velocity box (velocity_box_contraction, under state-independent switching); none "
-            "of them is a certificate of the robot's state-dependent switching or sliding."
-        ),
-        "nonrotating_velocity_modes": _check_entry(
-            "nonrotating_velocity_modes", nr, nr.decay_rate, nr.verified
-        ),
-        "lqr_heading0_linearisation": lqr,
-        "rotating_linearisation_grid": grid,
-        "velocity_box_contraction": velocity_box,
-    }
-    out["all_verified"] = all(bool(out[k]["verified"]) for k in CHECKS)  # type: ignore[index]
-    return out

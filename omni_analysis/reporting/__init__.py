@@ -28,6 +28,7 @@ from .safe_output import OutputWriteError as OutputWriteError
 from .safe_output import ReportFolder as ReportFolder
 from .safe_output import UnsafeOutputError as UnsafeOutputError
 from .safe_output import write_text_atomic as write_text_atomic
+from .stability_json import stability_summary as stability_summary
 from .stability_md import stability_report as stability_report
 from .summary import SUMMARY_SCHEMA as SUMMARY_SCHEMA
 from .summary import strict_json as strict_json
@@ -49,6 +50,7 @@ __all__ = [
     "perturbation_report",
     "report_files",
     "stability_report",
+    "stability_summary",
     "strict_json",
     "switching_report",
     "validate_summary",

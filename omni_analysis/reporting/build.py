@@ -49,6 +49,7 @@ from .open_loop_md import FIGURES, open_loop_report
 from .paper_statements import StatementCheck, check_paper_statements
 from .perturbation_md import perturbation_report
 from .safe_output import ReportFolder
+from .stability_json import stability_summary
 from .stability_md import stability_report
 from .summary import OPTIONAL_KEYS, _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
@@ -272,7 +273,7 @@ def _analyse(
         r.update(_closed_loop_analyses(robot, cases, wheel_angles, say))
     if "stability" in sections:
         say("LMI certificates of linear models")
-        r["stab"] = stability_checks(robot)
+        r["stab"] = stability_summary(stability_checks(robot))
     if "certificates" in sections:
         say("LMI certificates of the nonlinear velocity dynamics on a box")
         r["certs"] = robot_certificates(robot, studies, traces=traces)

@@ -10,12 +10,13 @@ __all__ = ["stability_report"]
 
 
 def stability_report(res: dict[str, Any]) -> str:
-    """The LMI stability report (Markdown) from :func:`stability_checks`.
+    """The LMI stability report (Markdown) from the checks' JSON summary.
 
     Parameters
     ----------
     res : dict
-        The output of :func:`omni_analysis.certify.stability.stability_checks`.
+        :func:`~omni_analysis.reporting.stability_json.stability_summary` of
+        :func:`omni_analysis.certify.stability.stability_checks`.
 
     Returns
     -------

@@ -18,6 +18,7 @@ ROOT = Path(__file__).resolve().parent.parent / "omni_analysis"
 LAYERS = {
     "_lazy": 0,
     "_files": 0,
+    "_repr": 0,
     "model": 1,
     "simulation": 2,
     "lmi": 2,

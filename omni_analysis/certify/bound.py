@@ -29,6 +29,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.conic import Affine, LMIProgram
 from ..model.parameters import RobotParameters
@@ -64,6 +65,8 @@ class BoxPerturbationBound:
     P : ndarray or None
         The metric used.
     """
+
+    __repr__ = short_repr
 
     box: VelocityBox
     radii: str
@@ -319,6 +322,8 @@ class ErrorBound:
     n_solves : int
         LMI solves.
     """
+
+    __repr__ = short_repr
 
     box: VelocityBox
     radii: str

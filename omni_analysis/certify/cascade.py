@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..control.synthesis import VelocityFeedback
 from ..control.tracking import CascadeLaw
 from ..model.dynamics import velocity_derivatives
@@ -59,6 +60,8 @@ class CascadeBound:
         Largest ``|u_ff,i|`` over the run [V]: with the certificate's ``u_bar`` the applied
         voltage stays within ``feedforward_max + u_bar`` while ``e`` is in the ellipsoid.
     """
+
+    __repr__ = short_repr
 
     decay_rate: float
     in_box: bool

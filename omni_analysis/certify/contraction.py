@@ -18,6 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.common import common_lyapunov, max_common_decay_rate
 from ..model.parameters import RobotParameters
@@ -72,6 +73,8 @@ class ContractionCertificate:
     proves : str
         What the certificate proves, in words.
     """
+
+    __repr__ = short_repr
 
     box: VelocityBox
     which: str
@@ -246,6 +249,8 @@ class ContractionMap:
     n_solves : int
         LMI solves.
     """
+
+    __repr__ = short_repr
 
     v_bars: np.ndarray
     w_bars: np.ndarray

@@ -24,6 +24,7 @@ from dataclasses import dataclass, replace
 import control
 import numpy as np
 
+from .._repr import short_repr
 from ..lmi.certificate import LyapunovCertificate
 from ..lmi.common import DecayRateResult, common_lyapunov, max_common_decay_rate
 from ..model.contact import contact_modes
@@ -102,6 +103,8 @@ class EnvelopeMap:
     n_solves : int
         LMI solves used.
     """
+
+    __repr__ = short_repr
 
     speeds: np.ndarray
     omegas: np.ndarray
@@ -229,6 +232,8 @@ class LQRHeading0Check:
     closed_loop_abscissa : tuple of float
         Spectral abscissa of each mode's closed loop [1/s].
     """
+
+    __repr__ = short_repr
 
     K: np.ndarray
     certificate: LyapunovCertificate

@@ -34,6 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.conic import Affine, LMIProgram
 from ..model.contact import contact_modes
@@ -78,6 +79,8 @@ class VelocityFeedback:
     n_solves : int
         LMI solves.
     """
+
+    __repr__ = short_repr
 
     kind: str
     K: np.ndarray
@@ -382,6 +385,8 @@ class CascadeCertificate:
     verified : bool
         ``eigvalsh`` confirmed the 6 x 6 LMI at every mode and vertex, at 16 headings.
     """
+
+    __repr__ = short_repr
 
     decay_rate: float
     c: float

@@ -16,6 +16,8 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .._repr import short_repr
+
 __all__ = ["VERIFY_TOL", "LyapunovCertificate", "verify_certificate"]
 
 # Relative margin of the independent eigenvalue check (``verify_certificate``): about 4500 eps,
@@ -97,6 +99,8 @@ class LyapunovCertificate:
         The diagonal ``d`` (powers of two) of the similarity the solver worked in:
         ``D^-1 A_i D`` and ``D P D`` with ``D = diag(d)``, an exact congruence.
     """
+
+    __repr__ = short_repr
 
     feasible: bool
     verified: bool

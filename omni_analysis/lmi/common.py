@@ -27,6 +27,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from .._repr import short_repr
 from .certificate import (
     VERIFY_TOL,
     LyapunovCertificate,
@@ -331,6 +332,8 @@ class DecayRateResult:
     solve_time : float
         Total wall time [s].
     """
+
+    __repr__ = short_repr
 
     decay_rate: float
     upper_bound: float

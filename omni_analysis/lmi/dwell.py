@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 import scipy.linalg
 
+from .._repr import short_repr
 from .certificate import _check_margin, _matrices, _scaling
 from .common import _cvxpy, _solve_ok, _solver, common_lyapunov
 from .conic import Affine, LMIProgram
@@ -47,6 +48,8 @@ class DwellTimeResult:
     n_solves : int
         LMI solves used.
     """
+
+    __repr__ = short_repr
 
     kind: str
     bound: float

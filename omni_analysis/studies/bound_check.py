@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..certify.bound import TARGETS, ErrorBound, error_bound
 from ..certify.contraction import contraction_certificate
 from ..model.parameters import RobotParameters
@@ -49,6 +50,8 @@ class BoundCheck:
     reset : str
         The detailed run's reset map.
     """
+
+    __repr__ = short_repr
 
     box: VelocityBox
     bound: ErrorBound

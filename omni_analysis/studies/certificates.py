@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..certify.contraction import (
     ContractionCertificate,
     ContractionMap,
@@ -47,6 +48,8 @@ class RobotCertificates:
     checks : dict of str to BoundCheck
         The detailed-vs-average bound next to the measured error, per case.
     """
+
+    __repr__ = short_repr
 
     box: VelocityBox
     modes: ContractionCertificate

@@ -20,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .._repr import short_repr
 from ..control.tracking import cascade_tracking, computed_torque
 from ..model.parameters import U_MAX, RobotParameters
 from ..model.references import (
@@ -88,6 +89,8 @@ class ClosedLoopRun:
         Time with some wheel sliding [s].
     """
 
+    __repr__ = short_repr
+
     controller: str
     timing: str
     result: SimulationResult
@@ -140,6 +143,8 @@ class ClosedLoopStudy:
     runs : tuple of ClosedLoopRun
         Open loop, then each controller continuous and sampled.
     """
+
+    __repr__ = short_repr
 
     name: str
     reference: Reference

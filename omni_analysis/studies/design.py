@@ -25,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.references import CircleReference, inverse_dynamics_input, paper_case
 from ..simulation.driver import simulate
@@ -76,6 +77,8 @@ class WheelAngleStudy:
     average_radius : float
         The average model's radius ``(D_in + D_out)/2`` [m].
     """
+
+    __repr__ = short_repr
 
     name: str
     wheel_angles: np.ndarray
@@ -255,6 +258,8 @@ class DesignMap:
     failures : int
         Cells whose simulation failed (a budget or a Zeno pile-up).
     """
+
+    __repr__ = short_repr
 
     title: str
     x_name: str

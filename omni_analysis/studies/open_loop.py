@@ -13,6 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.references import (
     Reference,
@@ -55,6 +56,8 @@ class OpenLoopStudy:
     mode_occupancy : dict
         Fraction of time in each Table I mode (key 0: some wheel sliding).
     """
+
+    __repr__ = short_repr
 
     name: str
     reference: Reference

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..model.dynamics import moving_frame_matrices, velocity_derivatives
 from ..model.parameters import RobotParameters
 from ..simulation.results import SimulationResult
@@ -53,6 +54,8 @@ class PerturbationTrace:
         The worst-case bound of :func:`perturbation_bound` at each time's ``|V|``, ``omega``
         and ``|u|``.
     """
+
+    __repr__ = short_repr
 
     time: np.ndarray
     g: np.ndarray
@@ -102,6 +105,8 @@ class PerturbationBound:
     dB_norm : float
         ``max_L ||M2_L^-1 B2_L - M2_a^-1 B2_a||_2`` [(m/s^2)/V].
     """
+
+    __repr__ = short_repr
 
     params: RobotParameters
     radii: np.ndarray

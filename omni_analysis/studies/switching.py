@@ -15,6 +15,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.references import Reference
 from .open_loop import OpenLoopStudy, open_loop_study
@@ -156,6 +157,8 @@ class SwitchingAnalysis:
         Duration of each sliding episode [s].
     """
 
+    __repr__ = short_repr
+
     name: str
     switch_counts: tuple[int, ...]
     predicted_counts: np.ndarray
@@ -261,6 +264,8 @@ class SwitchesPerTurnStudy:
     t_final : float
         Length of each run [s].
     """
+
+    __repr__ = short_repr
 
     switches_per_turn: tuple[int, ...]
     switch_counts: np.ndarray

@@ -7,6 +7,7 @@ from typing import Any
 import numpy as np
 
 from ..studies.design import DesignMap, WheelAngleStudy
+from .tables import markdown_table
 
 __all__ = ["design_report", "design_summary"]
 
@@ -16,40 +17,61 @@ def _mm(x: float) -> str:
 
 
 def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
-    lines = [
-        "| case | draws | error median [mm] | 95th pct [mm] | worst [mm] | at φ(0) = 0 [mm] "
-        "(percentile) | sliding median / 95th pct / φ(0)=0 [s] | switches median (range) |",
-        "|---|---:|---:|---:|---:|---:|---|---|",
+    header = [
+        "case",
+        "draws",
+        "error median [mm]",
+        "95th pct [mm]",
+        "worst [mm]",
+        "at φ(0) = 0 [mm] (percentile)",
+        "sliding median / 95th pct / φ(0)=0 [s]",
+        "switches median (range)",
     ]
+    rows = []
     for st in studies:
         s = st.summary()
         e, sl, sw, p0 = s["position_error"], s["sliding_time"], s["switches"], s["paper_phi0"]
-        lines.append(
-            f"| {st.name} | {s['draws']} | {_mm(e['median'])} | {_mm(e['p95'])} | "
-            f"{_mm(e['max'])} | {_mm(p0['position_error'])} ({p0['position_error_rank']:.0f}) | "
-            f"{sl['median']:.2f} / {sl['p95']:.2f} / {p0['sliding_time']:.2f} | "
-            f"{sw['median']:.0f} ({sw['min']:.0f}–{sw['max']:.0f}) |"
+        rows.append(
+            [
+                st.name,
+                s["draws"],
+                _mm(e["median"]),
+                _mm(e["p95"]),
+                _mm(e["max"]),
+                f"{_mm(p0['position_error'])} ({p0['position_error_rank']:.0f})",
+                f"{sl['median']:.2f} / {sl['p95']:.2f} / {p0['sliding_time']:.2f}",
+                f"{sw['median']:.0f} ({sw['min']:.0f}–{sw['max']:.0f})",
+            ]
         )
-    return lines
+    return markdown_table(header, rows, "lrrrrrll")
 
 
 def _radius_rows(studies: list[WheelAngleStudy]) -> list[str]:
-    lines = [
-        "| case | best L per draw [mm]: median (range) | its error reduction, median | "
-        "robust L for the 95th pct [mm] | 95th pct: L_a → robust [mm] | "
-        "robust L for the worst [mm] | worst: L_a → robust [mm] |",
-        "|---|---|---:|---:|---|---:|---|",
+    header = [
+        "case",
+        "best L per draw [mm]: median (range)",
+        "its error reduction, median",
+        "robust L for the 95th pct [mm]",
+        "95th pct: L_a → robust [mm]",
+        "robust L for the worst [mm]",
+        "worst: L_a → robust [mm]",
     ]
+    rows = []
     for st in studies:
         s = st.summary()
         b, p, w = s["best_radius"], s["robust_radius_p95"], s["robust_radius_max"]
-        lines.append(
-            f"| {st.name} | {_mm(b['median'])} ({_mm(b['min'])}–{_mm(b['max'])}) | "
-            f"{100 * b['error_reduction_median']:.0f} % | {_mm(p['radius'])} | "
-            f"{_mm(p['average_error'])} → {_mm(p['error'])} | {_mm(w['radius'])} | "
-            f"{_mm(w['average_error'])} → {_mm(w['error'])} |"
+        rows.append(
+            [
+                st.name,
+                f"{_mm(b['median'])} ({_mm(b['min'])}–{_mm(b['max'])})",
+                f"{100 * b['error_reduction_median']:.0f} %",
+                _mm(p["radius"]),
+                f"{_mm(p['average_error'])} → {_mm(p['error'])}",
+                _mm(w["radius"]),
+                f"{_mm(w['average_error'])} → {_mm(w['error'])}",
+            ]
         )
-    return lines
+    return markdown_table(header, rows, "llrrlrl")
 
 
 def _at(name: str, value: float) -> str:

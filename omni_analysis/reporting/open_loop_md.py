@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from ..plotting.open_loop import (
     plot_contact_radius,
@@ -14,6 +15,7 @@ from ..plotting.open_loop import (
 from ..studies.open_loop import OpenLoopStudy
 from ._format import format_vector as _vec
 from .paper_statements import StatementCheck
+from .tables import markdown_table, quantity_table
 
 __all__ = ["FIGURES", "open_loop_report"]
 
@@ -55,51 +57,52 @@ def open_loop_report(
         "",
         "## Summary",
         "",
-        "| quantity | " + " | ".join(s.name for s in studies.values()) + " |",
-        "|---|" + "---:|" * len(studies),
     ]
 
-    def row(label: str, fn: Callable[[OpenLoopStudy], str]) -> None:
-        lines.append(f"| {label} | " + " | ".join(fn(s) for s in studies.values()) + " |")
-
-    row("duration [s]", lambda s: f"{s.t_final:g}")
-    row("contact switches per wheel", lambda s: ", ".join(map(str, s.switch_counts)))
-    row(
-        "switching frequency per wheel [Hz]",
-        lambda s: _vec(s.switching_frequency, "{:.2f}"),
-    )
-    row("subsystem changes per second [Hz]", lambda s: f"{s.subsystem_switching_frequency:.2f}")
-    row(
-        "sliding episodes (total time [s])",
-        lambda s: f"{len(s.detailed.sliding)} ({sum(x.duration for x in s.detailed.sliding):.3f})",
-    )
-    row(
-        "max pose error x, y [mm]; θ [mrad]",
-        lambda s: _vec(1e3 * s.pose_error_max, "{:.1f}"),
-    )
-    row(
-        "RMS pose error x, y [mm]; θ [mrad]",
-        lambda s: _vec(1e3 * s.pose_error_rms, "{:.1f}"),
-    )
-    row(
-        "final pose error x, y [mm]; θ [mrad]",
-        lambda s: _vec(1e3 * s.final_pose_error, "{:.1f}"),
-    )
-    row(
-        "RMS velocity ripple vx, vy [mm/s]; ω [mrad/s]",
-        lambda s: _vec(1e3 * s.velocity_ripple_rms, "{:.1f}"),
-    )
-    row(
-        "max velocity ripple vx, vy [mm/s]; ω [mrad/s]",
-        lambda s: _vec(1e3 * s.velocity_ripple_max, "{:.1f}"),
-    )
-    row(
-        f"time in modes 1–{2**d.params.n_wheels} [%]",
-        lambda s: ", ".join(
-            f"{100 * s.mode_occupancy.get(k, 0.0):.0f}" for k in range(1, 2**d.params.n_wheels + 1)
+    rows: list[tuple[str, Callable[[Any], str]]] = [
+        ("duration [s]", lambda s: f"{s.t_final:g}"),
+        ("contact switches per wheel", lambda s: ", ".join(map(str, s.switch_counts))),
+        (
+            "switching frequency per wheel [Hz]",
+            lambda s: _vec(s.switching_frequency, "{:.2f}"),
         ),
-    )
-    row("time with a wheel sliding [%]", lambda s: f"{100 * s.mode_occupancy.get(0, 0.0):.1f}")
+        ("subsystem changes per second [Hz]", lambda s: f"{s.subsystem_switching_frequency:.2f}"),
+        (
+            "sliding episodes (total time [s])",
+            lambda s: (
+                f"{len(s.detailed.sliding)} ({sum(x.duration for x in s.detailed.sliding):.3f})"
+            ),
+        ),
+        (
+            "max pose error x, y [mm]; θ [mrad]",
+            lambda s: _vec(1e3 * s.pose_error_max, "{:.1f}"),
+        ),
+        (
+            "RMS pose error x, y [mm]; θ [mrad]",
+            lambda s: _vec(1e3 * s.pose_error_rms, "{:.1f}"),
+        ),
+        (
+            "final pose error x, y [mm]; θ [mrad]",
+            lambda s: _vec(1e3 * s.final_pose_error, "{:.1f}"),
+        ),
+        (
+            "RMS velocity ripple vx, vy [mm/s]; ω [mrad/s]",
+            lambda s: _vec(1e3 * s.velocity_ripple_rms, "{:.1f}"),
+        ),
+        (
+            "max velocity ripple vx, vy [mm/s]; ω [mrad/s]",
+            lambda s: _vec(1e3 * s.velocity_ripple_max, "{:.1f}"),
+        ),
+        (
+            f"time in modes 1–{2**d.params.n_wheels} [%]",
+            lambda s: ", ".join(
+                f"{100 * s.mode_occupancy.get(k, 0.0):.0f}"
+                for k in range(1, 2**d.params.n_wheels + 1)
+            ),
+        ),
+        ("time with a wheel sliding [%]", lambda s: f"{100 * s.mode_occupancy.get(0, 0.0):.1f}"),
+    ]
+    lines += quantity_table([s.name for s in studies.values()], list(studies.values()), rows)
     lines += [
         "",
         "Errors are detailed minus average model on a 10 ms grid; the ripple is the detailed "
@@ -107,10 +110,12 @@ def open_loop_report(
         "",
         "## The paper's statements, checked",
         "",
-        "| statement | measured | verdict |",
-        "|---|---|---|",
+        *markdown_table(
+            ["statement", "measured", "verdict"],
+            [[c.statement, c.measured, f"**{c.verdict}**"] for c in checks],
+            "lll",
+        ),
     ]
-    lines += [f"| {c.statement} | {c.measured} | **{c.verdict}** |" for c in checks]
     for key, study in studies.items():
         figs = figures[key]
         lines += ["", f"## Figures, {study.name}", ""]

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from typing import Any
 
 from ..studies.open_loop import OpenLoopStudy
 from ..studies.perturbation import PerturbationBound, PerturbationTrace
 from ._format import format_vector as _vec
 from .paper_statements import StatementCheck
+from .tables import quantity_table
 
 __all__ = ["perturbation_report"]
 
@@ -58,32 +60,30 @@ def perturbation_report(
         f"max ‖ΔA0_L‖ = {bound.a.max():.4g} 1/s, max ‖ΔS_L‖ = {bound.b.max():.4g}, "
         f"max ‖ΔB_L‖ = {bound.dB_norm:.4g} (m/s²)/V.",
         "",
-        "| quantity | " + " | ".join(s.name for s in studies.values()) + " |",
-        "|---|" + "---:|" * len(studies),
     ]
 
-    def row(label: str, fn: Callable[[str], str]) -> None:
-        lines.append(f"| {label} | " + " | ".join(fn(k) for k in studies) + " |")
-
-    row("max ‖g‖", lambda k: f"{traces[k].max_norm:.4g}")
-    row(
-        "max abs g_x, g_y [m/s²]; g_θ [rad/s²]",
-        lambda k: _vec(traces[k].max_component, "{:.3g}"),
-    )
-    row(
-        "RMS g_x, g_y [m/s²]; g_θ [rad/s²]",
-        lambda k: _vec(traces[k].rms_component, "{:.3g}"),
-    )
-    row("bound at the case's max speed, abs ω, ‖u‖", lambda k: f"{case_bounds[k]:.4g}")
-    row("smallest pointwise bound / ‖g‖ (≥ 1: holds)", lambda k: f"{traces[k].bound_ratio:.2f}")
-    row(
-        "max pose error x, y [mm]; θ [mrad]",
-        lambda k: _vec(1e3 * studies[k].pose_error_max, "{:.1f}"),
-    )
-    row(
-        "RMS pose error x, y [mm]; θ [mrad]",
-        lambda k: _vec(1e3 * studies[k].pose_error_rms, "{:.1f}"),
-    )
+    rows: list[tuple[str, Callable[[Any], str]]] = [
+        ("max ‖g‖", lambda k: f"{traces[k].max_norm:.4g}"),
+        (
+            "max abs g_x, g_y [m/s²]; g_θ [rad/s²]",
+            lambda k: _vec(traces[k].max_component, "{:.3g}"),
+        ),
+        (
+            "RMS g_x, g_y [m/s²]; g_θ [rad/s²]",
+            lambda k: _vec(traces[k].rms_component, "{:.3g}"),
+        ),
+        ("bound at the case's max speed, abs ω, ‖u‖", lambda k: f"{case_bounds[k]:.4g}"),
+        ("smallest pointwise bound / ‖g‖ (≥ 1: holds)", lambda k: f"{traces[k].bound_ratio:.2f}"),
+        (
+            "max pose error x, y [mm]; θ [mrad]",
+            lambda k: _vec(1e3 * studies[k].pose_error_max, "{:.1f}"),
+        ),
+        (
+            "RMS pose error x, y [mm]; θ [mrad]",
+            lambda k: _vec(1e3 * studies[k].pose_error_rms, "{:.1f}"),
+        ),
+    ]
+    lines += quantity_table([s.name for s in studies.values()], list(studies), rows)
     lines += ["", "## The paper's observations, measured", ""]
     lines += [f"- **{c.verdict}** — {c.statement}: {c.measured}" for c in checks]
     for key, rel in figures.items():

@@ -2,9 +2,10 @@
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
+from typing import Any
 
-__all__ = ["markdown_table"]
+__all__ = ["markdown_table", "quantity_table"]
 
 
 def markdown_table(
@@ -50,3 +51,39 @@ def markdown_table(
             raise ValueError(f"row {k} has {len(cells)} cells; the header has {n}")
         lines.append("| " + " | ".join(cells) + " |")
     return lines
+
+
+def quantity_table(
+    names: Sequence[str],
+    items: Sequence[Any],
+    rows: Iterable[tuple[str, Callable[[Any], str]]],
+) -> list[str]:
+    """A table of quantities (rows) for several cases (columns), as lines.
+
+    Parameters
+    ----------
+    names : sequence of str
+        Column title of each item.
+    items : sequence
+        The items, one per column (studies, case keys, ...).
+    rows : iterable of (str, callable)
+        Each row's label and ``fn(item) -> str``, its formatted cell for one item.
+
+    Returns
+    -------
+    list of str
+        :func:`markdown_table` lines with a ``quantity`` column.
+
+    Examples
+    --------
+    >>> from omni_analysis.reporting.tables import quantity_table
+    >>> rows = [("double", lambda x: str(2 * x)), ("square", lambda x: str(x * x))]
+    >>> print("\n".join(quantity_table(["a", "b"], [2, 3], rows)))
+    | quantity | a | b |
+    |---|---:|---:|
+    | double | 4 | 6 |
+    | square | 4 | 9 |
+    """
+    return markdown_table(
+        ["quantity", *names], [[label, *(fn(x) for x in items)] for label, fn in rows]
+    )

@@ -51,3 +51,28 @@ def test_docs_quote_no_typed_benchmark_figures():
     pattern = re.compile(r"\d+(\.\d+)?× (faster|slower)|faster than [^.]*\d+(\.\d+)?×")
     for page in [ROOT / "README.md", *GUIDES, *sorted((ROOT / "docs" / "tutorials").glob("*.md"))]:
         assert not pattern.search(page.read_text(encoding="utf-8")), page
+
+
+def test_every_dotted_name_the_docs_cite_exists():
+    """``omni_analysis.x.y`` in docstrings, guides and the README names a real object."""
+    import importlib
+
+    pattern = re.compile(r"\bomni_analysis(?:\.[A-Za-z_]\w*)+(?![\w/.])")  # not a schema
+    texts = [ROOT / "README.md", *GUIDES, *sorted((ROOT / "docs" / "tutorials").glob("*.md"))]
+    texts += sorted((ROOT / "omni_analysis").rglob("*.py"))
+    missing = set()
+    for path in texts:
+        for name in set(pattern.findall(path.read_text(encoding="utf-8"))):
+            parts = name.split(".")
+            for k in range(len(parts), 0, -1):  # the longest importable prefix, then attributes
+                try:
+                    obj = importlib.import_module(".".join(parts[:k]))
+                except ImportError:
+                    continue
+                try:
+                    for attr in parts[k:]:
+                        obj = getattr(obj, attr)
+                except AttributeError:
+                    missing.add(f"{path.name}: {name}")
+                break
+    assert not missing, sorted(missing)

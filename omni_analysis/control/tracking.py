@@ -430,7 +430,7 @@ def cascade_tracking(
     ``V_c = R(θ)ᵀ (q̇_ref + k_p e)`` with the world-frame pose error ``e`` (so the pose error
     obeys ``ė = −k_p e + R(θ) (V_c − V)`` exactly, at any heading), the feedforward that makes
     the chosen model follow ``V_c``, and ``u = u_ff + K (V_c − V)``. ``K`` typically comes from
-    :func:`omni_analysis.polytopic.synthesize_velocity_feedback`, whose certificate covers the
+    :func:`omni_analysis.control.synthesize_velocity_feedback`, whose certificate covers the
     velocity loop (docs/model.md §12).
 
     Parameters

@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from ..certify.contraction import ContractionCertificate
 from ..studies.bound_check import BoundCheck
 from ..studies.certificates import RobotCertificates
+from .tables import markdown_table
 
 __all__ = ["certificates_report"]
 
@@ -14,13 +15,15 @@ _UNITS = {"vx": "m/s", "vy": "m/s", "omega": "rad/s", "speed": "m/s"}
 _LABELS = {"vx": "v_x", "vy": "v_y", "omega": "ω", "speed": "planar speed"}
 
 
-def _cert_row(label: str, c: ContractionCertificate, factor: str = "") -> str:
-    rate = f"{c.decay_rate:.4g}" if c.verified else "none verified"
-    cond = f"{c.condition_number:.3g}" if c.verified else "–"
-    return (
-        f"| {label} | {factor}{c.box.v_bar:.3g} m/s, {c.box.w_bar:.3g} rad/s | "
-        f"{'**yes**' if c.verified else '**NO**'} | {rate} | {cond} | {c.n_vertices} |"
-    )
+def _cert_row(label: str, c: ContractionCertificate, factor: str = "") -> list[object]:
+    return [
+        label,
+        f"{factor}{c.box.v_bar:.3g} m/s, {c.box.w_bar:.3g} rad/s",
+        "**yes**" if c.verified else "**NO**",
+        f"{c.decay_rate:.4g}" if c.verified else "none verified",
+        f"{c.condition_number:.3g}" if c.verified else "–",
+        c.n_vertices,
+    ]
 
 
 def _bound_table(chk: BoundCheck) -> list[str]:
@@ -32,26 +35,39 @@ def _bound_table(chk: BoundCheck) -> list[str]:
     def ratio(bound: float, measured: float, digits: str) -> str:
         return f"{bound / measured:{digits}}" if applies and measured > 0 else "–"
 
-    lines = [
-        "| error | certified on the box | certified from the run's g(t) | measured | "
-        "box bound / measured |",
-        "|---|---:|---:|---:|---:|",
-    ]
+    rows = []
     for k in ("vx", "vy", "omega", "speed"):
         c = chk.bound.components[k].bound
-        lines.append(
-            f"| {_LABELS[k]} [{_UNITS[k]}] | {box(c)} | {chk.a_posteriori[k]:.3g} | "
-            f"{chk.measured[k]:.3g} | {ratio(c, chk.measured[k], '.1f')} |"
+        rows.append(
+            [
+                f"{_LABELS[k]} [{_UNITS[k]}]",
+                box(c),
+                f"{chk.a_posteriori[k]:.3g}",
+                f"{chk.measured[k]:.3g}",
+                ratio(c, chk.measured[k], ".1f"),
+            ]
         )
     for label, unit, bound, post, measured in (
         ("heading", "rad", chk.heading_bound, "heading", chk.measured_heading),
         ("position", "m", chk.position_bound, "position", chk.measured_position),
     ):
-        lines.append(
-            f"| {label} at {chk.horizon:.0f} s [{unit}] | {box(bound)} | "
-            f"{chk.a_posteriori[post]:.3g} | {measured:.3g} | {ratio(bound, measured, '.0f')} |"
+        rows.append(
+            [
+                f"{label} at {chk.horizon:.0f} s [{unit}]",
+                box(bound),
+                f"{chk.a_posteriori[post]:.3g}",
+                f"{measured:.3g}",
+                ratio(bound, measured, ".0f"),
+            ]
         )
-    return lines
+    header = [
+        "error",
+        "certified on the box",
+        "certified from the run's g(t)",
+        "measured",
+        "box bound / measured",
+    ]
+    return markdown_table(header, rows)
 
 
 def _bound_section(
@@ -142,7 +158,7 @@ def certificates_report(
     Parameters
     ----------
     rc : RobotCertificates
-        The output of :func:`omni_analysis.polytopic.robot_certificates`.
+        The output of :func:`omni_analysis.studies.robot_certificates`.
     names : mapping of str to str
         Case labels, by key of ``rc.checks``.
     figures : mapping of str to str
@@ -176,17 +192,21 @@ def certificates_report(
         f"The default box is what u_max = {box.u_max:g} V allows the average model in steady "
         f"motion: v_bar = {box.v_bar:.3g} m/s, ω_bar = {box.w_bar:.3g} rad/s.",
         "",
-        "| certificate | box | verified | rate λ [1/s] | cond P | vertex Jacobians |",
-        "|---|---|---|---:|---:|---:|",
-        _cert_row("every mode, one metric", rc.modes),
-        _cert_row("average model", rc.average),
-        _cert_row("every mode, largest box certified", c_m, f"{s_m:.3g} × default: "),
-        _cert_row(
-            "average model, largest box tried"
-            if s_a >= 64
-            else "average model, largest box certified",
-            c_a,
-            f"{s_a:.3g} × default: ",
+        *markdown_table(
+            ["certificate", "box", "verified", "rate λ [1/s]", "cond P", "vertex Jacobians"],
+            [
+                _cert_row("every mode, one metric", rc.modes),
+                _cert_row("average model", rc.average),
+                _cert_row("every mode, largest box certified", c_m, f"{s_m:.3g} × default: "),
+                _cert_row(
+                    "average model, largest box tried"
+                    if s_a >= 64
+                    else "average model, largest box certified",
+                    c_a,
+                    f"{s_a:.3g} × default: ",
+                ),
+            ],
+            "lllrrr",
         ),
         "",
         "What a verified certificate with rate λ proves on its box:",

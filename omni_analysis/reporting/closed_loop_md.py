@@ -8,7 +8,8 @@ import numpy as np
 
 from ..certify.cascade import CascadeBound
 from ..control.synthesis import CascadeCertificate, VelocityFeedback
-from ..studies.closed_loop import ClosedLoopStudy, pose_error
+from ..studies.closed_loop import ClosedLoopRun, ClosedLoopStudy, pose_error
+from .tables import markdown_table
 
 __all__ = ["closed_loop_report", "closed_loop_summary"]
 
@@ -77,17 +78,8 @@ def closed_loop_report(
         lines += [
             f"## {st.name} ({st.t_final:g} s)",
             "",
-            "| controller | timing | RMS pose error x, y [mm]; θ [mrad] | max pose error x, y "
-            "[mm]; θ [mrad] | RMS velocity ripple vx, vy [mm/s]; ω [mrad/s] | RMS voltage "
-            "ripple [V] | time saturated [s] | time sliding [s] |",
-            "|---|---|---:|---:|---:|---:|---:|---:|",
+            *markdown_table(_RUN_HEADER, [_run_row(r) for r in st.runs], "llrrrrrr"),
         ]
-        for r in st.runs:
-            lines.append(
-                f"| {r.controller} | {r.timing} | {_mm(r.pose_error_rms)} | "
-                f"{_mm(r.pose_error_max)} | {_mm(r.velocity_ripple_rms)} | "
-                f"{r.voltage_ripple_rms:.3f} | {r.time_saturated:.2f} | {r.sliding_time:.3f} |"
-            )
         for timing in ("continuous", "sampled"):
             avg = st.run("average-model controller", timing).pose_error_rms
             sw = st.run("switching-aware controller", timing).pose_error_rms
@@ -107,14 +99,14 @@ def closed_loop_report(
         "and heading error at a few instants (both converge; the pose error obeys the designed "
         "error dynamics up to the switching the average-model controller ignores).",
         "",
-        "| controller | "
-        + " | ".join(f"t = {t:g} s" for t, _, _ in next(iter(offsets.values())))
-        + " |",
-        "|---|" + "---:|" * len(next(iter(offsets.values()))),
+        *markdown_table(
+            ["controller", *(f"t = {t:g} s" for t, _, _ in next(iter(offsets.values())))],
+            [
+                [name, *(f"{1e3 * e:.3g} mm, {1e3 * h:.3g} mrad" for _, e, h in rows)]
+                for name, rows in offsets.items()
+            ],
+        ),
     ]
-    for name, rows in offsets.items():
-        cells = [f"{1e3 * e:.3g} mm, {1e3 * h:.3g} mrad" for _, e, h in rows]
-        lines.append(f"| {name} | " + " | ".join(cells) + " |")
     if feedback and bounds:
         lines += _cascade_section(studies, feedback, bounds, wholes or {})
     lines += [
@@ -145,24 +137,16 @@ def _cascade_section(
         "makes a model follow `V_c` (the average model, or the plant's contact radii) plus "
         "velocity feedback `K (V_c − V)`. `K` comes from LMIs with one `P` for every mode "
         "at every vertex of the velocity box of what 24 V allows "
-        "(`omni_analysis.polytopic`, docs/model.md §12). Each result was verified with "
+        "(`omni_analysis.control.synthesis`, docs/model.md §12). Each result was verified with "
         "`eigvalsh` in the original variables. The last rate certifies the pose and the "
         "velocity error together, with `c ‖e_q‖² + eᵀPe` (`w = 0`, docs/model.md §12):",
         "",
-        "| design | certified velocity-loop rate [1/s] | certified L2 gain w → e [s] | "
-        "feedback bound on the ellipsoid [V] | pose-and-velocity rate, any heading [1/s] | "
-        "verified |",
-        "|---|---:|---:|---:|---:|---|",
+        *markdown_table(
+            _DESIGN_HEADER,
+            [_design_row(n, f, wholes.get(n)) for n, f in feedback.items()],
+            "lrrrrl",
+        ),
     ]
-    for name, f in feedback.items():
-        gamma = f"{f.gamma:.3g}" if np.isfinite(f.gamma) else "–"
-        whole = wholes.get(name)
-        rate = f"{whole.decay_rate:.3g}" if whole is not None and whole.verified else "–"
-        ok = f.verified and (whole is None or whole.verified)
-        lines.append(
-            f"| {name} | {f.decay_rate:.4g} | {gamma} | {f.u_bar:g} | {rate} | "
-            f"{'**yes**' if ok else '**NO**'} |"
-        )
     lines += [
         "",
         "Along each run the velocity error obeys `e' = (A − B K) e + w`. Here `w` collects "
@@ -171,26 +155,17 @@ def _cascade_section(
         "the run's own `w(t)` (docs/model.md §12). The pose error follows from "
         "`e_q' = −k_p e_q + R(θ) e`. Bound / measured, largest over the run:",
         "",
-        "| reference | controller | timing | v_x, v_y [mm/s]; ω [mrad/s] | position [mm] | "
-        "heading [mrad] | holds |",
-        "|---|---|---|---:|---:|---:|---|",
+        *markdown_table(
+            _BOUND_HEADER,
+            [
+                _bound_row(st.name, r, b)
+                for st in studies
+                for r in st.runs
+                if (b := bounds.get((st.name, r.controller, r.timing))) is not None
+            ],
+            "lllrrrl",
+        ),
     ]
-    for st in studies:
-        for r in st.runs:
-            b = bounds.get((st.name, r.controller, r.timing))
-            if b is None:
-                continue
-            vel = "; ".join(
-                f"{_mm(np.array([x]))} / {_mm(np.array([y]))}"
-                for x, y in zip(b.velocity_bound, b.velocity_measured, strict=True)
-            )
-            lines.append(
-                f"| {st.name} | {r.controller} | {r.timing} | {vel} | "
-                f"{_mm(np.array([b.position_bound]))} / {_mm(np.array([b.position_measured]))} | "
-                f"{_mm(np.array([b.heading_bound]))} / {_mm(np.array([b.heading_measured]))} | "
-                + ("yes" if b.holds and b.in_box else "**NO**")
-                + " |"
-            )
     u_bar = max(f.u_bar for f in feedback.values())
     ff = max(b.feedforward_max for b in bounds.values())
     limit = studies[0].u_max
@@ -210,17 +185,88 @@ def _cascade_section(
         "",
         "Largest position error of each sampled controller [mm]:",
         "",
-        "| reference | " + " | ".join(names) + " |",
-        "|---|" + "---:|" * len(names),
+        *markdown_table(
+            ["reference", *names],
+            [[st.name, *(_largest_position_error(st, n) for n in names)] for st in studies],
+        ),
     ]
-    for st in studies:
-        cells = []
-        for n in names:
-            res = st.run(n, "sampled").result
-            e = pose_error(st.reference, res.time, res.states)
-            cells.append(_mm(np.array([np.hypot(e[0], e[1]).max()])))
-        lines.append(f"| {st.name} | " + " | ".join(cells) + " |")
     return lines
+
+
+_RUN_HEADER = [
+    "controller",
+    "timing",
+    "RMS pose error x, y [mm]; θ [mrad]",
+    "max pose error x, y [mm]; θ [mrad]",
+    "RMS velocity ripple vx, vy [mm/s]; ω [mrad/s]",
+    "RMS voltage ripple [V]",
+    "time saturated [s]",
+    "time sliding [s]",
+]
+_DESIGN_HEADER = [
+    "design",
+    "certified velocity-loop rate [1/s]",
+    "certified L2 gain w → e [s]",
+    "feedback bound on the ellipsoid [V]",
+    "pose-and-velocity rate, any heading [1/s]",
+    "verified",
+]
+_BOUND_HEADER = [
+    "reference",
+    "controller",
+    "timing",
+    "v_x, v_y [mm/s]; ω [mrad/s]",
+    "position [mm]",
+    "heading [mrad]",
+    "holds",
+]
+
+
+def _run_row(r: ClosedLoopRun) -> list[object]:
+    return [
+        r.controller,
+        r.timing,
+        _mm(r.pose_error_rms),
+        _mm(r.pose_error_max),
+        _mm(r.velocity_ripple_rms),
+        f"{r.voltage_ripple_rms:.3f}",
+        f"{r.time_saturated:.2f}",
+        f"{r.sliding_time:.3f}",
+    ]
+
+
+def _design_row(name: str, f: VelocityFeedback, whole: CascadeCertificate | None) -> list[object]:
+    ok = f.verified and (whole is None or whole.verified)
+    return [
+        name,
+        f"{f.decay_rate:.4g}",
+        f"{f.gamma:.3g}" if np.isfinite(f.gamma) else "–",
+        f"{f.u_bar:g}",
+        f"{whole.decay_rate:.3g}" if whole is not None and whole.verified else "–",
+        "**yes**" if ok else "**NO**",
+    ]
+
+
+def _bound_row(reference: str, r: ClosedLoopRun, b: CascadeBound) -> list[object]:
+    vel = "; ".join(
+        f"{_mm(np.array([x]))} / {_mm(np.array([y]))}"
+        for x, y in zip(b.velocity_bound, b.velocity_measured, strict=True)
+    )
+    return [
+        reference,
+        r.controller,
+        r.timing,
+        vel,
+        f"{_mm(np.array([b.position_bound]))} / {_mm(np.array([b.position_measured]))}",
+        f"{_mm(np.array([b.heading_bound]))} / {_mm(np.array([b.heading_measured]))}",
+        "yes" if b.holds and b.in_box else "**NO**",
+    ]
+
+
+def _largest_position_error(st: ClosedLoopStudy, controller: str) -> str:
+    res = st.run(controller, "sampled").result
+    e = pose_error(st.reference, res.time, res.states)
+    return _mm(np.array([np.hypot(e[0], e[1]).max()]))
 
 
 def closed_loop_summary(

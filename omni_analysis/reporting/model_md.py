@@ -9,6 +9,7 @@ import numpy as np
 from ..model.contact import contact_modes
 from ..model.dynamics import moving_frame_matrices
 from ..model.parameters import SCALAR_FIELDS, RobotParameters
+from .tables import markdown_table
 
 __all__ = ["model_report"]
 
@@ -54,35 +55,40 @@ def model_report(robot: RobotParameters) -> tuple[str, dict[str, Any]]:
         "",
         "## Parameters",
         "",
-        "| parameter | value | unit |",
-        "|---|---:|---|",
-    ]
-    lines += [f"| `{k}` | {_fmt(getattr(robot, k))} | {_UNITS[k]} |" for k in SCALAR_FIELDS]
-    psi_deg = ", ".join(f"{np.degrees(a):.1f}°" for a in robot.psi)
-    lines += [
-        f"| `psi` (traction directions) | {psi_deg} | – |",
-        f"| switches per shaft turn | {robot.switches_per_turn} | – |",
+        *markdown_table(
+            ["parameter", "value", "unit"],
+            [
+                *([f"`{k}`", _fmt(getattr(robot, k)), _UNITS[k]] for k in SCALAR_FIELDS),
+                [
+                    "`psi` (traction directions)",
+                    ", ".join(f"{np.degrees(a):.1f}°" for a in robot.psi),
+                    "–",
+                ],
+                ["switches per shaft turn", robot.switches_per_turn, "–"],
+            ],
+            "lrl",
+        ),
         "",
         "## Derived constants (eq. 9)",
         "",
-        "| constant | formula | value | unit |",
-        "|---|---|---:|---|",
-        f"| `p0` | n² I0 / R² | {_fmt(robot.p0)} | kg |",
-        f"| `p1` | (n²/R²)(b0 + kt kb / Ra) | {_fmt(robot.p1)} | N·s/m |",
-        f"| `p2` | n kt / (R Ra) | {_fmt(robot.p2)} | N/V |",
-        f"| `L_a` | (D_in + D_out)/2 | {_fmt(robot.L_average)} | m |",
+        *markdown_table(
+            ["constant", "formula", "value", "unit"],
+            [
+                ["`p0`", "n² I0 / R²", _fmt(robot.p0), "kg"],
+                ["`p1`", "(n²/R²)(b0 + kt kb / Ra)", _fmt(robot.p1), "N·s/m"],
+                ["`p2`", "n kt / (R Ra)", _fmt(robot.p2), "N/V"],
+                ["`L_a`", "(D_in + D_out)/2", _fmt(robot.L_average), "m"],
+            ],
+            "llrl",
+        ),
         "",
         "## Contact modes (Table I order)",
         "",
         "Time constants are those of the non-rotating velocity dynamics "
         "`V' = -M2⁻¹ C2 V` (ω = 0) of each mode: `1/λ` for the eigenvalues `λ` of `M2⁻¹ C2`.",
         "",
-        "| mode | "
-        + " | ".join(f"L{i} [m]" for i in range(1, robot.n_wheels + 1))
-        + " | time constants [ms] |",
-        "|---|" + "---:|" * robot.n_wheels + "---|",
     ]
-    table = []
+    table, rows = [], []
     entries = [(f"{m.index}", m.radii) for m in modes]
     entries.append(("average", (robot.L_average,) * robot.n_wheels))
     for label, radii in entries:
@@ -90,13 +96,9 @@ def model_report(robot: RobotParameters) -> tuple[str, dict[str, Any]]:
         lam = np.sort(np.linalg.eigvals(np.linalg.solve(M2, C2)).real)
         tau_ms = 1e3 / lam
         table.append({"mode": label, "radii": list(radii), "time_constants_s": list(1 / lam)})
-        lines.append(
-            f"| {label} | "
-            + " | ".join(_fmt(r) for r in radii)
-            + " | "
-            + ", ".join(f"{t:.2f}" for t in tau_ms)
-            + " |"
-        )
+        rows.append([label, *(_fmt(r) for r in radii), ", ".join(f"{t:.2f}" for t in tau_ms)])
+    header = ["mode", *(f"L{i} [m]" for i in range(1, robot.n_wheels + 1)), "time constants [ms]"]
+    lines += markdown_table(header, rows, "l" + "r" * robot.n_wheels + "l")
     lines.append("")
     data = {
         "parameters": robot.to_dict(),

@@ -265,7 +265,7 @@ def closed_loop_study(
     """Open loop, the average-model controller and the switching-aware one on ``reference``.
 
     With ``cascades`` (design name to a gain ``K``, e.g. from
-    :func:`omni_analysis.polytopic.synthesize_velocity_feedback`, and the feedforwards to
+    :func:`omni_analysis.control.synthesize_velocity_feedback`, and the feedforwards to
     run it with) the cascade tracking law (:func:`omni_analysis.control.tracking.cascade_tracking`)
     runs as well (run names from :func:`cascade_name`).
 

@@ -110,11 +110,7 @@ def open_loop_report(
         "",
         "## The paper's statements, checked",
         "",
-        *markdown_table(
-            ["statement", "measured", "verdict"],
-            [[c.statement, c.measured, f"**{c.verdict}**"] for c in checks],
-            "lll",
-        ),
+        *_statements_table(checks),
     ]
     for key, study in studies.items():
         figs = figures[key]
@@ -131,3 +127,11 @@ FIGURES = {
     "voltages": ("Fig. 9: motor voltages", plot_inputs),
     "contact_radius": ("Fig. 10: contact radii", plot_contact_radius),
 }
+
+
+def _statements_table(checks: Sequence[StatementCheck]) -> list[str]:
+    return markdown_table(
+        ["statement", "measured", "verdict"],
+        [[c.statement, c.measured, f"**{c.verdict}**"] for c in checks],
+        "lll",
+    )

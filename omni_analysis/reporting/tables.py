@@ -78,7 +78,7 @@ def quantity_table(
     --------
     >>> from omni_analysis.reporting.tables import quantity_table
     >>> rows = [("double", lambda x: str(2 * x)), ("square", lambda x: str(x * x))]
-    >>> print("\n".join(quantity_table(["a", "b"], [2, 3], rows)))
+    >>> print("\\n".join(quantity_table(["a", "b"], [2, 3], rows)))
     | quantity | a | b |
     |---|---:|---:|
     | double | 4 | 6 |

@@ -417,8 +417,9 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:
-    from .reporting.build import report_files, write_reports
+    from .reporting.build import write_reports
     from .reporting.safe_output import OutputWriteError, ReportFolder, UnsafeOutputError
+    from .reporting.sections import report_files
 
     if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
         _error(f"--wheel-angles needs {params.n_wheels} angles; got {len(args.wheel_angles)}")

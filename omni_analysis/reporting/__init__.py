@@ -16,8 +16,6 @@ What it offers:
   output folder, moves files into place atomically, cleans up after any failure.
 """
 
-from .build import OPTIONAL_SECTIONS as OPTIONAL_SECTIONS
-from .build import report_files as report_files
 from .build import write_reports as write_reports
 from .closed_loop_md import closed_loop_report as closed_loop_report
 from .model_md import model_report as model_report
@@ -28,6 +26,9 @@ from .safe_output import OutputWriteError as OutputWriteError
 from .safe_output import ReportFolder as ReportFolder
 from .safe_output import UnsafeOutputError as UnsafeOutputError
 from .safe_output import write_text_atomic as write_text_atomic
+from .sections import OPTIONAL_SECTIONS as OPTIONAL_SECTIONS
+from .sections import SECTIONS as SECTIONS
+from .sections import report_files as report_files
 from .stability_json import stability_summary as stability_summary
 from .stability_md import stability_report as stability_report
 from .summary import SUMMARY_SCHEMA as SUMMARY_SCHEMA
@@ -39,6 +40,7 @@ from .tables import markdown_table as markdown_table
 __all__ = [
     "MANIFEST",
     "OPTIONAL_SECTIONS",
+    "SECTIONS",
     "SUMMARY_SCHEMA",
     "OutputWriteError",
     "ReportFolder",

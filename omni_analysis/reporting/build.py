@@ -49,87 +49,25 @@ from .open_loop_md import FIGURES, open_loop_report
 from .paper_statements import StatementCheck, check_paper_statements
 from .perturbation_md import perturbation_report
 from .safe_output import ReportFolder
+from .sections import (
+    DESIGN_FIGURES,
+    OPTIONAL_SECTIONS,
+    case_figure,
+    closed_loop_figure,
+    closed_loop_slugs,
+    design_figure,
+    report_files,
+    written_sections,
+)
 from .stability_json import stability_summary
 from .stability_md import stability_report
-from .summary import OPTIONAL_KEYS, _strip_timings, strict_json, validate_summary
+from .summary import _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
 
 __all__ = ["OPTIONAL_SECTIONS", "report_files", "write_reports"]
 
-#: The reports that ``skip=`` (``--skip``) can leave out, each with its figures and its key of
-#: ``summary.json``. The model, open-loop, switching and perturbation reports are always
-#: written: every other analysis starts from their simulations.
-OPTIONAL_SECTIONS = OPTIONAL_KEYS
-
-
-def _sections(skip: Sequence[str]) -> frozenset[str]:
-    """The optional sections to write; unknown or repeated names are an error."""
-    if isinstance(skip, str):
-        raise ValueError(f"skip must be a sequence of section names; got the string {skip!r}")
-    skip = list(skip)
-    unknown = [s for s in skip if s not in OPTIONAL_SECTIONS]
-    if unknown or len(set(skip)) != len(skip):
-        raise ValueError(
-            f"skip must name distinct sections among {', '.join(OPTIONAL_SECTIONS)}; got {skip}"
-        )
-    return frozenset(OPTIONAL_SECTIONS) - frozenset(skip)
-
-
-def report_files(cases: Sequence[int], skip: Sequence[str] = ()) -> list[str]:
-    """The files :func:`write_reports` writes for these cases, relative to the folder.
-
-    Parameters
-    ----------
-    cases : sequence of int
-        The paper's cases to run.
-    skip : sequence of str
-        Optional sections left out (names from :data:`OPTIONAL_SECTIONS`).
-
-    Returns
-    -------
-    list of str
-        Relative paths (Markdown, figures, ``summary.json``).
-
-    Examples
-    --------
-    >>> from omni_analysis.reporting import report_files
-    >>> "switching.md" in report_files((1, 2)), "design.md" in report_files((1,), skip=["design"])
-    (True, False)
-    """
-    sections = _sections(skip)
-    names = ["model.md"]
-    for c in cases:
-        names += [f"figures/case{c}_{name}.png" for name in FIGURES]
-        names += [f"figures/case{c}_{name}.png" for name in ("modes", "dwell", "perturbation")]
-    names += ["figures/switches_per_turn.png"]
-    names += ["open_loop.md", "switching.md", "perturbation.md"]
-    if "stability" in sections:
-        names += ["stability.md"]
-    if "certificates" in sections:
-        names += ["figures/contraction_map.png", "figures/error_bounds.png", "certificates.md"]
-    if "closed_loop" in sections:
-        for slug in _closed_loop_slugs(cases):
-            names += [
-                f"figures/closed_loop_{slug}_error.png",
-                f"figures/closed_loop_{slug}_radii.png",
-            ]
-        names += ["closed_loop.md"]
-    if "design" in sections:
-        names += [f"figures/design_{name}.png" for name in DESIGN_FIGURES]
-        names += ["design.md"]
-    return [*names, "README.md", "summary.json"]
-
-
-#: The design report's figures (file-name tags).
-DESIGN_FIGURES = ("distribution", "radius", "map_ratio_speed", "map_rotation_speed", "map_spt")
-
 #: Sizes of the design studies: draws of the wheel angles per case, points per map axis.
 DESIGN_SIZES = {"report": (64, 6), "full": (1000, 12)}
-
-
-def _closed_loop_slugs(cases: Sequence[int]) -> list[str]:
-    """File-name tags of the closed-loop study's references: the cases run, and the line."""
-    return [f"case{c}" for c in cases] + ["line"]
 
 
 def _closed_loop_references(cases: Sequence[int]) -> list[Reference]:
@@ -205,7 +143,7 @@ def write_reports(
             )
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
-    sections = _sections(skip)
+    sections = written_sections(skip)
     folder = ReportFolder(out, force=force)
     planned = report_files(cases, skip)
     folder.check(planned)
@@ -356,20 +294,20 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: dict[str, Any]) -> 
     pt_figs: dict[str, str] = {}
     for key, study in studies.items():
         ol_figs[key] = {
-            title: figure(plot(study), f"figures/case{key}_{name}.png")
+            title: figure(plot(study), case_figure(key, name))
             for name, (title, plot) in FIGURES.items()
         }
         sw_figs[key] = {
             "active subsystem, first 10 s": figure(
-                plot_mode_sequence(analyses[key], t_max=10.0), f"figures/case{key}_modes.png"
+                plot_mode_sequence(analyses[key], t_max=10.0), case_figure(key, "modes")
             ),
             "dwell-time histogram": figure(
-                plot_dwell_histogram(analyses[key]), f"figures/case{key}_dwell.png"
+                plot_dwell_histogram(analyses[key]), case_figure(key, "dwell")
             ),
         }
         pt_figs[key] = figure(
             plot_perturbation(traces[key], title=f"g(t), {study.name}"),
-            f"figures/case{key}_perturbation.png",
+            case_figure(key, "perturbation"),
         )
     sw_figs["spt"] = {
         "switching frequency against switches per turn": figure(
@@ -406,12 +344,12 @@ def _render_design(
     """``design.md`` and its five figures."""
     dg_figs = {
         "distribution": figure(
-            plot_wheel_angle_distribution(r["wheel"]), "figures/design_distribution.png"
+            plot_wheel_angle_distribution(r["wheel"]), design_figure("distribution")
         ),
-        "radius": figure(plot_radius_choice(r["wheel"]), "figures/design_radius.png"),
+        "radius": figure(plot_radius_choice(r["wheel"]), design_figure("radius")),
     }
     for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
-        dg_figs[dmap.title] = figure(plot_design_map(dmap), f"figures/design_{tag}.png")
+        dg_figs[dmap.title] = figure(plot_design_map(dmap), design_figure(tag))
     folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
 
 
@@ -443,13 +381,13 @@ def _render_closed_loop(
 ) -> None:
     """``closed_loop.md`` and its figures (two per reference)."""
     cl_figs: dict[str, dict[str, str]] = {}
-    for slug, st in zip(_closed_loop_slugs(r["cases"]), r["closed"], strict=True):
+    for slug, st in zip(closed_loop_slugs(r["cases"]), r["closed"], strict=True):
         cl_figs[st.name] = {
             "tracking error of each controller (sampled)": figure(
-                plot_closed_loop_error(st), f"figures/closed_loop_{slug}_error.png"
+                plot_closed_loop_error(st), closed_loop_figure(slug, "error")
             ),
             "contact radii under each (first 10 s)": figure(
-                plot_closed_loop_radii(st), f"figures/closed_loop_{slug}_radii.png"
+                plot_closed_loop_radii(st), closed_loop_figure(slug, "radii")
             ),
         }
     folder.write_text(

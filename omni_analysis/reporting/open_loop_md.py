@@ -120,6 +120,7 @@ def open_loop_report(
     return "\n".join(lines)
 
 
+#: Title and plotting function of each figure, by the tag of :data:`OPEN_LOOP_FIGURES`.
 FIGURES = {
     "pose": ("Fig. 6: pose against time", plot_pose),
     "path": ("Fig. 7: path in the plane", plot_path),

@@ -22,7 +22,7 @@ from omni_analysis.control.synthesis import cascade_certificate, synthesize_velo
 from omni_analysis.control.tracking import cascade_tracking
 from omni_analysis.model.references import paper_case
 from omni_analysis.model.velocity_box import default_box
-from omni_analysis.studies.bound_check import check_error_bound
+from omni_analysis.studies.error_bound import error_bound_study
 from omni_analysis.studies.open_loop import open_loop_study
 
 
@@ -36,7 +36,7 @@ def main() -> None:
     )
 
     study = open_loop_study(p, 2)
-    chk = check_error_bound(p, study.detailed, study.average)
+    chk = error_bound_study(p, study.detailed, study.average)
     speed = chk.bound.components["speed"]
     print(
         f"case 2, planar velocity error: certified {speed.bound:.3f} m/s on the box, "

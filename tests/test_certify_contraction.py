@@ -21,7 +21,7 @@ from omni_analysis.certify.contraction import (
 from omni_analysis.model.dynamics import filippov_velocity_derivative, velocity_derivative
 from omni_analysis.model.linearization import linearize_mode
 from omni_analysis.model.velocity_box import VelocityBox, default_box, jacobian, vertex_jacobians
-from omni_analysis.studies.bound_check import check_error_bound
+from omni_analysis.studies.error_bound import error_bound_study
 from omni_analysis.studies.open_loop import open_loop_study
 
 P_PAPER = oa.RobotParameters.paper()
@@ -203,7 +203,7 @@ def case_checks():
     out = {}
     for case in (1, 2):
         study = open_loop_study(P_PAPER, case, t_final=10.0)
-        out[case] = (study, check_error_bound(P_PAPER, study.detailed, study.average))
+        out[case] = (study, error_bound_study(P_PAPER, study.detailed, study.average))
     return out
 
 
@@ -226,14 +226,14 @@ def test_bound_refuses_what_it_does_not_cover(certs):
         study = open_loop_study(P_PAPER, 1, t_final=1.0)
         moved = study.average.states.copy()
         moved[3, 0] += 0.01
-        check_error_bound(P_PAPER, study.detailed, replace(study.average, states=moved))
+        error_bound_study(P_PAPER, study.detailed, replace(study.average, states=moved))
 
 
 def test_impact_runs_get_the_bound_with_their_jumps_only():
     """The box bound does not cover velocity jumps; the run's own g(t) plus jumps does."""
     study = open_loop_study(P_PAPER, 2, t_final=10.0, reset="impact")
     assert np.any(np.diff(study.detailed.time) == 0)  # velocity jumps happened
-    chk = check_error_bound(P_PAPER, study.detailed, study.average)
+    chk = error_bound_study(P_PAPER, study.detailed, study.average)
     assert chk.reset == "impact" and not chk.box_bound_applies and chk.holds
     for k in ("vx", "vy", "omega", "speed"):
         assert chk.measured[k] <= chk.a_posteriori[k]

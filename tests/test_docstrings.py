@@ -68,7 +68,7 @@ ENTRY_POINTS = {
     "stability_checks",
     "open_loop_study",
     "closed_loop_study",
-    "switching_analysis",
+    "switching_study",
     "perturbation_bound",
     "wheel_angle_study",
     "write_reports",

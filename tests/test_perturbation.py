@@ -5,7 +5,7 @@ import pytest
 
 from omni_analysis import RobotParameters, contact_modes, moving_frame_matrices, rotation
 from omni_analysis.plotting.perturbation import plot_perturbation
-from omni_analysis.studies.perturbation import perturbation_bound, perturbation_trace
+from omni_analysis.studies.perturbation import perturbation_bound, perturbation_study
 
 P = RobotParameters.paper()
 
@@ -17,7 +17,7 @@ def study2(paper_studies):
 
 def test_g_is_the_world_frame_acceleration_difference(study2):
     """Independently: q_ddot of the detailed model (eq. 10) minus f(t) of eq. (12)."""
-    tr = perturbation_trace(study2)
+    tr = perturbation_study(study2)
     d = study2.detailed
     La = (P.L_average,) * 3
     for k in np.linspace(0, d.time.size - 1, 25).astype(int):
@@ -39,7 +39,7 @@ def test_g_is_the_world_frame_acceleration_difference(study2):
 def test_bound_is_never_below_the_measured_value(study2):
     for grid in (2, 5):
         b = perturbation_bound(P, grid=grid)
-        tr = perturbation_trace(study2, b)
+        tr = perturbation_study(study2, b)
         assert np.all(tr.bound >= tr.norm)
         assert tr.bound_ratio >= 1.0
     # and at random states, inputs and modes, far from the paper's cases
@@ -65,7 +65,7 @@ def test_bound_arguments_and_plot(study2):
     b = perturbation_bound(P)
     assert b.radii.shape == (125, 3)
     assert np.all(np.diff(b.velocity_gain(np.linspace(0, 10, 11))) >= 0)
-    fig = plot_perturbation(perturbation_trace(study2, b))
+    fig = plot_perturbation(perturbation_study(study2, b))
     axes = fig.get_axes()
     assert len(axes) == 2 and all(a.get_ylabel() for a in axes)
     assert "[s]" in axes[-1].get_xlabel()
@@ -88,7 +88,7 @@ def test_trace_uses_the_vector_field_of_the_sliding_model(sliding):
     res = simulate(p, inverse_dynamics_input(p, ref), 6.6, sliding=sliding, timepts=grid)
     assert res.sliding_model == sliding
     other = velocity_derivative if sliding == "filippov" else filippov_velocity_derivative
-    trace = perturbation_trace(res)
+    trace = perturbation_study(res)
     La = np.full(3, p.L_average)
     events = np.array([e.time for e in res.events])
     checked = 0

@@ -7,12 +7,12 @@ from omni_analysis.certify import contraction_certificate
 
 
 def test_results_print_in_a_few_lines(paper_studies, paper_certificates):
-    from omni_analysis.studies import switching_analysis
+    from omni_analysis.studies import switching_study
 
     cert = contraction_certificate(RobotParameters.paper())
     for result in (
         paper_studies[1],
-        switching_analysis(paper_studies[1]),
+        switching_study(paper_studies[1]),
         cert,
         paper_certificates,
     ):

@@ -14,7 +14,7 @@ from omni_analysis.studies.switching import (
     predicted_switch_counts,
     predicted_switching_rate,
     switches_per_turn_study,
-    switching_analysis,
+    switching_study,
 )
 
 P = RobotParameters.paper()
@@ -31,7 +31,7 @@ def test_prediction_formula():
 @pytest.mark.parametrize("case", [1, 2])
 def test_simulated_counts_match_the_prediction(case, paper_studies):
     st = paper_studies[case]
-    sa = switching_analysis(st)
+    sa = switching_study(st)
     pred = predicted_switch_counts(P, paper_case(case), 30.0)
     # independent: the shaft angle the simulated average model turns through, 8 switches a turn
     travelled = np.abs(np.diff(st.average.states[6:], axis=1)).sum(axis=1)
@@ -75,11 +75,11 @@ def test_switching_report_sentences_follow_the_data():
     report said "here they all do"; with four wheels the labels follow 2^N."""
     from omni_analysis.lmi.dwell import minimum_dwell_time
     from omni_analysis.reporting import open_loop_report, switching_report
-    from omni_analysis.studies.switching import switching_analysis
+    from omni_analysis.studies.switching import switching_study
 
     p = RobotParameters.paper(R=2.0)
     study = open_loop_study(p, 1, t_final=10.0)
-    analysis = switching_analysis(study)
+    analysis = switching_study(study)
     seen = {m for m in analysis.modes_visited if m > 0}
     assert len(seen) < 8
     dwell = minimum_dwell_time([-np.eye(2)])
@@ -92,5 +92,5 @@ def test_switching_report_sentences_follow_the_data():
     study4 = open_loop_study(p4, 1, t_final=3.0)
     text4 = open_loop_report({"1": study4}, (), {"1": {}})
     assert "time in modes 1–16 [%]" in text4 and "1–8" not in text4
-    text4s = switching_report({"1": switching_analysis(study4)}, None, dwell, {"1": {}})
+    text4s = switching_report({"1": switching_study(study4)}, None, dwell, {"1": {}})
     assert "of 16" in text4s and "of 8" not in text4s

@@ -18,7 +18,7 @@ With the average model contracting on the box at rate ``lambda`` in the metric `
 velocity error ``e = V_detailed - V_average`` of two runs with the same input and initial
 velocity obeys ``||e(t)||_P <= (1 - exp(-lambda t)) sup||g||_P / lambda`` while both stay in
 the box (``reset="continuous"``; the velocity jumps of ``reset="impact"`` are covered only
-by the bound from a run's own ``g(t)``, :func:`omni_analysis.studies.check_error_bound`).
+by the bound from a run's own ``g(t)``, :func:`omni_analysis.studies.error_bound_study`).
 """
 
 from __future__ import annotations

@@ -13,7 +13,7 @@ from matplotlib.figure import Figure
 
 from ..certify.contraction import ContractionMap
 from ..model.velocity_box import VelocityBox
-from ..studies.bound_check import BoundCheck
+from ..studies.error_bound import ErrorBoundStudy
 from ._style import plain_log_labels as _plain_log_labels
 
 __all__ = ["plot_contraction_map", "plot_error_bounds"]
@@ -70,12 +70,12 @@ def plot_contraction_map(rate_map: ContractionMap, box: VelocityBox) -> Figure:
     return fig
 
 
-def plot_error_bounds(checks: Mapping[str, BoundCheck], names: Mapping[str, str]) -> Figure:
+def plot_error_bounds(checks: Mapping[str, ErrorBoundStudy], names: Mapping[str, str]) -> Figure:
     """Certified bound (box worst case and a posteriori) against the measured error.
 
     Parameters
     ----------
-    checks : mapping of str to BoundCheck
+    checks : mapping of str to ErrorBoundStudy
         One per case.
     names : mapping of str to str
         Case labels.

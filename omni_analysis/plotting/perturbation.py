@@ -7,20 +7,20 @@ from collections.abc import Sequence
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..studies.perturbation import PerturbationTrace
+from ..studies.perturbation import PerturbationStudy
 from ._style import axes_for as _axes
 
 __all__ = ["plot_perturbation"]
 
 
 def plot_perturbation(
-    trace: PerturbationTrace, ax: Sequence[Axes] | None = None, *, title: str = ""
+    trace: PerturbationStudy, ax: Sequence[Axes] | None = None, *, title: str = ""
 ) -> Figure:
     """``||g(t)||`` with the worst-case bound, and ``g`` per component.
 
     Parameters
     ----------
-    trace : PerturbationTrace
+    trace : PerturbationStudy
         The trace to draw.
     ax : sequence of two Axes, optional
         Where to draw; default a new figure.

@@ -6,20 +6,20 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..studies.switching import SwitchesPerTurnStudy, SwitchingAnalysis
+from ..studies.switching import SwitchesPerTurnStudy, SwitchingStudy
 from ._style import axes_for as _axes
 
 __all__ = ["plot_dwell_histogram", "plot_mode_sequence", "plot_switches_per_turn"]
 
 
 def plot_mode_sequence(
-    analysis: SwitchingAnalysis, ax: Axes | None = None, *, t_max: float | None = None
+    analysis: SwitchingStudy, ax: Axes | None = None, *, t_max: float | None = None
 ) -> Figure:
     """The active Table I mode against time (0 while a wheel slides).
 
     Parameters
     ----------
-    analysis : SwitchingAnalysis
+    analysis : SwitchingStudy
         The case.
     ax : Axes, optional
         Where to draw; default a new figure.
@@ -47,12 +47,12 @@ def plot_mode_sequence(
     return fig
 
 
-def plot_dwell_histogram(analysis: SwitchingAnalysis, ax: Axes | None = None) -> Figure:
+def plot_dwell_histogram(analysis: SwitchingStudy, ax: Axes | None = None) -> Figure:
     """Histogram of the dwell times between subsystem changes.
 
     Parameters
     ----------
-    analysis : SwitchingAnalysis
+    analysis : SwitchingStudy
         The case.
     ax : Axes, optional
         Where to draw; default a new figure.

@@ -30,7 +30,7 @@ from ..plotting.closed_loop import plot_closed_loop_error, plot_closed_loop_radi
 from ..plotting.design import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
 from ..plotting.perturbation import plot_perturbation
 from ..plotting.switching import plot_dwell_histogram, plot_mode_sequence, plot_switches_per_turn
-from ..studies.certificates import robot_certificates
+from ..studies.certificates import certificate_study
 from ..studies.closed_loop import (
     cascade_name,
     closed_loop_study,
@@ -39,8 +39,8 @@ from ..studies.closed_loop import (
 )
 from ..studies.design import DesignMap, paper_design_maps, wheel_angle_study
 from ..studies.open_loop import OpenLoopStudy, open_loop_study
-from ..studies.perturbation import perturbation_bound, perturbation_trace
-from ..studies.switching import switches_per_turn_study, switching_analysis, switching_rate_map
+from ..studies.perturbation import perturbation_bound, perturbation_study
+from ..studies.switching import switches_per_turn_study, switching_rate_map, switching_study
 from .certificates_md import certificates_report
 from .closed_loop_md import closed_loop_report, closed_loop_summary
 from .design_md import design_report, design_summary
@@ -193,12 +193,12 @@ def _analyse(
     rm_omegas = np.linspace(0.0, w_max, 5)
     say("perturbation term and bound")
     bound = perturbation_bound(robot)
-    traces = {k: perturbation_trace(s, bound) for k, s in studies.items()}
+    traces = {k: perturbation_study(s, bound) for k, s in studies.items()}
     r: dict[str, Any] = dict(
         sections=sections,
         studies=studies,
         checks=checks,
-        analyses={k: switching_analysis(s) for k, s in studies.items()},
+        analyses={k: switching_study(s) for k, s in studies.items()},
         spt=switches_per_turn_study(robot, cases[0], wheel_angles=wheel_angles),
         rate_map=(rm_speeds, rm_omegas, switching_rate_map(robot, rm_speeds, rm_omegas)),
         bound=bound,
@@ -214,7 +214,7 @@ def _analyse(
         r["stab"] = stability_summary(stability_checks(robot))
     if "certificates" in sections:
         say("LMI certificates of the nonlinear velocity dynamics on a box")
-        r["certs"] = robot_certificates(robot, studies, traces=traces)
+        r["certs"] = certificate_study(robot, studies, traces=traces)
     if "design" in sections:
         draws, size = design_size
         say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")

@@ -5,8 +5,8 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 from ..certify.contraction import ContractionCertificate
-from ..studies.bound_check import BoundCheck
-from ..studies.certificates import RobotCertificates
+from ..studies.certificates import CertificateStudy
+from ..studies.error_bound import ErrorBoundStudy
 from .tables import markdown_table
 
 __all__ = ["certificates_report"]
@@ -26,7 +26,7 @@ def _cert_row(label: str, c: ContractionCertificate, factor: str = "") -> list[o
     ]
 
 
-def _bound_table(chk: BoundCheck) -> list[str]:
+def _bound_table(chk: ErrorBoundStudy) -> list[str]:
     applies = chk.box_bound_applies
 
     def box(value: float) -> str:
@@ -71,7 +71,7 @@ def _bound_table(chk: BoundCheck) -> list[str]:
 
 
 def _bound_section(
-    rc: RobotCertificates, names: Mapping[str, str], figures: Mapping[str, str]
+    rc: CertificateStudy, names: Mapping[str, str], figures: Mapping[str, str]
 ) -> list[str]:
     """The detailed-vs-average bound: method, one table per case, what the numbers say."""
     lines = [
@@ -148,7 +148,7 @@ def _bound_section(
 
 
 def certificates_report(
-    rc: RobotCertificates,
+    rc: CertificateStudy,
     names: Mapping[str, str],
     figures: Mapping[str, str],
     linearised: tuple[float, float] | None = None,
@@ -157,8 +157,8 @@ def certificates_report(
 
     Parameters
     ----------
-    rc : RobotCertificates
-        The output of :func:`omni_analysis.studies.robot_certificates`.
+    rc : CertificateStudy
+        The output of :func:`omni_analysis.studies.certificate_study`.
     names : mapping of str to str
         Case labels, by key of ``rc.checks``.
     figures : mapping of str to str

@@ -6,7 +6,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 from ..studies.open_loop import OpenLoopStudy
-from ..studies.perturbation import PerturbationBound, PerturbationTrace
+from ..studies.perturbation import PerturbationBound, PerturbationStudy
 from ._format import format_vector as _vec
 from .paper_statements import StatementCheck
 from .tables import quantity_table
@@ -15,7 +15,7 @@ __all__ = ["perturbation_report"]
 
 
 def perturbation_report(
-    traces: dict[str, PerturbationTrace],
+    traces: dict[str, PerturbationStudy],
     studies: dict[str, OpenLoopStudy],
     bound: PerturbationBound,
     case_bounds: dict[str, float],
@@ -26,7 +26,7 @@ def perturbation_report(
 
     Parameters
     ----------
-    traces : dict of str to PerturbationTrace
+    traces : dict of str to PerturbationStudy
         ``g(t)`` per case key.
     studies : dict of str to OpenLoopStudy
         The open-loop studies.

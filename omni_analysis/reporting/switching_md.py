@@ -7,7 +7,7 @@ from collections.abc import Callable
 import numpy as np
 
 from ..lmi.dwell import DwellTimeResult
-from ..studies.switching import SwitchesPerTurnStudy, SwitchingAnalysis
+from ..studies.switching import SwitchesPerTurnStudy, SwitchingStudy
 from ._format import format_vector as _vec
 from .tables import markdown_table
 
@@ -15,7 +15,7 @@ __all__ = ["switching_report"]
 
 
 def switching_report(
-    analyses: dict[str, SwitchingAnalysis],
+    analyses: dict[str, SwitchingStudy],
     spt: SwitchesPerTurnStudy | None,
     dwell: DwellTimeResult,
     figures: dict[str, dict[str, str]],
@@ -25,7 +25,7 @@ def switching_report(
 
     Parameters
     ----------
-    analyses : dict of str to SwitchingAnalysis
+    analyses : dict of str to SwitchingStudy
         Per case key.
     spt : SwitchesPerTurnStudy or None
         Remark 1 comparison.
@@ -77,14 +77,14 @@ def switching_report(
     return "\n".join(lines)
 
 
-def _per_case_table(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> list[str]:
-    def dwell(a: SwitchingAnalysis) -> str:
+def _per_case_table(analyses: dict[str, SwitchingStudy], n_modes: int) -> list[str]:
+    def dwell(a: SwitchingStudy) -> str:
         stats = a.dwell_statistics()
         return "{:.1f} / {:.1f} / {:.1f}".format(
             *(1e3 * stats[k] for k in ("min", "median", "max"))
         )
 
-    rows: list[tuple[str, Callable[[SwitchingAnalysis], str]]] = [
+    rows: list[tuple[str, Callable[[SwitchingStudy], str]]] = [
         ("switches per wheel (simulated)", lambda a: ", ".join(map(str, a.switch_counts))),
         (
             "switches per wheel (predicted, 4·∫abs(φ̇_i)dt/π)",
@@ -123,7 +123,7 @@ def _rate_map_section(speeds: np.ndarray, omegas: np.ndarray, table: np.ndarray)
     ]
 
 
-def _dwell_sentence(dwell: DwellTimeResult, analyses: dict[str, SwitchingAnalysis]) -> str:
+def _dwell_sentence(dwell: DwellTimeResult, analyses: dict[str, SwitchingStudy]) -> str:
     if dwell.verified and dwell.bound == 0.0:
         return (
             "The non-rotating velocity dynamics of all modes share a common quadratic Lyapunov "
@@ -175,7 +175,7 @@ def _switches_per_turn_section(spt: SwitchesPerTurnStudy) -> list[str]:
     ]
 
 
-def _modes_sentence(analyses: dict[str, SwitchingAnalysis], n_modes: int) -> str:
+def _modes_sentence(analyses: dict[str, SwitchingStudy], n_modes: int) -> str:
     """A sentence on the modes visited that follows the data (all, or which are missing)."""
     parts = []
     every = True

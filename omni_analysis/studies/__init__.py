@@ -11,10 +11,10 @@ from typing import TYPE_CHECKING
 from .._lazy import attach
 
 _EXPORTS = {
-    "BoundCheck": ".bound_check",
-    "check_error_bound": ".bound_check",
-    "RobotCertificates": ".certificates",
-    "robot_certificates": ".certificates",
+    "ErrorBoundStudy": ".error_bound",
+    "error_bound_study": ".error_bound",
+    "CertificateStudy": ".certificates",
+    "certificate_study": ".certificates",
     "ClosedLoopRun": ".closed_loop",
     "ClosedLoopStudy": ".closed_loop",
     "cascade_name": ".closed_loop",
@@ -30,15 +30,15 @@ _EXPORTS = {
     "OpenLoopStudy": ".open_loop",
     "open_loop_study": ".open_loop",
     "PerturbationBound": ".perturbation",
-    "PerturbationTrace": ".perturbation",
+    "PerturbationStudy": ".perturbation",
     "perturbation_bound": ".perturbation",
-    "perturbation_trace": ".perturbation",
+    "perturbation_study": ".perturbation",
     "SwitchesPerTurnStudy": ".switching",
-    "SwitchingAnalysis": ".switching",
+    "SwitchingStudy": ".switching",
     "predicted_switch_counts": ".switching",
     "predicted_switching_rate": ".switching",
     "switches_per_turn_study": ".switching",
-    "switching_analysis": ".switching",
+    "switching_study": ".switching",
     "switching_rate_map": ".switching",
 }
 
@@ -47,10 +47,8 @@ __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = attach(__name__, _EXPORTS)
 
 if TYPE_CHECKING:
-    from .bound_check import BoundCheck as BoundCheck
-    from .bound_check import check_error_bound as check_error_bound
-    from .certificates import RobotCertificates as RobotCertificates
-    from .certificates import robot_certificates as robot_certificates
+    from .certificates import CertificateStudy as CertificateStudy
+    from .certificates import certificate_study as certificate_study
     from .closed_loop import ClosedLoopRun as ClosedLoopRun
     from .closed_loop import ClosedLoopStudy as ClosedLoopStudy
     from .closed_loop import cascade_name as cascade_name
@@ -63,16 +61,18 @@ if TYPE_CHECKING:
     from .design import design_map as design_map
     from .design import paper_design_maps as paper_design_maps
     from .design import wheel_angle_study as wheel_angle_study
+    from .error_bound import ErrorBoundStudy as ErrorBoundStudy
+    from .error_bound import error_bound_study as error_bound_study
     from .open_loop import OpenLoopStudy as OpenLoopStudy
     from .open_loop import open_loop_study as open_loop_study
     from .perturbation import PerturbationBound as PerturbationBound
-    from .perturbation import PerturbationTrace as PerturbationTrace
+    from .perturbation import PerturbationStudy as PerturbationStudy
     from .perturbation import perturbation_bound as perturbation_bound
-    from .perturbation import perturbation_trace as perturbation_trace
+    from .perturbation import perturbation_study as perturbation_study
     from .switching import SwitchesPerTurnStudy as SwitchesPerTurnStudy
-    from .switching import SwitchingAnalysis as SwitchingAnalysis
+    from .switching import SwitchingStudy as SwitchingStudy
     from .switching import predicted_switch_counts as predicted_switch_counts
     from .switching import predicted_switching_rate as predicted_switching_rate
     from .switching import switches_per_turn_study as switches_per_turn_study
-    from .switching import switching_analysis as switching_analysis
     from .switching import switching_rate_map as switching_rate_map
+    from .switching import switching_study as switching_study

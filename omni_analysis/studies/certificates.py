@@ -18,11 +18,11 @@ from ..certify.contraction import (
 )
 from ..model.parameters import U_MAX, RobotParameters
 from ..model.velocity_box import VelocityBox, default_box
-from .bound_check import BoundCheck, check_error_bound
+from .error_bound import ErrorBoundStudy, error_bound_study
 from .open_loop import OpenLoopStudy
-from .perturbation import PerturbationTrace
+from .perturbation import PerturbationStudy
 
-__all__ = ["RobotCertificates", "robot_certificates"]
+__all__ = ["CertificateStudy", "certificate_study"]
 
 # box sizes of the rate map, as multiples of the default box's bounds (the rate depends far
 # more on v_bar than on w_bar)
@@ -31,7 +31,7 @@ MAP_W_FACTORS = (0.25, 1.0, 4.0)
 
 
 @dataclass(frozen=True)
-class RobotCertificates:
+class CertificateStudy:
     """Contraction on the default box, the largest boxes, the rate map and the error bounds.
 
     Attributes
@@ -45,7 +45,7 @@ class RobotCertificates:
     rate_map : ContractionMap
         Every mode's certified rate against ``v_bar`` and ``w_bar`` (:data:`MAP_V_FACTORS`,
         :data:`MAP_W_FACTORS`; rates to 1 %).
-    checks : dict of str to BoundCheck
+    checks : dict of str to ErrorBoundStudy
         The detailed-vs-average bound next to the measured error, per case.
     """
 
@@ -57,7 +57,7 @@ class RobotCertificates:
     largest_modes: tuple[float, ContractionCertificate]
     largest_average: tuple[float, ContractionCertificate]
     rate_map: ContractionMap
-    checks: dict[str, BoundCheck]
+    checks: dict[str, ErrorBoundStudy]
 
     @property
     def all_verified(self) -> bool:
@@ -138,13 +138,13 @@ def _box_certificates(
     return box, modes, average, largest_modes, largest_average, rate_map
 
 
-def robot_certificates(
+def certificate_study(
     robot: RobotParameters,
     studies: Mapping[str, OpenLoopStudy],
     *,
     u_max: float = U_MAX,
-    traces: Mapping[str, PerturbationTrace] | None = None,
-) -> RobotCertificates:
+    traces: Mapping[str, PerturbationStudy] | None = None,
+) -> CertificateStudy:
     """Run every polytopic certificate for a robot and its open-loop studies.
 
     The certificates that depend on the robot alone (the default box, the largest boxes, the
@@ -158,12 +158,12 @@ def robot_certificates(
         Runs (detailed and average, same input) whose error the bound is compared with.
     u_max : float
         Voltage limit of the default box [V].
-    traces : mapping of str to PerturbationTrace, optional
-        ``perturbation_trace`` of each study's detailed run, if already computed.
+    traces : mapping of str to PerturbationStudy, optional
+        ``perturbation_study`` of each study's detailed run, if already computed.
 
     Returns
     -------
-    RobotCertificates
+    CertificateStudy
         Everything the certificates report shows.
     """
     box, modes, average, largest_modes, largest_average, rate_map = _box_certificates(
@@ -171,7 +171,7 @@ def robot_certificates(
     )
     traces = traces or {}
     checks = {
-        k: check_error_bound(robot, s.detailed, s.average, trace=traces.get(k))
+        k: error_bound_study(robot, s.detailed, s.average, trace=traces.get(k))
         for k, s in studies.items()
     }
-    return RobotCertificates(box, modes, average, largest_modes, largest_average, rate_map, checks)
+    return CertificateStudy(box, modes, average, largest_modes, largest_average, rate_map, checks)

@@ -32,14 +32,14 @@ from .open_loop import OpenLoopStudy
 
 __all__ = [
     "PerturbationBound",
-    "PerturbationTrace",
+    "PerturbationStudy",
     "perturbation_bound",
-    "perturbation_trace",
+    "perturbation_study",
 ]
 
 
 @dataclass(frozen=True)
-class PerturbationTrace:
+class PerturbationStudy:
     """``g(t)`` of eq. (12) along a detailed simulation.
 
     Attributes
@@ -191,9 +191,9 @@ def perturbation_bound(robot: RobotParameters, *, grid: int = 5) -> Perturbation
     return PerturbationBound(robot, radii, np.array(a), np.array(b), dB)
 
 
-def perturbation_trace(
+def perturbation_study(
     result: SimulationResult | OpenLoopStudy, bound: PerturbationBound | None = None
-) -> PerturbationTrace:
+) -> PerturbationStudy:
     """``g(t)`` along a detailed simulation (or an open-loop study's detailed run).
 
     Parameters
@@ -207,7 +207,7 @@ def perturbation_trace(
 
     Returns
     -------
-    PerturbationTrace
+    PerturbationStudy
         ``g(t)``, its norm and the bound at every output time.
     """
     res = result.detailed if isinstance(result, OpenLoopStudy) else result
@@ -221,4 +221,4 @@ def perturbation_trace(
     g = np.array([c * d[0] - s * d[1], s * d[0] + c * d[1], d[2]])  # rotation(theta) @ d
     speed = np.hypot(res.states[3], res.states[4])
     b = bound(speed, res.states[5], np.linalg.norm(res.inputs, axis=0))
-    return PerturbationTrace(res.time.copy(), g, np.linalg.norm(g, axis=0), b)
+    return PerturbationStudy(res.time.copy(), g, np.linalg.norm(g, axis=0), b)

@@ -2,7 +2,7 @@
 
 A wheel crosses ``switches_per_turn`` switching angles per shaft turn, so along a motion its
 switching rate is ``switches_per_turn * |phi_dot_i| / (2 pi)`` — ``4 |phi_dot_i| / pi`` for the
-paper's MY wheel-II. :func:`switching_analysis` compares that prediction (with the average
+paper's MY wheel-II. :func:`switching_study` compares that prediction (with the average
 model's shaft rates along the reference) against the event-accurate simulation, and
 :func:`switches_per_turn_study` repeats the study for other switch-wheel mechanisms (the
 paper's Remark 1).
@@ -22,12 +22,12 @@ from .open_loop import OpenLoopStudy, open_loop_study
 
 __all__ = [
     "SwitchesPerTurnStudy",
-    "SwitchingAnalysis",
+    "SwitchingStudy",
     "predicted_switch_counts",
     "predicted_switching_rate",
     "switches_per_turn_study",
-    "switching_analysis",
     "switching_rate_map",
+    "switching_study",
 ]
 
 
@@ -130,7 +130,7 @@ def predicted_switch_counts(
 
 
 @dataclass(frozen=True)
-class SwitchingAnalysis:
+class SwitchingStudy:
     """Switching statistics of one open-loop case.
 
     Attributes
@@ -206,7 +206,7 @@ class SwitchingAnalysis:
         }
 
 
-def switching_analysis(study: OpenLoopStudy) -> SwitchingAnalysis:
+def switching_study(study: OpenLoopStudy) -> SwitchingStudy:
     """Switching statistics of an open-loop study, with the analytic rate prediction.
 
     Parameters
@@ -216,18 +216,18 @@ def switching_analysis(study: OpenLoopStudy) -> SwitchingAnalysis:
 
     Returns
     -------
-    SwitchingAnalysis
+    SwitchingStudy
         Counts, frequencies, modes, dwell times and sliding.
 
     Examples
     --------
-    >>> from omni_analysis.studies import open_loop_study, switching_analysis
-    >>> sa = switching_analysis(open_loop_study(RobotParameters.paper(), 1, t_final=2.0))
+    >>> from omni_analysis.studies import open_loop_study, switching_study
+    >>> sa = switching_study(open_loop_study(RobotParameters.paper(), 1, t_final=2.0))
     >>> len(sa.switch_counts), bool(sa.subsystem_frequency > 0)
     (3, True)
     """
     d = study.detailed
-    return SwitchingAnalysis(
+    return SwitchingStudy(
         name=study.name,
         switch_counts=d.switch_counts,
         predicted_counts=predicted_switch_counts(d.params, study.reference, d.t_final),

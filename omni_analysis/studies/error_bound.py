@@ -13,15 +13,15 @@ from ..certify.contraction import contraction_certificate
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox
 from ..simulation.results import SimulationResult
-from .perturbation import PerturbationTrace, perturbation_trace
+from .perturbation import PerturbationStudy, perturbation_study
 
-__all__ = ["BoundCheck", "check_error_bound"]
+__all__ = ["ErrorBoundStudy", "error_bound_study"]
 
 COMPONENTS = ("vx", "vy", "omega", "speed")
 
 
 @dataclass(frozen=True)
-class BoundCheck:
+class ErrorBoundStudy:
     """Certified bound and measured error of one pair of runs (detailed, average).
 
     Attributes
@@ -138,15 +138,15 @@ def _on_grid(res: SimulationResult, t: np.ndarray) -> np.ndarray:
     return np.array([np.interp(t, res.time[keep], row[keep]) for row in res.states[:6]])
 
 
-def check_error_bound(
+def error_bound_study(
     robot: RobotParameters,
     detailed: SimulationResult,
     average: SimulationResult,
     *,
     margin: float = 1.05,
     dt: float = 0.01,
-    trace: PerturbationTrace | None = None,
-) -> BoundCheck:
+    trace: PerturbationStudy | None = None,
+) -> ErrorBoundStudy:
     """Fit a box around two runs, certify the bound there, and measure the actual error.
 
     Parameters
@@ -156,17 +156,17 @@ def check_error_bound(
     detailed, average : SimulationResult
         The same input and initial velocity. With ``reset="impact"`` only the bound from
         the run's own ``g(t)`` applies (it adds each velocity jump's size); the box bound
-        does not cover jumps and :attr:`BoundCheck.box_bound_applies` is False.
+        does not cover jumps and :attr:`ErrorBoundStudy.box_bound_applies` is False.
     margin : float
         Factor (>= 1) on the largest velocities and voltage of the runs for the box.
     dt : float
         Comparison grid [s].
-    trace : PerturbationTrace, optional
-        ``perturbation_trace(detailed)``, if already computed.
+    trace : PerturbationStudy, optional
+        ``perturbation_study(detailed)``, if already computed.
 
     Returns
     -------
-    BoundCheck
+    ErrorBoundStudy
         Bound, measured errors and the box.
     """
     if not (math.isfinite(margin) and margin >= 1.0):
@@ -196,7 +196,7 @@ def check_error_bound(
     speed = float(np.hypot(average.states[3], average.states[4]).max())
     heading, position = bound.pose_at(np.array([t_end]), speed)
     post = _a_posteriori(detailed, bound, speed, trace)
-    return BoundCheck(
+    return ErrorBoundStudy(
         box,
         bound,
         measured,
@@ -215,10 +215,10 @@ def _a_posteriori(
     detailed: SimulationResult,
     bound: ErrorBound,
     speed: float,
-    trace: PerturbationTrace | None,
+    trace: PerturbationStudy | None,
 ) -> dict[str, float]:
     """The bounds with the run's ``g(t)`` (moving frame) instead of the box's worst case."""
-    trace = perturbation_trace(detailed) if trace is None else trace
+    trace = perturbation_study(detailed) if trace is None else trace
     t = trace.time
     theta = np.interp(t, detailed.time, detailed.states[2])
     c, s_ = np.cos(theta), np.sin(theta)

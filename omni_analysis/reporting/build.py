@@ -6,6 +6,7 @@ import functools
 import json
 import os
 from collections.abc import Callable, Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -172,6 +173,33 @@ def _design_maps(robot: RobotParameters, size: int) -> tuple[DesignMap, ...]:
     return paper_design_maps(robot, size)
 
 
+@dataclass(frozen=True)
+class _Analyses:
+    """Everything the reports show, computed once; the optional sections' parts are None
+    when their section is skipped."""
+
+    sections: frozenset[str]
+    cases: tuple[int, ...]
+    studies: dict[str, OpenLoopStudy]
+    checks: tuple[StatementCheck, ...]
+    switching: dict[str, Any]
+    switches_per_turn: Any
+    rate_map: tuple[np.ndarray, np.ndarray, np.ndarray]
+    bound: Any
+    perturbations: dict[str, Any]
+    case_bounds: dict[str, float]
+    dwell: Any
+    closed_loop: list[Any] | None = None
+    feedback: dict[str, VelocityFeedback] | None = None
+    cascade_certificates: dict[str, Any] | None = None
+    cascade_bounds: dict[tuple[str, str, str], Any] | None = None
+    offsets: dict[str, Any] | None = None
+    stability: dict[str, Any] | None = None
+    certificates: Any = None
+    wheel_angle_studies: list[Any] | None = None
+    design_maps: tuple[DesignMap, ...] | None = None
+
+
 def _analyse(
     robot: RobotParameters,
     cases: tuple[int, ...],
@@ -179,7 +207,7 @@ def _analyse(
     say: Callable[[str], None],
     design_size: tuple[int, int] = DESIGN_SIZES["report"],
     sections: frozenset[str] = frozenset(OPTIONAL_SECTIONS),
-) -> dict[str, Any]:
+) -> _Analyses:
     """Run every analysis the reports of ``sections`` (and the four always written) show."""
     say(f"open-loop study, cases {', '.join(map(str, cases))}")
     studies = {str(c): open_loop_study(robot, c, wheel_angles=wheel_angles) for c in cases}
@@ -194,33 +222,36 @@ def _analyse(
     say("perturbation term and bound")
     bound = perturbation_bound(robot)
     traces = {k: perturbation_study(s, bound) for k, s in studies.items()}
-    r: dict[str, Any] = dict(
-        sections=sections,
-        studies=studies,
-        checks=checks,
-        analyses={k: switching_study(s) for k, s in studies.items()},
-        spt=switches_per_turn_study(robot, cases[0], wheel_angles=wheel_angles),
-        rate_map=(rm_speeds, rm_omegas, switching_rate_map(robot, rm_speeds, rm_omegas)),
-        bound=bound,
-        traces=traces,
-        case_bounds={k: _case_bound(bound, s) for k, s in studies.items()},
-        dwell=minimum_dwell_time([nonrotating_lti(robot, m).A for m in contact_modes(robot)]),
-        cases=cases,
-    )
+    optional: dict[str, Any] = {}
     if "closed_loop" in sections:
-        r.update(_closed_loop_analyses(robot, cases, wheel_angles, say))
+        optional.update(_closed_loop_analyses(robot, cases, wheel_angles, say))
     if "stability" in sections:
         say("LMI certificates of linear models")
-        r["stab"] = stability_summary(stability_checks(robot))
+        optional["stability"] = stability_summary(stability_checks(robot))
     if "certificates" in sections:
         say("LMI certificates of the nonlinear velocity dynamics on a box")
-        r["certs"] = certificate_study(robot, studies, traces=traces)
+        optional["certificates"] = certificate_study(robot, studies, traces=traces)
     if "design" in sections:
         draws, size = design_size
         say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
-        r["wheel"] = [wheel_angle_study(robot, c, draws=draws, seed=c) for c in cases]
-        r["maps"] = _design_maps(robot, size)
-    return r
+        optional["wheel_angle_studies"] = [
+            wheel_angle_study(robot, c, draws=draws, seed=c) for c in cases
+        ]
+        optional["design_maps"] = _design_maps(robot, size)
+    return _Analyses(
+        sections=sections,
+        cases=cases,
+        studies=studies,
+        checks=checks,
+        switching={k: switching_study(s) for k, s in studies.items()},
+        switches_per_turn=switches_per_turn_study(robot, cases[0], wheel_angles=wheel_angles),
+        rate_map=(rm_speeds, rm_omegas, switching_rate_map(robot, rm_speeds, rm_omegas)),
+        bound=bound,
+        perturbations=traces,
+        case_bounds={k: _case_bound(bound, s) for k, s in studies.items()},
+        dwell=minimum_dwell_time([nonrotating_lti(robot, m).A for m in contact_modes(robot)]),
+        **optional,
+    )
 
 
 def _case_bound(bound: Any, study: OpenLoopStudy) -> float:
@@ -270,18 +301,18 @@ def _closed_loop_analyses(
         if r.controller == cascade_name(design, model)
     }
     return dict(
-        closed=closed,
+        closed_loop=closed,
         feedback=feedback,
-        wholes=wholes,
+        cascade_certificates=wholes,
         cascade_bounds=cascade_bounds,
         offsets=offset_convergence(robot, cases[0]),
     )
 
 
-def _render(folder: ReportFolder, robot: RobotParameters, r: dict[str, Any]) -> None:
+def _render(folder: ReportFolder, robot: RobotParameters, r: _Analyses) -> None:
     """Stage every file of the reports into ``folder``."""
-    studies, analyses, traces = r["studies"], r["analyses"], r["traces"]
-    sections = r["sections"]
+    studies, analyses, traces = r.studies, r.switching, r.perturbations
+    sections = r.sections
 
     def figure(fig: Figure, rel: str) -> str:
         folder.stage(rel, lambda path: fig.savefig(path, dpi=110, metadata={"Software": None}))
@@ -311,23 +342,24 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: dict[str, Any]) -> 
         )
     sw_figs["spt"] = {
         "switching frequency against switches per turn": figure(
-            plot_switches_per_turn(r["spt"]), "figures/switches_per_turn.png"
+            plot_switches_per_turn(r.switches_per_turn), "figures/switches_per_turn.png"
         )
     }
-    checks = r["checks"]
+    checks = r.checks
     folder.write_text("open_loop.md", open_loop_report(studies, checks, ol_figs))
     folder.write_text(
-        "switching.md", switching_report(analyses, r["spt"], r["dwell"], sw_figs, r["rate_map"])
+        "switching.md",
+        switching_report(analyses, r.switches_per_turn, r.dwell, sw_figs, r.rate_map),
     )
     pcheck = [
         c for c in checks if c.statement.startswith("IV: the average") or "rotates" in c.statement
     ]
     folder.write_text(
         "perturbation.md",
-        perturbation_report(traces, studies, r["bound"], r["case_bounds"], pcheck, pt_figs),
+        perturbation_report(traces, studies, r.bound, r.case_bounds, pcheck, pt_figs),
     )
     if "stability" in sections:
-        folder.write_text("stability.md", stability_report(r["stab"]))
+        folder.write_text("stability.md", stability_report(r.stability))
     if "certificates" in sections:
         _render_certificates(folder, figure, r)
     if "closed_loop" in sections:
@@ -339,25 +371,25 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: dict[str, Any]) -> 
 
 
 def _render_design(
-    folder: ReportFolder, figure: Callable[[Figure, str], str], r: dict[str, Any]
+    folder: ReportFolder, figure: Callable[[Figure, str], str], r: _Analyses
 ) -> None:
     """``design.md`` and its five figures."""
     dg_figs = {
         "distribution": figure(
-            plot_wheel_angle_distribution(r["wheel"]), design_figure("distribution")
+            plot_wheel_angle_distribution(r.wheel_angle_studies), design_figure("distribution")
         ),
-        "radius": figure(plot_radius_choice(r["wheel"]), design_figure("radius")),
+        "radius": figure(plot_radius_choice(r.wheel_angle_studies), design_figure("radius")),
     }
-    for tag, dmap in zip(DESIGN_FIGURES[2:], r["maps"], strict=True):
+    for tag, dmap in zip(DESIGN_FIGURES[2:], r.design_maps, strict=True):
         dg_figs[dmap.title] = figure(plot_design_map(dmap), design_figure(tag))
-    folder.write_text("design.md", design_report(r["wheel"], r["maps"], dg_figs))
+    folder.write_text("design.md", design_report(r.wheel_angle_studies, r.design_maps, dg_figs))
 
 
 def _render_certificates(
-    folder: ReportFolder, figure: Callable[[Figure, str], str], r: dict[str, Any]
+    folder: ReportFolder, figure: Callable[[Figure, str], str], r: _Analyses
 ) -> None:
     """``certificates.md`` and its two figures."""
-    certs, names = r["certs"], {k: s.name for k, s in r["studies"].items()}
+    certs, names = r.certificates, {k: s.name for k, s in r.studies.items()}
     ct_figs = {
         "map": figure(
             plot_contraction_map(certs.rate_map, certs.box), "figures/contraction_map.png"
@@ -365,8 +397,8 @@ def _render_certificates(
         "bounds": figure(plot_error_bounds(certs.checks, names), "figures/error_bounds.png"),
     }
     grid_rates = []
-    if "stab" in r:
-        grid = r["stab"]["rotating_linearisation_grid"]["map"]
+    if r.stability is not None:
+        grid = r.stability["rotating_linearisation_grid"]["map"]
         grid_rates = [v for row in grid for v in row if v is not None]
     folder.write_text(
         "certificates.md",
@@ -377,11 +409,11 @@ def _render_certificates(
 
 
 def _render_closed_loop(
-    folder: ReportFolder, figure: Callable[[Figure, str], str], r: dict[str, Any]
+    folder: ReportFolder, figure: Callable[[Figure, str], str], r: _Analyses
 ) -> None:
     """``closed_loop.md`` and its figures (two per reference)."""
     cl_figs: dict[str, dict[str, str]] = {}
-    for slug, st in zip(closed_loop_slugs(r["cases"]), r["closed"], strict=True):
+    for slug, st in zip(closed_loop_slugs(r.cases), r.closed_loop, strict=True):
         cl_figs[st.name] = {
             "tracking error of each controller (sampled)": figure(
                 plot_closed_loop_error(st), closed_loop_figure(slug, "error")
@@ -393,14 +425,14 @@ def _render_closed_loop(
     folder.write_text(
         "closed_loop.md",
         closed_loop_report(
-            r["closed"], r["offsets"], cl_figs, r["feedback"], r["cascade_bounds"], r["wholes"]
+            r.closed_loop, r.offsets, cl_figs, r.feedback, r.cascade_bounds, r.cascade_certificates
         ),
     )
 
 
-def _summary_json(robot: RobotParameters, model: dict[str, Any], r: dict[str, Any]) -> str:
+def _summary_json(robot: RobotParameters, model: dict[str, Any], r: _Analyses) -> str:
     """``summary.json``: strict JSON, validated against the schema."""
-    traces, analyses, dwell = r["traces"], r["analyses"], r["dwell"]
+    traces, analyses, dwell = r.perturbations, r.switching, r.dwell
     summary: dict[str, Any] = {
         "schema": "omni_analysis.summary/2",
         "parameters": robot.to_dict(),
@@ -410,29 +442,29 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: dict[str, An
                 **s.summary(),
                 "max_perturbation_norm": traces[k].max_norm,
                 "max_perturbation_component": traces[k].max_component.tolist(),
-                "perturbation_bound": r["case_bounds"][k],
+                "perturbation_bound": r.case_bounds[k],
                 "perturbation_bound_ratio_min": traces[k].bound_ratio,
                 "switching": analyses[k].summary(),
             }
-            for k, s in r["studies"].items()
+            for k, s in r.studies.items()
         },
-        "switches_per_turn": r["spt"].summary(),
+        "switches_per_turn": r.switches_per_turn.summary(),
         "paper_statements": [
             {"statement": c.statement, "measured": c.measured, "verdict": c.verdict}
-            for c in r["checks"]
+            for c in r.checks
         ],
     }
-    sections = r["sections"]
+    sections = r.sections
     if "stability" in sections:
-        summary["stability"] = _strip_timings(r["stab"])
+        summary["stability"] = _strip_timings(r.stability)
     if "certificates" in sections:
-        summary["certificates"] = r["certs"].summary()
+        summary["certificates"] = r.certificates.summary()
     if "closed_loop" in sections:
         summary["closed_loop"] = closed_loop_summary(
-            r["closed"], r["feedback"], r["cascade_bounds"], r["wholes"]
+            r.closed_loop, r.feedback, r.cascade_bounds, r.cascade_certificates
         )
     if "design" in sections:
-        summary["design"] = design_summary(r["wheel"], r["maps"])
+        summary["design"] = design_summary(r.wheel_angle_studies, r.design_maps)
     summary["minimum_dwell_time"] = {
         "bound": dwell.bound,
         "verified": dwell.verified,
@@ -444,9 +476,9 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: dict[str, An
     return json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n"
 
 
-def _index(robot: RobotParameters, r: dict[str, Any]) -> str:
+def _index(robot: RobotParameters, r: _Analyses) -> str:
     """``README.md``: one line per report written, with the verdict of the certificates."""
-    sections = r["sections"]
+    sections = r.sections
     lines = [
         "# Reports",
         "",
@@ -474,13 +506,13 @@ def _index(robot: RobotParameters, r: dict[str, Any]) -> str:
         lines.append(
             "- [stability.md](stability.md): LMI certificates of linear models of the "
             "robot (not of the nonlinear switched robot) — "
-            + ("all verified" if r["stab"]["all_verified"] else "NOT all verified")
+            + ("all verified" if r.stability["all_verified"] else "NOT all verified")
         )
     if "certificates" in sections:
         lines.append(
             "- [certificates.md](certificates.md): contraction of the nonlinear velocity "
             "dynamics on a velocity box, and a certified bound of the detailed-vs-average "
-            "error — " + ("all verified" if r["certs"].all_verified else "NOT all verified")
+            "error — " + ("all verified" if r.certificates.all_verified else "NOT all verified")
         )
     lines.append(
         "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
@@ -489,5 +521,5 @@ def _index(robot: RobotParameters, r: dict[str, Any]) -> str:
     skipped = [s for s in OPTIONAL_SECTIONS if s not in sections]
     if skipped:
         lines += ["", "Left out of this run (`--skip`): " + ", ".join(skipped) + "."]
-    lines += ["", "Cases: " + ", ".join(s.name for s in r["studies"].values()) + "."]
+    lines += ["", "Cases: " + ", ".join(s.name for s in r.studies.values()) + "."]
     return "\n".join(lines) + "\n"

@@ -32,11 +32,11 @@ import numpy as np
 from _timing import timed
 
 import omni_analysis as oa
-from omni_analysis.certify.stability import default_envelope, envelope_map
+from omni_analysis.certify.linear import envelope_map
 from omni_analysis.lmi import max_common_decay_rate
 from omni_analysis.lmi.common import _CommonLMI
 from omni_analysis.lmi.dwell import average_dwell_time
-from omni_analysis.model.linearization import nonrotating_lti
+from omni_analysis.model.linearization import default_envelope, nonrotating_lti
 
 BASELINE_ADT = """
 import json, sys, time

@@ -6,17 +6,21 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, contact_modes
-from omni_analysis.certify.stability import (
-    CHECKS,
-    default_envelope,
+from omni_analysis.certify.linear import (
     envelope_map,
     heading_abscissa,
     lqr_heading0_check,
     nonrotating_check,
 )
+from omni_analysis.certify.stability import CHECKS
 from omni_analysis.cli import main
 from omni_analysis.lmi import verify_certificate
-from omni_analysis.model.linearization import linearize_mode, nonrotating_lti, trim_input
+from omni_analysis.model.linearization import (
+    default_envelope,
+    linearize_mode,
+    nonrotating_lti,
+    trim_input,
+)
 
 P = RobotParameters.paper()
 

@@ -1,6 +1,7 @@
 """What we prove: certificates of linear models and of the nonlinear velocity dynamics.
 
-:mod:`.stability` certifies linear models of the robot (the ``omni-analysis lmi`` checks);
+:mod:`.linear` certifies linear models of the robot and :mod:`.stability` runs the
+``omni-analysis lmi`` checks;
 :mod:`.contraction` certifies the nonlinear velocity dynamics on a velocity box;
 :mod:`.bound` bounds the detailed-versus-average error that follows from it;
 :mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run.
@@ -27,16 +28,15 @@ _EXPORTS = {
     "contraction_map": ".contraction",
     "largest_certified_box": ".contraction",
     "CHECKS": ".stability",
-    "EnvelopeMap": ".stability",
-    "LQRHeading0Check": ".stability",
+    "EnvelopeMap": ".linear",
+    "LQRHeading0Check": ".linear",
     "SCOPES": ".stability",
     "apply_requirement": ".stability",
     "certify": ".stability",
-    "default_envelope": ".stability",
-    "envelope_map": ".stability",
-    "heading_abscissa": ".stability",
-    "lqr_heading0_check": ".stability",
-    "nonrotating_check": ".stability",
+    "envelope_map": ".linear",
+    "heading_abscissa": ".linear",
+    "lqr_heading0_check": ".linear",
+    "nonrotating_check": ".linear",
     "stability_checks": ".stability",
 }
 
@@ -57,15 +57,14 @@ if TYPE_CHECKING:
     from .contraction import contraction_certificate as contraction_certificate
     from .contraction import contraction_map as contraction_map
     from .contraction import largest_certified_box as largest_certified_box
+    from .linear import EnvelopeMap as EnvelopeMap
+    from .linear import LQRHeading0Check as LQRHeading0Check
+    from .linear import envelope_map as envelope_map
+    from .linear import heading_abscissa as heading_abscissa
+    from .linear import lqr_heading0_check as lqr_heading0_check
+    from .linear import nonrotating_check as nonrotating_check
     from .stability import CHECKS as CHECKS
     from .stability import SCOPES as SCOPES
-    from .stability import EnvelopeMap as EnvelopeMap
-    from .stability import LQRHeading0Check as LQRHeading0Check
     from .stability import apply_requirement as apply_requirement
     from .stability import certify as certify
-    from .stability import default_envelope as default_envelope
-    from .stability import envelope_map as envelope_map
-    from .stability import heading_abscissa as heading_abscissa
-    from .stability import lqr_heading0_check as lqr_heading0_check
-    from .stability import nonrotating_check as nonrotating_check
     from .stability import stability_checks as stability_checks

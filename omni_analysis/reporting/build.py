@@ -14,7 +14,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..certify.cascade import cascade_bound
-from ..certify.stability import default_envelope, stability_checks
+from ..certify.stability import stability_checks
 from ..control.synthesis import (
     VelocityFeedback,
     cascade_certificate,
@@ -23,7 +23,7 @@ from ..control.synthesis import (
 )
 from ..lmi.dwell import minimum_dwell_time
 from ..model.contact import contact_modes
-from ..model.linearization import nonrotating_lti
+from ..model.linearization import default_envelope, nonrotating_lti
 from ..model.parameters import U_MAX, RobotParameters
 from ..model.references import Reference
 from ..plotting.certificates import plot_contraction_map, plot_error_bounds

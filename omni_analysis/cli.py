@@ -427,7 +427,9 @@ def _report(args: argparse.Namespace, params: Any) -> int:
     say = _progress(args.quiet)
     try:
         # refuse an unsafe output before anything is computed, then load the simulator core
-        ReportFolder(args.out, force=args.force).check(report_files(args.cases, args.skip))
+        ReportFolder(args.out, force=args.force, known=report_files((1, 2))).check(
+            report_files(args.cases, args.skip)
+        )
         _warm_up(params, say)
         files = write_reports(
             params,

@@ -156,3 +156,36 @@ def test_dwell_time_search_and_scs_through_cvxpy_agree():
     np.testing.assert_allclose(a.bound, b.bound, rtol=2e-2)
     with pytest.raises(ValueError, match="relaxation must be one of"):
         average_dwell_time([A1, A2], relaxation="diagonal")
+
+
+def test_a_termination_during_a_solve_is_not_a_solver_error(monkeypatch):
+    """Only the solver's own failures become a status; a signal's exception goes on up."""
+    import clarabel
+
+    from omni_analysis.lmi import conic
+
+    class Terminated(BaseException):  # what the command line raises on SIGTERM
+        pass
+
+    class PanicException(BaseException):  # pyo3's Rust panic, as Clarabel raises it
+        pass
+
+    prog = conic.LMIProgram()
+    P = prog.symmetric(2)
+    prog.psd(P)
+    for raised, escapes in (
+        (Terminated(), True),
+        (KeyboardInterrupt(), True),
+        (PanicException("boom"), False),
+        (ValueError("bad data"), False),
+    ):
+
+        def solver(*args, exc=raised):
+            raise exc
+
+        monkeypatch.setattr(clarabel, "DefaultSolver", solver)
+        if escapes:
+            with pytest.raises(type(raised)):
+                prog.solve()
+        else:
+            assert prog.solve().status.startswith("solver_error")

@@ -320,3 +320,74 @@ def test_a_signal_in_a_finalizer_is_delivered_again_not_raised_there():
     Finalized()  # collected at once: its __del__ runs here
     assert seen == [True]
     assert cli._in_unraisable_context(sys._getframe()) is False
+
+
+def _forge_manifest(out, entries):
+    import hashlib
+    import json as _json
+
+    files = {rel: hashlib.sha256(path.read_bytes()).hexdigest() for rel, path in entries.items()}
+    (out / ".omni-analysis-manifest.json").write_text(_json.dumps({"files": files}))
+
+
+def test_a_forged_manifest_never_deletes_files_outside_the_folder(tmp_path):
+    from omni_analysis.reporting.safe_output import ManifestWarning
+
+    out = tmp_path / "out"
+    out.mkdir()
+    outside = tmp_path / "v.txt"
+    outside.write_text("the user's file")
+    absolute = tmp_path / "abs.txt"
+    absolute.write_text("another")
+    (out / "elsewhere").symlink_to(tmp_path)
+    _forge_manifest(
+        out,
+        {"../v.txt": outside, str(absolute): absolute, "elsewhere/v.txt": outside},
+    )
+    with pytest.warns(ManifestWarning) as seen:
+        folder = ReportFolder(out, known=["model.md"])
+    assert folder.previous == {}
+    assert len(seen) == 3
+    with folder:
+        folder.write_text("model.md", "# model\n")
+        folder.commit()
+    assert outside.read_text() == "the user's file" and absolute.exists()
+
+
+def test_a_manifest_entry_that_is_not_ours_is_not_deleted_as_stale(tmp_path):
+    from omni_analysis.reporting.safe_output import ManifestWarning
+
+    out = tmp_path / "out"
+    out.mkdir()
+    notes = out / "notes.txt"
+    notes.write_text("mine")
+    _forge_manifest(out, {"notes.txt": notes})
+    with pytest.warns(ManifestWarning, match="not a file omni-analysis writes"):
+        folder = ReportFolder(out, known=["model.md"])
+    with folder:
+        folder.write_text("model.md", "# model\n")
+        folder.commit()
+    assert notes.read_text() == "mine"
+
+
+def test_a_linked_subfolder_is_refused_even_with_force(tmp_path):
+    out, elsewhere = tmp_path / "out", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (out / "figures").symlink_to(elsewhere)
+    for force in (False, True):
+        with pytest.raises(UnsafeOutputError, match="is a link"):
+            ReportFolder(out, force=force).check(["figures/case1_pose.png"])
+    assert list(elsewhere.iterdir()) == []
+
+
+def test_the_report_command_refuses_a_linked_figures_folder(tmp_path, capsys):
+    from omni_analysis.cli import main
+
+    out, elsewhere = tmp_path / "rep", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (out / "figures").symlink_to(elsewhere)
+    assert main(["report", "--out", str(out), "--force"]) == 2
+    assert "is a link" in capsys.readouterr().err
+    assert list(elsewhere.iterdir()) == []

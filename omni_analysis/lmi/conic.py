@@ -440,8 +440,15 @@ class LMIProgram:
                 scipy.sparse.csc_matrix((nv, nv)), q, A, b, cones, settings
             )
             sol = solver.solve()
-        except BaseException as exc:  # Clarabel raises PanicException (a BaseException)
-            if isinstance(exc, (KeyboardInterrupt, SystemExit)):
+        except Exception as exc:
+            return ProgramSolution(
+                f"solver_error: {exc}", None, math.nan, time.perf_counter() - t0, 0
+            )
+        except BaseException as exc:
+            # Clarabel's Rust panics arrive as pyo3's PanicException, a BaseException: that
+            # one is the solver's failure. Anything else (Ctrl-C, the command line's
+            # termination, SystemExit) is not, and goes on up.
+            if type(exc).__name__ != "PanicException":
                 raise
             return ProgramSolution(
                 f"solver_error: {exc}", None, math.nan, time.perf_counter() - t0, 0

@@ -145,7 +145,7 @@ def write_reports(
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
     sections = written_sections(skip)
-    folder = ReportFolder(out, force=force)
+    folder = ReportFolder(out, force=force, known=report_files((1, 2)))
     planned = report_files(cases, skip)
     folder.check(planned)
     say = progress or (lambda msg: None)

@@ -24,6 +24,7 @@ import json
 import os
 import shutil
 import tempfile
+import warnings
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from types import TracebackType
@@ -32,6 +33,7 @@ from .._files import write_atomic
 
 __all__ = [
     "MANIFEST",
+    "ManifestWarning",
     "OutputWriteError",
     "ReportFolder",
     "UnsafeOutputError",
@@ -90,24 +92,53 @@ class ReportFolder:
         The output folder (created if missing).
     force : bool
         Replace files the toolbox did not write (or that were changed since).
+    known : iterable of str, optional
+        Every relative path this program may write here: a manifest entry naming anything
+        else is ignored (never replaced or deleted as stale). Default: any path inside.
     """
 
-    def __init__(self, out: str | os.PathLike[str], *, force: bool = False) -> None:
+    def __init__(
+        self,
+        out: str | os.PathLike[str],
+        *,
+        force: bool = False,
+        known: Iterable[str] | None = None,
+    ) -> None:
         self.out = _refuse_dangerous(Path(out))
         self.force = bool(force)
+        self.known = None if known is None else frozenset(known)
         self.previous = self._read_manifest()
         self.staging: Path | None = None
         self._created: list[Path] = []
         self._staged: list[str] = []
 
     def _read_manifest(self) -> dict[str, str]:
+        """The manifest's entries that name a plain file of ours inside the folder.
+
+        The manifest is data from disk: an entry that leaves the folder (``..``, an absolute
+        path), passes through a link, names a link or a folder, or is not a name this
+        program writes is ignored with a warning, so it can never make a later run replace
+        or delete anything else.
+        """
         path = self.out / MANIFEST
+        if path.is_symlink():
+            warnings.warn(f"{path} is a link; ignored", ManifestWarning, stacklevel=3)
+            return {}
         try:
             data = json.loads(path.read_text(encoding="utf-8"))
-            files = data["files"]
-            return {str(k): str(v) for k, v in files.items()}
+            files = {str(k): str(v) for k, v in data["files"].items()}
         except (OSError, ValueError, KeyError, TypeError, AttributeError):
             return {}
+        kept = {}
+        for rel, digest in files.items():
+            why = _unsafe_entry(self.out, rel, self.known)
+            if why:
+                warnings.warn(
+                    f"{path}: entry {rel!r} ignored ({why})", ManifestWarning, stacklevel=3
+                )
+            else:
+                kept[rel] = digest
+        return kept
 
     def conflicts(self, names: Iterable[str]) -> list[str]:
         """Names that exist in the folder but are not the toolbox's unchanged files.
@@ -147,6 +178,14 @@ class ReportFolder:
         -------
         None
         """
+        names = list(names)
+        for rel in names:
+            link = _link_on_the_way(self.out, rel)
+            if link is not None:  # refused even with --force: it would write elsewhere
+                raise UnsafeOutputError(
+                    f"{link} is a link: writing {rel} there would write outside {self.out}; "
+                    "remove the link or choose another --out"
+                )
         if self.force:
             return
         found = self.conflicts(names)
@@ -313,6 +352,35 @@ class ReportFolder:
             except OSError:
                 pass
         self._created = []
+
+
+class ManifestWarning(UserWarning):
+    """An entry of the output folder's manifest was ignored (outside it, a link, unknown)."""
+
+
+def _link_on_the_way(out: Path, rel: str) -> Path | None:
+    """The first link among the folders between ``out`` and ``out / rel``, if any."""
+    probe = out
+    for part in Path(rel).parts[:-1]:
+        probe = probe / part
+        if probe.is_symlink():
+            return probe
+    return None
+
+
+def _unsafe_entry(out: Path, rel: str, known: frozenset[str] | None) -> str:
+    """Why a manifest entry must not be trusted ('' when it may)."""
+    pure = Path(rel)
+    if pure.is_absolute() or not pure.parts or any(p in ("..", ".", "") for p in pure.parts):
+        return "not a path inside the folder"
+    if known is not None and rel not in known:
+        return "not a file omni-analysis writes"
+    if _link_on_the_way(out, rel) is not None:
+        return "it passes through a link"
+    target = out / pure
+    if target.is_symlink() or (target.exists() and not target.is_file()):
+        return "not a plain file"
+    return ""
 
 
 def write_text_atomic(path: str | os.PathLike[str], text: str) -> Path:

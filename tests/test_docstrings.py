@@ -8,6 +8,7 @@ The main entry points carry an Examples section (run by ``--doctest-modules``), 
 least 40 % of the public functions.
 """
 
+import functools
 import importlib
 import inspect
 import pkgutil
@@ -76,6 +77,7 @@ ENTRY_POINTS = {
 }
 
 
+@functools.cache
 def _doc(obj):
     with warnings.catch_warnings():
         warnings.simplefilter("error")  # numpydoc warns about unknown sections: fail on them

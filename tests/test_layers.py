@@ -6,6 +6,7 @@ order of the layers, which is the architecture itself (CONTRIBUTING.md).
 """
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -42,6 +43,7 @@ def _module_name(path: Path) -> tuple[str, bool]:
     return ".".join(parts), is_package
 
 
+@functools.cache
 def _imports(path: Path, source: str | None = None) -> list[tuple[int, str, str]]:
     """``(line, imported module, imported name or "")`` of every omni_analysis import."""
     name, is_package = _module_name(path)

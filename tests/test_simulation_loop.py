@@ -352,3 +352,32 @@ def test_concatenated_sampled_runs_join_their_controller_samples():
         P, np.zeros(3), 2.0, t0=1.0, model="average", initial_state=a.states[:, -1]
     )
     assert concatenate([a, open_loop]).controller_samples is None
+
+
+def test_a_controller_gets_a_read_only_copy_of_the_state():
+    """``x[:] = 0`` inside k(t, x) must not reach the integrator (it changed the final state
+    by 6.39 and removed every event); the controller is told the state is read-only."""
+    u = [6.0, -3.0, 1.0]
+    ref = simulate(P, u, 2.0)
+
+    def clobber(t, x):
+        x[:] = 0.0
+        return np.zeros(3)
+
+    with pytest.raises(ValueError, match="read-only"):
+        simulate(P, u, 2.0, controller=clobber)
+    seen = []
+
+    def keeps(t, x):
+        seen.append(x)
+        return np.zeros(3)
+
+    res = simulate(P, u, 2.0, controller=keeps)
+    np.testing.assert_allclose(res.states[:, -1], ref.states[:, -1], rtol=0, atol=1e-12)
+    assert len(res.events) == len(ref.events)
+    assert not any(x.flags.writeable for x in seen[:5])
+
+
+def test_boolean_controller_outputs_are_not_volts():
+    with pytest.raises(ValueError, match=r"non-real values \(dtype bool\)"):
+        simulate(P, [1.0, 1.0, 1.0], 0.5, controller=lambda t, x: np.array([True, False, True]))

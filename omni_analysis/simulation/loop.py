@@ -130,12 +130,14 @@ class FeedbackLaw:
 
     def _memoryless(self, t: float, x: np.ndarray) -> np.ndarray:
         assert self.k is not None
+        state = np.array(x, dtype=float)  # a copy: the controller never holds the live state
+        state.flags.writeable = False
         try:
-            raw = self.k(t, x)
+            raw = self.k(t, state)
         except (TypeError, ValueError) as exc:
             raise ValueError(f"controller k(t, x) failed at t = {t:.9g} s: {exc}") from exc
         v = np.asarray(raw)
-        if v.dtype.kind not in "biuf":
+        if v.dtype.kind not in "iuf":  # booleans are not volts
             raise ValueError(
                 f"controller k(t, x) returned non-real values (dtype {v.dtype}) at "
                 f"t = {t:.9g} s; expected real voltages [V]"

@@ -211,3 +211,27 @@ def test_verify_certificate_rejects_bad_input():
         verify_certificate([A1], np.eye(2), 0.0, tol=0.0)
     with pytest.raises(ValueError, match="powers of two"):
         verify_certificate([A1], np.eye(2), 0.0, balancing=[1.0, 3.0])
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        (dict(decay_rate=0.0, tol=1e-300), "tol must be at least"),
+        (dict(decay_rate=-2.0), "decay_rate must be >= 0"),
+        (dict(decay_rate=float("nan")), "decay_rate must be a finite rate"),
+        (dict(decay_rate=float("inf")), "decay_rate must be a finite rate"),
+        (dict(decay_rate="1"), "decay_rate must be a finite rate"),
+    ],
+)
+def test_verify_certificate_refuses_edge_arguments(kwargs, match):
+    """At these arguments the check passed unstable systems (an eigenvalue exactly 0, or
+    diag(1, -1) with a negative rate) or returned NaN."""
+    with pytest.raises(ValueError, match=match):
+        verify_certificate([np.diag([0.0, -1.0])], np.eye(2), **kwargs)
+
+
+def test_a_zero_eigenvalue_is_never_verified():
+    ok, _, lmi = verify_certificate([np.diag([0.0, -1.0])], np.eye(2), 0.0)
+    assert not ok and max(lmi) == 0.0
+    ok, _, _ = verify_certificate([np.diag([1.0, -1.0])], np.eye(2), 0.0)
+    assert not ok

@@ -23,6 +23,9 @@ __all__ = ["VERIFY_TOL", "LyapunovCertificate", "verify_certificate"]
 # Relative margin of the independent eigenvalue check (``verify_certificate``): about 4500 eps,
 # far above the round-off of forming and diagonalising an LMI of the sizes used here.
 VERIFY_TOL = 1e-12
+#: Smallest accepted ``tol`` per state: about 20 ``eps``, the round-off of ``eigvalsh`` of a
+#: sum of products of unit-norm matrices, so that round-off alone never passes a check.
+TOL_FLOOR_PER_STATE = 5e-15
 
 
 def _check_margin(margin: float) -> float:
@@ -195,10 +198,23 @@ def verify_certificate(
     >>> ok
     True
     """
+    if not (isinstance(decay_rate, int | float | np.number) and math.isfinite(decay_rate)):
+        raise ValueError(f"decay_rate must be a finite rate [1/s]; got {decay_rate!r}")
+    if decay_rate < 0:
+        raise ValueError(
+            f"decay_rate must be >= 0 [1/s]; got {decay_rate!r} (a negative rate proves no "
+            "stability)"
+        )
     if not (math.isfinite(tol) and tol > 0):
         raise ValueError(f"tol must be finite and positive; got {tol!r}")
     mats = _matrices(A_list)
     n = mats[0].shape[0]
+    floor = TOL_FLOOR_PER_STATE * n
+    if tol < floor:
+        raise ValueError(
+            f"tol must be at least {floor:.1e} for {n} states: a smaller margin is below the "
+            f"round-off of eigvalsh and could pass a matrix that is not a certificate; got {tol!r}"
+        )
     Ps = np.asarray(P, dtype=float)
     if Ps.shape != (n, n) or not np.all(np.isfinite(Ps)):
         raise ValueError(f"P must be a finite ({n}, {n}) matrix; got shape {Ps.shape}")

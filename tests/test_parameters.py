@@ -192,3 +192,15 @@ def test_parameter_file_defects_name_the_file(tmp_path):
     big.write_text('{"m": 33.0, "pad": "' + "x" * (2 << 20) + '"}')
     with pytest.raises(ValueError, match=r"big\.json.*larger than 1024 KiB"):
         RobotParameters.from_file(big)
+
+
+@pytest.mark.parametrize("value", ["true", '"328"', "[328]"])
+def test_a_speed_constant_that_is_not_a_number_is_refused(tmp_path, value):
+    """``kb_rpm_per_volt = true`` was read as 1 rpm/V (kb 328 times the paper's) and the
+    string "328" was accepted, while m = "33" was refused: no string or boolean is a number."""
+    path = tmp_path / "robot.toml"
+    path.write_text(f"kb_rpm_per_volt = {value}\n")
+    with pytest.raises(ValueError, match="kb_rpm_per_volt.*must be a number in rpm/V"):
+        RobotParameters.from_file(path)
+    with pytest.raises(ValueError, match="must be a number in rpm/V"):
+        speed_constant_to_back_emf(True)

@@ -82,6 +82,13 @@ def speed_constant_to_back_emf(rpm_per_volt: float) -> float:
     >>> round(speed_constant_to_back_emf(328.0), 6)
     0.029114
     """
+    if isinstance(rpm_per_volt, bool) or not isinstance(
+        rpm_per_volt, (int, float, np.integer, np.floating)
+    ):
+        raise ValueError(
+            f"speed constant must be a number in rpm/V (not a string or a boolean); got "
+            f"{rpm_per_volt!r}"
+        )
     value = float(rpm_per_volt)
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(

@@ -1,6 +1,7 @@
 """Polytopic certificates: each claim checked by a computation that does not use the LMI."""
 
 import itertools
+import math
 from dataclasses import replace
 
 import numpy as np
@@ -18,6 +19,7 @@ from omni_analysis.certify.contraction import (
     contraction_map,
     largest_certified_box,
 )
+from omni_analysis.control.synthesis import synthesize_velocity_feedback
 from omni_analysis.model.dynamics import filippov_velocity_derivative, velocity_derivative
 from omni_analysis.model.linearization import linearize_mode
 from omni_analysis.model.velocity_box import VelocityBox, default_box, jacobian, vertex_jacobians
@@ -268,3 +270,30 @@ def test_bad_arguments():
         largest_certified_box(P_PAPER, box, min_rate=-1.0)
     with pytest.raises(ValueError, match="v_bars must be a 1-D array"):
         contraction_map(P_PAPER, [], [1.0])
+
+
+@pytest.mark.parametrize(
+    ("call", "match"),
+    [
+        (lambda p: largest_certified_box(p, tol=-1.0), "tol must be a relative tolerance"),
+        (lambda p: largest_certified_box(p, tol=0.0), "tol must be a relative tolerance"),
+        (lambda p: largest_certified_box(p, max_factor=-5.0), "max_factor must be finite"),
+        (lambda p: largest_certified_box(p, max_factor=math.inf), "max_factor must be finite"),
+        (lambda p: largest_certified_box(p, min_rate=math.nan), "min_rate must be finite"),
+        (lambda p: largest_certified_box(p, box=(1.0, 2.0, 24.0)), "box must be a VelocityBox"),
+        (lambda p: synthesize_velocity_feedback(p, tol=0.0), "tol must be a relative tolerance"),
+        (lambda p: synthesize_velocity_feedback(p, max_rate=math.nan), "max_rate must be finite"),
+    ],
+)
+def test_certificate_searches_refuse_arguments_that_would_loop_or_mislead(call, match):
+    """tol=-1 and tol=0 never ended; max_rate=nan gave a 'verified' 0.999 instead of 42.9;
+    max_factor=-5 returned 1.0; max_factor=inf complained about w_bar; a tuple box raised
+    AttributeError."""
+    with pytest.raises(ValueError, match=match):
+        call(P_PAPER)
+
+
+def test_no_box_at_an_unreachable_rate_is_reported_as_certified():
+    s, cert = largest_certified_box(P_PAPER, min_rate=1e9)
+    assert s == 0.0
+    assert not (cert.verified and cert.decay_rate > 1e9)

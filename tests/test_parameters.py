@@ -200,7 +200,7 @@ def test_a_speed_constant_that_is_not_a_number_is_refused(tmp_path, value):
     string "328" was accepted, while m = "33" was refused: no string or boolean is a number."""
     path = tmp_path / "robot.toml"
     path.write_text(f"kb_rpm_per_volt = {value}\n")
-    with pytest.raises(ValueError, match="kb_rpm_per_volt.*must be a number in rpm/V"):
+    with pytest.raises(ValueError, match=r"kb_rpm_per_volt.*must be a number in rpm/V"):
         RobotParameters.from_file(path)
     with pytest.raises(ValueError, match="must be a number in rpm/V"):
         speed_constant_to_back_emf(True)

@@ -21,6 +21,7 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.common import common_lyapunov, max_common_decay_rate
+from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, default_box, vertex_jacobians
 
@@ -200,12 +201,16 @@ def largest_certified_box(
     Returns
     -------
     tuple
-        ``(s, certificate on s * box)``; ``s = 0`` with an unverified certificate when not
-        even the smallest box tried is certified.
+        ``(s, certificate on s * box)``, the certificate verified with a rate above
+        ``min_rate``. ``s = 0`` when not even the smallest box tried is certified so: the
+        certificate is then that box's, unverified or with a rate of at most ``min_rate``.
     """
     box = default_box(robot) if box is None else box
-    if not (math.isfinite(min_rate) and min_rate >= 0):
-        raise ValueError(f"min_rate must be finite and >= 0 [1/s]; got {min_rate!r}")
+    if not isinstance(box, VelocityBox):
+        raise ValueError(f"box must be a VelocityBox (see default_box); got {type(box).__name__}")
+    min_rate = check_limit("min_rate", min_rate, 0.0, "1/s")
+    tol = check_tolerance("tol", tol)
+    max_factor = check_limit("max_factor", max_factor, 1.0)
 
     def ok(s: float) -> bool:
         # one feasibility solve: a verified common function at rate min_rate (every LMI
@@ -215,12 +220,14 @@ def largest_certified_box(
 
     lo, hi = 0.0, 1.0
     found = ok(1.0)
-    while found and hi < max_factor:  # grow while certified
-        lo, hi = hi, 2.0 * hi
+    while found and hi < max_factor:  # grow while certified (at most log2(max_factor) times)
+        lo, hi = hi, min(2.0 * hi, max_factor)
         found = ok(hi)
     if found:  # certified up to max_factor
         return hi, contraction_certificate(robot, box.scaled(hi), which=which)
-    while hi - lo > tol * hi and hi > 1e-3:
+    for _ in range(MAX_BISECTIONS):
+        if hi - lo <= tol * hi or hi <= 1e-3:
+            break
         mid = 0.5 * (lo + hi)
         if ok(mid):
             lo = mid

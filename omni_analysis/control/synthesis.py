@@ -37,6 +37,7 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.conic import Affine, LMIProgram
+from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.contact import contact_modes
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, default_box, jacobian
@@ -274,6 +275,8 @@ def synthesize_velocity_feedback(
     (True, (3, 3), 43)
     """
     box, u_bar, e0 = _check(robot, box, u_bar, initial_error)
+    tol = check_tolerance("tol", tol)
+    max_rate = check_limit("max_rate", max_rate, 1.0, "1/s")
     pairs = _vertex_pairs(robot, box)
     n = 0
     best: tuple[float, np.ndarray, np.ndarray] | None = None
@@ -296,7 +299,9 @@ def synthesize_velocity_feedback(
     if attempt(0.0):
         while hi < max_rate and attempt(hi):
             lo, hi = hi, 2.0 * hi
-        while hi - lo > tol * hi:
+        for _ in range(MAX_BISECTIONS):
+            if hi - lo <= tol * hi:
+                break
             mid = 0.5 * (lo + hi)
             if attempt(mid):
                 lo = mid

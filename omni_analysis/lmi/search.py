@@ -1,0 +1,72 @@
+"""Arguments of the certificate searches (bisections on a rate or a box), checked one way.
+
+Every search loops; a tolerance of zero or below, or a NaN limit, would make it loop for
+ever or stop at a meaningless point. These checks name the argument, and
+:data:`MAX_BISECTIONS` caps every loop whatever the arguments.
+"""
+
+from __future__ import annotations
+
+import math
+import numbers
+
+__all__ = ["MAX_BISECTIONS", "check_limit", "check_tolerance"]
+
+#: Most halvings of a search interval: 2^-64 is far below any useful relative tolerance.
+MAX_BISECTIONS = 64
+
+
+def check_tolerance(name: str, tol: float) -> float:
+    """A relative tolerance in (0, 1).
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    tol : float
+        The tolerance.
+
+    Returns
+    -------
+    float
+        ``tol``.
+
+    Examples
+    --------
+    >>> from omni_analysis.lmi.search import check_tolerance
+    >>> check_tolerance("tol", 1e-3)
+    0.001
+    """
+    if isinstance(tol, bool) or not isinstance(tol, numbers.Real) or not 0.0 < tol < 1.0:
+        raise ValueError(f"{name} must be a relative tolerance in (0, 1); got {tol!r}")
+    return float(tol)
+
+
+def check_limit(name: str, value: float, least: float, unit: str = "") -> float:
+    """A finite search limit of at least ``least``.
+
+    Parameters
+    ----------
+    name : str
+        The argument's name, for the message.
+    value : float
+        The limit.
+    least : float
+        Its smallest sensible value.
+    unit : str
+        Its unit, for the message.
+
+    Returns
+    -------
+    float
+        ``value``.
+    """
+    if (
+        isinstance(value, bool)
+        or not isinstance(value, numbers.Real)
+        or not math.isfinite(value)
+        or value < least
+    ):
+        suffix = f" [{unit}]" if unit else ""
+        raise ValueError(f"{name} must be finite and at least {least:g}{suffix}; got {value!r}")
+    return float(value)

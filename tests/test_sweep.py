@@ -73,7 +73,7 @@ def test_duplicate_ids_empty_tables_and_bad_options_are_refused():
         run_sweep([], progress=False)
     with pytest.raises(ValueError, match="workers must be"):
         run_sweep([{"case": 1, "t_final": 1.0}], workers=0, progress=False)
-    with pytest.raises(ValueError, match="random must be"):
+    with pytest.raises(ValueError, match=r"random\.count must be a whole number from 0 to 1000000"):
         expand_study({"defaults": {"case": 1}, "random": {"count": 10**7}}, P)
     with pytest.raises(ValueError, match=r"\.csv or \.parquet"):
         run_sweep([{"case": 1, "t_final": 1.0}], out="results.xlsx", progress=False)
@@ -214,3 +214,33 @@ def test_an_interrupted_sweep_keeps_its_finished_tasks_for_a_resume(tmp_path):
     hashes = {t["task_id"]: t["task_hash"] for t in tasks}
     assert all(hashes[t] == h for t, h in zip(saved["task_id"], saved["task_hash"], strict=True))
     assert sorted(p.name for p in tmp_path.iterdir()) == ["r.csv", "study.toml"]  # no debris
+
+
+@pytest.mark.parametrize(
+    ("study", "match"),
+    [
+        ({"random": {"count": 2.7}}, "random.count must be a whole number"),
+        ({"random": {"count": "abc"}}, "random.count must be a whole number"),
+        ({"random": {"count": True}}, "random.count must be a whole number"),
+        ({"seed": -1}, "seed must be a whole number"),
+        ({"seed": 1.5}, "seed must be a whole number"),
+        ({"grid": [["params.D_in", 0.2]]}, "grid must be a table"),
+        ({"defaults": {"case": 1}, "grid": {"params.foo": [1.0]}}, "grid point g0000: params"),
+        ({"defaults": {"case": 1, "params": 5}}, "params must be a table"),
+        ({"tasks": 5}, "tasks must be a list of tables"),
+        (
+            {"grid": {"a": list(range(1000)), "b": list(range(1000)), "c": list(range(1000))}},
+            "expands to 1000000000 tasks",
+        ),
+    ],
+)
+def test_bad_studies_are_refused_naming_the_key(study, match):
+    """A float count was truncated (2.7 -> 2 tasks); a 10^9-point grid expanded for minutes
+    before it was refused; params.foo and params = 5 raised a TypeError."""
+    with pytest.raises(ValueError, match=match):
+        expand_study(study, P)
+
+
+def test_a_study_of_explicit_tasks_alone_gets_no_empty_grid_point():
+    tasks = expand_study({"tasks": [{"case": 1, "task_id": "mine"}]}, P)
+    assert [t["task_id"] for t in tasks] == ["mine"]

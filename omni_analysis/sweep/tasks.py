@@ -33,7 +33,7 @@ import itertools
 import json
 import math
 import tomllib
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
@@ -233,6 +233,50 @@ def _set(task: dict[str, Any], key: str, value: Any) -> None:
         task[key] = value
 
 
+def _table(study: Mapping[str, Any], key: str) -> dict[str, Any]:
+    value = study.get(key) or {}
+    if not isinstance(value, Mapping):
+        raise ValueError(f"{key} must be a table (key = value pairs); got {type(value).__name__}")
+    return dict(value)
+
+
+def _whole(value: Any, name: str, most: int) -> int:
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= most:
+        raise ValueError(f"{name} must be a whole number from 0 to {most}; got {value!r}")
+    return int(value)
+
+
+def _grid_tasks(
+    defaults: dict[str, Any],
+    grid: dict[str, Any],
+    count: int,
+    seed: int,
+    base: RobotParameters,
+) -> list[dict[str, Any]]:
+    """Every grid point, ``count`` times with random wheel angles (once without)."""
+    keys = list(grid)
+    rng = np.random.default_rng(seed)
+    tasks: list[dict[str, Any]] = []
+    for g, values in enumerate(itertools.product(*(grid[k] for k in keys))):
+        point = dict(defaults)
+        for key, value in zip(keys, values, strict=True):
+            _set(point, key, value)
+        overrides = point.get("params") or {}
+        if not isinstance(overrides, Mapping):
+            raise ValueError(f"params must be a table of robot fields; got {overrides!r}")
+        try:
+            params = base.replace(**dict(overrides))
+        except (TypeError, ValueError) as exc:
+            raise ValueError(f"grid point g{g:04d}: params: {exc}") from exc
+        period = 2.0 * params.sector_width
+        for r in range(count or 1):
+            task = dict(point, task_id=f"g{g:04d}-r{r:05d}" if count else f"g{g:04d}")
+            if count:
+                task["wheel_angles"] = rng.uniform(0.0, period, params.n_wheels).tolist()
+            tasks.append(task)
+    return tasks
+
+
 def expand_study(study: Mapping[str, Any], base: RobotParameters) -> list[dict[str, Any]]:
     """The tasks of a study: ``defaults``, a cartesian ``grid`` and ``random`` draws.
 
@@ -253,35 +297,35 @@ def expand_study(study: Mapping[str, Any], base: RobotParameters) -> list[dict[s
         The tasks, not yet normalised.
     """
     known = {"seed", "defaults", "grid", "random", "tasks", "name"}
+    if not isinstance(study, Mapping):
+        raise ValueError(f"a study must be a table of {sorted(known)}; got {type(study).__name__}")
     unknown = set(study) - known
     if unknown:
         raise ValueError(f"unknown study key(s) {sorted(unknown)}; expected {sorted(known)}")
-    defaults = dict(study.get("defaults") or {})
-    grid: Mapping[str, Sequence[Any]] = study.get("grid") or {}
-    keys = list(grid)
-    for key in keys:
+    defaults = _table(study, "defaults")
+    grid = _table(study, "grid")
+    explicit = study.get("tasks") or []
+    if not isinstance(explicit, list) or not all(isinstance(t, Mapping) for t in explicit):
+        raise ValueError("tasks must be a list of tables ([[tasks]] in TOML)")
+    for key in grid:
         if not isinstance(grid[key], list) or not grid[key]:
             raise ValueError(f"grid key {key!r} must list at least one value")
-    random = dict(study.get("random") or {})
-    count = int(random.pop("count", 0))
+    random = _table(study, "random")
+    count = _whole(random.pop("count", 0), "random.count", MAX_TASKS)
     what = random.pop("wheel_angles", "period")
-    if random or what != "period" or not 0 <= count <= MAX_TASKS:
-        raise ValueError("random must be {count = n, wheel_angles = 'period'} with 0 <= n")
-    rng = np.random.default_rng(int(study.get("seed", 0)))
-    tasks: list[dict[str, Any]] = []
-    for g, values in enumerate(itertools.product(*(grid[k] for k in keys))):
-        point = dict(defaults)
-        for key, value in zip(keys, values, strict=True):
-            _set(point, key, value)
-        params = base.replace(**dict(point.get("params") or {}))
-        period = 2.0 * params.sector_width
-        for r in range(count or 1):
-            task = dict(point, task_id=f"g{g:04d}-r{r:05d}" if count else f"g{g:04d}")
-            if count:
-                task["wheel_angles"] = rng.uniform(0.0, period, params.n_wheels).tolist()
-            tasks.append(task)
-        if len(tasks) > MAX_TASKS:
-            raise ValueError(f"the study expands to more than {MAX_TASKS} tasks")
+    if random or what != "period":
+        raise ValueError("random must be {count = n, wheel_angles = 'period'}")
+    seed = _whole(study.get("seed", 0), "seed", 2**63 - 1)
+    points = math.prod(len(v) for v in grid.values())
+    if points * max(count, 1) > MAX_TASKS:
+        raise ValueError(
+            f"the study expands to {points * max(count, 1)} tasks ({points} grid points x "
+            f"{max(count, 1)}); at most {MAX_TASKS} are allowed"
+        )
+    generated = (
+        bool(grid or count or defaults) or not explicit
+    )  # not an empty point beside [[tasks]]
+    tasks = _grid_tasks(defaults, grid, count, seed, base) if generated else []
     tasks += [dict(t) for t in study.get("tasks") or []]
     return tasks
 

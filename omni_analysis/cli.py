@@ -18,6 +18,7 @@ and typos answer at once.
 from __future__ import annotations
 
 import argparse
+import math
 import signal
 import sys
 from collections.abc import Callable, Sequence
@@ -74,6 +75,35 @@ REPORT_SECTIONS = ("stability", "certificates", "closed_loop", "design")
 #: ``--u-max``'s default: ``omni_analysis.model.parameters.U_MAX`` (tested), written out here
 #: for the same reason.
 U_MAX = 24.0
+
+
+def _number(text: str, *, least: float, most: float, strict: bool, unit: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    low_ok = value > least if strict else value >= least
+    if not (math.isfinite(value) and low_ok and value <= most):
+        low = f"above {least:g}" if strict else f"at least {least:g}"
+        raise argparse.ArgumentTypeError(
+            f"expected a finite number {low} and at most {most:g} {unit}; got {text!r}"
+        )
+    return value
+
+
+def _angle(text: str) -> float:
+    """``--wheel-angles``: a finite shaft angle the contact law resolves (|phi| <= 1e9 rad)."""
+    return _number(text, least=-1e9, most=1e9, strict=False, unit="rad")
+
+
+def _voltage(text: str) -> float:
+    """``--u-max``: a motor voltage limit, positive and at most 1000 V."""
+    return _number(text, least=0.0, most=1000.0, strict=True, unit="V")
+
+
+def _rate(text: str) -> float:
+    """``--min-decay-rate``: a finite rate of at least 0."""
+    return _number(text, least=0.0, most=1e9, strict=False, unit="1/s")
 
 
 def _section_list(text: str) -> list[str]:
@@ -144,7 +174,7 @@ def _report_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
     )
     rep.add_argument(
         "--wheel-angles",
-        type=float,
+        type=_angle,
         nargs="+",
         default=None,
         metavar="PHI",
@@ -177,8 +207,9 @@ def _sweep_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
     )
     swp.add_argument("study", help="study file (TOML: defaults, grid, random wheel angles)")
     swp.add_argument("--out", required=True, help="results file, .csv or .parquet (resumable)")
-    swp.add_argument("--workers", type=int, default=None, help="local worker processes")
-    swp.add_argument(
+    where = swp.add_mutually_exclusive_group()
+    where.add_argument("--workers", type=int, default=None, help="local worker processes")
+    where.add_argument(
         "--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786"
     )
     swp.add_argument(
@@ -203,17 +234,22 @@ def _lmi_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
         formatter_class=argparse.RawDescriptionHelpFormatter,
     )
     lmi.add_argument("--json", default=None, help="write the results as JSON to this file")
-    lmi.add_argument("--solver", default="CLARABEL", choices=["CLARABEL", "SCS"])
+    lmi.add_argument(
+        "--solver",
+        default="CLARABEL",
+        choices=["CLARABEL", "SCS"],
+        help="the conic solver of the LMIs (default CLARABEL; SCS goes through cvxpy)",
+    )
     lmi.add_argument(
         "--min-decay-rate",
-        type=float,
+        type=_rate,
         default=0.0,
         metavar="ALPHA",
         help="smallest acceptable certified decay rate [1/s] (default 0: any)",
     )
     lmi.add_argument(
         "--u-max",
-        type=float,
+        type=_voltage,
         default=U_MAX,
         help=f"motor voltage limit of the operating envelope [V] (default {U_MAX:g})",
     )

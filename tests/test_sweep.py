@@ -244,3 +244,22 @@ def test_bad_studies_are_refused_naming_the_key(study, match):
 def test_a_study_of_explicit_tasks_alone_gets_no_empty_grid_point():
     tasks = expand_study({"tasks": [{"case": 1, "task_id": "mine"}]}, P)
     assert [t["task_id"] for t in tasks] == ["mine"]
+
+
+def test_a_row_cut_off_mid_way_is_run_again_on_resume(tmp_path):
+    """A results CSV cut mid-row kept the cut row as finished (status=ok, n_sliding 14 -> 1,
+    cells empty): '40 reused, 0 run'. A row is finished only with its end mark."""
+    out = tmp_path / "r.csv"
+    tasks = expand_study({"defaults": {"case": 1, "t_final": 2.0}, "random": {"count": 4}}, P)
+    first = run_sweep(tasks, out=out, progress=False)
+    text = out.read_text()
+    cut = text.rstrip("\n").rsplit("\n", 1)
+    out.write_text(cut[0] + "\n" + cut[1][: len(cut[1]) // 2])  # the last row, half of it
+    again = run_sweep(tasks, out=out, progress=False)
+    assert again.attrs["sweep"]["reused"] == 3 and again.attrs["sweep"]["ran"] == 1
+    # reused rows went through the CSV (its float parser may differ in the last bit)
+    np.testing.assert_allclose(
+        again[MEASURES].to_numpy(float), first[MEASURES].to_numpy(float), rtol=1e-15
+    )
+    np.testing.assert_array_equal(again[MEASURES].iloc[-1], first[MEASURES].iloc[-1])  # rerun
+    assert "row_end" not in again.columns

@@ -13,6 +13,9 @@ __all__ = ["FORMATS", "read_results", "write_results"]
 FORMATS = (".csv", ".parquet")
 #: Columns every sweep results file has (how a re-run recognises one).
 REQUIRED = ("task_id", "task_hash", "status", "error")
+#: The last column of every row written: a row without it (cut off by a crash or an editor)
+#: is not finished, and a resumed sweep runs its task again.
+END_COLUMN, END_MARK = "row_end", "end"
 
 
 def _format(path: Path) -> str:
@@ -33,7 +36,8 @@ def read_results(path: str | os.PathLike[str]) -> Any:
     Returns
     -------
     pandas.DataFrame
-        Its rows.
+        Its finished rows: a row cut short (without its end mark) is left out, and
+        ``attrs["torn_rows"]`` counts them, so that a resumed sweep runs those tasks again.
     """
     import pandas as pd
 
@@ -55,6 +59,14 @@ def read_results(path: str | os.PathLike[str]) -> Any:
             f"{p} exists and is not a sweep results file (no column(s) {missing}); it is "
             "left as it is: choose another output file"
         )
+    complete = (
+        df[END_COLUMN].astype(str) == END_MARK
+        if END_COLUMN in df.columns
+        else pd.Series(False, index=df.index)
+    )
+    torn = int((~complete).sum())
+    df = df[complete].drop(columns=[END_COLUMN], errors="ignore").reset_index(drop=True)
+    df.attrs["torn_rows"] = torn
     return df
 
 
@@ -79,7 +91,8 @@ def write_results(path: str | os.PathLike[str], df: Any) -> None:
     suffix = _format(p)
     if not p.parent.is_dir():
         raise ValueError(f"the folder of the results file does not exist: {p.parent}")
+    marked = df.drop(columns=[END_COLUMN], errors="ignore").assign(**{END_COLUMN: END_MARK})
     if suffix == ".csv":
-        write_atomic(p, lambda tmp: df.to_csv(tmp, index=False))
+        write_atomic(p, lambda tmp: marked.to_csv(tmp, index=False))
     else:
-        write_atomic(p, lambda tmp: df.to_parquet(tmp, index=False))
+        write_atomic(p, lambda tmp: marked.to_parquet(tmp, index=False))

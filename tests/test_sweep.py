@@ -263,3 +263,19 @@ def test_a_row_cut_off_mid_way_is_run_again_on_resume(tmp_path):
     )
     np.testing.assert_array_equal(again[MEASURES].iloc[-1], first[MEASURES].iloc[-1])  # rerun
     assert "row_end" not in again.columns
+
+
+def test_a_second_sweep_into_the_same_file_is_refused_before_it_runs(tmp_path):
+    """Two sweeps into one results file each rewrote it with their own rows: 40 of 80 rows
+    were lost and both exited 0. The file's lock makes the second one stop at once."""
+    import fcntl
+
+    out = tmp_path / "r.csv"
+    tasks = expand_study({"defaults": {"case": 1, "t_final": 1.0}, "random": {"count": 2}}, P)
+    with open(tmp_path / ".r.csv.lock", "w") as held:  # another sweep holds the lock
+        fcntl.flock(held, fcntl.LOCK_EX)
+        with pytest.raises(ValueError, match="another sweep is writing"):
+            run_sweep(tasks, out=out, progress=False)
+        assert not out.exists()  # refused before running or writing anything
+    rows = run_sweep(tasks, out=out, progress=False)  # the lock released: it runs
+    assert len(rows) == 2 and out.exists()

@@ -25,7 +25,7 @@ from ..simulation import Budgets
 from ..simulation.driver import simulate
 from ..studies.closed_loop import pose_error
 from ..studies.open_loop import open_loop_study
-from .store import read_results, write_results
+from .store import read_results, results_lock, write_results
 from .tasks import normalise_tasks, reference_of
 
 __all__ = ["chunk_size", "run_sweep", "run_task", "run_tasks"]
@@ -221,6 +221,21 @@ def run_sweep(
     if not (math.isfinite(checkpoint_s) and checkpoint_s > 0):
         raise ValueError(f"checkpoint_s must be positive; got {checkpoint_s!r}")
     path = None if out is None else Path(out)
+    with results_lock(path):  # a second sweep into the same file is refused before it runs
+        return _run(path, table, base, executor, workers, progress, checkpoint_s, retry_failed)
+
+
+def _run(
+    path: Path | None,
+    table: list[dict[str, Any]],
+    base: RobotParameters,
+    executor: Executor | None,
+    workers: int | None,
+    progress: bool | None,
+    checkpoint_s: float,
+    retry_failed: bool,
+) -> Any:
+    """The sweep itself, with the results file (if any) locked."""
     done = _finished(path, table, retry_failed)
     todo = [t for t in table if t["task_id"] not in done]
     rows: dict[str, dict[str, Any]] = dict(done)

@@ -2,13 +2,15 @@
 
 from __future__ import annotations
 
+import contextlib
 import os
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
 from .._files import write_atomic
 
-__all__ = ["FORMATS", "read_results", "write_results"]
+__all__ = ["FORMATS", "read_results", "results_lock", "write_results"]
 
 FORMATS = (".csv", ".parquet")
 #: Columns every sweep results file has (how a re-run recognises one).
@@ -96,3 +98,60 @@ def write_results(path: str | os.PathLike[str], df: Any) -> None:
         write_atomic(p, lambda tmp: marked.to_csv(tmp, index=False))
     else:
         write_atomic(p, lambda tmp: marked.to_parquet(tmp, index=False))
+
+
+@contextlib.contextmanager
+def results_lock(path: Path | None) -> Iterator[None]:
+    """Hold the results file's lock for a whole sweep; refuse at once if another sweep has it.
+
+    Two sweeps writing one file would each rewrite it with only their own rows. The lock is
+    an advisory ``flock`` on ``.NAME.lock`` beside the file, removed by its holder at the end
+    (a sweep that locked a file already removed checks the inode and counts as refused, so
+    two sweeps never both hold it). Where ``fcntl`` does not exist (Windows) no lock is
+    taken.
+
+    Parameters
+    ----------
+    path : Path or None
+        The results file; None (no file) takes no lock.
+
+    Yields
+    ------
+    None
+        While the lock is held.
+    """
+    if path is None:
+        yield
+        return
+    try:
+        import fcntl
+    except ImportError:  # pragma: no cover - not on this platform's CI
+        yield
+        return
+    if not path.parent.is_dir():
+        raise ValueError(f"the folder of the results file does not exist: {path.parent}")
+    lock = path.with_name(f".{path.name}.lock")
+    busy = ValueError(
+        f"another sweep is writing {path} (it holds {lock.name}); wait for it to end, or "
+        "write this sweep to another file"
+    )
+    fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+    held = False
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise busy from None
+        try:
+            same = os.stat(lock).st_ino == os.fstat(fd).st_ino
+        except FileNotFoundError:
+            same = False
+        if not same:  # the holder removed it between our open and our lock
+            raise busy
+        held = True
+        yield
+    finally:
+        if held:
+            with contextlib.suppress(OSError):
+                lock.unlink()  # while still holding it: nobody can lock this inode meanwhile
+        os.close(fd)  # releases the lock

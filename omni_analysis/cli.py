@@ -346,6 +346,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 def _partial(args: argparse.Namespace) -> str:
     """What an interruption leaves: a sweep keeps its finished tasks, a report nothing half."""
     if args.command == "sweep":
+        if not Path(args.out).exists():
+            return f"no task had finished: nothing was written to {args.out}"
         return f"finished tasks saved in {args.out} (run the same command again to resume)"
     return "partial output removed"
 

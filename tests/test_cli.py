@@ -253,3 +253,15 @@ def test_every_lmi_option_has_help(capsys):
     with pytest.raises(SystemExit):
         main(["lmi", "--help"])
     assert "the conic solver" in capsys.readouterr().out
+
+
+def test_an_interrupted_sweep_says_whether_anything_was_saved(tmp_path):
+    """On SIGTERM during a huge grid's expansion it said 'finished tasks saved' with none."""
+    import argparse
+
+    from omni_analysis.cli import _partial
+
+    args = argparse.Namespace(command="sweep", out=str(tmp_path / "r.csv"))
+    assert _partial(args).startswith("no task had finished: nothing was written")
+    (tmp_path / "r.csv").write_text("task_id\n")
+    assert _partial(args).startswith("finished tasks saved")

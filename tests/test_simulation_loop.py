@@ -381,3 +381,19 @@ def test_a_controller_gets_a_read_only_copy_of_the_state():
 def test_boolean_controller_outputs_are_not_volts():
     with pytest.raises(ValueError, match=r"non-real values \(dtype bool\)"):
         simulate(P, [1.0, 1.0, 1.0], 0.5, controller=lambda t, x: np.array([True, False, True]))
+
+
+def test_a_controller_with_a_nan_sample_time_is_refused():
+    """dt=NaN ran as a continuous controller."""
+    ctrl = control.ss(
+        [],
+        [],
+        [],
+        np.zeros((3, 3)),
+        math.nan,
+        inputs=["vx", "vy", "omega"],
+        outputs=["u1", "u2", "u3"],
+        name="nan_dt",
+    )
+    with pytest.raises(ValueError, match=r"dt=nan: expected 0 or None"):
+        simulate(P, [1.0, 1.0, 1.0], 0.5, controller=ctrl)

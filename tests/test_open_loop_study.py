@@ -133,3 +133,14 @@ def test_round_off_numbers_are_printed_as_a_bound(studies):
     text = " ".join(c.measured for c in checks)
     assert "< 1e-9" in text
     assert not re.search(r"\de-1\d", text), text  # no round-off-level number printed
+
+
+def test_the_papers_statements_are_not_judged_on_another_robot():
+    """A report of a user's robot marked the paper's statements 'does not hold'."""
+    from omni_analysis.reporting.paper_statements import NOT_APPLICABLE
+
+    heavy = P.replace(m=40.0)
+    studies = [open_loop_study(heavy, c, t_final=5.0) for c in (1, 2)]
+    checks = check_paper_statements(heavy, *studies)
+    assert checks and all(c.verdict == NOT_APPLICABLE for c in checks)
+    assert all(c.measured for c in checks)  # still measured on this robot

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -13,7 +13,10 @@ from ..studies.open_loop import OpenLoopStudy, open_loop_study
 from ._format import format_small, format_vector
 from ._format import verdict as _verdict
 
-__all__ = ["StatementCheck", "check_paper_statements"]
+__all__ = ["NOT_APPLICABLE", "StatementCheck", "check_paper_statements"]
+
+#: The verdict for a robot other than the paper's: the statements are about the paper's robot.
+NOT_APPLICABLE = "not applicable: these statements are about the paper's robot"
 
 
 @dataclass(frozen=True)
@@ -28,7 +31,8 @@ class StatementCheck:
         What the simulation gives.
     verdict : str
         ``"holds"``, ``"does not hold"``, or ``"qualified"`` (true only in part or only in
-        general, as ``measured`` says).
+        general, as ``measured`` says); :data:`NOT_APPLICABLE` for another robot than the
+        paper's, where the statements are measured but not judged.
     """
 
     statement: str
@@ -138,6 +142,8 @@ def check_paper_statements(
     )
     out.append(_modes_statement(robot, case1, case2))
     out.append(_rotation_statement(robot, case1))
+    if robot != RobotParameters.paper():  # measured on this robot, judged only on the paper's
+        out = [replace(c, verdict=NOT_APPLICABLE) for c in out]
     return tuple(out)
 
 

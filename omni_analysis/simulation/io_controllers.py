@@ -95,8 +95,10 @@ class IOController:
             )
         self.nstates = int(system.nstates)
         dt = system.dt
-        if dt is not None and not isinstance(dt, bool) and not (
-            isinstance(dt, (int, float)) and math.isfinite(dt) and dt >= 0
+        if (
+            dt is not None
+            and not isinstance(dt, bool)
+            and not (isinstance(dt, (int, float)) and math.isfinite(dt) and dt >= 0)
         ):  # NaN or a negative dt is neither continuous (0) nor a sample time
             raise ValueError(
                 f"controller {self.name!r} has dt={dt!r}: expected 0 or None (continuous time) "

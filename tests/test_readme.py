@@ -18,8 +18,12 @@ def test_readme_python_blocks_run(capsys):
 
 
 def test_ci_runs_the_readme_test_command():
-    ci = (README.parent / ".ci" / "run").read_text().strip().splitlines()[-1]
-    assert ci in README.read_text()
+    ci = (README.parent / ".ci" / "run").read_text().strip().splitlines()
+    assert ci[-1] in README.read_text()  # the tests, last: pytest's summary closes the log
+    setup = {"#!/usr/bin/env bash", "set -euo pipefail", 'cd "$(dirname "$0")/.."'}
+    setup.add("python3 -m venv .venv")
+    shown = [line for line in ci if line not in setup]
+    assert all(line in README.read_text() for line in shown), shown  # nothing the README hides
 
 
 def test_open_loop_guide_includes_the_committed_report_table():

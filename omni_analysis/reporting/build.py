@@ -65,7 +65,7 @@ from .stability_md import stability_report
 from .summary import _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
 
-__all__ = ["OPTIONAL_SECTIONS", "report_files", "write_reports"]
+__all__ = ["write_reports"]
 
 #: Sizes of the design studies: draws of the wheel angles per case, points per map axis.
 DESIGN_SIZES = {"report": (64, 6), "full": (1000, 12)}

@@ -90,13 +90,6 @@ def _settings(
     )
 
 
-def _positive(name: str, value: float) -> float:
-    v = float(value)
-    if not math.isfinite(v) or v <= 0.0:
-        raise ValueError(f"{name} must be finite and positive; got {value!r}")
-    return v
-
-
 def _initial_state(
     plant: _Plant,
     signal: InputSignal,
@@ -316,12 +309,6 @@ def _compiled_plan(
     if reason is not None and core == "compiled":
         raise ValueError(f"core='compiled' cannot run this simulation: {reason}")
     return ctl
-
-
-def _count(name: str, value: int, least: int) -> int:
-    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        raise ValueError(f"{name} must be an integer >= {least}; got {value!r}")
-    return int(value)
 
 
 def _check_timepts(

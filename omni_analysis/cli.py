@@ -455,8 +455,8 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:
-    from .reporting.build import write_reports
-    from .reporting.safe_output import OutputWriteError, ReportFolder, UnsafeOutputError
+    from .reporting.build import report_folder, write_reports
+    from .reporting.safe_output import OutputWriteError, UnsafeOutputError
     from .reporting.sections import report_files
 
     if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
@@ -465,9 +465,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
     say = _progress(args.quiet)
     try:
         # refuse an unsafe output before anything is computed, then load the simulator core
-        ReportFolder(args.out, force=args.force, known=report_files((1, 2))).check(
-            report_files(args.cases, args.skip)
-        )
+        report_folder(args.out, force=args.force).check(report_files(args.cases, args.skip))
         _warm_up(params, say)
         files = write_reports(
             params,

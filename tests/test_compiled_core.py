@@ -280,4 +280,7 @@ def test_core_cache_key_covers_every_kernel_source():
     kernels = {p.stem for p in here.glob("*.py")} - {"__init__", "bridge"}
     assert set(_compiled._SOURCES) == kernels
     # the step-size controller's constants live in the shared _dop853.py, also hashed
-    assert "_dop853.py" in Path(_compiled.__file__).read_text()
+    assert {p.name for p in _compiled.core_sources()} == {f"{k}.py" for k in kernels} | {
+        "_dop853.py"
+    }
+    assert all(p.exists() for p in _compiled.core_sources())

@@ -128,14 +128,7 @@ class StabilityChecks:
         bool
             True when its certificate holds, checked independently.
         """
-        return {
-            "nonrotating_velocity_modes": bool(self.nonrotating.verified),
-            "lqr_heading0_linearisation": bool(
-                self.lqr.certificate.verified and self.lqr.decay.verified
-            ),
-            "rotating_linearisation_grid": bool(self.envelope.all_certified),
-            "velocity_box_contraction": bool(self.contraction.verified),
-        }[_check_name(check)]
+        return self._outcome(check)[0]
 
     def decay_rate(self, check: str) -> float | None:
         """The certified decay rate of ``check`` [1/s], or None when none was verified.
@@ -150,13 +143,29 @@ class StabilityChecks:
         float or None
             The rate (the grid's smallest over its admissible points).
         """
-        rate = {
-            "nonrotating_velocity_modes": self.nonrotating.decay_rate,
-            "lqr_heading0_linearisation": self.lqr.decay.decay_rate,
-            "rotating_linearisation_grid": self.envelope.min_decay_rate,
-            "velocity_box_contraction": self.contraction.decay_rate,
+        verified, rate = self._outcome(check)
+        return float(rate) if verified else None
+
+    def _outcome(self, check: str) -> tuple[bool, float]:
+        """``(verified, rate)`` of one check: the one table from names to certificates."""
+        return {
+            "nonrotating_velocity_modes": (
+                bool(self.nonrotating.verified),
+                self.nonrotating.decay_rate,
+            ),
+            "lqr_heading0_linearisation": (
+                bool(self.lqr.certificate.verified and self.lqr.decay.verified),
+                self.lqr.decay.decay_rate,
+            ),
+            "rotating_linearisation_grid": (
+                bool(self.envelope.all_certified),
+                self.envelope.min_decay_rate,
+            ),
+            "velocity_box_contraction": (
+                bool(self.contraction.verified),
+                self.contraction.decay_rate,
+            ),
         }[_check_name(check)]
-        return float(rate) if self.verified(check) else None
 
     def passed(self, check: str) -> bool:
         """Verified and at least :attr:`min_decay_rate`.

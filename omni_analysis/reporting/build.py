@@ -65,7 +65,26 @@ from .stability_md import stability_report
 from .summary import _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
 
-__all__ = ["write_reports"]
+__all__ = ["report_folder", "write_reports"]
+
+
+def report_folder(out: str | os.PathLike[str], *, force: bool = False) -> ReportFolder:
+    """The report's safe output folder: it knows every file a report may write.
+
+    Parameters
+    ----------
+    out : path
+        The output folder.
+    force : bool
+        Replace files the toolbox did not write.
+
+    Returns
+    -------
+    ReportFolder
+        Its manifest trusted only for the report's own file names.
+    """
+    return ReportFolder(out, force=force, known=report_files((1, 2)))
+
 
 #: Sizes of the design studies: draws of the wheel angles per case, points per map axis.
 DESIGN_SIZES = {"report": (64, 6), "full": (1000, 12)}
@@ -145,7 +164,7 @@ def write_reports(
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
     sections = written_sections(skip)
-    folder = ReportFolder(out, force=force, known=report_files((1, 2)))
+    folder = report_folder(out, force=force)
     planned = report_files(cases, skip)
     folder.check(planned)
     say = progress or (lambda msg: None)

@@ -103,6 +103,19 @@ _STAMP = "omni_analysis_core.sha256"
 _FRESH: list[bool] = []
 
 
+def core_sources() -> list[Path]:
+    """The files whose content keys the core's cache: every kernel file and ``_dop853.py``
+    (the step-size controller's constants the kernels read).
+
+    Returns
+    -------
+    list of Path
+        The source files, in a fixed order.
+    """
+    here = Path(__file__).parent
+    return [here / f"{name}.py" for name in _SOURCES] + [here.parent / "_dop853.py"]
+
+
 def fresh_cache() -> None:
     """Drop the core's cached machine code when any of its source files changed.
 
@@ -121,9 +134,7 @@ def fresh_cache() -> None:
         from .loop import run
 
         folder = Path(run._cache._cache_path)  # type: ignore[attr-defined]
-        here = Path(__file__).parent
-        files = [here / f"{name}.py" for name in _SOURCES] + [here.parent / "_dop853.py"]
-        digest = hashlib.sha256(b"".join(f.read_bytes() for f in files)).hexdigest()
+        digest = hashlib.sha256(b"".join(f.read_bytes() for f in core_sources())).hexdigest()
         refresh(folder, digest)
     except Exception:  # numba's internals moved, or the cache is read-only: leave it be
         return

@@ -235,3 +235,25 @@ def test_a_zero_eigenvalue_is_never_verified():
     assert not ok and max(lmi) == 0.0
     ok, _, _ = verify_certificate([np.diag([1.0, -1.0])], np.eye(2), 0.0)
     assert not ok
+
+
+def test_matrices_beyond_double_precision_are_unverifiable_not_infeasible():
+    # stable (P = I proves it exactly), but the modes' margin 1e-8 is below the check's
+    # relative margin 1e-12 * ||A|| = 1e-4: no P can pass, whatever the solver does
+    A = np.diag([-1e-8, -1e8])
+    cert = common_lyapunov([A])
+    assert cert.status == "unverifiable" and not cert.verified
+    rng = np.random.default_rng(0)
+    for _ in range(50):  # the impossibility the status claims, on random P > 0
+        M = rng.normal(size=(2, 2))
+        P = M @ M.T + np.diag(10.0 ** rng.uniform(-8, 8, 2))
+        assert not verify_certificate([A], P, 0.0)[0]
+    res = max_common_decay_rate([A])
+    assert res.decay_rate == -np.inf and res.upper_bound == pytest.approx(1e-8)
+
+
+def test_a_wide_but_checkable_spread_is_still_certified():
+    res = max_common_decay_rate([np.diag([-1e-3, -1e5])])
+    assert res.verified and res.decay_rate == pytest.approx(1e-3, rel=1e-4)
+    # the search stops below the rate no P could be verified at, never above the spectral bound
+    assert res.decay_rate <= res.upper_bound == pytest.approx(1e-3)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import concurrent.futures
+import json
 import logging
 import math
 import signal
@@ -110,6 +111,18 @@ def test_a_closed_loop_task_measures_tracking_against_the_reference():
     assert row["status"] == "ok" and row["controller"] == "switching"
     assert 0.04 < row["pose_error_max_x"] < 0.06  # starts 5 cm off, then converges
     assert abs(row["final_pose_error_x"]) < 1e-3
+    assert row["offset"] == 0.05 and row["position_error_max"] == pytest.approx(0.05)
+    # after the transient the error is the controller's, far below the offset it started at
+    assert 0 < row["position_error_max_second_half"] < 0.1 * row["position_error_max"]
+
+
+def test_a_rows_reference_and_list_parameters_are_json_text():
+    circle = {"kind": "circle", "radius": 1.0, "alpha": 0.5, "beta": 0.2}
+    task = {"reference": circle, "t_final": 0.5, "params": {"psi": [0.0, 2.0, 4.0]}}
+    row = run_sweep([task], progress=False).iloc[0]
+    assert row["status"] == "ok", row["error"]
+    assert json.loads(row["reference"]) == circle and json.loads(row["param_psi"]) == [0, 2, 4]
+    assert row["offset"] is None  # open loop: no offset applies
 
 
 @pytest.mark.parametrize("suffix", [".csv", ".parquet"])

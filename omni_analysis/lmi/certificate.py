@@ -81,8 +81,9 @@ class LyapunovCertificate:
         ``A_i^T P + P A_i + 2*alpha*P < 0`` for the returned ``P``. Only a verified
         certificate proves anything, and only of the matrices given.
     status : str
-        cvxpy's status (``"optimal"``, ``"infeasible"``, ``"optimal_inaccurate"``, ...) or
-        ``"solver_error: ..."``.
+        cvxpy's status (``"optimal"``, ``"infeasible"``, ``"optimal_inaccurate"``, ...),
+        ``"solver_error: ..."``, or ``"unverifiable"`` when no ``P`` could pass the relative
+        check (a mode's stability margin is below it; nothing was solved).
     P : ndarray or None
         The Lyapunov matrix (unscaled), or None without a solution.
     decay_rate : float

@@ -11,7 +11,10 @@ not fool the solver. A certificate is ``verified`` only when :func:`verify_certi
 (``numpy.linalg.eigvalsh`` of the returned ``P`` and of every ``A_i^T P + P A_i + 2*alpha*P``,
 under the exact power-of-two congruence returned with it) confirms the inequalities by a
 relative margin; infeasible, inaccurate and failed solves are reported as such, never as
-stable. A margin <= 0 and a negative requested decay rate are rejected: they prove nothing.
+stable. Where the matrices' own stability margins lie below that relative margin (eigenvalues
+spread over more orders of magnitude than double precision can check), no ``P`` could be
+verified: the status says ``"unverifiable"`` instead of calling the problem infeasible.
+A margin <= 0 and a negative requested decay rate are rejected: they prove nothing.
 """
 
 from __future__ import annotations
@@ -53,6 +56,23 @@ _SOLVER_OPTIONS: dict[str, dict[str, float]] = {
 
 # cond(P) cap of the bisection's feasibility problems (scaled coordinates, P >= I)
 CENTRAL_COND_CAP = 1e6
+#: status of a rate no ``P`` can be verified at in double precision (:func:`verifiable_rate`)
+UNVERIFIABLE = "unverifiable"
+
+
+def verifiable_rate(mats: Sequence[np.ndarray], tol: float = VERIFY_TOL) -> float:
+    """The rate below which a certificate could pass :func:`verify_certificate` at all.
+
+    For an eigenvector ``v`` of ``A`` with eigenvalue ``lambda``,
+    ``v* (A^T P + P A + 2 alpha P) v = 2 (Re lambda + alpha) v* P v >= 2 (Re lambda + alpha) ||P||``
+    (with ``|v| = 1``), so the LMI's largest eigenvalue is at least ``2 (Re lambda + alpha) ||P||``
+    whatever ``P`` is. The check asks for at most ``-tol ||P|| (||A|| + alpha)``: no ``P`` passes
+    unless ``2 (a - alpha) > tol (||A|| + alpha)`` for every mode, ``a = -max Re lambda``. The
+    bound is returned; a rate at or above it is unverifiable (not infeasible).
+    """
+    norm = float(np.linalg.norm(np.stack(list(mats)), 2, axis=(1, 2)).max())
+    a = min(-float(np.linalg.eigvals(A).real.max()) for A in mats)
+    return (2.0 * a - tol * norm) / (2.0 + tol)
 
 
 def _solver(name: str) -> str:
@@ -135,6 +155,8 @@ class _CommonLMI:
         self.norm = float(np.linalg.norm(np.stack(mats + self.balanced), 2, axis=(1, 2)).max())
         self.margin = margin
         self.backend = backend
+        # checked in the balanced coordinates (the eigenvalues are the same, the norms smaller)
+        self.ceiling = verifiable_rate(self.balanced)
         n = mats[0].shape[0]
         if backend == "cvxpy":
             self.lmi = _compiled(n, len(mats), margin)
@@ -207,26 +229,24 @@ class _CommonLMI:
 
     def solve(self, alpha: float, solver: str) -> LyapunovCertificate:
         t0 = time.perf_counter()
+        if alpha >= self.ceiling:
+            return self._unsolved(UNVERIFIABLE, alpha, solver, 0.0)
         if self.backend == "direct":
             status, P_scaled = self._solve_direct(alpha / self.s)
         else:
             status, P_scaled = self._solve_cvxpy(alpha / self.s, solver)
         elapsed = time.perf_counter() - t0
         if P_scaled is None or status not in (OPTIMAL, OPTIMAL_INACCURATE):
-            return LyapunovCertificate(
-                False,
-                False,
-                status,
-                None,
-                alpha,
-                math.nan,
-                (),
-                math.nan,
-                solver,
-                elapsed,
-                np.diag(self.D).copy(),
-            )
+            return self._unsolved(status, alpha, solver, elapsed)
         return self.certificate(0.5 * (P_scaled + P_scaled.T), alpha, status, solver, elapsed)
+
+    def _unsolved(
+        self, status: str, alpha: float, solver: str, elapsed: float
+    ) -> LyapunovCertificate:
+        balancing = np.diag(self.D).copy()
+        return LyapunovCertificate(
+            False, False, status, None, alpha, math.nan, (), math.nan, solver, elapsed, balancing
+        )
 
     def rate_of(self, P: np.ndarray, solver: str) -> tuple[float, LyapunovCertificate | None]:
         """The largest rate a given ``P`` (original coordinates) proves, verified, if any."""
@@ -419,9 +439,11 @@ def max_common_decay_rate(
     if hi <= 0:  # some mode is not Hurwitz: no decay rate, not even 0
         return DecayRateResult(-math.inf, hi, None, 0, time.perf_counter() - t0)
     lmi = _CommonLMI(mats, margin, backend, central=True)
-    lo, best, n = _bracket(lmi, solver, hi, tol, max_iter, warm_start)
-    if best is None:
-        return DecayRateResult(-math.inf, 0.0, None, n, time.perf_counter() - t0)
+    # above lmi.ceiling no P can be verified: search below it, report the spectral bound
+    lo, best, n = _bracket(lmi, solver, min(hi, lmi.ceiling), tol, max_iter, warm_start)
+    if best is None:  # rate 0 infeasible, or unverifiable (then only the spectral bound is known)
+        upper = hi if lmi.ceiling <= 0 else 0.0
+        return DecayRateResult(-math.inf, upper, None, n, time.perf_counter() - t0)
     return DecayRateResult(lo, max(hi, lo), best, n, time.perf_counter() - t0)
 
 

@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import json
 import math
 import os
 import sys
@@ -98,7 +99,10 @@ def _closed_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, A
     _vector(row, "pose_error_max", np.abs(e).max(axis=1), _AXES)
     _vector(row, "pose_error_rms", np.sqrt(np.mean(e**2, axis=1)), _AXES)
     _vector(row, "final_pose_error", e[:, -1], _AXES)
-    row["position_error_max"] = float(np.hypot(e[0], e[1]).max())
+    distance = np.hypot(e[0], e[1])
+    row["position_error_max"] = float(distance.max())  # includes the initial offset
+    # after the transient: the tracking error the controller holds, not the offset it starts at
+    row["position_error_max_second_half"] = float(distance[grid >= 0.5 * task["t_final"]].max())
     return row
 
 
@@ -119,7 +123,10 @@ def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]
         ``elapsed_s``, the task's own settings (flattened) and the measures: event, switch
         and sliding counts, sliding time, pose-error max/RMS/final (detailed minus average in
         open loop, robot minus reference in closed loop), velocity ripple or voltage ripple
-        and saturated time.
+        and saturated time. In closed loop also ``offset`` (the initial offset [m]) and
+        ``position_error_max_second_half`` (the largest position error over the second half
+        of the run [m], after the transient; ``position_error_max`` includes the offset). A
+        reference and list-valued parameters are stored as JSON text.
     """
     t0 = time.perf_counter()
     row: dict[str, Any] = {"task_id": task["task_id"], "task_hash": task["task_hash"]}
@@ -138,19 +145,25 @@ def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]
 def _settings(task: Mapping[str, Any]) -> dict[str, Any]:
     out: dict[str, Any] = {
         "case": task.get("case"),
-        "reference": None if task.get("reference") is None else str(task["reference"]),
+        "reference": None if task.get("reference") is None else _json(task["reference"]),
         "t_final": task["t_final"],
         "reset": task["reset"],
         "sliding": task["sliding"],
         "controller": task["controller"] or "open loop",
         "dt": task["dt"],
         "saturation": task["saturation"],
+        "offset": task["offset"] if task["controller"] else None,
     }
     for i, a in enumerate(task["wheel_angles"]):
         out[f"wheel_angle_{i + 1}"] = a
     for key, value in sorted(task["params"].items()):
-        out[f"param_{key}"] = value if not isinstance(value, (list, tuple)) else str(value)
+        out[f"param_{key}"] = value if not isinstance(value, (list, tuple)) else _json(value)
     return out
+
+
+def _json(value: Any) -> str:
+    """A setting that is not a scalar, as strict JSON text (one cell of the results table)."""
+    return json.dumps(value, sort_keys=True, allow_nan=False)
 
 
 def _progress(total: int, enabled: bool | None) -> Any:

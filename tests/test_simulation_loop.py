@@ -19,7 +19,7 @@ from omni_analysis import (
     wheel_jacobian,
 )
 from omni_analysis.model.linearization import trim_input
-from omni_analysis.simulation import Tolerances
+from omni_analysis.simulation import SimulationError, Tolerances
 
 P = RobotParameters.paper()
 
@@ -397,3 +397,17 @@ def test_a_controller_with_a_nan_sample_time_is_refused():
     )
     with pytest.raises(ValueError, match=r"dt=nan: expected 0 or None"):
         simulate(P, [1.0, 1.0, 1.0], 0.5, controller=ctrl)
+
+
+def test_a_sample_time_beyond_the_work_budget_is_refused_before_allocating():
+    import tracemalloc
+
+    law = control.nlsys(None, lambda t, x, u, p: np.zeros(3), inputs=["vx"], outputs=3, dt=1e-9)
+    tracemalloc.start()
+    try:
+        with pytest.raises(SimulationError, match=r"sample time dt = 1e-09 s gives 3e\+10 samples"):
+            simulate(P, np.zeros(3), 30.0, controller=law)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert peak < 50e6  # the 3e10-sample grid (240 GB) was never allocated

@@ -89,21 +89,65 @@ def speed_constant_to_back_emf(rpm_per_volt: float) -> float:
             f"speed constant must be a number in rpm/V (not a string or a boolean); got "
             f"{rpm_per_volt!r}"
         )
-    value = float(rpm_per_volt)
+    try:
+        value = float(rpm_per_volt)
+    except OverflowError:
+        value = math.inf
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(
-            f"speed constant must be a finite positive number in rpm/V; got {rpm_per_volt!r}"
+            f"speed constant must be a finite positive number in rpm/V; got {_shown(rpm_per_volt)}"
         )
     return 60.0 / (2.0 * math.pi * value)
 
 
+def _shown(value: Any) -> str:
+    """``repr(value)``, except for integers too long to print or to be a float."""
+    if isinstance(value, int) and abs(value) > 10**308:
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+    return repr(value)
+
+
 def _as_float(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"parameter {name} must be a real number; got {value!r}")
-    out = float(value)
+        raise ValueError(f"parameter {name} must be a real number; got {_shown(value)}")
+    try:
+        out = float(value)
+    except OverflowError:
+        out = math.inf
     if not math.isfinite(out) or out <= 0.0:
-        raise ValueError(f"parameter {name} must be finite and positive; got {value!r}")
+        raise ValueError(f"parameter {name} must be finite and positive; got {_shown(value)}")
     return out
+
+
+def _read_table(path: str | os.PathLike[str], name: str) -> Any:
+    """The parsed content of a parameter file; every failure a ValueError naming the file."""
+    try:
+        if os.path.getsize(path) > _MAX_FILE_BYTES:
+            raise ValueError(
+                f"parameter file {name!r} is larger than {_MAX_FILE_BYTES // 1024} KiB; "
+                "a robot's parameters fit in a few hundred bytes"
+            )
+        with open(path, "rb") as fb:
+            raw = fb.read()
+    except OSError as exc:
+        raise ValueError(f"cannot read parameter file {name!r}: {exc}") from exc
+    kind = "TOML" if name.lower().endswith(".toml") else "JSON"
+    try:
+        text = raw.decode("utf-8")
+        if kind == "TOML":
+            return tomllib.loads(text)
+        return json.loads(text, object_pairs_hook=_no_duplicate_keys)
+    except UnicodeDecodeError as exc:
+        raise ValueError(f"parameter file {name!r} is not UTF-8 text: {exc}") from exc
+    except RecursionError as exc:
+        raise ValueError(
+            f"parameter file {name!r} nests lists or tables deeper than can be read; a "
+            "robot's parameters are one flat table of numbers and lists of numbers"
+        ) from exc
+    except _DuplicateKeyError as exc:
+        raise ValueError(f"parameter file {name!r}: {exc}") from exc
+    except ValueError as exc:  # JSONDecodeError, TOMLDecodeError, an integer of > 4300 digits
+        raise ValueError(f"parameter file {name!r} is not valid {kind}: {exc}") from exc
 
 
 @dataclass(frozen=True)
@@ -305,28 +349,7 @@ class RobotParameters:
             The validated parameters.
         """
         name = os.fspath(path)
-        try:
-            if os.path.getsize(path) > _MAX_FILE_BYTES:
-                raise ValueError(
-                    f"parameter file {name!r} is larger than {_MAX_FILE_BYTES // 1024} KiB; "
-                    "a robot's parameters fit in a few hundred bytes"
-                )
-            with open(path, "rb") as fb:
-                raw = fb.read()
-            text = raw.decode("utf-8")
-            if name.lower().endswith(".toml"):
-                data = tomllib.loads(text)
-            else:
-                data = json.loads(text, object_pairs_hook=_no_duplicate_keys)
-        except OSError as exc:
-            raise ValueError(f"cannot read parameter file {name!r}: {exc}") from exc
-        except UnicodeDecodeError as exc:
-            raise ValueError(f"parameter file {name!r} is not UTF-8 text: {exc}") from exc
-        except _DuplicateKeyError as exc:
-            raise ValueError(f"parameter file {name!r}: {exc}") from exc
-        except (json.JSONDecodeError, tomllib.TOMLDecodeError) as exc:
-            kind = "TOML" if name.lower().endswith(".toml") else "JSON"
-            raise ValueError(f"parameter file {name!r} is not valid {kind}: {exc}") from exc
+        data = _read_table(path, name)
         if not isinstance(data, dict):
             raise ValueError(f"parameter file {name!r} must hold a JSON object / TOML table")
         if "kb_rpm_per_volt" in data:
@@ -396,6 +419,10 @@ class RobotParameters:
         >>> RobotParameters.paper().replace(m=40.0).m
         40.0
         """
+        fields = [f.name for f in dataclasses.fields(self) if f.init]
+        unknown = sorted(set(changes) - set(fields))
+        if unknown:
+            raise ValueError(f"unknown robot parameter(s) {unknown}; expected some of {fields}")
         return dataclasses.replace(self, **changes)
 
     # ------------------------------------------------------------------ derived

@@ -188,6 +188,8 @@ def vertex_jacobians(
     """
     if which not in ("modes", "average"):
         raise ValueError(f"which must be 'modes' or 'average'; got {which!r}")
+    if not isinstance(box, VelocityBox):
+        raise ValueError(f"box must be a VelocityBox (see default_box); got {type(box).__name__}")
     radii = (
         [mode_radii(robot, "average")]
         if which == "average"

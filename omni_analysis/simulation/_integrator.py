@@ -78,6 +78,13 @@ def time_stops(
     samples: np.ndarray = np.zeros(0)
     if sample_time is not None:
         count = math.floor((t_final - t0) / sample_time * (1 + 1e-12))
+        if count > settings.max_steps:  # refused before the grid is allocated
+            raise SimulationError(
+                f"the controller's sample time dt = {sample_time:.6g} s gives {count:.4g} "
+                f"samples over [{t0:.6g}, {t_final:.6g}] s, more than the work budget "
+                f"max_steps={settings.max_steps} allows (every sample restarts the integrator); "
+                "check the controller's dt, or raise budgets=Budgets(max_steps=...)"
+            )
         samples = t0 + sample_time * np.arange(1, count + 1)
         samples = samples[samples < t_final]
     sample_times = set(samples.tolist())

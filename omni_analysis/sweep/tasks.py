@@ -106,7 +106,11 @@ def reference_of(task: Mapping[str, Any]) -> Reference:
 def _number(task_id: str, key: str, value: Any, positive: bool = False) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
         raise ValueError(f"task {task_id}: {key} must be a number; got {value!r}")
-    out = float(value)
+    try:
+        out = float(value)
+    except OverflowError:  # an integer beyond any float
+        out = math.inf
+        value = f"an integer of about {int(int(value).bit_length() * 0.30103) + 1} digits"
     if not math.isfinite(out) or (positive and out <= 0.0):
         kind = "finite and positive" if positive else "finite"
         raise ValueError(f"task {task_id}: {key} must be {kind}; got {value!r}")
@@ -136,7 +140,10 @@ def _check(task: dict[str, Any], base: RobotParameters) -> dict[str, Any]:
     if task["t_final"] > 3600.0:
         raise ValueError(f"task {tid}: t_final must be at most 3600 s; got {task['t_final']!r}")
     phi = task.get("wheel_angles")
-    phi = np.zeros(params.n_wheels) if phi is None else np.asarray(phi, dtype=float)
+    try:
+        phi = np.zeros(params.n_wheels) if phi is None else np.asarray(phi, dtype=float)
+    except (TypeError, ValueError, OverflowError):
+        phi = np.full(1, np.nan)  # not numbers: refused below, naming the key
     if phi.shape != (params.n_wheels,) or not np.all(np.isfinite(phi)):
         raise ValueError(
             f"task {tid}: wheel_angles must be {params.n_wheels} finite angles [rad]; "
@@ -347,8 +354,15 @@ def load_study(path: str | Path, base: RobotParameters) -> list[dict[str, Any]]:
     """
     try:
         study = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except RecursionError as exc:
+        raise ValueError(f"study file {path} nests lists or tables too deep to read") from exc
     except OSError as exc:
         raise ValueError(f"cannot read the study file {path}: {exc.strerror}") from exc
-    except tomllib.TOMLDecodeError as exc:
+    except UnicodeDecodeError as exc:
+        raise ValueError(
+            f"study file {path} is not UTF-8 text (TOML files are): byte "
+            f"{exc.object[exc.start]:#04x} at offset {exc.start}; save it as UTF-8"
+        ) from exc
+    except ValueError as exc:  # TOMLDecodeError, or an integer of more than 4300 digits
         raise ValueError(f"study file {path} is not valid TOML: {exc}") from exc
     return expand_study(study, base)

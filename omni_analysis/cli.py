@@ -464,8 +464,12 @@ def _report(args: argparse.Namespace, params: Any) -> int:
         return EXIT_USAGE
     say = _progress(args.quiet)
     try:
-        # refuse an unsafe output before anything is computed, then load the simulator core
-        report_folder(args.out, force=args.force).check(report_files(args.cases, args.skip))
+        # refuse an unsafe or unwritable output before anything is computed (staging once
+        # and cleaning up again), then load the simulator core
+        folder = report_folder(args.out, force=args.force)
+        folder.check(report_files(args.cases, args.skip))
+        with folder:
+            pass
         _warm_up(params, say)
         files = write_reports(
             params,

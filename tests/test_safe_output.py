@@ -193,6 +193,12 @@ def test_unwritable_output_fails_before_computing_with_exit_3(tmp_path, monkeypa
         raise OSError(errno.EROFS, "Read-only file system")
 
     monkeypatch.setattr(tempfile, "mkdtemp", read_only)
+    import omni_analysis.cli as cli
+
+    def warm_up(*args):
+        raise AssertionError("the simulator core must not be loaded (or compiled) first")
+
+    monkeypatch.setattr(cli, "_warm_up", warm_up)
     assert main(["report", "--out", str(tmp_path / "rep")]) == EXIT_IO
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Read-only file system" in err
@@ -391,3 +397,39 @@ def test_the_report_command_refuses_a_linked_figures_folder(tmp_path, capsys):
     assert main(["report", "--out", str(out), "--force"]) == 2
     assert "is a link" in capsys.readouterr().err
     assert list(elsewhere.iterdir()) == []
+
+
+def test_a_killed_runs_staging_folder_is_removed_by_the_next_run(tmp_path):
+    from omni_analysis.reporting.safe_output import _host, remove_abandoned_staging
+
+    child = subprocess.run(
+        [sys.executable, "-c", "import os; print(os.getpid())"],
+        text=True,
+        capture_output=True,
+        check=True,
+    )
+    dead = int(child.stdout)  # a process that has ended
+    host = _host()
+    killed = tmp_path / f".omni-report-{dead}@{host}-abc123"
+    (killed / "figures").mkdir(parents=True)
+    (killed / "figures" / "a.png").write_bytes(b"png")
+    alive = tmp_path / f".omni-report-{os.getpid()}@{host}-def456"  # a run still writing
+    alive.mkdir()
+    elsewhere = tmp_path / f".omni-report-{dead}@another.host-ghi789"  # a shared file system
+    elsewhere.mkdir()
+    target = tmp_path / "users_folder"
+    target.mkdir()
+    (target / "keep.txt").write_text("mine")
+    link = tmp_path / f".omni-report-{dead}@{host}-jkl012"
+    link.symlink_to(target, target_is_directory=True)
+    other = tmp_path / ".omni-report-legacy"
+    other.mkdir()
+    assert remove_abandoned_staging(tmp_path) == [killed]
+    assert not killed.exists()
+    assert alive.is_dir() and elsewhere.is_dir() and other.is_dir() and link.is_symlink()
+    assert (target / "keep.txt").read_text() == "mine"
+    # and a report run does it on its own, before it stages
+    stale = tmp_path / f".omni-report-{dead}@{host}-mno345"
+    stale.mkdir()
+    _write_run(tmp_path, {"a.md": "x"}, force=True)
+    assert not stale.exists() and alive.is_dir()

@@ -16,6 +16,8 @@ from omni_analysis import (
 )
 from omni_analysis.simulation import Budgets
 
+from .helpers import random_parameters
+
 P = RobotParameters.paper()
 B = math.pi / 8  # the first switching angle: phi = 0 is an outer (D_out) contact
 
@@ -72,16 +74,26 @@ def test_slide_exit_at_a_tiny_rotation_rate_does_not_crash():
     _sliding_consistent(res)
 
 
-def _energy(res, k):
+def _energy(res, k, robot=P):
     V = res.states[3:6, k]
-    return 0.5 * V @ moving_frame_matrices(P, res.contact_radius[:, k], V[2]).M @ V
+    return 0.5 * V @ moving_frame_matrices(robot, res.contact_radius[:, k], V[2]).M @ V
+
+
+def _assert_energy_never_rises_at_an_instant(res, robot=P):
+    """At every event time, from each recorded row to the next (0.5 V^T M2(L) V)."""
+    for t in sorted({e.time for e in res.events}):
+        idx = np.nonzero(res.time == t)[0]
+        energy = [_energy(res, k, robot) for k in idx]
+        for a, b in itertools.pairwise(energy):
+            assert b <= a * (1.0 + 1e-9), (t, energy)
 
 
 @pytest.mark.parametrize("seed", range(6))
 def test_impact_reset_never_raises_kinetic_energy(seed):
-    """Property over random runs: 0.5 V^T M2(L) V never increases at an event under the impact
-    reset, including switches while another wheel slides (the continuous reset was applied
-    there before the fix, raising the energy by up to 28 %)."""
+    """Property over random runs: 0.5 V^T M2(L) V never increases from one recorded row to the
+    next at an event time under the impact reset, including switches while another wheel
+    slides (the continuous reset was applied there before the fix, raising the energy by up
+    to 28 %)."""
     rng = np.random.default_rng(seed)
     ref = CircleReference(
         10 ** rng.uniform(-1.0, 0.3),
@@ -92,10 +104,40 @@ def test_impact_reset_never_raises_kinetic_energy(seed):
         P, inverse_dynamics_input(P, ref), 4.0, reset="impact", wheel_angles=rng.uniform(-3, 3, 3)
     )
     assert res.events
-    for e in res.events:
-        idx = np.nonzero(res.time == e.time)[0]
-        before, after = _energy(res, idx[0]), _energy(res, idx[-1])
-        assert after <= before * (1.0 + 1e-9), (e, before, after)
+    _assert_energy_never_rises_at_an_instant(res)
+
+
+@pytest.mark.parametrize("core", ["python", "compiled"])
+def test_a_switch_that_ends_another_wheels_slide_is_one_instant(core):
+    """A random design (seed 15 of the helpers' generator, found by search) where the impact of
+    one wheel's switch puts a sliding wheel's L* beyond its exit radius: that slide ends in
+    the same update (the impact solved again with the wheel at the radius it leaves at), so
+    no row shows L* outside [D_in, D_out] and the energy falls from row to row. Before, a
+    middle row held L* = 0.32 > D_out and the energy rose to the next row."""
+    rng = np.random.default_rng(15)
+    robot = random_parameters(rng)
+    ref = CircleReference(
+        10 ** rng.uniform(-1.0, 0.3),
+        rng.uniform(0.1, 1.5) * rng.choice([-1, 1]),
+        rng.uniform(-3, 3),
+    )
+    u, phi = inverse_dynamics_input(robot, ref), rng.uniform(-3, 3, 3)
+    res = simulate(robot, u, 4.0, reset="impact", wheel_angles=phi, core=core)
+    both = [
+        t
+        for t in {e.time for e in res.events}
+        if {"switch", "slide_end"} <= {e.kind for e in res.events if e.time == t}
+    ]
+    assert len(both) == 2
+    span = (robot.D_in * (1 - 1e-9), robot.D_out * (1 + 1e-9))
+    for t in both:
+        rows = np.nonzero(res.time == t)[0]
+        assert len(rows) == 2  # before the instant, after all of its events
+        L = res.contact_radius[:, rows]
+        assert np.all((span[0] <= L) & (L <= span[1])), L
+        ended = [e for e in res.events if e.time == t and e.kind == "slide_end"]
+        assert all(e.radius_after in (robot.D_in, robot.D_out) for e in ended)
+    _assert_energy_never_rises_at_an_instant(res, robot)
 
 
 def test_impact_applies_while_another_wheel_slides():

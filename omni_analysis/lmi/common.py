@@ -439,8 +439,8 @@ def max_common_decay_rate(
     if hi <= 0:  # some mode is not Hurwitz: no decay rate, not even 0
         return DecayRateResult(-math.inf, hi, None, 0, time.perf_counter() - t0)
     lmi = _CommonLMI(mats, margin, backend, central=True)
-    # above lmi.ceiling no P can be verified: search below it, report the spectral bound
-    lo, best, n = _bracket(lmi, solver, min(hi, lmi.ceiling), tol, max_iter, warm_start)
+    # a probe at or above lmi.ceiling is unverifiable (no solve) and lowers the bracket
+    lo, best, n = _bracket(lmi, solver, hi, tol, max_iter, warm_start)
     if best is None:  # rate 0 infeasible, or unverifiable (then only the spectral bound is known)
         upper = hi if lmi.ceiling <= 0 else 0.0
         return DecayRateResult(-math.inf, upper, None, n, time.perf_counter() - t0)

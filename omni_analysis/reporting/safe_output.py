@@ -22,7 +22,9 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
 import shutil
+import socket
 import tempfile
 import warnings
 from collections.abc import Callable, Iterable
@@ -43,6 +45,56 @@ __all__ = [
 #: The manifest file, in the output folder.
 MANIFEST = ".omni-analysis-manifest.json"
 _STAGING_PREFIX = ".omni-report-"
+# a staging folder's name: the prefix, the writing process and host, mkdtemp's random part
+_STAGING_NAME = re.compile(r"^\.omni-report-(\d+)@([A-Za-z0-9.]*)-[a-z0-9_]+$")
+
+
+def _host() -> str:
+    return re.sub(r"[^A-Za-z0-9.]", "", socket.gethostname())[:64]
+
+
+def _process_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError):
+        return True  # another user's process, or not a pid: leave its folder alone
+    return True
+
+
+def remove_abandoned_staging(out: Path) -> list[Path]:
+    """Remove the staging folders that runs killed on this host left in ``out``.
+
+    A run killed with SIGKILL (the kernel's out-of-memory killer, say) cannot clean up. Its
+    staging folder names its process and host; one whose process no longer runs on this host
+    is removed (a folder, never through a link). Folders of live processes, of other hosts
+    (a shared file system) and of any other name are left alone.
+
+    Parameters
+    ----------
+    out : Path
+        The output folder.
+
+    Returns
+    -------
+    list of Path
+        The folders removed.
+    """
+    removed = []
+    host = _host()
+    try:
+        entries = list(out.iterdir())
+    except OSError:
+        return removed
+    for entry in entries:
+        match = _STAGING_NAME.match(entry.name)
+        if not match or match.group(2) != host or entry.is_symlink() or not entry.is_dir():
+            continue
+        if not _process_alive(int(match.group(1))):
+            shutil.rmtree(entry, ignore_errors=True)
+            removed.append(entry)
+    return removed
 
 
 class UnsafeOutputError(ValueError):
@@ -207,7 +259,9 @@ class ReportFolder:
             for folder in reversed(missing):
                 folder.mkdir()
                 self._created.append(folder)
-            self.staging = Path(tempfile.mkdtemp(prefix=_STAGING_PREFIX, dir=self.out))
+            remove_abandoned_staging(self.out)
+            prefix = f"{_STAGING_PREFIX}{os.getpid()}@{_host()}-"
+            self.staging = Path(tempfile.mkdtemp(prefix=prefix, dir=self.out))
         except OSError as exc:
             self._remove_created()
             raise _io_error("write into", self.out, exc) from None

@@ -401,6 +401,7 @@ class _Integrator:
         mode_before = sys.mode()
         r_before = float(sys.radii_at(y)[i])
         w = plant.w
+        ended: list[tuple[int, int, float]] = []  # slides the impact ends: wheel, lower, L* before
         if kind in (_UP, _LO):
             s = sys.sectors[i]
             new = s + 1 if kind == _UP else s - 1
@@ -409,16 +410,21 @@ class _Integrator:
             radii_old = sys.radii_at(y)
             radii_new = radii_old.copy()
             radii_new[i] = plant.radius_of_sector(new)
-            V_new = y[3:6].copy()
+            V_new, exits = y[3:6].copy(), []
             if self.reset == "impact":
                 # sliding wheels take part at their L* on both sides (docs/model.md §5)
-                V_new = _impact(plant.p, radii_old, radii_new, y[3:6])
+                V_new, exits = self._impact(radii_old, radii_new, y[3:6])
             direction = 1.0 if kind == _UP else -1.0  # sign of a shaft rate toward the surface
             rate_here = plant.dirs[i] @ y[3:5] + radii_old[i] * y[5]
             rate_there = plant.dirs[i] @ V_new[:2] + radii_new[i] * V_new[2]
             if direction * rate_there > 0.0:
                 sys.sectors[i] = new
                 y[3:6] = V_new
+                for j, low, sector in exits:
+                    y[6 + j] = (low + 0.5) * w
+                    sys.sectors[j] = sector
+                    sys.sliding[j] = None
+                    ended.append((j, low, float(radii_old[j])))
                 ev_kind = EventKind.SWITCH.value
             elif direction * rate_here > 0.0 and not self._turning_back(i, y, radii_old, direction):
                 # both sectors' shaft rates point into the surface: slide on it
@@ -441,23 +447,55 @@ class _Integrator:
         sys.rebuild()
         self.y = y
         self.f = self._f(t, y)
-        self.events.append(
-            Event(
-                t,
-                i + 1,
-                ev_kind,
-                float(b),
-                r_before,
-                float(sys.radii_at(y)[i]),
-                mode_before,
-                sys.mode(),
+        radii_after = sys.radii_at(y)
+        happened = [(i, ev_kind, float(b), r_before)]
+        happened += [(j, EventKind.SLIDE_END.value, (low + 0.5) * w, r) for j, low, r in ended]
+        for wheel, what, at, r0 in happened:
+            ev = Event(
+                t, wheel + 1, what, at, r0, float(radii_after[wheel]), mode_before, sys.mode()
             )
-        )
+            self.events.append(ev)
+        # one row after the instant's events: a slide the impact ended is never recorded
+        # with its L* beyond the radius it left at
         self._record(t, y)
-        self._zeno_check(t)
+        for _ in happened:
+            self._zeno_check(t)
         if len(self.events) > self.settings.max_events:
             raise event_budget_error(self.settings, t, self.events[-1])
         return True
+
+    def _impact(
+        self, radii_old: np.ndarray, radii_new: np.ndarray, V: np.ndarray
+    ) -> tuple[np.ndarray, list[tuple[int, int, int]]]:
+        """The impact's velocity (docs/model.md §5), and the slides it ends.
+
+        A sliding wheel whose ``L*`` the new velocity puts outside its two radii (both shaft
+        rates of one sign) leaves its slide at the radius it passes: the impact is solved again
+        with that wheel at that radius (``radii_new`` is updated), until no slide is left out of
+        range (at most ``N`` passes). Returns the velocity and ``(wheel, lower sector, sector
+        it leaves to)`` per ended slide.
+        """
+        plant, sys = self.plant, self.sys
+        assert isinstance(sys, _Hybrid)
+        exits: list[tuple[int, int, int]] = []
+        V_new = _impact(plant.p, radii_old, radii_new, V)
+        for _ in range(plant.N):
+            ended = False
+            for j, low in enumerate(sys.sliding):
+                if low is None or any(j == e[0] for e in exits):
+                    continue
+                dv = plant.dirs[j] @ V_new[:2]
+                rate_lo = dv + plant.radius_of_sector(low) * V_new[2]
+                rate_up = dv + plant.radius_of_sector(low + 1) * V_new[2]
+                if rate_lo * rate_up > 0.0:
+                    sector = low if abs(rate_lo) <= abs(rate_up) else low + 1
+                    radii_new[j] = plant.radius_of_sector(sector)
+                    exits.append((j, low, sector))
+                    ended = True
+            if not ended:
+                break
+            V_new = _impact(plant.p, radii_old, radii_new, V)
+        return V_new, exits
 
     def _turning_back(self, i: int, y: np.ndarray, radii: np.ndarray, direction: float) -> bool:
         """A wheel that reaches the surface at its turning point (approach rate at round-off

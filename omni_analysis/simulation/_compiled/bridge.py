@@ -248,7 +248,8 @@ def simulate_compiled(
     tp = np.zeros(0) if timepts is None else np.ascontiguousarray(timepts, dtype=float)
     rec = np.empty((record_capacity(settings, timepts, len(samples)), 2 + n + 2 * N))
     smp = np.empty((len(samples) + 1, 1 + N))
-    evs = np.empty((settings.max_events + 1, 8))
+    # a switch under the impact reset may end N - 1 slides with it: room past the budget's check
+    evs = np.empty((settings.max_events + N, 8))
     cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
     iset, fset = _settings_arrays(settings)

@@ -277,6 +277,38 @@ def impact(prm, dirs, radii_old, radii_new, V):  # type: ignore[no-untyped-def]
 
 
 @kernel
+def impact_exits(prm, dirs, disc, radii_old, radii_new, V, exited, exit_sector):  # type: ignore[no-untyped-def]
+    """The impact's velocity and the slides it ends (as ``_Integrator._impact``).
+
+    A sliding wheel whose ``L*`` the new velocity puts outside its two radii (both shaft rates
+    of one sign) leaves at the radius it passes: ``exited[j]``, ``exit_sector[j]``, and the
+    impact is solved again with that radius in ``radii_new`` (at most ``N`` passes).
+    """
+    sliding, lower = disc[2], disc[3]
+    N = dirs.shape[0]
+    V_new = impact(prm, dirs, radii_old, radii_new, V)
+    for _ in range(N):
+        ended = False
+        for j in range(N):
+            if not sliding[j] or exited[j]:
+                continue
+            dv = dirs[j, 0] * V_new[0] + dirs[j, 1] * V_new[1]
+            low = lower[j]
+            rate_lo = dv + radius_of_sector(prm, low) * V_new[2]
+            rate_up = dv + radius_of_sector(prm, low + 1) * V_new[2]
+            if rate_lo * rate_up > 0.0:
+                sector = low if abs(rate_lo) <= abs(rate_up) else low + 1
+                radii_new[j] = radius_of_sector(prm, sector)
+                exited[j] = True
+                exit_sector[j] = sector
+                ended = True
+        if not ended:
+            break
+        V_new = impact(prm, dirs, radii_old, radii_new, V)
+    return V_new
+
+
+@kernel
 def turning_back(ctx, cnt, t, i, y, radii, direction):  # type: ignore[no-untyped-def]
     """A wheel at its turning point on the surface whose approach rate shrinks: a touch."""
     prm, dirs = ctx[0], ctx[1]
@@ -306,6 +338,9 @@ def handle(ctx, rec, evs, cnt, info, iset, fset, t, row, y, f):  # type: ignore[
     radii_at(dirs, disc, y, radii_old)
     r_before = radii_old[i]
     w = prm[SECTOR]
+    exited = np.zeros(N, dtype=np.bool_)  # slides the impact ends, and the sector each leaves to
+    exit_sector = np.zeros(N, dtype=np.int64)
+    n_ended = 0
     if kind == UP or kind == LO:
         s = sectors[i]
         new = s + 1 if kind == UP else s - 1
@@ -318,17 +353,24 @@ def handle(ctx, rec, evs, cnt, info, iset, fset, t, row, y, f):  # type: ignore[
         V_new = np.empty(3)
         V_new[0], V_new[1], V_new[2] = y[3], y[4], y[5]
         if iset[3] == 1:
-            V_new = impact(prm, dirs, radii_old, radii_new, V_new)
+            V_new = impact_exits(prm, dirs, disc, radii_old, radii_new, V_new, exited, exit_sector)
         direction = 1.0 if kind == UP else -1.0
         rate_here = dirs[i, 0] * y[3] + dirs[i, 1] * y[4] + radii_old[i] * y[5]
         rate_there = dirs[i, 0] * V_new[0] + dirs[i, 1] * V_new[1] + radii_new[i] * V_new[2]
         if direction * rate_there > 0.0:
             sectors[i] = new
             y[3], y[4], y[5] = V_new[0], V_new[1], V_new[2]
+            for j in range(N):
+                if exited[j]:
+                    y[6 + j] = (lower[j] + 0.5) * w
+                    sectors[j] = exit_sector[j]
+                    sliding[j] = False
+                    n_ended += 1
             ev_kind = EV_SWITCH
         elif direction * rate_here > 0.0 and not turning_back(
             ctx, cnt, t, i, y, radii_old, direction
         ):
+            exited.fill(False)
             low = s if kind == UP else new
             sliding[i] = True
             lower[i] = low
@@ -359,14 +401,23 @@ def handle(ctx, rec, evs, cnt, info, iset, fset, t, row, y, f):  # type: ignore[
     ev[0], ev[1], ev[2], ev[3] = t, i + 1, ev_kind, b
     ev[4], ev[5], ev[6], ev[7] = r_before, radii_after[i], mode_before, ist[I_MODE]
     push(evs, cnt, C_EVENTS, ev)
+    for j in range(N):
+        if n_ended and exited[j]:
+            ev[1], ev[2], ev[3] = j + 1, EV_SLIDE_END, (lower[j] + 0.5) * w
+            ev[4], ev[5] = radii_old[j], radii_after[j]
+            push(evs, cnt, C_EVENTS, ev)
+    # one row after the instant's events: a slide the impact ended is never recorded with
+    # its L* beyond the radius it left at
     record(ctx, rec, cnt, t, y)
     n_ev = cnt[C_EVENTS]
     zeno_events = iset[2]
-    if n_ev >= zeno_events:
-        first = evs[n_ev - zeno_events, 0]
-        if t - first < fset[5]:
-            info[0], info[1] = t, t - first
-            return S_ZENO
+    for k in range(1 + n_ended):  # the Zeno guard looks at each event, as the Python core's
+        m = n_ev - n_ended + k
+        if m >= zeno_events:
+            first = evs[m - zeno_events, 0]
+            if t - first < fset[5]:
+                info[0], info[1] = t, t - first
+                return S_ZENO
     if n_ev > iset[1]:
         info[0], info[1], info[2] = t, i + 1, ev_kind
         return S_EVENTS

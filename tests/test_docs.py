@@ -14,10 +14,28 @@ GUIDES = sorted((ROOT / "docs" / "guide").glob("*.md"))
 @pytest.mark.parametrize("page", GUIDES, ids=lambda p: p.stem)
 def test_guide_python_blocks_run(page, capsys):
     blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)
-    namespace: dict = {}
+    namespace: dict = {"__name__": "__main__"}  # as a script runs them
     for code in blocks:  # one namespace per page: later blocks may use earlier names
         exec(compile(code, str(page), "exec"), namespace)
     capsys.readouterr()
+
+
+def test_the_sweep_guides_example_runs_as_a_script_under_spawn(tmp_path):
+    """Worker processes started by spawning (macOS, Windows, Linux from Python 3.14) import
+    the script again: the example's __main__ guard keeps it working there."""
+    import subprocess
+
+    page = (ROOT / "docs" / "guide" / "sweeps.md").read_text(encoding="utf-8")
+    code = re.findall(r"```python\n(.*?)```", page, flags=re.S)[0]
+    code = code.replace('"count": 20', '"count": 2')  # the same script, fewer tasks
+    spawn = 'import multiprocessing\n\nmultiprocessing.set_start_method("spawn", force=True)\n'
+    script = tmp_path / "sweep_example.py"
+    script.write_text(spawn + code, encoding="utf-8")
+    done = subprocess.run(
+        [sys.executable, str(script)], capture_output=True, text=True, timeout=300, cwd=tmp_path
+    )
+    assert done.returncode == 0, done.stderr[-2000:]
+    assert "'ok': 4" in done.stdout
 
 
 def test_every_guide_and_tutorial_is_in_the_site():

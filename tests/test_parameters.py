@@ -204,3 +204,25 @@ def test_a_speed_constant_that_is_not_a_number_is_refused(tmp_path, value):
         RobotParameters.from_file(path)
     with pytest.raises(ValueError, match="must be a number in rpm/V"):
         speed_constant_to_back_emf(True)
+
+
+def test_a_file_may_give_the_wheel_directions_in_degrees(tmp_path):
+    path = tmp_path / "robot.toml"
+    path.write_text("psi_deg = [120, 240, 0]\n")
+    assert_allclose(RobotParameters.from_file(path).psi, RobotParameters.paper().psi, rtol=1e-15)
+    path.write_text("psi_deg = [90, 210, 330]\npsi = [1.0, 2.0, 3.0]\n")
+    with pytest.raises(ValueError, match="both psi and psi_deg"):
+        RobotParameters.from_file(path)
+    path.write_text('psi_deg = "90, 210, 330"\n')
+    with pytest.raises(ValueError, match="psi_deg must be a list of wheel directions in degrees"):
+        RobotParameters.from_file(path)
+
+
+def test_directions_beyond_a_full_turn_warn_of_degrees():
+    with pytest.warns(UserWarning, match="90 rad is more than a full turn: degrees"):
+        RobotParameters.paper(psi=(0.0, 90.0, 180.0, 270.0))
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        RobotParameters.paper()  # the paper's directions stay within a turn: no warning

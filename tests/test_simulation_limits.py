@@ -210,7 +210,8 @@ def test_declared_breakpoints_step_onto_pwm_edges():
 
 
 def test_undeclared_pwm_still_finishes_within_the_work_budget():
-    res = simulate(P, _pwm, 0.005, model="average")
+    with pytest.warns(RuntimeWarning, match="breakpoints="):  # most steps rejected
+        res = simulate(P, _pwm, 0.005, model="average")
     assert res.time[-1] == 0.005
 
 
@@ -231,16 +232,22 @@ def test_accumulating_discontinuities_raise_instead_of_hanging():
 
 
 def test_huge_voltages_hit_the_event_budget():
-    """u = (1e6, -1e6, 1e6) V switched millions of times (> 600 s, growing memory before)."""
+    """u = (1e6, -1e6, 1e6) V switched millions of times (> 600 s, growing memory before).
+    The runaway guard stops it first; with the guard off the event budget still does."""
+    u = np.array([1e6, -1e6, 1e6])
+    with pytest.raises(SimulationError, match=r"runaway at t = "):
+        simulate(P, u, 1.0, budgets=Budgets(max_events=2000))
+    no_guard = Budgets(max_events=2000, max_back_emf=math.inf)
     with pytest.raises(SimulationError, match=r"event budget max_events=2000 exhausted at t = "):
-        simulate(P, np.array([1e6, -1e6, 1e6]), 1.0, budgets=Budgets(max_events=2000))
+        simulate(P, u, 1.0, budgets=no_guard)
 
 
 def test_turning_point_on_a_surface_is_a_touch_not_a_zeno_loop():
     """u = (1e5, -1e5, 1e5) V: a wheel reaches a switching angle at its turning point with
     L* = 0.2000000000000193 vs D_in = 0.2; slide start and end alternated at one instant and
     a ZenoError claimed "without sliding". Now it is a grazing touch and the run goes on."""
-    res = simulate(P, np.array([1e5, -1e5, 1e5]), 0.006)
+    no_guard = Budgets(max_back_emf=math.inf)  # 1e5 V is far beyond the runaway guard
+    res = simulate(P, np.array([1e5, -1e5, 1e5]), 0.006, budgets=no_guard)
     assert res.time[-1] == 0.006
     _sliding_consistent_any(res)
 
@@ -314,3 +321,61 @@ def test_an_impact_that_pushes_a_sliding_wheel_off_its_surface_ends_the_slide_at
     switch = next(e for e in res.events if e.kind == "switch" and e.wheel == 1 and e.time > 0.067)
     ends = [e for e in res.events if e.kind == "slide_end" and e.wheel == 3]
     assert any(e.time == switch.time for e in ends), "the slide ends at the impact"
+
+
+@pytest.mark.parametrize("core", ["python", "compiled"])
+def test_a_runaway_stops_at_once_naming_the_cause(core):
+    """Inputs no motor takes (1e5 V): the runaway guard stops the run within the first second,
+    names the speed and the likely causes (it ran to the event budget before, blaming only
+    'very large inputs'); math.inf turns the guard off."""
+    with pytest.raises(SimulationError, match=r"runaway at t = .* unstable controller") as err:
+        simulate(P, np.full(3, 1e5), 10.0, core=core)
+    t = float(str(err.value).split("runaway at t = ")[1].split(" s")[0])
+    emf = float(str(err.value).split("back-EMF could reach ")[1].split(" V")[0])
+    assert 0.0 < t < 1.0 and emf > 2400.0
+    res = simulate(P, np.full(3, 1e5), 0.01, core=core, budgets=Budgets(max_back_emf=math.inf))
+    assert res.time[-1] == 0.01
+
+
+def test_both_cores_stop_a_runaway_at_the_same_step():
+    stops = []
+    for core in ("python", "compiled"):
+        with pytest.raises(SimulationError) as err:
+            simulate(P, np.full(3, 1e5), 10.0, core=core)
+        text = str(err.value)
+        stops.append((text.split(" s of ")[0], text.split("back-EMF could reach ")[1]))
+    assert stops[0] == stops[1]  # the same time (9 digits) and back-EMF (4 digits)
+
+
+def test_an_unstable_python_control_controller_is_stopped_as_a_runaway():
+    control = pytest.importorskip("control")
+    positive = control.ss(
+        [], [], [], 50.0 * np.ones((3, 3)), inputs=["vx", "vy", "omega"], outputs=3
+    )
+    with pytest.raises(SimulationError, match=r"runaway at t = 0\.0"):
+        simulate(P, np.ones(3), 30.0, controller=positive)
+
+
+@pytest.mark.parametrize("bad", [0.0, -1.0, math.nan, True, "24"])
+def test_the_runaway_guard_takes_a_positive_voltage(bad):
+    with pytest.raises(ValueError, match="max_back_emf must be"):
+        Budgets(max_back_emf=bad)
+
+
+def test_an_undeclared_pwm_warns_to_declare_its_breakpoints():
+    """A 10 kHz PWM without breakpoints=: most steps are rejected hunting for the jumps (it ran
+    24 s silently); the warning names breakpoints=, and with them the run is quiet."""
+    import warnings
+
+    f = 10e3
+
+    def pwm(t):
+        on = (np.asarray(t) * f) % 1.0 < 0.5
+        return np.where(on, 12.0, 0.0) * np.ones((3, *np.shape(t)))
+
+    with pytest.warns(RuntimeWarning, match=r"rejected \d+ steps and accepted \d+.*breakpoints="):
+        res = simulate(P, pwm, 0.02)
+    assert res.stats["n_rejected"] > res.stats["n_steps"]
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        simulate(P, pwm, 0.02, breakpoints=np.arange(1, 400) / (2 * f))

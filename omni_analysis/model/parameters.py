@@ -12,6 +12,7 @@ import json
 import math
 import os
 import tomllib
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from functools import cached_property
@@ -117,6 +118,22 @@ def _as_float(name: str, value: Any) -> float:
     if not math.isfinite(out) or out <= 0.0:
         raise ValueError(f"parameter {name} must be finite and positive; got {_shown(value)}")
     return out
+
+
+def _degrees_to_radians(name: str, degrees: Any) -> list[float]:
+    """A parameter file's ``psi_deg``: wheel directions in degrees, as radians."""
+    ok = isinstance(degrees, list) and all(
+        not isinstance(a, bool) and isinstance(a, (int, float)) for a in degrees
+    )
+    if not ok:
+        raise ValueError(
+            f"parameter file {name!r}: psi_deg must be a list of wheel directions in degrees; "
+            f"got {degrees!r}"
+        )
+    try:
+        return [math.radians(float(a)) for a in degrees]
+    except OverflowError:
+        raise ValueError(f"parameter file {name!r}: psi_deg holds a too large integer") from None
 
 
 def _read_table(path: str | os.PathLike[str], name: str) -> Any:
@@ -236,6 +253,15 @@ class RobotParameters:
             )
         if not all(math.isfinite(a) for a in psi):
             raise ValueError(f"parameter psi must hold finite angles [rad]; got {self.psi!r}")
+        beyond = [a for a in psi if abs(a) > 2.0 * math.pi]
+        if beyond:
+            warnings.warn(
+                f"parameter psi: {beyond[0]:g} rad is more than a full turn: degrees given as "
+                "radians? psi is in radians (np.radians(...)); a parameter file may give "
+                "psi_deg instead",
+                UserWarning,
+                stacklevel=3,
+            )
         object.__setattr__(self, "psi", psi)
         self._check_kinematics(psi)
         spt = self.switches_per_turn
@@ -332,8 +358,9 @@ class RobotParameters:
         """Read parameters from a JSON (``.json``) or TOML (``.toml``) file of SI values.
 
         The back-emf constant may be given as the data-sheet speed constant instead:
-        ``kb_rpm_per_volt = 328`` is converted with :func:`speed_constant_to_back_emf`.
-        Fields left out are taken from the paper's robot.
+        ``kb_rpm_per_volt = 328`` is converted with :func:`speed_constant_to_back_emf`; the
+        wheel directions may be given in degrees as ``psi_deg = [90, 210, 330]``. Fields left
+        out are taken from the paper's robot.
 
         Parameters
         ----------
@@ -359,12 +386,16 @@ class RobotParameters:
                 data["kb"] = speed_constant_to_back_emf(data.pop("kb_rpm_per_volt"))
             except (TypeError, ValueError) as exc:
                 raise ValueError(f"parameter file {name!r}: kb_rpm_per_volt: {exc}") from exc
+        if "psi_deg" in data:
+            if "psi" in data:
+                raise ValueError(f"parameter file {name!r} gives both psi and psi_deg")
+            data["psi"] = _degrees_to_radians(name, data.pop("psi_deg"))
         base = cls.paper().to_dict()
         unknown = set(data) - set(base)
         if unknown:
             raise ValueError(
                 f"parameter file {name!r}: unknown parameter(s) {sorted(unknown)}; "
-                f"expected some of {sorted(base)} or kb_rpm_per_volt"
+                f"expected some of {sorted(base)}, kb_rpm_per_volt or psi_deg"
             )
         base.update(data)
         try:

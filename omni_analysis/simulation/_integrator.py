@@ -10,6 +10,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq
 
+from ..model.parameters import RobotParameters
 from . import _dop853 as rk
 from ._hybrid import _EXIT_LO, _LO, _UP, _FixedModel, _Hybrid
 from ._plant import _impact, _Plant
@@ -45,6 +46,8 @@ class _Settings:
     max_events: int
     zeno_events: int
     zeno_window: float
+    max_back_emf: float  # the runaway guard [V]
+    speed_cap: float  # |v| + D_out |omega| at which a back-EMF could reach max_back_emf
 
 
 def time_stops(
@@ -114,6 +117,7 @@ class _Integrator:
         self.t_final, self.reset, self.timepts = settings.t_final, settings.reset, timepts
         self.rtol, self.atol, self.max_step = settings.rtol, settings.atol, settings.max_step
         self.max_steps = settings.max_steps
+        self.speed_cap = settings.speed_cap
         self.zeno: deque[float] = deque(maxlen=settings.zeno_events)
         self.zeno_window = settings.zeno_window
         self.t0 = settings.t0
@@ -244,6 +248,8 @@ class _Integrator:
                 h = h_try * max(rk.MAX_SHRINK, rk.SAFETY * err**rk.ERROR_EXPONENT)
             self.n_steps += 1
             t1 = t_stop if last else t + h_try
+            if math.hypot(y1[3], y1[4]) + self.plant.p.D_out * abs(y1[5]) > self.speed_cap:
+                raise runaway_error(self.settings, self.plant.p, t1, y1[3:6])
             dense = None
             if sys.G.shape[0]:
                 found, dense = self._find_event(t, y, f, t1, y1, f1, h_try, U)
@@ -593,8 +599,25 @@ def event_budget_error(settings: _Settings, t: float, last: Event) -> Simulation
     return SimulationError(
         f"event budget max_events={settings.max_events} exhausted at t = {t:.9g} s "
         f"of {settings.t_final:g} s ({last.kind} of wheel {last.wheel}); the motion "
-        "switches contact too often for this horizon (very large inputs?): shorten "
-        "t_final or raise max_events"
+        "switches contact too often for this horizon (a state diverging under an unstable "
+        "controller, or very large inputs?): check the controller, shorten t_final or raise "
+        "max_events"
+    )
+
+
+def runaway_error(
+    settings: _Settings, p: RobotParameters, t: float, V: np.ndarray
+) -> SimulationError:
+    """The runaway guard (``Budgets.max_back_emf``) stopped the run at ``t`` at velocity ``V``."""
+    speed, omega = math.hypot(V[0], V[1]), abs(V[2])
+    emf = p.kb * p.n * (speed + p.D_out * omega) / p.R
+    return SimulationError(
+        f"runaway at t = {t:.9g} s of {settings.t_final:g} s: the body moves at {speed:.4g} m/s "
+        f"and {omega:.4g} rad/s, where a motor's back-EMF could reach {emf:.4g} V, beyond "
+        f"max_back_emf = {settings.max_back_emf:g} V (100 times the 24 V motor limit by "
+        "default); the state is diverging: an unstable controller in the loop (check its "
+        "gains and signs, or give saturation=) or inputs far beyond what the motors take. "
+        "If such speeds are meant, raise budgets=Budgets(max_back_emf=...)"
     )
 
 

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Mapping, Sequence
 from typing import Any
 
@@ -66,7 +67,13 @@ def _robot_with(robot: RobotParameters, params: Mapping[str, Any] | None) -> Rob
 
 
 def _settings(
-    t_final: float, t0: float, reset: str, sliding: str, tolerances: Tolerances, budgets: Budgets
+    robot: RobotParameters,
+    t_final: float,
+    t0: float,
+    reset: str,
+    sliding: str,
+    tolerances: Tolerances,
+    budgets: Budgets,
 ) -> _Settings:
     if reset not in ("continuous", "impact"):
         raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
@@ -87,6 +94,8 @@ def _settings(
         max_events=int(budgets.max_events),
         zeno_events=int(budgets.zeno_events),
         zeno_window=float(budgets.zeno_window),
+        max_back_emf=float(budgets.max_back_emf),
+        speed_cap=float(budgets.max_back_emf) * robot.R / (robot.kb * robot.n),
     )
 
 
@@ -247,7 +256,7 @@ def simulate(
     """
     robot = _robot_with(robot, params)
     t_final, t0 = _check_time(t_final, t0)
-    settings = _settings(t_final, t0, reset, sliding, tolerances, budgets)
+    settings = _settings(robot, t_final, t0, reset, sliding, tolerances, budgets)
     tp = _check_timepts(timepts, t_final, t0)
     plant = _Plant(robot)
     law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)
@@ -255,6 +264,26 @@ def simulate(
     x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
     spec = _resolve_model(model, plant, x0, sliding)
     return _run(core, plant, spec, signal, x0, settings, tp, _check_breakpoints(breakpoints), law)
+
+
+#: rejected steps at least this many, and more than the accepted ones, draw a warning
+REJECTED_STEPS_WARNING = 1000
+
+
+def _warn_if_rejections_dominate(res: SimulationResult) -> SimulationResult:
+    """Warn when most steps were rejected (the input or controller has jumps the integrator
+    hunts for); returns ``res``."""
+    accepted, rejected = res.stats["n_steps"], res.stats["n_rejected"]
+    if rejected >= REJECTED_STEPS_WARNING and rejected > accepted:
+        warnings.warn(
+            f"the integrator rejected {rejected} steps and accepted {accepted}: the input "
+            "(or the controller's output) likely jumps at instants the integrator does not "
+            "know (PWM, steps). Declare them with breakpoints= (the jump times) and it steps "
+            "onto each one instead of hunting for it",
+            RuntimeWarning,
+            stacklevel=4,
+        )
+    return res
 
 
 def _feedforward(inputs: Any, controller: object, n_wheels: int) -> Any:
@@ -284,10 +313,11 @@ def _run(
 
         inp = input_arrays(signal, plant.N)
         assert inp is not None  # plan() accepted the input: it has a closed form
-        return simulate_compiled(plant, spec, signal, inp, x0, settings, tp, bps, law, ctl)
+        res = simulate_compiled(plant, spec, signal, inp, x0, settings, tp, bps, law, ctl)
+        return _warn_if_rejections_dominate(res)
     sim = _Integrator(plant, spec.build(plant), signal, x0, settings, tp, bps, law)
     sim.run()
-    return sim.result(spec.label)
+    return _warn_if_rejections_dominate(sim.result(spec.label))
 
 
 def _compiled_plan(

@@ -6,6 +6,8 @@ import math
 import numbers
 from dataclasses import dataclass
 
+from ..model.parameters import U_MAX
+
 __all__ = ["Budgets", "Tolerances"]
 
 
@@ -79,6 +81,13 @@ class Budgets:
         many events fall within ``zeno_window`` seconds.
     zeno_window : float
         The window [s] of the Zeno guard.
+    max_back_emf : float
+        The runaway guard [V]: raise :class:`~omni_analysis.simulation.SimulationError` as
+        soon as the body moves so fast that a motor's back-EMF could exceed this, i.e. when
+        ``kb n (|v| + D_out |omega|) / R`` (a bound of every wheel's ``kb n |phi_dot_i|``)
+        passes it. The default, 100 times the 24 V motor limit, is far beyond anything the
+        motors can drive: a state that gets there is diverging (an unstable controller in the
+        loop, say). ``math.inf`` turns the guard off.
 
     Examples
     --------
@@ -91,9 +100,14 @@ class Budgets:
     max_events: int = 100_000
     zeno_events: int = 200
     zeno_window: float = 1e-9
+    max_back_emf: float = 100.0 * U_MAX
 
     def __post_init__(self) -> None:
         _count("max_steps", self.max_steps, 1)
         _count("max_events", self.max_events, 1)
         _count("zeno_events", self.zeno_events, 2)
         _positive("zeno_window", self.zeno_window)
+        if isinstance(self.max_back_emf, bool) or not isinstance(self.max_back_emf, numbers.Real):
+            raise ValueError(f"max_back_emf must be a number [V]; got {self.max_back_emf!r}")
+        if not float(self.max_back_emf) > 0.0:  # NaN too; inf allowed (no guard)
+            raise ValueError(f"max_back_emf must be positive [V]; got {self.max_back_emf!r}")

@@ -4,12 +4,14 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...model.parameters import RobotParameters
 from ...model.references import CircleReference, LineReference
 from .._hybrid import ModelSpec
 from .._integrator import (
     _Settings,
     equivalent_radius_error,
     event_budget_error,
+    runaway_error,
     stuck_error,
     time_stops,
     underflow_error,
@@ -257,7 +259,7 @@ def simulate_compiled(
     status = run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
     events = _events(evs[: cnt[ev.C_EVENTS]])
     if status != ev.S_OK:
-        raise _error(status, info, settings, cnt, events)
+        raise _error(status, info, settings, cnt, events, plant.p)
     return _result(
         rec[: cnt[ev.C_RECORDS]],
         smp[: cnt[ev.C_SAMPLES]],
@@ -301,6 +303,7 @@ def _settings_arrays(settings: _Settings) -> tuple[np.ndarray, np.ndarray]:
             settings.atol,
             settings.max_step,
             settings.zeno_window,
+            settings.speed_cap,
         ]
     )
     return iset, fset
@@ -389,6 +392,7 @@ def _error(
     settings: _Settings,
     cnt: np.ndarray,
     events: tuple[Event, ...],
+    robot: RobotParameters,
 ) -> Exception:
     """The exception the interpreted core raises for the same outcome."""
     t = float(info[0])
@@ -406,6 +410,8 @@ def _error(
         return stuck_error(t)
     if status == ev.S_LSTAR:
         return equivalent_radius_error(int(info[1]), t, float(info[2]), info[3], info[4])
+    if status == ev.S_RUNAWAY:
+        return runaway_error(settings, robot, t, info[1:4])
     return SimulationError(
         f"root location of an event failed in the step from t = {t:.12g} s (no sign change "
         "on the continuous extension); no consistent continuation"

@@ -40,7 +40,7 @@ from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, ro
 
 # statuses
 S_OK, S_TOUCH, S_EVENT = 0, 1, 2
-S_WORK, S_UNDERFLOW, S_EVENTS, S_ZENO, S_STUCK, S_LSTAR, S_ROOT = range(3, 10)
+S_WORK, S_UNDERFLOW, S_EVENTS, S_ZENO, S_STUCK, S_LSTAR, S_ROOT, S_RUNAWAY = range(3, 11)
 # counters
 C_STEPS, C_REJECTED, C_RHS, C_RECORDS, C_EVENTS, C_NEXT_TP, C_SAMPLES = range(7)
 # event columns: t, wheel (1-based), kind (0 switch, 1 slide start, 2 slide end), angle,

@@ -1,7 +1,7 @@
 """The compiled event loop: steps, step-size control, stops, events and output times.
 
 Mirrors ``_Integrator.run`` and ``_record_grid``. ``fset = (t0, t_final, rtol, atol,
-max_step, zeno_window)``; ``iset = (max_steps, max_events, zeno_events, impact reset,
+max_step, zeno_window, speed_cap)``; ``iset = (max_steps, max_events, zeno_events, impact reset,
 has output times)``; ``stops`` are the times the integrator steps onto and ``stop_break`` says
 which of them are input jumps (1: restart with the right-hand limit) or sample instants of a
 sampled controller (2: update its held output, then restart).
@@ -25,6 +25,7 @@ from .events import (
     S_EVENT,
     S_OK,
     S_ROOT,
+    S_RUNAWAY,
     S_TOUCH,
     S_UNDERFLOW,
     S_WORK,
@@ -35,7 +36,7 @@ from .events import (
     new_work,
     record,
 )
-from .kernels import copy_into, input_at, kernel, scratch_size
+from .kernels import D_OUT, copy_into, input_at, kernel, scratch_size
 from .laws import SAMPLED, applied_input, is_closed, sample_law
 from .stepper import STAGE_NODES, closed_loop_step, dense_at, dense_step, error_norm, rk_step
 
@@ -173,6 +174,9 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
             h = h_try * max(MAX_SHRINK, SAFETY * err**ERROR_EXPONENT)
         cnt[C_STEPS] += 1
         t1 = t_stop if last else t + h_try
+        if math.hypot(y1[3], y1[4]) + prm[D_OUT] * abs(y1[5]) > fset[6]:  # the runaway guard
+            info[0], info[1], info[2], info[3] = t1, y1[3], y1[4], y1[5]
+            return S_RUNAWAY
         have_dense = False
         if n_rows(disc) > 0:
             outcome = find_event(

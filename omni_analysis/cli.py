@@ -455,12 +455,17 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:
-    from .reporting.build import report_folder, write_reports
+    from .reporting.build import check_report_wheels, report_folder, write_reports
     from .reporting.safe_output import OutputWriteError, UnsafeOutputError
     from .reporting.sections import report_files
 
     if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
         _error(f"--wheel-angles needs {params.n_wheels} angles; got {len(args.wheel_angles)}")
+        return EXIT_USAGE
+    try:
+        check_report_wheels(params)
+    except ValueError as exc:
+        _error(str(exc))
         return EXIT_USAGE
     say = _progress(args.quiet)
     try:
@@ -531,11 +536,16 @@ def _json_target(path: str, force: bool) -> Path:
 def _lmi(args: argparse.Namespace, params: Any) -> int:
     import json
 
-    from .certify.stability import stability_checks
+    from .certify.stability import check_lmi_wheels, stability_checks
     from .reporting.safe_output import OutputWriteError, write_text_atomic
     from .reporting.stability_json import stability_summary
     from .reporting.summary import strict_json
 
+    try:
+        check_lmi_wheels(params)
+    except ValueError as exc:
+        _error(str(exc))
+        return EXIT_USAGE
     target = None
     if args.json:
         try:

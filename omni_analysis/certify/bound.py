@@ -154,8 +154,55 @@ def _remainder(robot: RobotParameters, box: VelocityBox, L: np.ndarray, spacing:
     return float(grad.max()) * spacing / 2.0 + second
 
 
+#: radius sets times input corners one sampling may evaluate (each at the box's 8 vertices):
+#: 17 radii per wheel for 4 wheels, the grid the paper's robot is certified on
+MAX_SAMPLES = 17**4 * 2**4
+#: radii per wheel of the ``"continuum"`` grid when none is given, if ``MAX_SAMPLES`` allows
+DEFAULT_GRID = 17
+
+
+def continuum_grid(n_wheels: int, grid: int | None = None) -> int:
+    """Radii per wheel of the ``"continuum"`` grid: ``grid``, or the default for ``N`` wheels.
+
+    The default is the largest ``g <= 17`` with ``g**N * 2**N <= MAX_SAMPLES`` (radius sets
+    times input corners), so that the sampling fits in memory at any wheel count; a coarser
+    grid gives a larger proven remainder, never a false bound.
+
+    Parameters
+    ----------
+    n_wheels : int
+        ``N``.
+    grid : int, optional
+        A grid asked for (2 to 33), checked against the same cap.
+
+    Returns
+    -------
+    int
+        The grid.
+
+    Examples
+    --------
+    >>> [continuum_grid(n) for n in (3, 4, 5, 6, 8)]
+    [17, 17, 9, 5, 3]
+    """
+    if grid is None:
+        g = DEFAULT_GRID
+        while g > 2 and g**n_wheels * 2**n_wheels > MAX_SAMPLES:
+            g -= 1
+        grid = g
+    if isinstance(grid, bool) or not isinstance(grid, int) or not 2 <= grid <= 33:
+        raise ValueError(f"grid must be an integer from 2 to 33; got {grid!r}")
+    if grid**n_wheels * 2**n_wheels > MAX_SAMPLES:
+        raise ValueError(
+            f"grid = {grid} radii per wheel for {n_wheels} wheels is {grid**n_wheels} radius "
+            f"sets times {2**n_wheels} input corners, more than {MAX_SAMPLES} samples; give a "
+            "smaller grid (or none: the largest that fits is chosen)"
+        )
+    return grid
+
+
 def perturbation_samples(
-    robot: RobotParameters, box: VelocityBox, radii: str = "modes", grid: int = 17
+    robot: RobotParameters, box: VelocityBox, radii: str = "modes", grid: int | None = None
 ) -> np.ndarray:
     """``g`` at every vertex of the velocity and input box, for every radii set.
 
@@ -170,8 +217,8 @@ def perturbation_samples(
         Velocities and inputs.
     radii : {"modes", "continuum"}
         Corners of the radius box, or a grid of ``grid`` radii per wheel.
-    grid : int
-        Radii per wheel of the ``"continuum"`` grid.
+    grid : int, optional
+        Radii per wheel of the ``"continuum"`` grid (:func:`continuum_grid`).
 
     Returns
     -------
@@ -181,10 +228,13 @@ def perturbation_samples(
     if radii not in RADII:
         raise ValueError(f"radii must be one of {RADII}; got {radii!r}")
     N = robot.n_wheels
-    if isinstance(grid, bool) or not isinstance(grid, int) or not 2 <= grid <= 33:
-        raise ValueError(f"grid must be an integer from 2 to 33; got {grid!r}")
-    if radii == "continuum" and grid**N > 100_000:
-        raise ValueError(f"grid**N = {grid**N} radius sets is too many (at most 1e5)")
+    if radii == "continuum":
+        grid = continuum_grid(N, grid)
+    elif 4**N > MAX_SAMPLES:
+        raise ValueError(
+            f"{N} wheels: the {2**N} contact modes times {2**N} input corners are more than "
+            f"{MAX_SAMPLES} samples"
+        )
     if radii == "modes":
         L = np.array(list(itertools.product((robot.D_in, robot.D_out), repeat=N)))
     else:
@@ -202,7 +252,7 @@ def box_perturbation_bound(
     *,
     P: np.ndarray | None = None,
     radii: str = "modes",
-    grid: int = 17,
+    grid: int | None = None,
     samples: np.ndarray | None = None,
 ) -> BoxPerturbationBound:
     """Proven ``sup ||g||`` over the box's velocities and inputs and the radii.
@@ -218,8 +268,9 @@ def box_perturbation_bound(
         Metric of ``norm_P`` (e.g. the average model's contraction metric).
     radii : {"modes", "continuum"}
         Corners of the radius box, or every radius in ``[D_in, D_out]^N``.
-    grid : int
-        Radii per wheel of the ``"continuum"`` grid (2 to 33; ``grid**N`` sets at most 1e5).
+    grid : int, optional
+        Radii per wheel of the ``"continuum"`` grid (:func:`continuum_grid`: 17 up to 4
+        wheels, coarser beyond).
     samples : ndarray, optional
         :func:`perturbation_samples` of the same arguments, if already computed.
 
@@ -239,6 +290,7 @@ def box_perturbation_bound(
     grid_P = norm_P
     rem = 0.0
     if radii == "continuum":
+        grid = continuum_grid(robot.n_wheels, grid)
         axis = np.linspace(robot.D_in, robot.D_out, grid)
         L = np.array(list(itertools.product(axis, repeat=robot.n_wheels)))
         rem = _remainder(robot, box, L, (robot.D_out - robot.D_in) / (grid - 1))
@@ -457,7 +509,7 @@ def error_bound(
     contraction: ContractionCertificate,
     *,
     radii: str = "modes",
-    grid: int = 17,
+    grid: int | None = None,
 ) -> ErrorBound:
     """The certified detailed-vs-average error bound on the average model's contraction box.
 
@@ -478,7 +530,7 @@ def error_bound(
         ``lambda`` tried) are used.
     radii : {"modes", "continuum"}
         As in :func:`box_perturbation_bound` (``"continuum"`` for equivalent-radius sliding).
-    grid : int
+    grid : int, optional
         As in :func:`box_perturbation_bound`.
 
     Returns

@@ -228,6 +228,32 @@ def apply_requirement(checks: StabilityChecks, min_decay_rate: float) -> Stabili
     return replace(checks, min_decay_rate=float(min_decay_rate))
 
 
+#: the most wheels :func:`stability_checks` (``omni-analysis lmi``) takes: 10 wheels took 115 s
+#: and 230 MB here (the 2^N modes' LMIs); the time grows about four-fold per two wheels more
+MAX_LMI_WHEELS = 10
+
+
+def check_lmi_wheels(robot: RobotParameters) -> None:
+    """Refuse, before anything is solved, a robot with more wheels than ``MAX_LMI_WHEELS``.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+
+    Returns
+    -------
+    None
+    """
+    if robot.n_wheels > MAX_LMI_WHEELS:
+        raise ValueError(
+            f"the LMI checks take robots of at most {MAX_LMI_WHEELS} wheels (they solve for "
+            f"all 2^N contact modes: 2^{robot.n_wheels} = {2**robot.n_wheels} here, beyond "
+            "minutes of solving); this robot has "
+            f"{robot.n_wheels}. simulate() and sweeps still run it"
+        )
+
+
 def stability_checks(
     robot: RobotParameters,
     *,
@@ -266,6 +292,7 @@ def stability_checks(
     """
     if not np.isfinite(min_decay_rate):
         raise ValueError(f"min_decay_rate must be finite [1/s]; got {min_decay_rate!r}")
+    check_lmi_wheels(robot)
     certs = certify(robot, solver=solver, u_max=u_max, envelope_points=envelope_points)
     return apply_requirement(certs, min_decay_rate)
 

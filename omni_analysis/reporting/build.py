@@ -95,6 +95,33 @@ def _closed_loop_references(cases: Sequence[int]) -> list[Reference]:
     return [refs[c - 1] for c in cases] + [refs[2]]
 
 
+#: the most wheels :func:`write_reports` (``omni-analysis report``) takes: 6 wheels took 65 s and
+#: 1.5 GB here; at 7 the perturbation study's worst case over 5^7 radius sets along the run
+#: took 5.7 GB, beyond the 4 GB a report may use
+MAX_REPORT_WHEELS = 6
+
+
+def check_report_wheels(robot: RobotParameters) -> None:
+    """Refuse, before anything is computed, a robot with more wheels than ``MAX_REPORT_WHEELS``.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+
+    Returns
+    -------
+    None
+    """
+    if robot.n_wheels > MAX_REPORT_WHEELS:
+        raise ValueError(
+            f"the reports analyse robots of at most {MAX_REPORT_WHEELS} wheels (several "
+            "analyses run over all 2^N contact modes and grids of radii, beyond 4 GB of "
+            f"memory past {MAX_REPORT_WHEELS}); this robot has {robot.n_wheels}. simulate(), "
+            "sweeps and `omni-analysis lmi` (up to 10 wheels) still take it"
+        )
+
+
 def write_reports(
     robot: RobotParameters,
     out: str | os.PathLike[str],
@@ -152,6 +179,7 @@ def write_reports(
     """
     if not isinstance(robot, RobotParameters):
         raise ValueError(f"robot must be a RobotParameters; got {type(robot).__name__}")
+    check_report_wheels(robot)
     cases = tuple(cases)
     if not cases or any(c not in (1, 2) for c in cases) or len(set(cases)) != len(cases):
         raise ValueError(f"cases must be distinct values among 1 and 2; got {list(cases)}")

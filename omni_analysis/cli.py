@@ -393,6 +393,37 @@ def _warm_up(params: Any, say: Callable[[str], None]) -> None:
     _check_signals()
 
 
+#: seconds to reach a Dask scheduler before ``--scheduler`` is reported unreachable
+SCHEDULER_TIMEOUT_S = 10.0
+
+
+def _dask_client(address: str) -> Any:
+    """A client of the scheduler at ``address``, or None (the error printed)."""
+    try:
+        from distributed import Client
+    except ImportError:
+        _error("--scheduler needs Dask: pip install 'omni_analysis[dask]'")
+        return None
+    try:
+        return Client(address, timeout=SCHEDULER_TIMEOUT_S)
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        why = str(exc).splitlines()[0] if str(exc) else type(exc).__name__
+        _error(
+            f"--scheduler {address}: no Dask scheduler answered within "
+            f"{SCHEDULER_TIMEOUT_S:g} s ({why[:200]}); is it running, and is the address "
+            "(tcp://host:port) right?"
+        )
+        return None
+
+
+def _quiet_dask_logs() -> None:
+    """Silence every log record from here on (the process is ending: Dask's and tornado's
+    loggers, whose levels Dask's configuration sets one by one, have nothing to add)."""
+    import logging
+
+    logging.disable(logging.CRITICAL)
+
+
 def _sweep(args: argparse.Namespace, params: Any) -> int:
     from .sweep.runner import run_sweep
     from .sweep.tasks import load_study, normalise_tasks
@@ -410,15 +441,12 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
     except ValueError as exc:
         _error(str(exc))
         return EXIT_USAGE
-    _warm_up(params, _progress(args.quiet))
     client = None
-    if args.scheduler is not None:
-        try:
-            from distributed import Client
-        except ImportError:
-            _error("--scheduler needs Dask: pip install 'omni_analysis[dask]'")
+    if args.scheduler is not None:  # reached (or not) before the core is compiled
+        client = _dask_client(args.scheduler)
+        if client is None:
             return EXIT_USAGE
-        client = Client(args.scheduler, timeout=30)
+    _warm_up(params, _progress(args.quiet))
     try:
         df = run_sweep(
             tasks,
@@ -436,6 +464,10 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
     except OSError as exc:
         _error(f"cannot write {out}: {exc}")
         return EXIT_IO
+    except BaseException:
+        if client is not None:  # interrupted: Dask's and tornado's logs of the torn-down
+            _quiet_dask_logs()  # connections are not the user's news (one line is)
+        raise
     finally:
         if client is not None:
             client.close()

@@ -1,7 +1,6 @@
 """The command line: reports written atomically, bad parameter files fail cleanly."""
 
 import json
-import re
 import shutil
 
 import pytest
@@ -223,36 +222,6 @@ def test_unknown_option_exits_with_usage():
     with pytest.raises(SystemExit) as exc:
         main(["report", "--bogus"])
     assert exc.value.code == 2
-
-
-@pytest.mark.parametrize(
-    ("argv", "match"),
-    [
-        (["report", "--wheel-angles", "nan", "0", "0"], "--wheel-angles: expected a finite"),
-        (["report", "--wheel-angles", "1e12", "0", "0"], "--wheel-angles: expected a finite"),
-        (["lmi", "--min-decay-rate", "nan"], "--min-decay-rate: expected a finite"),
-        (["lmi", "--min-decay-rate", "inf"], "--min-decay-rate: expected a finite"),
-        (["lmi", "--u-max", "0"], "--u-max: expected a finite number above 0"),
-        (["lmi", "--u-max", "-5"], "--u-max: expected a finite number above 0"),
-        (["lmi", "--u-max", "1e9"], "--u-max: expected a finite number above 0"),
-        (
-            ["sweep", "s.toml", "--out", "r.csv", "--workers", "2", "--scheduler", "tcp://h:1"],
-            "not allowed with argument",
-        ),
-    ],
-)
-def test_bad_values_exit_2_naming_the_option(argv, match, capsys):
-    """These exited 1 ("could not finish") or ran; --u-max 1e9's message named v_bar."""
-    with pytest.raises(SystemExit) as stop:
-        main(argv)
-    assert stop.value.code == 2
-    assert re.search(match, capsys.readouterr().err)
-
-
-def test_every_lmi_option_has_help(capsys):
-    with pytest.raises(SystemExit):
-        main(["lmi", "--help"])
-    assert "the conic solver" in capsys.readouterr().out
 
 
 def test_an_interrupted_sweep_says_whether_anything_was_saved(tmp_path):

@@ -284,3 +284,79 @@ def test_core_cache_key_covers_every_kernel_source():
         "_dop853.py"
     }
     assert all(p.exists() for p in _compiled.core_sources())
+
+
+def _raise_as_numba_cache_does():
+    """An UnpicklingError raised from a frame of numba's caching module, as a corrupt cache
+    file makes numba raise on every run."""
+    import pickle
+
+    code = compile(
+        "raise pickle.UnpicklingError('invalid load key')", "numba/core/caching.py", "exec"
+    )
+    exec(code, {"pickle": pickle})
+
+
+def test_an_unreadable_core_cache_is_removed_and_the_run_goes_on(monkeypatch):
+    import omni_analysis.simulation._compiled.bridge as bridge
+
+    expected = simulate(P, paper_case(1), 1.0)
+    real, calls, removed = bridge.run, [], []
+
+    def run_once_corrupt(*args):
+        calls.append(1)
+        if len(calls) == 1:
+            _raise_as_numba_cache_does()
+        return real(*args)
+
+    monkeypatch.setattr(bridge, "run", run_once_corrupt)
+    monkeypatch.setattr(bridge, "remove_cache", lambda: removed.append(1))
+    with pytest.warns(
+        RuntimeWarning, match="cache was unreadable .*UnpicklingError.* compiled again"
+    ):
+        res = simulate(P, paper_case(1), 1.0)
+    assert removed == [1] and len(calls) == 2 and res.stats["compiled"] == 1
+    np.testing.assert_array_equal(res.states, expected.states)
+
+
+def test_other_errors_of_the_core_are_not_taken_for_a_corrupt_cache(monkeypatch):
+    import omni_analysis.simulation._compiled.bridge as bridge
+
+    def broken(*args):
+        raise ValueError("something else")
+
+    monkeypatch.setattr(bridge, "run", broken)
+    monkeypatch.setattr(bridge, "remove_cache", lambda: pytest.fail("the cache was removed"))
+    with pytest.raises(ValueError, match="something else"):
+        simulate(P, paper_case(1), 1.0)
+
+
+@pytest.mark.slow
+def test_a_corrupt_cache_file_on_disk_is_recompiled(tmp_path):
+    """A copy of the package whose cached machine code of loop.run is garbage: every run
+    raised UnpicklingError; now the first one says so, recompiles and succeeds."""
+    import shutil
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    import omni_analysis
+
+    copy = tmp_path / "omni_analysis"
+    shutil.copytree(Path(omni_analysis.__file__).parent, copy)
+    cached = sorted((copy / "simulation" / "_compiled" / "__pycache__").glob("loop.run-*.nbc"))
+    if not cached:
+        pytest.skip("the compiled core is not cached here")
+    cached[0].write_bytes(b"\xb4 not a pickle")
+    code = "import omni_analysis as oa; print(oa.simulate(oa.RobotParameters.paper(), "
+    code += "oa.paper_case(1), 1.0).stats['compiled'])"
+    done = subprocess.run(
+        [sys.executable, "-c", code],
+        capture_output=True,
+        text=True,
+        timeout=600,
+        env={"PYTHONPATH": str(tmp_path), "PATH": "/usr/bin:/bin"},
+        cwd=tmp_path,
+    )
+    assert done.returncode == 0, done.stderr[-1500:]
+    assert done.stdout.strip() == "1" and "cache was unreadable" in done.stderr

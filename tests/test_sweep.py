@@ -292,3 +292,89 @@ def test_a_second_sweep_into_the_same_file_is_refused_before_it_runs(tmp_path):
         assert not out.exists()  # refused before running or writing anything
     rows = run_sweep(tasks, out=out, progress=False)  # the lock released: it runs
     assert len(rows) == 2 and out.exists()
+
+
+def test_a_worker_that_dies_fails_its_task_and_the_sweep_goes_on(monkeypatch):
+    """A pool worker killed by SIGKILL (the out-of-memory killer, say) broke the pool and
+    aborted the sweep with BrokenProcessPool; now the task it ran is failed and the rest ran."""
+    import multiprocessing
+    import os
+
+    import omni_analysis.sweep.runner as runner
+
+    if multiprocessing.get_start_method() != "fork":
+        pytest.skip("the killing task is patched in; workers see it only when forked")
+    real = runner.run_task
+
+    def run_or_die(task, base):
+        if task["task_id"] == "killer":
+            os.kill(os.getpid(), signal.SIGKILL)
+        return real(task, base)
+
+    monkeypatch.setattr(runner, "run_task", run_or_die)
+    tasks = [{"task_id": f"t{k}", "case": 1, "t_final": 0.5} for k in range(5)]
+    tasks.insert(2, {"task_id": "killer", "case": 1, "t_final": 0.5})
+    df = run_sweep(tasks, workers=2, progress=False)
+    status = dict(zip(df["task_id"], df["status"], strict=True))
+    assert status.pop("killer") == "failed" and set(status.values()) == {"ok"}
+    assert df.set_index("task_id").loc["killer", "error"].startswith("WorkerDied")
+
+
+def test_an_unreachable_scheduler_is_a_usage_error_naming_it(tmp_path, monkeypatch, capsys):
+    """It raised OSError after 30 s, and only after the core was loaded."""
+    pytest.importorskip("distributed")
+    import omni_analysis.cli as cli
+
+    monkeypatch.setattr(cli, "SCHEDULER_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(cli, "_warm_up", lambda *a: pytest.fail("the core loaded first"))
+    study = tmp_path / "s.toml"
+    study.write_text("[defaults]\ncase = 1\n")
+    argv = ["sweep", str(study), "--out", str(tmp_path / "r.csv"), "--scheduler"]
+    assert main([*argv, "tcp://127.0.0.1:1"]) == EXIT_USAGE
+    err = capsys.readouterr().err
+    assert "--scheduler tcp://127.0.0.1:1: no Dask scheduler answered within 1 s" in err
+    assert "Traceback" not in err and not (tmp_path / "r.csv").exists()
+
+
+def test_ctrl_c_on_a_dask_sweep_prints_one_line(tmp_path, monkeypatch, capsys):
+    """Interrupted Dask sweeps printed 50-80 lines of tornado tracebacks in 2 of 4 tries: the
+    client's connections, torn down, log errors with tracebacks as the client closes. The
+    interrupted sweep now closes it with Dask's logs silenced: one line, exit 130."""
+    import logging
+
+    import omni_analysis.cli as cli
+
+    class NoisyClient:  # closes as a real client does when its connections are torn down
+        def get_executor(self):
+            return None
+
+        def close(self):
+            try:
+                raise OSError("Stream is closed")
+            except OSError:
+                logging.getLogger("distributed.client").exception("connection to scheduler")
+                logging.getLogger("tornado.application").exception("Exception in callback")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(cli, "_dask_client", lambda address: NoisyClient())
+    monkeypatch.setattr(cli, "_warm_up", lambda *a: None)
+    monkeypatch.setattr("omni_analysis.sweep.runner.run_sweep", interrupted)
+    pytest.importorskip("distributed")  # its configuration sets its loggers' levels
+    to_stderr = logging.StreamHandler(sys.stderr)  # as Python's last-resort handler prints
+    for name in ("distributed", "tornado", "asyncio"):  # restored after the test
+        logger = logging.getLogger(name)
+        monkeypatch.setattr(logger, "level", logger.level)
+        monkeypatch.setattr(logger, "handlers", [to_stderr])
+    for name in ("distributed.client", "tornado.application"):  # as Dask's configuration does
+        monkeypatch.setattr(logging.getLogger(name), "level", logging.INFO)
+    study = tmp_path / "s.toml"
+    study.write_text("[defaults]\ncase = 1\n")
+    argv = ["sweep", str(study), "--out", str(tmp_path / "r.csv"), "--scheduler", "tcp://h:1"]
+    try:
+        assert main(argv) == 130
+    finally:
+        logging.disable(logging.NOTSET)  # the CLI silenced logging for the rest of its process
+    err = capsys.readouterr().err
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err

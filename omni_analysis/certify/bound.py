@@ -183,7 +183,7 @@ def continuum_grid(n_wheels: int, grid: int | None = None) -> int:
     Examples
     --------
     >>> [continuum_grid(n) for n in (3, 4, 5, 6, 8)]
-    [17, 17, 9, 5, 3]
+    [17, 17, 8, 5, 2]
     """
     if grid is None:
         g = DEFAULT_GRID

@@ -139,7 +139,13 @@ class IOController:
         return y[self.input_index]
 
     def _checked(self, value: object, what: str, t: float, size: int) -> np.ndarray:
-        v = np.asarray(value, dtype=float).reshape(-1)
+        raw = np.asarray(value)
+        if raw.dtype.kind not in "iuf":  # booleans (and strings, objects) are not volts
+            raise ValueError(
+                f"controller {self.name!r}: its {what} is not real numbers (dtype {raw.dtype}) "
+                f"at t = {t:.9g} s; expected real values"
+            )
+        v = raw.astype(float).reshape(-1)
         if v.size != size:
             raise ValueError(
                 f"controller {self.name!r}: its {what} has {v.size} entries; expected {size}"

@@ -13,7 +13,8 @@ import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Mapping
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, as_completed
+from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
 from typing import Any
 
@@ -335,20 +336,74 @@ def _execute(
         for task in todo:
             finished(run_task(task, base))
         return
-    own = executor is None
-    pool = ProcessPoolExecutor(max_workers=int(workers or 1)) if own else executor
-    assert pool is not None
-    size = chunk_size(len(todo))
+    if executor is not None:  # the caller's: its lost tasks are failures, it is not restarted
+        for task in _submit_all(executor, todo, base, finished):
+            finished(_died(task))
+        return
+    # a local pool: a worker that dies (SIGKILL, the out-of-memory killer) breaks the pool and
+    # every task still in it; run those again in a new pool, and if that breaks too, one at a
+    # time, so that only the task that kills its worker is recorded as failed
+    left = todo
+    for _ in range(POOL_ROUNDS):
+        left = _in_new_pool(int(workers or 1), left, base, finished)
+        if not left:
+            return
+    for task in left:
+        if _in_new_pool(1, [task], base, finished):
+            finished(_died(task))
+
+
+#: pooled attempts at the tasks a dying worker took down, before they run one at a time
+POOL_ROUNDS = 2
+
+
+def _submit_all(
+    pool: Executor,
+    tasks: list[dict[str, Any]],
+    base: dict[str, Any],
+    finished: Callable[[dict[str, Any]], None],
+) -> list[dict[str, Any]]:
+    """Run ``tasks`` on ``pool`` in chunks; returns the tasks a broken process pool lost."""
+    size = chunk_size(len(tasks))
+    chunks = [tasks[k : k + size] for k in range(0, len(tasks), size)]
+    futures = {pool.submit(run_tasks, chunk, base): chunk for chunk in chunks}
+    lost: list[dict[str, Any]] = []
+    for fut in as_completed(futures):
+        try:
+            rows = fut.result()
+        except BrokenProcessPool:
+            lost += futures[fut]
+            continue
+        for row in rows:
+            finished(row)
+    return lost
+
+
+def _in_new_pool(
+    workers: int,
+    tasks: list[dict[str, Any]],
+    base: dict[str, Any],
+    finished: Callable[[dict[str, Any]], None],
+) -> list[dict[str, Any]]:
+    """:func:`_submit_all` on a new local pool, shut down after (queued work cancelled)."""
+    pool = ProcessPoolExecutor(max_workers=workers)
     try:
-        futures: list[Future[list[dict[str, Any]]]] = [
-            pool.submit(run_tasks, todo[k : k + size], base) for k in range(0, len(todo), size)
-        ]
-        for fut in as_completed(futures):
-            for row in fut.result():
-                finished(row)
+        return _submit_all(pool, tasks, base, finished)
     finally:
-        if own:
-            pool.shutdown(cancel_futures=True)
+        pool.shutdown(cancel_futures=True)
+
+
+def _died(task: Mapping[str, Any]) -> dict[str, Any]:
+    """The row of a task whose worker process died while running it."""
+    row: dict[str, Any] = {"task_id": task["task_id"], "task_hash": task["task_hash"]}
+    row.update(_settings(task))
+    row.update(
+        status="failed",
+        error="WorkerDied: the process running this task died (killed by a signal, or out of "
+        "memory); the other tasks went on",
+        elapsed_s=math.nan,
+    )
+    return row
 
 
 def _finished(

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from ..inputs import InputSignal
     from ..loop import FeedbackLaw
 
-__all__ = ["fresh_cache", "is_cached", "plan", "refresh"]
+__all__ = ["fresh_cache", "is_cached", "plan", "refresh", "remove_cache"]
 
 
 def _numba_missing() -> str | None:
@@ -158,13 +158,29 @@ def refresh(folder: Path, digest: str) -> bool:
     stamp = folder / _STAMP
     if stamp.exists() and stamp.read_text().strip() == digest:
         return False
+    _remove_files(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    stamp.write_text(digest + "\n")
+    return True
+
+
+def _remove_files(folder: Path) -> None:
     if folder.is_dir():
         for f in folder.iterdir():
             if f.suffix in (".nbi", ".nbc") and f.name.split(".")[0] in _SOURCES:
                 f.unlink(missing_ok=True)
-    folder.mkdir(parents=True, exist_ok=True)
-    stamp.write_text(digest + "\n")
-    return True
+
+
+def remove_cache() -> None:
+    """Remove every cache file of the core (an unreadable one made every run fail).
+
+    Returns
+    -------
+    None
+    """
+    from .loop import run
+
+    _remove_files(Path(run._cache._cache_path))  # type: ignore[attr-defined]
 
 
 def is_cached() -> bool:

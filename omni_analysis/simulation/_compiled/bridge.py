@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import warnings
+
 import numpy as np
 
 from ...model.parameters import RobotParameters
@@ -24,6 +26,7 @@ from ..inputs import InputSignal
 from ..loop import ControllerSamples, FeedbackLaw, time_saturated
 from ..results import Event, EventKind, SimulationResult
 from . import events as ev
+from . import remove_cache
 from .discrete import new_discrete_state
 from .kernels import CONSTANT, HARMONIC
 from .kernels import LINE as LINE_INPUT
@@ -98,6 +101,16 @@ def input_arrays(signal: InputSignal, N: int) -> tuple[object, ...] | None:
 #: Largest output buffer [bytes] the compiled core reserves (virtual memory, touched only where
 #: written); a budget that could need more runs in the interpreted core.
 MAX_BUFFER_BYTES = 1 << 30
+
+
+def _from_numba_cache(exc: BaseException) -> bool:
+    """The exception was raised while numba read its cache files."""
+    tb = exc.__traceback__
+    while tb is not None:
+        if tb.tb_frame.f_code.co_filename.replace("\\", "/").endswith("numba/core/caching.py"):
+            return True
+        tb = tb.tb_next
+    return False
 
 
 def record_capacity(settings: _Settings, timepts: np.ndarray | None, n_samples: int = 0) -> int:
@@ -256,7 +269,23 @@ def simulate_compiled(
     info = np.zeros(8)
     iset, fset = _settings_arrays(settings)
     ctx = (prm, dirs, disc, inp, ctl)
-    status = run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
+    args = (ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
+    try:
+        status = run(*args)
+    except Exception as exc:
+        if not _from_numba_cache(exc):
+            raise
+        # a corrupt cache file (a disk full or a killed process while numba wrote it) failed
+        # every run: remove the core's cache, say so, compile again (once)
+        warnings.warn(
+            f"the compiled simulator core's cache was unreadable ({type(exc).__name__}: "
+            f"{str(exc)[:120]}); it was removed and the core is compiled again (once, about a "
+            "minute)",
+            RuntimeWarning,
+            stacklevel=4,
+        )
+        remove_cache()
+        status = run(*args)
     events = _events(evs[: cnt[ev.C_EVENTS]])
     if status != ev.S_OK:
         raise _error(status, info, settings, cnt, events, plant.p)

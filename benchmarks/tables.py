@@ -211,6 +211,24 @@ def report() -> str:
     )
 
 
+def first_contact() -> str:
+    """A new process's first ``simulate`` against a baseline commit and numba's floor."""
+    data = _load("first_contact")
+    rows = data["rows"]
+    table = markdown_table(
+        ["process", "best [s]", "median [s]"],
+        [[name, _s(r["best_s"]), _s(r["median_s"])] for name, r in rows.items()],
+    )
+    return _lines(
+        table,
+        f"Medians of {data['repeats']} interleaved new processes, warm caches; baseline "
+        f"{data['baseline']}. The first `simulate` is "
+        f"{_ratio(rows['baseline']['median_s'], rows['this']['median_s'])} faster than the "
+        "baseline's; *numba floor* is what loading any cached numba function costs a new "
+        "process here.",
+    )
+
+
 TABLES: dict[str, Callable[[], str]] = {
     "simulation": simulation,
     "compiled_core": compiled_core,
@@ -219,6 +237,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "sweep": sweep,
     "lmi": lmi,
     "report": report,
+    "first_contact": first_contact,
 }
 
 if __name__ == "__main__":

@@ -383,13 +383,17 @@ def _progress(quiet: bool) -> Callable[[str], None]:
 def _warm_up(params: Any, say: Callable[[str], None]) -> None:
     """Load the compiled simulator core (compile it, the first time on a machine) before the
     work starts, so that Ctrl-C during the work interrupts it at once."""
+    import warnings
+
     import numpy as np
 
-    from .simulation import compiled_core_is_cached, simulate
+    from .simulation import CoreCompileWarning, compiled_core_is_cached, simulate
 
     if not compiled_core_is_cached():
         say("compiling the simulator core for this machine (once, about a minute)")
-    simulate(params, np.zeros(params.n_wheels), 1e-3)
+    with warnings.catch_warnings():  # said above, in the command's own words
+        warnings.filterwarnings("ignore", category=CoreCompileWarning)
+        simulate(params, np.zeros(params.n_wheels), 1e-3)
     _check_signals()
 
 

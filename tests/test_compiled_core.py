@@ -360,3 +360,19 @@ def test_a_corrupt_cache_file_on_disk_is_recompiled(tmp_path):
     )
     assert done.returncode == 0, done.stderr[-1500:]
     assert done.stdout.strip() == "1" and "cache was unreadable" in done.stderr
+
+
+def test_the_python_api_announces_a_compile(monkeypatch):
+    """A user's first oa.simulate sat 47 s with no word while the core compiled."""
+    import omni_analysis.simulation._compiled as compiled
+    from omni_analysis.simulation import CoreCompileWarning
+
+    monkeypatch.setattr(compiled, "_ANNOUNCED", [])
+    monkeypatch.setattr(compiled, "is_cached", lambda: False)  # as on a fresh machine
+    with pytest.warns(CoreCompileWarning, match="compiling the simulator core"):
+        simulate(P, paper_case(1), 0.1)
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        simulate(P, paper_case(1), 0.1)  # once per process

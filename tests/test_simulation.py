@@ -447,3 +447,38 @@ def test_random_motions_finish_consistently(radius, alpha, beta, angles, scale):
         np.testing.assert_array_equal(res.states[5 + s.wheel, inside], s.angle)
         L = res.contact_radius[s.wheel - 1, inside]
         assert np.all((L >= p.D_in - 1e-9) & (L <= p.D_out + 1e-9))
+
+
+def test_the_integrators_tableau_is_scipys_bit_for_bit():
+    """Read from SciPy's coefficient file (not importing scipy.integrate): the same numbers as
+    the scipy.integrate.DOP853 class."""
+    from scipy.integrate import DOP853
+
+    from omni_analysis.simulation import _dop853 as rk
+
+    for ours, theirs in [
+        (rk._A, DOP853.A),
+        (rk._B, DOP853.B),
+        (rk._C, DOP853.C),
+        (rk._E3, DOP853.E3),
+        (rk._E5, DOP853.E5),
+        (rk._D, DOP853.D),
+        (rk._A_EXTRA, DOP853.A_EXTRA),
+        (rk._C_EXTRA, DOP853.C_EXTRA),
+    ]:
+        np.testing.assert_array_equal(ours, theirs)
+
+
+def test_an_open_loop_simulation_imports_neither_python_control_nor_scipy_integrate():
+    import subprocess
+    import sys
+
+    code = (
+        "import sys, omni_analysis as oa; "
+        "oa.simulate(oa.RobotParameters.paper(), oa.paper_case(1), 1.0); "
+        "print(sorted(m for m in ('control', 'matplotlib', 'scipy.signal', 'scipy.integrate') "
+        "if m in sys.modules))"
+    )
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
+    assert out.returncode == 0, out.stderr[-1000:]
+    assert out.stdout.strip() == "[]"

@@ -21,14 +21,16 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control
 import numpy as np
 
 from .contact import ContactMode, contact_mode, contact_radius
 from .dynamics import moving_frame_matrices
 from .parameters import SCALAR_FIELDS, RobotParameters
+
+if TYPE_CHECKING:  # python-control is imported when a system is built, not before
+    import control
 
 __all__ = [
     "average_system",
@@ -171,6 +173,8 @@ def _make_system(
 ) -> control.NonlinearIOSystem:
     N = robot.n_wheels
     updfcn, outfcn = _functions(radii_of)
+    import control
+
     return control.nlsys(
         updfcn,
         outfcn,

@@ -41,6 +41,7 @@ state are private modules. The integrator exists twice: interpreted (``_integrat
 
 from .driver import compiled_core_is_cached as compiled_core_is_cached
 from .driver import simulate as simulate
+from .errors import CoreCompileWarning as CoreCompileWarning
 from .errors import SimulationError as SimulationError
 from .errors import ZenoError as ZenoError
 from .options import Budgets as Budgets
@@ -53,6 +54,7 @@ from .results import concatenate as concatenate
 
 __all__ = [
     "Budgets",
+    "CoreCompileWarning",
     "Event",
     "EventKind",
     "SimulationError",

@@ -2,18 +2,23 @@
 
 The Butcher tableau, error estimators and dense-output coefficients are those of
 :class:`scipy.integrate.DOP853` (Hairer, Nørsett & Wanner, *Solving ODEs I*, II.10), read from
-that class's public attributes. What is ours: the right-hand side gets the input at every
-stage time from one vectorised evaluation per step, there is no per-step object churn, and the
-dense output (three extra stages) is built only for steps in which an event may lie.
+SciPy's own coefficient file (``scipy/integrate/_ivp/dop853_coefficients.py``, numpy only),
+so that a simulation does not import all of ``scipy.integrate`` (half a second); where that
+file is not found, from the class's attributes. A test checks the two agree bit for bit. What
+is ours: the right-hand side gets the input at every stage time from one vectorised
+evaluation per step, there is no per-step object churn, and the dense output (three extra
+stages) is built only for steps in which an event may lie.
 """
 
 from __future__ import annotations
 
+import importlib.util
 import math
 from collections.abc import Callable
+from pathlib import Path
+from types import ModuleType
 
 import numpy as np
-from scipy.integrate import DOP853
 
 __all__ = [
     "ERROR_EXPONENT",
@@ -28,15 +33,40 @@ __all__ = [
     "rk_step",
 ]
 
-_A = np.asarray(DOP853.A, dtype=float)
-_B = np.asarray(DOP853.B, dtype=float)
-_C = np.asarray(DOP853.C, dtype=float)
-_E3 = np.asarray(DOP853.E3, dtype=float)
-_E5 = np.asarray(DOP853.E5, dtype=float)
-_D = np.asarray(DOP853.D, dtype=float)
-_A_EXTRA = np.asarray(DOP853.A_EXTRA, dtype=float)
-_C_EXTRA = np.asarray(DOP853.C_EXTRA, dtype=float)
 _N_STAGES = 12
+
+
+def _coefficient_file() -> ModuleType | None:
+    """SciPy's DOP853 coefficient module, loaded without importing ``scipy.integrate``."""
+    spec = importlib.util.find_spec("scipy")
+    if spec is None or not spec.submodule_search_locations:
+        return None
+    path = Path(next(iter(spec.submodule_search_locations)))
+    path = path / "integrate" / "_ivp" / "dop853_coefficients.py"
+    if not path.is_file():
+        return None
+    loader = importlib.util.spec_from_file_location("_omni_dop853_coefficients", path)
+    if loader is None or loader.loader is None:
+        return None
+    module = importlib.util.module_from_spec(loader)
+    loader.loader.exec_module(module)
+    return module
+
+
+def _tableau() -> tuple[np.ndarray, ...]:
+    """``A, B, C, E3, E5, D, A_EXTRA, C_EXTRA`` as :class:`scipy.integrate.DOP853` has them."""
+    c = _coefficient_file()
+    n = _N_STAGES
+    if c is not None and c.A.shape == (16, 16):
+        parts = (c.A[:n, :n], c.A[n, :n], c.C[:n], c.E3, c.E5, c.D, c.A[n + 1 :], c.C[n + 1 :])
+    else:  # pragma: no cover - another SciPy layout: the class itself
+        from scipy.integrate import DOP853 as d
+
+        parts = (d.A, d.B, d.C, d.E3, d.E5, d.D, d.A_EXTRA, d.C_EXTRA)
+    return tuple(np.array(x, dtype=float) for x in parts)
+
+
+_A, _B, _C, _E3, _E5, _D, _A_EXTRA, _C_EXTRA = _tableau()
 
 # The step-size controller of both simulator cores (the interpreted one and the compiled one
 # read these; the compiled core's cache key covers this file): after a step with error norm

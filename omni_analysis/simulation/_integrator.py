@@ -8,7 +8,6 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
 
 from ..model.parameters import RobotParameters
 from . import _dop853 as rk
@@ -355,6 +354,8 @@ class _Integrator:
             if ga_r == 0.0:
                 t_root = a
             else:
+                from scipy.optimize import brentq  # imported by the first event located
+
                 t_root = brentq(
                     g_r,
                     a,

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-__all__ = ["SimulationError", "ZenoError"]
+__all__ = ["CoreCompileWarning", "SimulationError", "ZenoError"]
 
 
 class SimulationError(RuntimeError):
@@ -11,6 +11,13 @@ class SimulationError(RuntimeError):
 
 class ZenoError(SimulationError):
     """Too many events in too short a time (a Zeno-like pile-up)."""
+
+
+class CoreCompileWarning(UserWarning):
+    """The compiled simulator core is being compiled for this machine (once, about a minute).
+
+    Silence it with ``warnings.filterwarnings("ignore", category=CoreCompileWarning)``.
+    """
 
 
 _UP, _LO, _EXIT_LO, _EXIT_UP = range(4)

@@ -16,13 +16,15 @@ open loop). The applied voltage may be saturated to ``±saturation`` volts per m
 from __future__ import annotations
 
 import math
+import sys
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
-import control
 import numpy as np
 
-from .io_controllers import IOController
+if TYPE_CHECKING:
+    from .io_controllers import IOController
 
 __all__ = ["ControllerSamples", "FeedbackLaw", "time_saturated"]
 
@@ -43,6 +45,15 @@ def _saturation_limits(
     if not np.all(np.isfinite(lim)) or np.any(lim <= 0):
         raise ValueError(f"saturation must be finite and positive [V]; got {saturation!r}")
     return lim
+
+
+def _is_python_control(obj: object) -> bool:
+    """A python-control system (told without importing python-control: a program that made
+    one has imported it)."""
+    control = sys.modules.get("control")
+    return control is not None and isinstance(
+        obj, (control.InputOutputSystem, control.TransferFunction)
+    )
 
 
 @dataclass(frozen=True)
@@ -93,7 +104,9 @@ class FeedbackLaw:
         self.limits = _saturation_limits(saturation, n_inputs)
         self.k: Callable[[float, np.ndarray], object] | None = None
         self.io: IOController | None = None
-        if isinstance(controller, (control.InputOutputSystem, control.TransferFunction)):
+        if _is_python_control(controller):
+            from .io_controllers import IOController  # python-control only when it is used
+
             self.io = IOController(controller, n_inputs)
         elif controller is not None and callable(controller):
             self.k = controller

@@ -6,10 +6,12 @@ import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from enum import StrEnum
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import control
 import numpy as np
+
+if TYPE_CHECKING:
+    import control
 
 from ..model.dynamics import filippov_velocity_derivative, velocity_derivatives
 from ..model.parameters import RobotParameters
@@ -339,6 +341,8 @@ class SimulationResult:
         'L3'
         """
         N = self.params.n_wheels
+        import control
+
         return control.TimeResponseData(
             self.time,
             np.vstack([self.states, self.contact_radius]),

@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from ..inputs import InputSignal
     from ..loop import FeedbackLaw
 
-__all__ = ["fresh_cache", "is_cached", "plan", "refresh", "remove_cache"]
+__all__ = ["announce_compile", "fresh_cache", "is_cached", "plan", "refresh", "remove_cache"]
 
 
 def _numba_missing() -> str | None:
@@ -83,6 +83,7 @@ def plan(
             None,
         )
     fresh_cache()
+    announce_compile()
     from .bridge import controller_arrays, fits
 
     ctl = controller_arrays(law, plant)
@@ -101,6 +102,33 @@ def plan(
 _SOURCES = ("kernels", "discrete", "stepper", "events", "loop", "laws")
 _STAMP = "omni_analysis_core.sha256"
 _FRESH: list[bool] = []
+
+
+_ANNOUNCED: list[bool] = []
+
+
+def announce_compile() -> None:
+    """Warn (once per process, :class:`~omni_analysis.simulation.CoreCompileWarning`) when
+    the first compiled run is about to compile the core: a minute without a word looks hung.
+
+    Returns
+    -------
+    None
+    """
+    if _ANNOUNCED:
+        return
+    _ANNOUNCED.append(True)
+    if not is_cached():
+        import warnings
+
+        from ..errors import CoreCompileWarning
+
+        warnings.warn(
+            "compiling the simulator core for this machine (once, about a minute; later runs "
+            "and processes load it from numba's cache)",
+            CoreCompileWarning,
+            stacklevel=4,
+        )
 
 
 def core_sources() -> list[Path]:

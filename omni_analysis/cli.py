@@ -432,6 +432,11 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
     from .sweep.runner import run_sweep
     from .sweep.tasks import load_study, normalise_tasks
 
+    # a controller factory 'module:function' may live beside the study file or in the current
+    # folder, as `python -m` would find it (worker processes inherit the path)
+    for folder in (str(Path.cwd()), str(Path(args.study).resolve().parent)):
+        if folder not in sys.path:
+            sys.path.insert(0, folder)
     try:
         tasks = load_study(args.study, params)
         normalise_tasks(tasks, params)  # every task valid before anything runs

@@ -378,3 +378,72 @@ def test_ctrl_c_on_a_dask_sweep_prints_one_line(tmp_path, monkeypatch, capsys):
         logging.disable(logging.NOTSET)  # the CLI silenced logging for the rest of its process
     err = capsys.readouterr().err
     assert "Traceback" not in err and len(err.splitlines()) == 1, err
+
+
+def test_a_sweep_runs_the_users_controller_from_a_factory():
+    """A task names its controller as 'module:function' (a study file) or the function (the
+    API); the user's controller is added to the reference's feedforward, from the offset."""
+    from tests import sweep_controllers
+
+    base = {"case": 1, "t_final": 6.0, "offset": 0.05}
+    tasks = [
+        dict(base, task_id="none", controller="tests.sweep_controllers:no_feedback"),
+        dict(base, task_id="p", controller=sweep_controllers.position_feedback),
+    ]
+    df = run_sweep(tasks, workers=2, progress=False).set_index("task_id")
+    assert list(df["status"]) == ["ok", "ok"], df["error"].tolist()
+    assert df.loc["p", "controller"] == "tests.sweep_controllers:position_feedback"
+    # feedforward alone keeps the 5 cm offset; the position feedback corrects it
+    assert df.loc["none", "position_error_max_second_half"] > 0.04
+    assert (
+        df.loc["p", "position_error_max_second_half"]
+        < 0.5 * df.loc["none", "position_error_max_second_half"]
+    )
+
+
+def test_a_failing_user_controller_fails_its_task_only_naming_it():
+    base = {"case": 1, "t_final": 0.5}
+    tasks = [
+        dict(base, task_id="nan", controller="tests.sweep_controllers:nan_output"),
+        dict(base, task_id="factory", controller="tests.sweep_controllers:broken_factory"),
+        dict(base, task_id="ok"),
+    ]
+    df = run_sweep(tasks, progress=False).set_index("task_id")
+    assert list(df["status"]) == ["failed", "failed", "ok"]
+    assert (
+        "controller 'tests.sweep_controllers:nan_output': the run failed" in df.loc["nan", "error"]
+    )
+    assert "its factory failed: RuntimeError: no gains" in df.loc["factory", "error"]
+
+
+@pytest.mark.parametrize(
+    ("controller", "match"),
+    [
+        ("no_such_module_xyz:make", "cannot import module 'no_such_module_xyz'"),
+        ("tests.sweep_controllers:missing", "has no 'missing'"),
+        ("pid", "controller must be None, 'average', 'switching' or a factory"),
+        (lambda robot, ref: None, "must be a module-level function"),
+    ],
+)
+def test_a_controller_factory_that_cannot_be_found_is_refused_before_running(controller, match):
+    with pytest.raises(ValueError, match=match):
+        normalise_tasks([{"case": 1, "controller": controller}], P)
+
+
+def test_a_study_file_names_a_controller_beside_it(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "path", list(sys.path))  # the CLI adds the study's folder
+    (tmp_path / "my_gains.py").write_text(
+        "import numpy as np\n\n\ndef hold(robot, reference):\n"
+        "    return lambda t, x: np.zeros(robot.n_wheels)\n"
+    )
+    study = tmp_path / "study.toml"
+    study.write_text('[defaults]\ncase = 1\nt_final = 0.5\ncontroller = "my_gains:hold"\n')
+    out = tmp_path / "rows.csv"
+    assert main(["sweep", str(study), "--out", str(out), "--quiet"]) == EXIT_OK
+    assert read_results(out)["controller"].tolist() == ["my_gains:hold"]
+
+
+def test_dt_with_a_users_controller_is_refused_naming_whose_it_is():
+    task = {"case": 1, "controller": "tests.sweep_controllers:no_feedback", "dt": 0.01}
+    with pytest.raises(ValueError, match="carries its own"):
+        normalise_tasks([task], P)

@@ -28,7 +28,7 @@ from ..simulation.driver import simulate
 from ..studies.closed_loop import pose_error
 from ..studies.open_loop import open_loop_study
 from .store import read_results, results_lock, write_results
-from .tasks import normalise_tasks, reference_of
+from .tasks import BUILT_IN_CONTROLLERS, controller_factory, normalise_tasks, reference_of
 
 __all__ = ["chunk_size", "run_sweep", "run_task", "run_tasks"]
 
@@ -66,24 +66,33 @@ def _open_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, Any
     return row
 
 
+class ControllerError(RuntimeError):
+    """A user's controller (or its factory) failed in a task: the row says which and why."""
+
+    def __init__(self, spec: str, what: str, cause: BaseException) -> None:
+        super().__init__(f"controller {spec!r}: {what}: {type(cause).__name__}: {cause}")
+
+
 def _closed_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, Any]:
     ref = reference_of(task)
     x0 = ref.initial_state(task["wheel_angles"])
     x0[0] += task["offset"]
-    ctrl = computed_torque(robot, ref, model=task["controller"], dt=task["dt"])
+    spec = task["controller"]
+    if spec in BUILT_IN_CONTROLLERS:
+        ctrl, feedforward = computed_torque(robot, ref, model=spec, dt=task["dt"]), None
+    else:  # the user's controller, on top of the reference's average-model feedforward
+        try:
+            ctrl = controller_factory(spec)(robot, ref)
+        except Exception as exc:
+            raise ControllerError(spec, "its factory failed", exc) from exc
+        feedforward = ref
     grid = np.linspace(0.0, task["t_final"], round(task["t_final"] / 0.01) + 1)
-    res = simulate(
-        robot,
-        None,
-        task["t_final"],
-        initial_state=x0,
-        controller=ctrl,
-        saturation=task["saturation"],
-        timepts=grid,
-        reset=task["reset"],
-        sliding=task["sliding"],
-        budgets=Budgets(max_steps=task["max_steps"], max_events=task["max_events"]),
-    )
+    try:
+        res = _closed_loop_run(robot, feedforward, ctrl, x0, grid, task)
+    except Exception as exc:
+        if spec in BUILT_IN_CONTROLLERS:
+            raise
+        raise ControllerError(spec, "the run failed", exc) from exc
     k = np.searchsorted(res.time, grid)
     e = pose_error(ref, grid, res.states[:, k])
     u_ff = inverse_dynamics_input(robot, ref)(grid)
@@ -105,6 +114,28 @@ def _closed_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, A
     # after the transient: the tracking error the controller holds, not the offset it starts at
     row["position_error_max_second_half"] = float(distance[grid >= 0.5 * task["t_final"]].max())
     return row
+
+
+def _closed_loop_run(
+    robot: RobotParameters,
+    feedforward: Any,
+    ctrl: Any,
+    x0: np.ndarray,
+    grid: np.ndarray,
+    task: Mapping[str, Any],
+) -> Any:
+    return simulate(
+        robot,
+        feedforward,
+        task["t_final"],
+        initial_state=x0,
+        controller=ctrl,
+        saturation=task["saturation"],
+        timepts=grid,
+        reset=task["reset"],
+        sliding=task["sliding"],
+        budgets=Budgets(max_steps=task["max_steps"], max_events=task["max_events"]),
+    )
 
 
 def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]:

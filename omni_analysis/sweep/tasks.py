@@ -18,9 +18,12 @@ TOML file. Keys (all optional but ``case`` or ``reference``):
     As :func:`~omni_analysis.simulate`.
 ``controller``
     None (open loop: the detailed against the average model under the average model's
-    inverse dynamics) or ``"average"`` / ``"switching"`` (a computed-torque controller in the
-    loop, from ``offset`` metres off the reference), with ``dt`` (sample time [s], None for
-    continuous) and ``saturation`` [V].
+    inverse dynamics), ``"average"`` / ``"switching"`` (a computed-torque controller in the
+    loop, from ``offset`` metres off the reference, with ``dt``: sample time [s], None for
+    continuous), or a factory of the user's controller, ``"module:function"`` (in the API also
+    the function itself): ``factory(robot, reference)`` returns a controller as
+    :func:`~omni_analysis.simulate` takes it, added to the reference's feedforward, from
+    ``offset`` metres off; each with ``saturation`` [V].
 ``max_steps``, ``max_events``
     The simulations' budgets (:func:`~omni_analysis.simulate`): a task that exceeds them fails
     with its error recorded, and the sweep goes on.
@@ -29,6 +32,7 @@ TOML file. Keys (all optional but ``case`` or ``reference``):
 from __future__ import annotations
 
 import hashlib
+import importlib
 import itertools
 import json
 import math
@@ -117,6 +121,71 @@ def _number(task_id: str, key: str, value: Any, positive: bool = False) -> float
     return out
 
 
+#: the computed-torque controllers a task can name without a factory
+BUILT_IN_CONTROLLERS = ("average", "switching")
+
+
+def _controller_spec(tid: str, controller: Any) -> str | None:
+    """None, a built-in controller's name, or ``"module:function"`` of an importable factory.
+
+    A factory (a callable given in the API is stored by its module and name, so that the task
+    goes to worker processes as plain data) is imported now, so that a task naming one that
+    does not exist fails before anything runs.
+    """
+    if controller is None or controller in BUILT_IN_CONTROLLERS:
+        return controller
+    if callable(controller) and not isinstance(controller, str):
+        module = getattr(controller, "__module__", None)
+        name = getattr(controller, "__qualname__", "")
+        if not module or "<" in name:
+            raise ValueError(
+                f"task {tid}: a controller factory must be a module-level function (it is "
+                f"sent to worker processes by name); got {controller!r}"
+            )
+        controller = f"{module}:{name}"
+    if not isinstance(controller, str) or ":" not in controller:
+        raise ValueError(
+            f"task {tid}: controller must be None, 'average', 'switching' or a factory "
+            f"'module:function' (factory(robot, reference) -> controller); got {controller!r}"
+        )
+    try:
+        controller_factory(controller)
+    except ValueError as exc:
+        raise ValueError(f"task {tid}: {exc}") from exc
+    return controller
+
+
+def controller_factory(spec: str) -> Any:
+    """The factory ``"module:function"`` names, imported.
+
+    Parameters
+    ----------
+    spec : str
+        ``"package.module:function"`` (a dotted name after the colon reaches into a class).
+
+    Returns
+    -------
+    callable
+        ``factory(robot, reference) -> controller`` (a callable ``k(t, x)`` or a
+        python-control system, as :func:`~omni_analysis.simulate` takes).
+    """
+    module_name, _, attr = spec.partition(":")
+    try:
+        obj: Any = importlib.import_module(module_name)
+    except Exception as exc:  # ImportError, or the module failing as it is imported
+        raise ValueError(
+            f"controller {spec!r}: cannot import module {module_name!r} "
+            f"({type(exc).__name__}: {exc})"
+        ) from exc
+    for part in attr.split("."):
+        obj = getattr(obj, part, None)
+        if obj is None:
+            raise ValueError(f"controller {spec!r}: module {module_name!r} has no {attr!r}")
+    if not callable(obj):
+        raise ValueError(f"controller {spec!r}: {attr!r} is not callable")
+    return obj
+
+
 def _check(task: dict[str, Any], base: RobotParameters) -> dict[str, Any]:
     """Validate one task in place (with defaults filled in) and return it."""
     tid = task["task_id"]
@@ -154,8 +223,13 @@ def _check(task: dict[str, Any], base: RobotParameters) -> dict[str, Any]:
         raise ValueError(f"task {tid}: reset must be 'continuous' or 'impact'")
     if task["sliding"] not in ("equivalent", "filippov"):
         raise ValueError(f"task {tid}: sliding must be 'equivalent' or 'filippov'")
-    if task["controller"] not in (None, "average", "switching"):
-        raise ValueError(f"task {tid}: controller must be None, 'average' or 'switching'")
+    task["controller"] = _controller_spec(tid, task["controller"])
+    factory = task["controller"] not in (None, *BUILT_IN_CONTROLLERS)
+    if task["dt"] is not None and factory:
+        raise ValueError(
+            f"task {tid}: dt is the sample time of the built-in controllers; the controller "
+            f"{task['controller']!r} carries its own (a python-control system's dt)"
+        )
     if task["dt"] is not None:
         task["dt"] = _number(tid, "dt", task["dt"], positive=True)
     if task["saturation"] is not None:

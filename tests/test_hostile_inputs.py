@@ -3,7 +3,8 @@
 Every entry failed once (a traceback, a silent wrong answer, a hang, a wrong exit code) and
 must now be a clear error naming what to fix, or the right answer. Faults that need processes
 and signals live beside the code they test: the report folder (``test_safe_output.py``:
-forged manifests, linked subfolders, killed runs' staging folders, SIGTERM during an LMI),
+forged manifests, linked subfolders, killed runs' staging folders), the LMI solver
+(``test_lmi_conic.py``: a termination during a solve),
 sweeps (``test_sweep.py``: two sweeps into one file, torn rows, a killed worker, an
 unreachable scheduler, Ctrl-C on Dask), the simulator (``test_simulation_limits.py``: the
 impact reset's instants, the runaway guard, undeclared PWM) and the compiled core's cache

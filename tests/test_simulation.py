@@ -482,3 +482,30 @@ def test_an_open_loop_simulation_imports_neither_python_control_nor_scipy_integr
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stderr[-1000:]
     assert out.stdout.strip() == "[]"
+
+
+def test_sample_picks_the_right_limit_at_an_event_and_refuses_other_times():
+    from omni_analysis.simulation.results import sample
+
+    grid = np.linspace(0.0, 2.0, 201)
+    res = simulate(P, paper_case(1), 2.0, timepts=grid)
+    X = sample(res, grid)
+    for j, t in enumerate(grid[::20]):  # independent: the last row recorded at each time
+        last = np.nonzero(res.time == t)[0][-1]
+        np.testing.assert_array_equal(X[:, 20 * j], res.states[:, last])
+    with pytest.raises(ValueError, match=r"time 0\.0055 s is not an output time"):
+        sample(res, [0.0, 0.0055])
+    with pytest.raises(ValueError, match="not an output time"):
+        sample(res, [-1.0])
+
+
+def test_the_compiled_cores_event_table_reads_as_the_python_cores_tuple():
+    a = simulate(P, paper_case(2), 8.0, core="compiled")
+    b = simulate(P, paper_case(2), 8.0, core="python")
+    assert type(a.events).__name__ == "EventTable" and isinstance(b.events, tuple)
+    assert len(a.events) == len(b.events) and a.switch_counts == b.switch_counts
+    assert [(e.kind, e.wheel) for e in a.events] == [(e.kind, e.wheel) for e in b.events]
+    assert [(s.wheel, s.angle) for s in a.sliding] == [(s.wheel, s.angle) for s in b.sliding]
+    np.testing.assert_allclose(a.mode_change_times, b.mode_change_times, atol=1e-8)
+    assert [m for *_, m in a.mode_segments] == [m for *_, m in b.mode_segments]
+    assert a.events == tuple(a.events) and a.events[-1] == tuple(a.events)[-1]

@@ -87,6 +87,64 @@ class SlidingInterval:
         return self.end - self.start
 
 
+#: the kinds in the order of the compiled core's kind codes (0, 1, 2)
+KIND_CODES = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
+
+
+class EventTable(Sequence[Event]):
+    """The events of a compiled run as one array, :class:`Event` objects built on first use.
+
+    A tuple of events to every reader (length, indexing, iteration, equality); the counts
+    and intervals a sweep needs are read from the array without building an object per event.
+
+    Parameters
+    ----------
+    rows : ndarray, shape (K, 8)
+        ``time, wheel, kind code (KIND_CODES), angle, radius_before, radius_after,
+        mode_before, mode_after`` per event.
+    """
+
+    __slots__ = ("_events", "rows")
+
+    def __init__(self, rows: np.ndarray) -> None:
+        self.rows = np.array(rows, dtype=float).reshape(-1, 8)
+        self.rows.setflags(write=False)
+        self._events: tuple[Event, ...] | None = None
+
+    def _all(self) -> tuple[Event, ...]:
+        if self._events is None:
+            new, set_dict, out = object.__new__, object.__setattr__, []
+            for t, w, k, angle, r0, r1, m0, m1 in self.rows.tolist():
+                e = new(Event)
+                values = (t, int(w), KIND_CODES[int(k)], angle, r0, r1, int(m0), int(m1))
+                set_dict(e, "__dict__", dict(zip(_EVENT_FIELDS, values, strict=True)))
+                out.append(e)
+            self._events = tuple(out)
+        return self._events
+
+    def __len__(self) -> int:
+        return self.rows.shape[0]
+
+    def __getitem__(self, index: Any) -> Any:
+        return self._all()[index]
+
+    def __iter__(self) -> Any:
+        return iter(self._all())
+
+    def __eq__(self, other: object) -> bool:
+        if isinstance(other, EventTable):
+            return bool(np.array_equal(self.rows, other.rows))
+        return isinstance(other, tuple | list) and tuple(self._all()) == tuple(other)
+
+    __hash__ = None  # type: ignore[assignment]
+
+    def __repr__(self) -> str:
+        return f"EventTable({len(self)} events)"
+
+
+_EVENT_FIELDS = tuple(f for f in Event.__dataclass_fields__)
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class SimulationResult:
     """The response of one simulation (see :func:`omni_analysis.simulate`).
@@ -108,8 +166,9 @@ class SimulationResult:
         Contact radius of each wheel [m]; the equivalent radius while it slides.
     mode : ndarray, shape (M,)
         Table I mode number; 0 while any wheel slides.
-    events : tuple of Event
-        Events in time order.
+    events : tuple of Event (or EventTable)
+        Events in time order (the compiled core returns an :class:`EventTable`, which reads
+        as a tuple).
     params : RobotParameters
         The robot simulated.
     model : str
@@ -142,7 +201,7 @@ class SimulationResult:
     inputs: np.ndarray
     contact_radius: np.ndarray
     mode: np.ndarray
-    events: tuple[Event, ...]
+    events: Sequence[Event]
     params: RobotParameters
     model: str
     reset: str
@@ -234,41 +293,54 @@ class SimulationResult:
     @property
     def switch_counts(self) -> tuple[int, ...]:
         """Number of ``"switch"`` events of each wheel."""
-        counts = [0] * self.params.n_wheels
+        if isinstance(self.events, EventTable):
+            rows = self.events.rows
+            wheels = rows[rows[:, 2] == 0, 1].astype(int) - 1
+            counts = np.bincount(wheels, minlength=self.params.n_wheels)
+            return tuple(int(c) for c in counts)
+        counts_ = [0] * self.params.n_wheels
         for e in self.events:
             if e.kind == EventKind.SWITCH.value:
-                counts[e.wheel - 1] += 1
-        return tuple(counts)
+                counts_[e.wheel - 1] += 1
+        return tuple(counts_)
 
     @property
     def sliding(self) -> tuple[SlidingInterval, ...]:
         """Sliding intervals, in order of their start."""
-        open_: dict[int, Event] = {}
+        if isinstance(self.events, EventTable):  # the slide rows alone, not an object per event
+            rows = self.events.rows
+            picked = rows[rows[:, 2] != 0]
+            slides = [(int(w), KIND_CODES[int(k)], t, a) for t, w, k, a in picked[:, :4].tolist()]
+        else:
+            slides = [(e.wheel, e.kind, e.time, e.angle) for e in self.events]
+        open_: dict[int, tuple[float, float]] = {}
         out: list[SlidingInterval] = []
-        for e in self.events:
-            if e.kind == EventKind.SLIDE_START.value:
-                open_[e.wheel] = e
-            elif e.kind == EventKind.SLIDE_END.value and e.wheel in open_:
-                s = open_.pop(e.wheel)
-                out.append(SlidingInterval(e.wheel, s.time, e.time, s.angle))
-        out += [SlidingInterval(w, s.time, self.t_final, s.angle) for w, s in open_.items()]
+        for wheel, kind, t, angle in slides:
+            if kind == EventKind.SLIDE_START.value:
+                open_[wheel] = (t, angle)
+            elif kind == EventKind.SLIDE_END.value and wheel in open_:
+                start, at = open_.pop(wheel)
+                out.append(SlidingInterval(wheel, start, t, at))
+        out += [SlidingInterval(w, t, self.t_final, a) for w, (t, a) in open_.items()]
         return tuple(sorted(out, key=lambda s: (s.start, s.wheel)))
 
     @property
     def mode_change_times(self) -> np.ndarray:
         """Times at which the active subsystem changed [s] (any event)."""
+        if isinstance(self.events, EventTable):
+            return np.unique(self.events.rows[:, 0])
         return np.array(sorted({e.time for e in self.events}))
 
     @property
     def mode_segments(self) -> tuple[tuple[float, float, int], ...]:
         """``(start, end, mode)`` of each interval between subsystem changes (0: sliding)."""
         edges = np.concatenate([[self.t0], self.mode_change_times, [self.t_final]])
-        out = []
-        for a, b in itertools.pairwise(edges.tolist()):
-            if b > a:
-                k = int(np.searchsorted(self.time, 0.5 * (a + b), side="right")) - 1
-                out.append((a, b, int(self.mode[k])))
-        return tuple(out)
+        a, b = edges[:-1], edges[1:]
+        keep = b > a
+        a, b = a[keep], b[keep]
+        k = np.searchsorted(self.time, 0.5 * (a + b), side="right") - 1  # one call, not one each
+        modes = self.mode[k].tolist()
+        return tuple(zip(a.tolist(), b.tolist(), (int(m) for m in modes), strict=True))
 
     @property
     def mode_occupancy(self) -> dict[int, float]:
@@ -495,11 +567,11 @@ def sample(res: SimulationResult, timepts: np.ndarray) -> np.ndarray:
     ndarray
         The signal on the grid.
     """
-    index = {}
-    for k, t in enumerate(res.time.tolist()):
-        index[t] = k  # the last occurrence: the right limit at an event
-    try:
-        ks = [index[t] for t in np.asarray(timepts, dtype=float).tolist()]
-    except KeyError as exc:
-        raise ValueError(f"time {exc.args[0]!r} s is not an output time of the result") from exc
+    t = np.asarray(timepts, dtype=float).reshape(-1)
+    # the last occurrence of each time (the right limit at an event); times are sorted
+    ks = np.searchsorted(res.time, t, side="right") - 1
+    found = (ks >= 0) & (res.time[np.maximum(ks, 0)] == t) if res.time.size else ks >= 0
+    if not np.all(found):
+        missing = float(t[np.nonzero(~found)[0][0]])
+        raise ValueError(f"time {missing!r} s is not an output time of the result")
     return res.states[:, ks]

@@ -24,7 +24,7 @@ from .._plant import _Plant
 from ..errors import SimulationError
 from ..inputs import InputSignal
 from ..loop import ControllerSamples, FeedbackLaw, time_saturated
-from ..results import Event, EventKind, SimulationResult
+from ..results import EventTable, SimulationResult
 from . import events as ev
 from . import remove_cache
 from .discrete import new_discrete_state
@@ -33,8 +33,6 @@ from .kernels import LINE as LINE_INPUT
 from .kernels import SAMPLED as SAMPLED_INPUT
 from .laws import CASCADE, CIRCLE, CONTINUOUS, K_START, LINE, SAMPLED
 from .loop import run
-
-_KINDS = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
 
 
 def robot_arrays(plant: _Plant) -> tuple[np.ndarray, np.ndarray]:
@@ -286,7 +284,7 @@ def simulate_compiled(
         )
         remove_cache()
         status = run(*args)
-    events = _events(evs[: cnt[ev.C_EVENTS]])
+    events = EventTable(evs[: cnt[ev.C_EVENTS]])
     if status != ev.S_OK:
         raise _error(status, info, settings, cnt, events, plant.p)
     return _result(
@@ -342,7 +340,7 @@ def _result(
     rec: np.ndarray,
     smp: np.ndarray,
     cnt: np.ndarray,
-    events: tuple[Event, ...],
+    events: EventTable,
     plant: _Plant,
     spec: ModelSpec,
     signal: InputSignal,
@@ -387,40 +385,12 @@ def _samples(rows: np.ndarray, law: FeedbackLaw) -> ControllerSamples | None:
     return ControllerSamples(rows[:, 0].copy(), np.zeros((0, rows.shape[0])), rows[:, 1:].T.copy())
 
 
-def _events(rows: np.ndarray) -> tuple[Event, ...]:
-    """The event rows as :class:`Event` objects.
-
-    Built without the frozen dataclass's ``__init__`` (which sets each field through
-    ``object.__setattr__``, the larger part of a compiled run's Python time at 300 events):
-    the values come from the compiled core, already of the right types.
-    """
-    kinds, new, set_dict, out = _KINDS, object.__new__, object.__setattr__, []
-    for t, w, k, angle, r0, r1, m0, m1 in rows.tolist():
-        e = new(Event)
-        set_dict(
-            e,
-            "__dict__",
-            {
-                "time": t,
-                "wheel": int(w),
-                "kind": kinds[int(k)],
-                "angle": angle,
-                "radius_before": r0,
-                "radius_after": r1,
-                "mode_before": int(m0),
-                "mode_after": int(m1),
-            },
-        )
-        out.append(e)
-    return tuple(out)
-
-
 def _error(
     status: int,
     info: np.ndarray,
     settings: _Settings,
     cnt: np.ndarray,
-    events: tuple[Event, ...],
+    events: EventTable,
     robot: RobotParameters,
 ) -> Exception:
     """The exception the interpreted core raises for the same outcome."""

@@ -3,11 +3,21 @@
 from __future__ import annotations
 
 import dataclasses
+import math
 from typing import Any
 
 import numpy as np
 
-__all__ = ["short_repr"]
+__all__ = ["short_repr", "shown"]
+
+
+def shown(value: Any) -> str:
+    """``repr(value)`` for an error message, except an integer too long to print or to be a
+    float (a file's ``1000...0``), which is described by its length."""
+    if isinstance(value, int) and abs(value) > 10**308:
+        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
+    return repr(value)
+
 
 _MAX = 300
 

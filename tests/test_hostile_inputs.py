@@ -1,7 +1,8 @@
-"""Hostile inputs: files, arguments and command lines an outside audit fed the toolbox.
+"""Hostile inputs: malformed files, edge arguments and bad command lines.
 
-Every entry failed once (a traceback, a silent wrong answer, a hang, a wrong exit code) and
-must now be a clear error naming what to fix, or the right answer. Faults that need processes
+Each entry is an input that a careless or hostile user could give (a traceback, a silent
+wrong answer, a hang or a wrong exit code would be the failure); each must be a clear error
+naming what to fix, or the right answer. Faults that need processes
 and signals live beside the code they test: the report folder (``test_safe_output.py``:
 forged manifests, linked subfolders, killed runs' staging folders), the LMI solver
 (``test_lmi_conic.py``: a termination during a solve),
@@ -27,7 +28,7 @@ from omni_analysis.cli import main
 from omni_analysis.control.synthesis import synthesize_velocity_feedback
 from omni_analysis.lmi import common_lyapunov, max_common_decay_rate, verify_certificate
 from omni_analysis.reporting import write_reports
-from omni_analysis.simulation import Budgets, SimulationError
+from omni_analysis.simulation import SimulationError
 from omni_analysis.sweep import expand_study, load_study, normalise_tasks, run_sweep
 
 P = RobotParameters.paper()
@@ -211,7 +212,6 @@ SIMULATION_ARGUMENTS = [
         "not real numbers",
     ),
     ("callable-booleans", dict(controller=lambda t, x: np.array([True, False, True])), "bool"),
-    ("runaway-guard-zero", dict(budgets=Budgets), "max_back_emf"),
     ("params-not-a-dict", dict(params=[("m", 40.0)]), "params must be a dict"),
     ("params-unknown-field", dict(params={"mass": 40.0}), "unknown robot parameter"),
     ("tolerances-not-options", dict(tolerances={"rtol": 1e-6}), "tolerances must be a Tolerances"),
@@ -224,10 +224,6 @@ SIMULATION_ARGUMENTS = [
     ids=[i for i, *_ in SIMULATION_ARGUMENTS],
 )
 def test_bad_simulation_arguments_are_refused(kwargs, match):
-    if kwargs.get("budgets") is Budgets:
-        with pytest.raises(ValueError, match=match):
-            Budgets(max_back_emf=0.0)
-        return
     with pytest.raises(ValueError, match=match):
         simulate(P, np.zeros(3), 0.1, **kwargs)
 

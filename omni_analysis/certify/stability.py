@@ -16,7 +16,7 @@ import numpy as np
 
 from ..lmi.common import DecayRateResult
 from ..model.linearization import default_envelope
-from ..model.parameters import U_MAX, RobotParameters
+from ..model.parameters import U_MAX, RobotParameters, check_wheel_limit
 from ..model.velocity_box import VelocityBox, default_box
 from .contraction import ContractionCertificate, contraction_certificate
 from .linear import (
@@ -245,13 +245,14 @@ def check_lmi_wheels(robot: RobotParameters) -> None:
     -------
     None
     """
-    if robot.n_wheels > MAX_LMI_WHEELS:
-        raise ValueError(
-            f"the LMI checks take robots of at most {MAX_LMI_WHEELS} wheels (they solve for "
-            f"all 2^N contact modes: 2^{robot.n_wheels} = {2**robot.n_wheels} here, beyond "
-            "minutes of solving); this robot has "
-            f"{robot.n_wheels}. simulate() and sweeps still run it"
-        )
+    n = robot.n_wheels
+    check_wheel_limit(
+        robot,
+        MAX_LMI_WHEELS,
+        "the LMI checks take",
+        f"they solve for all 2^N contact modes: 2^{n} = {2**n} here, beyond minutes of solving",
+        "simulate() and sweeps still run it",
+    )
 
 
 def stability_checks(

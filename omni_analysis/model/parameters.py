@@ -20,7 +20,15 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MAX_WHEELS", "U_MAX", "RobotParameters", "speed_constant_to_back_emf"]
+from .._repr import shown
+
+__all__ = [
+    "MAX_WHEELS",
+    "U_MAX",
+    "RobotParameters",
+    "check_wheel_limit",
+    "speed_constant_to_back_emf",
+]
 
 #: Most wheels a robot may have: the toolbox builds the ``2**N`` contact modes (Table I) in
 #: many places, and 2**12 = 4096 modes is the largest table that stays quick to build.
@@ -96,27 +104,49 @@ def speed_constant_to_back_emf(rpm_per_volt: float) -> float:
         value = math.inf
     if not math.isfinite(value) or value <= 0.0:
         raise ValueError(
-            f"speed constant must be a finite positive number in rpm/V; got {_shown(rpm_per_volt)}"
+            f"speed constant must be a finite positive number in rpm/V; got {shown(rpm_per_volt)}"
         )
     return 60.0 / (2.0 * math.pi * value)
 
 
-def _shown(value: Any) -> str:
-    """``repr(value)``, except for integers too long to print or to be a float."""
-    if isinstance(value, int) and abs(value) > 10**308:
-        return f"an integer of about {int(value.bit_length() * math.log10(2)) + 1} digits"
-    return repr(value)
+def check_wheel_limit(
+    robot: RobotParameters, limit: int, analyses: str, why: str, still: str
+) -> None:
+    """Refuse, before any work, a robot with more wheels than an analysis takes.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    limit : int
+        The most wheels the analysis takes.
+    analyses : str
+        What refuses (``"the reports analyse"``), the start of the message.
+    why : str
+        Why the limit, in parentheses after it.
+    still : str
+        What still takes the robot.
+
+    Returns
+    -------
+    None
+    """
+    if robot.n_wheels > limit:
+        raise ValueError(
+            f"{analyses} robots of at most {limit} wheels ({why}); this robot has "
+            f"{robot.n_wheels}. {still}"
+        )
 
 
 def _as_float(name: str, value: Any) -> float:
     if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ValueError(f"parameter {name} must be a real number; got {_shown(value)}")
+        raise ValueError(f"parameter {name} must be a real number; got {shown(value)}")
     try:
         out = float(value)
     except OverflowError:
         out = math.inf
     if not math.isfinite(out) or out <= 0.0:
-        raise ValueError(f"parameter {name} must be finite and positive; got {_shown(value)}")
+        raise ValueError(f"parameter {name} must be finite and positive; got {shown(value)}")
     return out
 
 

@@ -24,7 +24,7 @@ from ..control.synthesis import (
 from ..lmi.dwell import minimum_dwell_time
 from ..model.contact import contact_modes
 from ..model.linearization import default_envelope, nonrotating_lti
-from ..model.parameters import U_MAX, RobotParameters
+from ..model.parameters import U_MAX, RobotParameters, check_wheel_limit
 from ..model.references import Reference
 from ..plotting.certificates import plot_contraction_map, plot_error_bounds
 from ..plotting.closed_loop import plot_closed_loop_error, plot_closed_loop_radii
@@ -113,13 +113,14 @@ def check_report_wheels(robot: RobotParameters) -> None:
     -------
     None
     """
-    if robot.n_wheels > MAX_REPORT_WHEELS:
-        raise ValueError(
-            f"the reports analyse robots of at most {MAX_REPORT_WHEELS} wheels (several "
-            "analyses run over all 2^N contact modes and grids of radii, beyond 4 GB of "
-            f"memory past {MAX_REPORT_WHEELS}); this robot has {robot.n_wheels}. simulate(), "
-            "sweeps and `omni-analysis lmi` (up to 10 wheels) still take it"
-        )
+    check_wheel_limit(
+        robot,
+        MAX_REPORT_WHEELS,
+        "the reports analyse",
+        "several analyses run over all 2^N contact modes and grids of radii, beyond 4 GB of "
+        f"memory past {MAX_REPORT_WHEELS}",
+        "simulate(), sweeps and `omni-analysis lmi` (up to 10 wheels) still take it",
+    )
 
 
 def write_reports(

@@ -46,7 +46,11 @@ class _Settings:
     zeno_events: int
     zeno_window: float
     max_back_emf: float  # the runaway guard [V]
-    speed_cap: float  # |v| + D_out |omega| at which a back-EMF could reach max_back_emf
+
+
+def runaway_speed(settings: _Settings, p: RobotParameters) -> float:
+    """``|v| + D_out |omega|`` at which a motor's back-EMF could reach ``max_back_emf``."""
+    return settings.max_back_emf * p.R / (p.kb * p.n)
 
 
 def time_stops(
@@ -116,7 +120,8 @@ class _Integrator:
         self.t_final, self.reset, self.timepts = settings.t_final, settings.reset, timepts
         self.rtol, self.atol, self.max_step = settings.rtol, settings.atol, settings.max_step
         self.max_steps = settings.max_steps
-        self.speed_cap = settings.speed_cap
+        self.speed_cap = runaway_speed(settings, plant.p)
+        self.d_out = plant.p.D_out
         self.zeno: deque[float] = deque(maxlen=settings.zeno_events)
         self.zeno_window = settings.zeno_window
         self.t0 = settings.t0
@@ -247,7 +252,7 @@ class _Integrator:
                 h = h_try * max(rk.MAX_SHRINK, rk.SAFETY * err**rk.ERROR_EXPONENT)
             self.n_steps += 1
             t1 = t_stop if last else t + h_try
-            if math.hypot(y1[3], y1[4]) + self.plant.p.D_out * abs(y1[5]) > self.speed_cap:
+            if math.hypot(y1[3], y1[4]) + self.d_out * abs(y1[5]) > self.speed_cap:
                 raise runaway_error(self.settings, self.plant.p, t1, y1[3:6])
             dense = None
             if sys.G.shape[0]:

@@ -67,13 +67,7 @@ def _robot_with(robot: RobotParameters, params: Mapping[str, Any] | None) -> Rob
 
 
 def _settings(
-    robot: RobotParameters,
-    t_final: float,
-    t0: float,
-    reset: str,
-    sliding: str,
-    tolerances: Tolerances,
-    budgets: Budgets,
+    t_final: float, t0: float, reset: str, sliding: str, tolerances: Tolerances, budgets: Budgets
 ) -> _Settings:
     if reset not in ("continuous", "impact"):
         raise ValueError(f"reset must be 'continuous' or 'impact'; got {reset!r}")
@@ -95,7 +89,6 @@ def _settings(
         zeno_events=int(budgets.zeno_events),
         zeno_window=float(budgets.zeno_window),
         max_back_emf=float(budgets.max_back_emf),
-        speed_cap=float(budgets.max_back_emf) * robot.R / (robot.kb * robot.n),
     )
 
 
@@ -256,7 +249,7 @@ def simulate(
     """
     robot = _robot_with(robot, params)
     t_final, t0 = _check_time(t_final, t0)
-    settings = _settings(robot, t_final, t0, reset, sliding, tolerances, budgets)
+    settings = _settings(t_final, t0, reset, sliding, tolerances, budgets)
     tp = _check_timepts(timepts, t_final, t0)
     plant = _Plant(robot)
     law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)

@@ -142,7 +142,16 @@ class EventTable(Sequence[Event]):
         return f"EventTable({len(self)} events)"
 
 
-_EVENT_FIELDS = tuple(f for f in Event.__dataclass_fields__)
+_EVENT_FIELDS = tuple(Event.__dataclass_fields__)
+
+
+def _event_columns(events: Sequence[Event]) -> np.ndarray:
+    """``(time, wheel, kind code, angle)`` per event, shape (K, 4), from either representation
+    (an :class:`EventTable`'s array as it is; a tuple's objects read once)."""
+    if isinstance(events, EventTable):
+        return events.rows[:, :4]
+    cols = [(e.time, e.wheel, KIND_CODES.index(e.kind), e.angle) for e in events]
+    return np.array(cols, dtype=float).reshape(-1, 4)
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -293,26 +302,16 @@ class SimulationResult:
     @property
     def switch_counts(self) -> tuple[int, ...]:
         """Number of ``"switch"`` events of each wheel."""
-        if isinstance(self.events, EventTable):
-            rows = self.events.rows
-            wheels = rows[rows[:, 2] == 0, 1].astype(int) - 1
-            counts = np.bincount(wheels, minlength=self.params.n_wheels)
-            return tuple(int(c) for c in counts)
-        counts_ = [0] * self.params.n_wheels
-        for e in self.events:
-            if e.kind == EventKind.SWITCH.value:
-                counts_[e.wheel - 1] += 1
-        return tuple(counts_)
+        cols = _event_columns(self.events)
+        wheels = cols[cols[:, 2] == 0, 1].astype(int) - 1
+        return tuple(int(c) for c in np.bincount(wheels, minlength=self.params.n_wheels))
 
     @property
     def sliding(self) -> tuple[SlidingInterval, ...]:
         """Sliding intervals, in order of their start."""
-        if isinstance(self.events, EventTable):  # the slide rows alone, not an object per event
-            rows = self.events.rows
-            picked = rows[rows[:, 2] != 0]
-            slides = [(int(w), KIND_CODES[int(k)], t, a) for t, w, k, a in picked[:, :4].tolist()]
-        else:
-            slides = [(e.wheel, e.kind, e.time, e.angle) for e in self.events]
+        cols = _event_columns(self.events)
+        picked = cols[cols[:, 2] != 0].tolist()  # the slide rows alone
+        slides = [(int(w), KIND_CODES[int(k)], t, a) for t, w, k, a in picked]
         open_: dict[int, tuple[float, float]] = {}
         out: list[SlidingInterval] = []
         for wheel, kind, t, angle in slides:
@@ -327,9 +326,7 @@ class SimulationResult:
     @property
     def mode_change_times(self) -> np.ndarray:
         """Times at which the active subsystem changed [s] (any event)."""
-        if isinstance(self.events, EventTable):
-            return np.unique(self.events.rows[:, 0])
-        return np.array(sorted({e.time for e in self.events}))
+        return np.unique(_event_columns(self.events)[:, 0])
 
     @property
     def mode_segments(self) -> tuple[tuple[float, float, int], ...]:

@@ -161,8 +161,7 @@ def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]
         reference and list-valued parameters are stored as JSON text.
     """
     t0 = time.perf_counter()
-    row: dict[str, Any] = {"task_id": task["task_id"], "task_hash": task["task_hash"]}
-    row.update(_settings(task))
+    row = _row_head(task)
     try:
         params = RobotParameters.from_dict(dict(base)).replace(**task["params"])
         measures = _closed_loop(task, params) if task["controller"] else _open_loop(task, params)
@@ -172,6 +171,11 @@ def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]
         row.update(status="failed", error=f"{type(exc).__name__}: {exc}")
     row["elapsed_s"] = time.perf_counter() - t0
     return row
+
+
+def _row_head(task: Mapping[str, Any]) -> dict[str, Any]:
+    """The start of every row: the task's id, hash and settings."""
+    return {"task_id": task["task_id"], "task_hash": task["task_hash"], **_settings(task)}
 
 
 def _settings(task: Mapping[str, Any]) -> dict[str, Any]:
@@ -426,8 +430,7 @@ def _in_new_pool(
 
 def _died(task: Mapping[str, Any]) -> dict[str, Any]:
     """The row of a task whose worker process died while running it."""
-    row: dict[str, Any] = {"task_id": task["task_id"], "task_hash": task["task_hash"]}
-    row.update(_settings(task))
+    row = _row_head(task)
     row.update(
         status="failed",
         error="WorkerDied: the process running this task died (killed by a signal, or out of "

@@ -43,6 +43,7 @@ from typing import Any
 
 import numpy as np
 
+from .._repr import shown
 from ..model.parameters import RobotParameters
 from ..model.references import CircleReference, LineReference, Reference, paper_case
 
@@ -114,10 +115,9 @@ def _number(task_id: str, key: str, value: Any, positive: bool = False) -> float
         out = float(value)
     except OverflowError:  # an integer beyond any float
         out = math.inf
-        value = f"an integer of about {int(int(value).bit_length() * 0.30103) + 1} digits"
     if not math.isfinite(out) or (positive and out <= 0.0):
         kind = "finite and positive" if positive else "finite"
-        raise ValueError(f"task {task_id}: {key} must be {kind}; got {value!r}")
+        raise ValueError(f"task {task_id}: {key} must be {kind}; got {shown(value)}")
     return out
 
 

@@ -14,6 +14,7 @@ from .._integrator import (
     equivalent_radius_error,
     event_budget_error,
     runaway_error,
+    runaway_speed,
     stuck_error,
     time_stops,
     underflow_error,
@@ -265,7 +266,7 @@ def simulate_compiled(
     evs = np.empty((settings.max_events + N, 8))
     cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
-    iset, fset = _settings_arrays(settings)
+    iset, fset = _settings_arrays(settings, plant.p)
     ctx = (prm, dirs, disc, inp, ctl)
     args = (ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
     try:
@@ -311,7 +312,7 @@ def _discrete_state(
     return new_discrete_state(prm, dirs, np.zeros(N, dtype=np.int64), radii, spec.index, False, n)
 
 
-def _settings_arrays(settings: _Settings) -> tuple[np.ndarray, np.ndarray]:
+def _settings_arrays(settings: _Settings, robot: RobotParameters) -> tuple[np.ndarray, np.ndarray]:
     """The budgets and options as the kernels' integer and float arrays."""
     iset = np.array(
         [
@@ -330,7 +331,7 @@ def _settings_arrays(settings: _Settings) -> tuple[np.ndarray, np.ndarray]:
             settings.atol,
             settings.max_step,
             settings.zeno_window,
-            settings.speed_cap,
+            runaway_speed(settings, robot),
         ]
     )
     return iset, fset

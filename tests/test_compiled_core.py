@@ -7,8 +7,6 @@ algorithm; they differ only in floating-point summation order).
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 import pytest
 from hypothesis import given, settings
@@ -27,34 +25,10 @@ from omni_analysis import (
 from omni_analysis.control.tracking import computed_torque
 from omni_analysis.simulation import Budgets, Tolerances
 
+from .helpers import assert_same_run, random_design, run_both_cores
+
 P = RobotParameters.paper()
 TOL = 1e-9
-
-
-def _both(params, inputs, t_final, **kw):
-    grid = np.linspace(kw.pop("t0", 0.0), t_final, 301)
-    ref = simulate(params, inputs, t_final, core="python", timepts=grid, **kw)
-    fast = simulate(params, inputs, t_final, core="compiled", timepts=grid, **kw)
-    return ref, fast
-
-
-def _assert_same(ref, fast, tol=TOL):
-    assert ref.stats["compiled"] == 0 and fast.stats["compiled"] == 1
-    assert [(e.kind, e.wheel, e.mode_before, e.mode_after) for e in fast.events] == [
-        (e.kind, e.wheel, e.mode_before, e.mode_after) for e in ref.events
-    ]
-    if ref.events:
-        times = np.array([[e.time for e in r.events] for r in (ref, fast)])
-        np.testing.assert_allclose(times[1], times[0], rtol=0, atol=tol)
-        angles = np.array([[e.angle for e in r.events] for r in (ref, fast)])
-        np.testing.assert_array_equal(angles[1], angles[0])
-    assert fast.time.shape == ref.time.shape
-    np.testing.assert_allclose(fast.time, ref.time, rtol=0, atol=tol)
-    np.testing.assert_allclose(fast.states, ref.states, rtol=0, atol=tol)
-    np.testing.assert_allclose(fast.contact_radius, ref.contact_radius, rtol=0, atol=tol)
-    np.testing.assert_array_equal(fast.mode, ref.mode)
-    assert [(s.wheel, s.angle) for s in fast.sliding] == [(s.wheel, s.angle) for s in ref.sliding]
-    assert fast.sliding_model == ref.sliding_model and fast.reset == ref.reset
 
 
 @pytest.mark.parametrize("case", [1, 2])
@@ -68,28 +42,16 @@ def _assert_same(ref, fast, tol=TOL):
     ],
 )
 def test_paper_cases_match_the_reference_core(case, reset, sliding, t_final):
-    ref, fast = _both(P, paper_case(case), t_final, reset=reset, sliding=sliding)
+    ref, fast = run_both_cores(P, paper_case(case), t_final, reset=reset, sliding=sliding)
     assert len(ref.events) > 50 and ref.sliding  # the cases switch and slide
-    _assert_same(ref, fast)
-
-
-def _random_design(rng, n_wheels):
-    while True:
-        psi = np.sort(rng.uniform(0.0, 2.0 * math.pi, n_wheels))
-        d_in = rng.uniform(0.12, 0.25)
-        try:
-            return RobotParameters.paper(
-                psi=psi, D_in=d_in, D_out=d_in * rng.uniform(1.2, 1.8), m=rng.uniform(10, 30)
-            )
-        except ValueError:  # a mode with a singular J_M: draw again
-            continue
+    assert_same_run(ref, fast)
 
 
 @pytest.mark.parametrize("n_wheels", [3, 4, 5, 6])
 @pytest.mark.parametrize("seed", [0, 1])
 def test_random_designs_angles_resets_and_sliding_models_match(n_wheels, seed):
     rng = np.random.default_rng(100 * n_wheels + seed)
-    params = _random_design(rng, n_wheels)
+    params = random_design(rng, n_wheels)
     ref_motion = CircleReference(
         rng.uniform(0.5, 1.5), rng.uniform(0.1, 0.4), rng.uniform(-0.6, 0.6), phase=1.0
     )
@@ -106,12 +68,12 @@ def test_random_designs_angles_resets_and_sliding_models_match(n_wheels, seed):
         assert str(caught.value) == str(exc)
         return
     assert ref.events
-    _assert_same(*_both(params, ref_motion, 8.0, **kw))
+    assert_same_run(*run_both_cores(params, ref_motion, 8.0, **kw))
 
 
 @pytest.mark.parametrize("model", ["average", "mode:5", "constant:0.27"])
 def test_fixed_models_match(model):
-    _assert_same(*_both(P, paper_case(2), 20.0, model=model))
+    assert_same_run(*run_both_cores(P, paper_case(2), 20.0, model=model))
 
 
 def test_a_constant_radius_model_at_the_average_radius_is_the_average_model():
@@ -128,19 +90,21 @@ def test_a_constant_radius_model_at_the_average_radius_is_the_average_model():
 
 def test_line_reference_constant_and_sampled_voltages_match():
     line = LineReference((0.0, 0.0, 0.3), (0.2, -0.1, 0.5))
-    _assert_same(*_both(P, line, 6.0, wheel_angles=(0.1, 0.2, 0.3)))
-    _assert_same(*_both(P, np.array([2.0, -1.0, 0.5]), 4.0))
+    assert_same_run(*run_both_cores(P, line, 6.0, wheel_angles=(0.1, 0.2, 0.3)))
+    assert_same_run(*run_both_cores(P, np.array([2.0, -1.0, 0.5]), 4.0))
     grid = np.linspace(0.0, 4.0, 41)
     volts = np.vstack([3 * np.sin(grid), np.cos(2 * grid), np.full_like(grid, -1.0)])
     ref = simulate(P, volts, 4.0, timepts=grid, core="python")
     fast = simulate(P, volts, 4.0, timepts=grid, core="compiled")
-    _assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 def test_steps_onto_declared_breakpoints_and_a_late_start_like_the_reference():
     u = inverse_dynamics_input(P, paper_case(1))
-    _assert_same(
-        *_both(P, u, 12.0, t0=2.0, breakpoints=[3.3, 7.1], tolerances=Tolerances(max_step=0.5))
+    assert_same_run(
+        *run_both_cores(
+            P, u, 12.0, t0=2.0, breakpoints=[3.3, 7.1], tolerances=Tolerances(max_step=0.5)
+        )
     )
 
 
@@ -164,10 +128,10 @@ def test_computed_torque_in_the_loop_matches_continuous_and_sampled(model, dt):
     x0 = ref.initial_state(np.zeros(3))
     x0[0] += 0.05  # start 5 cm off: the law works, and saturates at first
     ctrl = computed_torque(P, ref, model=model, dt=dt)
-    ref_run, fast = _both(P, None, 12.0, initial_state=x0, controller=ctrl, saturation=5.0)
+    ref_run, fast = run_both_cores(P, None, 12.0, initial_state=x0, controller=ctrl, saturation=5.0)
     # The clipped voltage has kinks inside steps: there each core is ~2e-9 off a converged
     # (rtol=1e-13) run, so the cores agree to integration accuracy (1e-8), not round-off.
-    _assert_same(ref_run, fast, tol=10 * TOL)
+    assert_same_run(ref_run, fast, tol=10 * TOL)
     # the voltage is the law of the state: its gains (tens of V per m or m/s) scale the
     # state's difference
     np.testing.assert_allclose(fast.inputs, ref_run.inputs, rtol=0, atol=200 * TOL)
@@ -189,8 +153,8 @@ def test_tracking_a_line_with_four_wheels_matches():
     x0 = line.initial_state(np.zeros(4))
     x0[1] -= 0.03
     ctrl = computed_torque(params, line, model="switching", dt=0.02)
-    ref_run, fast = _both(params, line, 6.0, initial_state=x0, controller=ctrl)
-    _assert_same(ref_run, fast)
+    ref_run, fast = run_both_cores(params, line, 6.0, initial_state=x0, controller=ctrl)
+    assert_same_run(ref_run, fast)
     np.testing.assert_allclose(fast.inputs, ref_run.inputs, rtol=0, atol=20 * TOL)
 
 
@@ -209,7 +173,7 @@ def test_auto_takes_the_compiled_core_only_where_it_applies():
 def test_compiled_core_refuses_what_it_cannot_run_and_unknown_cores():
     with pytest.raises(ValueError, match="user's callable"):
         simulate(P, lambda t: np.ones(3), 1.0, core="compiled")
-    with pytest.raises(ValueError, match="other than a computed_torque law"):
+    with pytest.raises(ValueError, match="a Python callable k"):
         simulate(P, paper_case(1), 1.0, core="compiled", controller=lambda t, x: np.zeros(3))
     other = computed_torque(P.replace(m=20.0), paper_case(1))
     with pytest.raises(ValueError, match="for these parameters"):
@@ -232,7 +196,7 @@ def test_property_random_robots_and_voltages_give_the_same_run(
     n_wheels, seed, reset, sliding, sampled
 ):
     rng = np.random.default_rng(seed)
-    params = _random_design(rng, n_wheels)
+    params = random_design(rng, n_wheels)
     if sampled:  # a random piecewise-linear voltage on a 0.25 s grid
         grid = np.linspace(0.0, 3.0, 13)
         volts = rng.uniform(-8.0, 8.0, (n_wheels, grid.size))
@@ -252,7 +216,7 @@ def test_property_random_robots_and_voltages_give_the_same_run(
         grid = np.linspace(0.0, 3.0, 61)
         ref = simulate(params, volts, 3.0, core="python", timepts=grid, **kw)
         fast = simulate(params, volts, 3.0, core="compiled", timepts=grid, **kw)
-    _assert_same(ref, fast)
+    assert_same_run(ref, fast)
 
 
 def test_is_cached_tells_a_cold_cache_from_a_warm_one(tmp_path):
@@ -277,7 +241,9 @@ def test_core_cache_key_covers_every_kernel_source():
     from omni_analysis.simulation import _compiled
 
     here = Path(_compiled.__file__).parent
-    kernels = {p.stem for p in here.glob("*.py")} - {"__init__", "bridge"}
+    # bridge packs arrays; user_functions makes the cfuncs passed to the core as values (the
+    # core's type names their signature, not their file)
+    kernels = {p.stem for p in here.glob("*.py")} - {"__init__", "bridge", "user_functions"}
     assert set(_compiled._SOURCES) == kernels
     # the step-size controller's constants live in the shared _dop853.py, also hashed
     assert {p.name for p in _compiled.core_sources()} == {f"{k}.py" for k in kernels} | {

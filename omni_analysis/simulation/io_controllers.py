@@ -21,6 +21,7 @@ import control
 import numpy as np
 
 from ..model.systems import input_names, output_names
+from ._compiled.user_functions import is_numba_function
 
 __all__ = ["IOController"]
 
@@ -94,6 +95,11 @@ class IOController:
                 f"{n_wheels} motor voltages (named {volts}, or taken in order)"
             )
         self.nstates = int(system.nstates)
+        # numba functions of an nlsys: python-control would pass them its parameter dict,
+        # which numba cannot take; they are called with params=None (as the compiled core does)
+        out_fn, update_fn = getattr(system, "outfcn", None), getattr(system, "updfcn", None)
+        self._numba_out = out_fn if is_numba_function(out_fn) else None
+        self._numba_update = update_fn if is_numba_function(update_fn) else None
         dt = system.dt
         if (
             dt is not None
@@ -179,7 +185,12 @@ class IOController:
         ndarray, shape (N,)
             Volts.
         """
-        y = self._checked(self.system.output(t, xc, uc), "output", t, self.output_order.size)
+        raw = (
+            self._numba_out(t, xc, uc, None)
+            if self._numba_out is not None
+            else self.system.output(t, xc, uc)
+        )
+        y = self._checked(raw, "output", t, self.output_order.size)
         return y[self.output_order]
 
     def derivative(self, t: float, xc: np.ndarray, uc: np.ndarray) -> np.ndarray:
@@ -201,4 +212,9 @@ class IOController:
         """
         if self.nstates == 0:
             return np.zeros(0)
-        return self._checked(self.system.dynamics(t, xc, uc), "state", t, self.nstates)
+        raw = (
+            self._numba_update(t, xc, uc, None)
+            if self._numba_update is not None
+            else self.system.dynamics(t, xc, uc)
+        )
+        return self._checked(raw, "state", t, self.nstates)

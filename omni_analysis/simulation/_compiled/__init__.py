@@ -55,9 +55,8 @@ def plan(
     Parameters
     ----------
     law : FeedbackLaw
-        The loop: open (perhaps saturated), or a computed-torque law of
-        :func:`omni_analysis.control.tracking.computed_torque` (continuous or sampled, no encoders,
-        designed for the simulated parameters, tracking a circle or a line).
+        The loop: open (perhaps saturated) or a controller
+        (:func:`.bridge.controller_arrays` says which ones run compiled).
     signal : InputSignal
         The input (a built-in closed form is needed).
     settings : _Settings
@@ -86,15 +85,10 @@ def plan(
     announce_compile()
     from .bridge import controller_arrays, fits
 
-    ctl = controller_arrays(law, plant)
+    ctl, reason = controller_arrays(law, plant)
     if ctl is None:
-        return (
-            "the controller is a callable or a python-control system other than a "
-            "computed_torque law without encoders for these parameters (the interpreted "
-            "core runs it)",
-            None,
-        )
-    if not fits(settings, timepts, plant.N):
+        return reason, None
+    if not fits(settings, timepts, plant.N, law.n_extra):
         return "the budgets max_steps/max_events would need an output buffer above 1 GiB", None
     return None, ctl
 

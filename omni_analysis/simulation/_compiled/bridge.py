@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import warnings
+from typing import Any
 
 import numpy as np
 
@@ -28,12 +29,34 @@ from ..loop import ControllerSamples, FeedbackLaw, time_saturated
 from ..results import EventTable, SimulationResult
 from . import events as ev
 from . import remove_cache
-from .discrete import new_discrete_state
+from .discrete import new_discrete_state, radii_at
 from .kernels import CONSTANT, HARMONIC
 from .kernels import LINE as LINE_INPUT
 from .kernels import SAMPLED as SAMPLED_INPUT
-from .laws import CASCADE, CIRCLE, CONTINUOUS, K_START, LINE, SAMPLED
-from .loop import run
+from .laws import (
+    CASCADE,
+    CIRCLE,
+    CONTINUOUS,
+    EXTERNAL,
+    I_BAD,
+    I_BAD_OUTPUT,
+    I_M,
+    I_NC,
+    K_START,
+    LINE,
+    LTI,
+    N_CI,
+    SAMPLED,
+    USER,
+)
+from .loop import S_PAUSE, new_loop_state, run
+from .user_functions import (
+    is_numba_function,
+    placeholder,
+    quiet_run,
+    state_feedback,
+    system_function,
+)
 
 
 def robot_arrays(plant: _Plant) -> tuple[np.ndarray, np.ndarray]:
@@ -134,7 +157,7 @@ def record_capacity(settings: _Settings, timepts: np.ndarray | None, n_samples: 
     return per_step + 2 * (settings.max_events + 1) + n_samples + 4
 
 
-def fits(settings: _Settings, timepts: np.ndarray | None, n_wheels: int) -> bool:
+def fits(settings: _Settings, timepts: np.ndarray | None, n_wheels: int, n_extra: int = 0) -> bool:
     """Whether the worst-case output buffer stays within :data:`MAX_BUFFER_BYTES`.
 
     Parameters
@@ -144,18 +167,28 @@ def fits(settings: _Settings, timepts: np.ndarray | None, n_wheels: int) -> bool
     timepts : ndarray or None
         Requested output times.
     n_wheels : int
-        Number of wheels N (a row holds ``2 + 6 + 2N`` numbers).
+        Number of wheels N (a row holds ``2 + 6 + 2N`` numbers, and the controller's states).
+    n_extra : int
+        States of a continuous controller integrated with the plant's.
 
     Returns
     -------
     bool
         True when the compiled core can take the run.
     """
-    return record_capacity(settings, timepts) * (8 + 2 * n_wheels) * 8 <= MAX_BUFFER_BYTES
+    row = 8 + 2 * n_wheels + n_extra
+    return record_capacity(settings, timepts) * row * 8 <= MAX_BUFFER_BYTES
 
 
-def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...] | None:
-    """The compiled form of the loop (saturation, a computed-torque law), or None.
+def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[tuple[Any, ...] | None, str | None]:
+    """The compiled form of the loop, or why it must stay in the interpreted core.
+
+    Compiled: saturation; a :func:`~omni_analysis.control.tracking.computed_torque` law; a
+    python-control ``StateSpace`` or ``TransferFunction``, continuous (its states integrated
+    with the plant's) or discrete (updated at its sample instants); a ``numba.njit``
+    ``k(t, x)``; a discrete-time ``nlsys`` whose functions are ``numba.njit``; and any other
+    discrete-time python-control system (kind ``EXTERNAL``: its Python functions run only at
+    the sample instants, the plant between them in the core).
 
     Parameters
     ----------
@@ -166,16 +199,27 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
 
     Returns
     -------
-    tuple or None
-        ``ctl = (ci, cf, limits, held, La, ws, when)`` for :mod:`.tracking`; None when the loop must
-        stay in the interpreted core (a callable, another python-control system, encoder
-        quantisation, a law designed for other parameters or a reference without a kernel).
+    tuple
+        ``(ctl, None)`` with ``ctl = (ci, cf, limits, held, La, ws, when, aux, fns)`` for
+        :mod:`.laws`, or ``(None, reason)``.
     """
     N = plant.N
-    ci = np.zeros(5, dtype=np.int64)
-    cf = np.zeros(K_START + 3 * N)
+    ci = np.zeros(N_CI, dtype=np.int64)
     limits = np.zeros(N) if law.limits is None else law.limits.astype(float)
     ci[2] = 0 if law.limits is None else 1
+    fns = (placeholder(), placeholder())
+    cf = np.zeros(K_START + 3 * N)
+    if law.k is not None:
+        if not is_numba_function(law.k):
+            return None, "the controller is a Python callable k(t, x) (a numba.njit one runs here)"
+        fns, reason = _user_feedback(law, plant)
+        if reason is not None:
+            return None, reason
+        ci[0], ci[4] = CONTINUOUS, USER
+    elif law.io is not None:
+        cf, fns, reason = _law_arrays(law, plant, ci, fns)
+        if reason is not None:
+            return None, reason
     ctl = (
         ci,
         cf,
@@ -184,14 +228,107 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
         np.full(N, plant.p.L_average),
         np.zeros((4, N)),
         np.zeros(1),
+        np.zeros(1 + 6 + 2 * N),
+        fns,
     )
-    if law.k is not None:
+    return ctl, None
+
+
+def _user_feedback(law: FeedbackLaw, plant: _Plant) -> tuple[tuple[Any, Any], str | None]:
+    """The adapter of a numba ``k(t, x)``, checked once in Python at rest (shape, dtype)."""
+    try:
+        adapter = state_feedback(law.k)  # type: ignore[arg-type]
+    except Exception as exc:  # numba's typing errors: the interpreted core runs it
+        return (None, None), f"the numba controller k(t, x) did not compile ({_first_line(exc)})"
+    return (adapter, placeholder()), None
+
+
+def _first_line(exc: BaseException) -> str:
+    text = str(exc).strip().splitlines()
+    return f"{type(exc).__name__}: {text[0][:160] if text else ''}"
+
+
+_OTHER_TRACKING = (
+    "the controller is a computed_torque law with encoders, not designed for these "
+    "parameters, or tracking a reference without a kernel (the interpreted core runs it)"
+)
+_OTHER_CONTINUOUS = (
+    "the controller is a continuous-time python-control system other than a StateSpace, a "
+    "TransferFunction or a computed_torque law (the interpreted core runs it)"
+)
+
+
+def _law_arrays(
+    law: FeedbackLaw, plant: _Plant, ci: np.ndarray, fns: tuple[Any, Any]
+) -> tuple[np.ndarray, tuple[Any, Any], str | None]:
+    """``cf`` and ``fns`` of a python-control controller (its kinds into ``ci``), or why not."""
+    io = law.io
+    assert io is not None
+    spec = getattr(io.system, "compiled_law", None)
+    if isinstance(spec, dict) and spec.get("law") in ("computed_torque", "cascade"):
+        cf = _tracking_arrays(spec, io.discrete, plant, ci)
+        return (np.zeros(0), fns, _OTHER_TRACKING) if cf is None else (cf, fns, None)
+    if _is_state_space(io.system):
+        return _lti_arrays(law, plant.N, ci), fns, None
+    if not io.discrete:
+        return np.zeros(0), fns, _OTHER_CONTINUOUS
+    user = _user_system(law, ci)
+    if user is not None:
+        return user
+    ci[0] = EXTERNAL
+    return np.zeros(K_START + 3 * plant.N), fns, None
+
+
+def _user_system(
+    law: FeedbackLaw, ci: np.ndarray
+) -> tuple[np.ndarray, tuple[Any, Any], None] | None:
+    """A discrete ``nlsys`` whose ``outfcn`` (and ``updfcn``, with states) are numba
+    functions: their adapters and ``cf = (input indices, xd)``; None for any other."""
+    io = law.io
+    assert io is not None
+    sys = io.system
+    out_fn, upd_fn = getattr(sys, "outfcn", None), getattr(sys, "updfcn", None)
+    if not is_numba_function(out_fn) or (io.nstates and not is_numba_function(upd_fn)):
         return None
-    if law.io is None:
-        return ctl  # open loop, perhaps saturated
-    spec = getattr(law.io.system, "compiled_law", None)
-    if not isinstance(spec, dict) or spec.get("law") not in ("computed_torque", "cascade"):
+    try:
+        out_adapter = system_function(out_fn)  # type: ignore[arg-type]
+        upd_adapter = system_function(upd_fn) if io.nstates else placeholder()  # type: ignore[arg-type]
+    except Exception:  # numba's typing errors: run its Python functions at the samples
         return None
+    if not np.array_equal(io.output_order, np.arange(law.n)):
+        return None  # outputs named in another order: the Python side reorders them
+    ci[0], ci[4] = SAMPLED, USER
+    ci[I_NC], ci[I_M] = io.nstates, io.input_index.size
+    cf = np.concatenate([io.input_index.astype(float), law.x0.astype(float)])
+    return cf, (out_adapter, upd_adapter), None
+
+
+def _is_state_space(system: object) -> bool:
+    import control  # a python-control controller is in the loop: it is imported already
+
+    return isinstance(system, control.StateSpace)
+
+
+def _lti_arrays(law: FeedbackLaw, N: int, ci: np.ndarray) -> np.ndarray:
+    """``cf`` of an LTI controller: ``A, B, C, D`` by rows in the plant's input order, the
+    plant outputs it reads and (discrete) its initial state (docstring of :mod:`.laws`)."""
+    io = law.io
+    assert io is not None
+    sys = io.system
+    A, B = np.asarray(sys.A, dtype=float), np.asarray(sys.B, dtype=float)
+    C = np.asarray(sys.C, dtype=float)[io.output_order]
+    D = np.asarray(sys.D, dtype=float)[io.output_order]
+    ci[0], ci[4] = (SAMPLED if io.discrete else CONTINUOUS), LTI
+    ci[I_NC], ci[I_M] = io.nstates, io.input_index.size
+    parts = [A.ravel(), B.ravel(), C.ravel(), D.ravel(), io.input_index.astype(float)]
+    return np.concatenate([*parts, law.x0.astype(float) if io.discrete else np.zeros(0)])
+
+
+def _tracking_arrays(
+    spec: dict[str, object], discrete: bool, plant: _Plant, ci: np.ndarray
+) -> np.ndarray | None:
+    """``cf`` of a computed-torque or cascade law (and its kinds in ``ci``), or None."""
+    cf = np.zeros(K_START + 3 * plant.N)
     ref = spec["reference"]
     if spec.get("encoder_counts") is not None or spec["params"] != plant.p:
         return None
@@ -203,15 +340,15 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[np.ndarray, ...]
         cf[6:12] = (*ref.start, ref.rate[0], ref.rate[1], ref.rate[2])
     else:
         return None
-    ci[0] = SAMPLED if law.io.discrete else CONTINUOUS
+    ci[0] = SAMPLED if discrete else CONTINUOUS
     ci[1] = 1 if spec["model"] == "switching" else 0
     if spec["law"] == "cascade":
         ci[4] = CASCADE
-        cf[0] = spec["kp"]
+        cf[0] = spec["kp"]  # type: ignore[assignment]
         cf[K_START:] = np.asarray(spec["K"], dtype=float).reshape(-1)
     else:
         cf[0:3], cf[3:6] = spec["kp"], spec["kd"]
-    return ctl
+    return cf
 
 
 def simulate_compiled(
@@ -253,7 +390,7 @@ def simulate_compiled(
         As the interpreted core's, with ``stats["compiled"] = 1``.
     """
     prm, dirs = robot_arrays(plant)
-    N, n = plant.N, plant.n
+    N, n = plant.N, plant.n + law.n_extra  # the plant's states, then a controller's
     disc = _discrete_state(prm, dirs, spec, N, n)
     stops, breaks, samples = time_stops(settings, signal.breakpoints, breakpoints, law.sample_time)
     stop_break = np.array(
@@ -261,31 +398,22 @@ def simulate_compiled(
     )
     tp = np.zeros(0) if timepts is None else np.ascontiguousarray(timepts, dtype=float)
     rec = np.empty((record_capacity(settings, timepts, len(samples)), 2 + n + 2 * N))
-    smp = np.empty((len(samples) + 1, 1 + N))
+    kept_states = int(ctl[0][I_NC]) if ctl[0][0] == SAMPLED and ctl[0][4] in (LTI, USER) else 0
+    smp = np.empty((len(samples) + 1, 1 + N + kept_states))
     # a switch under the impact reset may end N - 1 slides with it: room past the budget's check
     evs = np.empty((settings.max_events + N, 8))
     cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
     iset, fset = _settings_arrays(settings, plant.p)
     ctx = (prm, dirs, disc, inp, ctl)
-    args = (ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, x0.astype(float))
-    try:
-        status = run(*args)
-    except Exception as exc:
-        if not _from_numba_cache(exc):
-            raise
-        # a corrupt cache file (a disk full or a killed process while numba wrote it) failed
-        # every run: remove the core's cache, say so, compile again (once)
-        warnings.warn(
-            f"the compiled simulator core's cache was unreadable ({type(exc).__name__}: "
-            f"{str(exc)[:120]}); it was removed and the core is compiled again (once, about a "
-            "minute)",
-            RuntimeWarning,
-            stacklevel=4,
-        )
-        remove_cache()
-        status = run(*args)
+    y0 = np.concatenate([x0, law.x0]) if law.n_extra else x0
+    if ctl[0][4] == USER and ctl[0][0] == CONTINUOUS:  # shape and dtype told as in Python
+        law.feedback(settings.t0, np.array(x0, dtype=float), _no_radii)
+    st = new_loop_state(y0, N)
+    status = _run_loop((ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st), law)
     events = EventTable(evs[: cnt[ev.C_EVENTS]])
+    if ctl[0][I_BAD]:
+        raise _controller_error(law, ctl)
     if status != ev.S_OK:
         raise _error(status, info, settings, cnt, events, plant.p)
     return _result(
@@ -298,7 +426,74 @@ def simulate_compiled(
         signal,
         settings,
         law,
+        ctl,
     )
+
+
+def _no_radii(y: np.ndarray) -> np.ndarray:  # pragma: no cover - a state feedback reads none
+    raise AssertionError("a state feedback k(t, x) reads no contact radii")
+
+
+def _run_loop(args: tuple[Any, ...], law: FeedbackLaw) -> int:
+    """Run the core's loop to its end: its first call (recompiling once after a corrupt cache
+    file), then, for a controller that runs in Python, one call per sample instant."""
+    ctx, st = args[0], args[-1]
+    dirs, disc, ctl = ctx[1], ctx[2], ctx[4]
+    external = ctl[0][0] == EXTERNAL
+    if external:  # the controller's first sample, at t0
+        _sample_in_python(law, float(args[7][0]), st[2], dirs, disc, ctl)
+    try:
+        status = quiet_run(run, *args)
+    except Exception as exc:
+        if not _from_numba_cache(exc):
+            raise
+        # a corrupt cache file (a disk full or a killed process while numba wrote it) failed
+        # every run: remove the core's cache, say so, compile again (once)
+        warnings.warn(
+            f"the compiled simulator core's cache was unreadable ({type(exc).__name__}: "
+            f"{str(exc)[:120]}); it was removed and the core is compiled again (once, about a "
+            "minute)",
+            RuntimeWarning,
+            stacklevel=5,
+        )
+        remove_cache()
+        status = quiet_run(run, *args)
+    while status == S_PAUSE:  # one sample instant of a controller that runs in Python
+        _sample_in_python(law, float(st[0][0]), st[2], dirs, disc, ctl)
+        status = quiet_run(run, *args)
+    return status
+
+
+def _controller_error(law: FeedbackLaw, ctl: tuple[Any, ...]) -> ValueError:
+    """The error of a user's compiled function that returned NaN, inf or the wrong size."""
+    t, index = float(ctl[7][0]), int(ctl[0][I_BAD_OUTPUT])
+    if law.k is not None:
+        return ValueError(
+            f"controller k(t, x) is not finite at t = {t:.9g} s (output {index + 1} of "
+            f"{law.n}, or a result of the wrong size); expected finite volts"
+        )
+    assert law.io is not None
+    return ValueError(
+        f"controller {law.io.name!r}: its output {index + 1} is not finite at t = {t:.9g} s "
+        f"(or its output or update has the wrong size; expected {law.n} volts and "
+        f"{law.io.nstates} states)"
+    )
+
+
+def _sample_in_python(
+    law: FeedbackLaw,
+    t: float,
+    y: np.ndarray,
+    dirs: np.ndarray,
+    disc: tuple[np.ndarray, ...],
+    ctl: tuple[np.ndarray, ...],
+) -> None:
+    """The Python controller's update at its sample instant ``t``: its new held output into
+    ``ctl[3]`` (what the interpreted core's ``FeedbackLaw.sample`` does at the same instant)."""
+    radii = np.empty(dirs.shape[0])
+    radii_at(dirs, disc, y, radii)
+    law.sample(t, y.copy(), radii)
+    ctl[3][:] = law.held
 
 
 def _discrete_state(
@@ -347,16 +542,20 @@ def _result(
     signal: InputSignal,
     settings: _Settings,
     law: FeedbackLaw,
+    ctl: tuple[np.ndarray, ...],
 ) -> SimulationResult:
     """The result object from the kernels' record rows."""
-    N, n = plant.N, plant.n
+    N, n_plant = plant.N, plant.n
+    n = n_plant + law.n_extra
     time = rec[:, 0].copy()
-    states = np.ascontiguousarray(rec[:, 1 : 1 + n].T)
+    states = np.ascontiguousarray(rec[:, 1 : 1 + n_plant].T)
     feedforward = signal.at(time) if time.size else np.zeros((N, 0))
     inputs = feedforward if law.is_open_loop else np.ascontiguousarray(rec[:, 2 + n + N :].T)
+    extra = np.ascontiguousarray(rec[:, 1 + n_plant : 1 + n].T) if law.n_extra else None
     return SimulationResult(
         time=time,
         states=states,
+        controller_states=extra,
         inputs=inputs,
         contact_radius=np.ascontiguousarray(rec[:, 1 + n : 1 + n + N].T),
         mode=rec[:, 1 + n + N].astype(int),
@@ -369,21 +568,28 @@ def _result(
         sliding_model=spec.sliding_model,
         feedforward=None if law.is_open_loop else feedforward,
         time_saturated=time_saturated(time, law.saturated(inputs)),
-        controller_samples=_samples(smp, law),
+        controller_samples=_samples(smp, law, ctl),
         stats={
             "n_steps": int(cnt[ev.C_STEPS]),
             "n_rejected": int(cnt[ev.C_REJECTED]),
             "n_rhs": int(cnt[ev.C_RHS]),
             "n_events": len(events),
             "compiled": 1,
+            "python_controller_calls": len(law.samples().time) if ctl[0][0] == EXTERNAL else 0,
         },
     )
 
 
-def _samples(rows: np.ndarray, law: FeedbackLaw) -> ControllerSamples | None:
+def _samples(
+    rows: np.ndarray, law: FeedbackLaw, ctl: tuple[np.ndarray, ...]
+) -> ControllerSamples | None:
     if law.sample_time is None:
         return None
-    return ControllerSamples(rows[:, 0].copy(), np.zeros((0, rows.shape[0])), rows[:, 1:].T.copy())
+    if ctl[0][0] == EXTERNAL:
+        return law.samples()
+    N = law.n
+    time, outputs, states = rows[:, 0].copy(), rows[:, 1 : 1 + N].T.copy(), rows[:, 1 + N :].T
+    return ControllerSamples(time, np.ascontiguousarray(states), outputs)
 
 
 def _error(

@@ -35,12 +35,13 @@ from .kernels import (
     scratch_size,
     solve3,
 )
-from .laws import CONTINUOUS, OPEN, applied_input, held_input, is_closed
+from .laws import CONTINUOUS, OPEN, applied_input, controller_rates, held_input, is_closed
 from .stepper import brent, dense_at, dense_step, hermite_min, leave_surface, row_polynomial
 
 # statuses
 S_OK, S_TOUCH, S_EVENT = 0, 1, 2
 S_WORK, S_UNDERFLOW, S_EVENTS, S_ZENO, S_STUCK, S_LSTAR, S_ROOT, S_RUNAWAY = range(3, 11)
+S_CONTROLLER = 11  # a user's compiled controller returned a non-finite value (ci[I_BAD])
 # counters
 C_STEPS, C_REJECTED, C_RHS, C_RECORDS, C_EVENTS, C_NEXT_TP, C_SAMPLES = range(7)
 # event columns: t, wheel (1-based), kind (0 switch, 1 slide start, 2 slide end), angle,
@@ -119,6 +120,7 @@ def derivative(ctx, cnt, t, y, f):  # type: ignore[no-untyped-def]
         Ua = np.empty((1, dirs.shape[0]))
         applied_input(prm, dirs, disc, ctl, t, y, U, first, Ua)
         rhs(prm, dirs, disc, y, Ua, first, OUT, first, np.empty(scratch_size(dirs.shape[0])))
+        controller_rates(ctl, dirs.shape[0], y, OUT, first)
     else:
         rhs(prm, dirs, disc, y, U, first, OUT, first, np.empty(scratch_size(dirs.shape[0])))
     for j in range(y.size):

@@ -3,29 +3,47 @@
 Mirrors ``tracking._Law`` (without encoder quantisation, which stays interpreted),
 ``tracking.CascadeLaw`` and ``FeedbackLaw.applied``: ``u = sat(u_ff + law)``, the law
 evaluated at every stage (continuous) or held between sample instants (sampled). The
-controller is one tuple, ``ctl = (ci, cf, limits, held, La, ws, when)``:
+controller is one tuple, ``ctl = (ci, cf, limits, held, La, ws, when, aux, fns)``:
 
-- ``ci`` (int64): kind (``OPEN``, ``CONTINUOUS``, ``SAMPLED``), switching model (1) or
-  average (0), saturation on (1), reference kind (``CIRCLE`` or ``LINE``), law
-  (``COMPUTED_TORQUE`` or ``CASCADE``);
+- ``ci`` (int64, ``N_CI``): kind (``OPEN``, ``CONTINUOUS``, ``SAMPLED``, or ``EXTERNAL``: a
+  sampled controller whose output the caller sets at each sample instant, the loop pausing
+  there), switching model (1) or average (0), saturation on (1), reference kind (``CIRCLE``
+  or ``LINE``), law (``COMPUTED_TORQUE``, ``CASCADE``, ``LTI`` or ``USER``: the user's
+  compiled functions ``fns``), an LTI or user law's number of states ``nc`` and of inputs
+  ``m``, and a flag (with the output's index) set when a user function returned a
+  non-finite value;
 - ``cf``: ``kp`` (3), ``kd`` (3), then the reference: a circle's ``cx, cy, r, alpha, beta,
   phase, theta0`` or a line's ``start`` (3) and ``rate`` (3); for the cascade law ``kp`` is
-  ``cf[0]`` and its velocity feedback ``K`` (N x 3, by rows) starts at ``cf[13]``;
+  ``cf[0]`` and its velocity feedback ``K`` (N x 3, by rows) starts at ``cf[13]``; for a
+  LTI law ``A`` (nc x nc), ``B`` (nc x m), ``C`` (N x nc), ``D`` (N x m) by rows, the plant
+  outputs it reads (``m`` indices into ``x .. phiN, L1..LN``) and a discrete law's state
+  ``xd`` (nc), updated in place (:func:`lti_update`); a continuous LTI law's state is the
+  tail of the integrated state ``y[6 + N:]``; a discrete user law keeps only the indices
+  and ``xd``;
 - ``limits`` the saturation [V], ``held`` the sampled law's output, ``La`` the average radii,
   ``ws`` (4, N) scratch for the radii, the law's output, an input and an applied input,
-  ``when`` (1) scratch for a time (no allocation at a stage or an output row).
+  ``when`` (1) scratch for a time (no allocation at a stage or an output row), ``aux``: the
+  time of a non-finite user output, then scratch for the controller's inputs (``6 + 2N``);
+- ``fns``: two compiled functions ``f(t, a, b, out)`` (``FUNCTION_SIGNATURE``): a continuous
+  user law's ``k(t, x)`` (``a = x``), or a discrete one's output and update
+  (``a = xd``, ``b = uc``); placeholders that do nothing for every other law, so the core
+  is compiled once for all of them.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .discrete import radii_at
 from .kernels import IV, P0, P1, P2, M, inline_kernel, kernel, solve3_values
 
-OPEN, CONTINUOUS, SAMPLED = range(3)
+OPEN, CONTINUOUS, SAMPLED, EXTERNAL = range(4)
 CIRCLE, LINE = range(2)
-COMPUTED_TORQUE, CASCADE = range(2)
+COMPUTED_TORQUE, CASCADE, LTI, USER = range(4)
+N_CI = 9
+I_NC, I_M, I_BAD, I_BAD_OUTPUT = 5, 6, 7, 8  # entries of ci
 K_START = 13
 TWO_PI = 2.0 * math.pi
 
@@ -166,7 +184,13 @@ def applied_input(prm, dirs, disc, ctl, t, y, U, s, Ua):  # type: ignore[no-unty
         ws = ctl[5]
         radii, fb = ws[0], ws[1]
         radii_at(dirs, disc, y, radii)
-        law(prm, dirs, ci, ctl[1], ctl[4], t, y, radii, fb)
+        if ci[4] == LTI:
+            lti_output(ci, ctl[1], ctl[7], N, y, radii, fb)
+        elif ci[4] == USER:
+            ctl[8][0](t, y, ws[2], fb)
+            check_finite(ci, ctl[7], t, fb)
+        else:
+            law(prm, dirs, ci, ctl[1], ctl[4], t, y, radii, fb)
         for i in range(N):
             Ua[0, i] = U[s, i] + fb[i]
         saturate(ci, ctl[2], Ua)
@@ -192,7 +216,133 @@ def saturate(ci, limits, Ua):  # type: ignore[no-untyped-def]
 
 @kernel
 def sample_law(prm, dirs, disc, ctl, t, y):  # type: ignore[no-untyped-def]
-    """A sampled law's update at its instant ``t``: ``held = law(t, y)``."""
+    """A sampled law's update at its instant ``t``: ``held = law(t, y)`` (an LTI law's
+    ``held = C xd + D uc``, then ``xd = A xd + B uc``)."""
     radii = ctl[5][0]
     radii_at(dirs, disc, y, radii)
-    law(prm, dirs, ctl[0], ctl[1], ctl[4], t, y, radii, ctl[3])
+    if ctl[0][4] == LTI:
+        lti_update(ctl[0], ctl[1], dirs.shape[0], y, radii, ctl[3])
+    elif ctl[0][4] == USER:
+        user_update(ctl, dirs.shape[0], t, y, radii)
+    else:
+        law(prm, dirs, ctl[0], ctl[1], ctl[4], t, y, radii, ctl[3])
+
+
+@inline_kernel
+def lti_offsets(ci, N):  # type: ignore[no-untyped-def]
+    """Where ``B, C, D``, the input indices and the state start in ``cf`` (``A`` at 0; a
+    user law has only the indices, from 0, and the state)."""
+    nc, m = ci[I_NC], ci[I_M]
+    if ci[4] == USER:
+        return 0, 0, 0, 0, m
+    o_b = nc * nc
+    o_c = o_b + nc * m
+    o_d = o_c + N * nc
+    o_i = o_d + N * m
+    return o_b, o_c, o_d, o_i, o_i + m
+
+
+@kernel
+def lti_update(ci, cf, N, y, radii, held):  # type: ignore[no-untyped-def]
+    """A discrete-time LTI controller's sample: ``held = C xd + D uc``, ``xd = A xd + B uc``.
+
+    ``uc`` are the plant outputs the controller reads: states ``y[k]`` for ``k < 6 + N``,
+    contact radii after them (as ``io_controllers.IOController.plant_outputs``).
+    """
+    nc, m = ci[I_NC], ci[I_M]
+    o_b, o_c, o_d, o_i, o_x = lti_offsets(ci, N)
+    uc = np.empty(m)
+    controller_inputs(cf, o_i, m, N, y, radii, uc)
+    for i in range(N):
+        acc = 0.0
+        for j in range(nc):
+            acc += cf[o_c + i * nc + j] * cf[o_x + j]
+        for j in range(m):
+            acc += cf[o_d + i * m + j] * uc[j]
+        held[i] = acc
+    x_next = np.empty(nc)
+    for i in range(nc):
+        acc = 0.0
+        for j in range(nc):
+            acc += cf[i * nc + j] * cf[o_x + j]
+        for j in range(m):
+            acc += cf[o_b + i * m + j] * uc[j]
+        x_next[i] = acc
+    for i in range(nc):
+        cf[o_x + i] = x_next[i]
+
+
+@inline_kernel
+def controller_inputs(cf, o_i, m, N, y, radii, uc):  # type: ignore[no-untyped-def]
+    """``uc[j]``: the plant output the controller's input ``j`` reads (index ``cf[o_i + j]``
+    into ``x .. phiN`` then ``L1..LN``)."""
+    n_plant = 6 + N
+    for j in range(m):
+        k = int(cf[o_i + j])
+        uc[j] = y[k] if k < n_plant else radii[k - n_plant]
+
+
+@inline_kernel
+def lti_output(ci, cf, aux, N, y, radii, out):  # type: ignore[no-untyped-def]
+    """A continuous LTI law's output ``C xc + D uc`` (``xc = y[6 + N:]``); leaves ``uc`` in
+    ``aux[1:]`` for :func:`controller_rates` at the same state."""
+    nc, m = ci[I_NC], ci[I_M]
+    _, o_c, o_d, o_i, _ = lti_offsets(ci, N)
+    uc = aux[1 : 1 + m]
+    controller_inputs(cf, o_i, m, N, y, radii, uc)
+    n_plant = 6 + N
+    for i in range(N):
+        acc = 0.0
+        for j in range(nc):
+            acc += cf[o_c + i * nc + j] * y[n_plant + j]
+        for j in range(m):
+            acc += cf[o_d + i * m + j] * uc[j]
+        out[i] = acc
+
+
+@inline_kernel
+def controller_rates(ctl, N, y, OUT, r):  # type: ignore[no-untyped-def]
+    """A continuous LTI law's ``A xc + B uc`` into ``OUT[r, 6 + N:]`` (after
+    :func:`applied_input` at the same state left ``uc`` in ``aux``); nothing for other laws."""
+    ci = ctl[0]
+    if ci[0] != CONTINUOUS or ci[4] != LTI:
+        return
+    cf, aux = ctl[1], ctl[7]
+    nc, m = ci[I_NC], ci[I_M]
+    o_b = nc * nc
+    n_plant = 6 + N
+    for i in range(nc):
+        acc = 0.0
+        for j in range(nc):
+            acc += cf[i * nc + j] * y[n_plant + j]
+        for j in range(m):
+            acc += cf[o_b + i * m + j] * aux[1 + j]
+        OUT[r, n_plant + i] = acc
+
+
+@inline_kernel
+def check_finite(ci, aux, t, out):  # type: ignore[no-untyped-def]
+    """Flag the first non-finite value a user function returned (time and output index)."""
+    for i in range(out.size):
+        if not math.isfinite(out[i]) and ci[I_BAD] == 0:
+            ci[I_BAD], ci[I_BAD_OUTPUT] = 1, i
+            aux[0] = t
+
+
+@kernel
+def user_update(ctl, N, t, y, radii):  # type: ignore[no-untyped-def]
+    """A discrete user law's sample: ``held = output(t, xd, uc)``, ``xd = update(t, xd, uc)``."""
+    ci, cf, held, fns = ctl[0], ctl[1], ctl[3], ctl[8]
+    nc, m = ci[I_NC], ci[I_M]
+    uc = np.empty(m)
+    controller_inputs(cf, 0, m, N, y, radii, uc)
+    xd = np.empty(nc)
+    for i in range(nc):
+        xd[i] = cf[m + i]
+    fns[0](t, xd, uc, held)
+    check_finite(ci, ctl[7], t, held)
+    if nc > 0:
+        x_next = np.empty(nc)
+        fns[1](t, xd, uc, x_next)
+        for i in range(nc):
+            cf[m + i] = x_next[i]

@@ -1,10 +1,17 @@
 """The compiled event loop: steps, step-size control, stops, events and output times.
 
 Mirrors ``_Integrator.run`` and ``_record_grid``. ``fset = (t0, t_final, rtol, atol,
-max_step, zeno_window, speed_cap)``; ``iset = (max_steps, max_events, zeno_events, impact reset,
-has output times)``; ``stops`` are the times the integrator steps onto and ``stop_break`` says
+max_step, zeno_window, runaway speed)``; ``iset = (max_steps, max_events, zeno_events, impact
+reset)``; ``stops`` are the times the integrator steps onto and ``stop_break`` says
 which of them are input jumps (1: restart with the right-hand limit) or sample instants of a
 sampled controller (2: update its held output, then restart).
+
+The loop is resumable: its state between steps lives in ``st = (lf, li, y, f, slopes,
+known)`` (``lf = (t, h)``, ``li = (stop index, phase)``, the state and its derivative, the
+event rows' slopes). A controller of kind ``EXTERNAL`` (its held output set by the caller)
+makes :func:`run` return ``S_PAUSE`` at each of its sample instants, with ``st`` saved; the
+caller computes the new held output into ``ctl[3]`` and calls :func:`run` again, which goes on
+exactly where the uninterrupted loop would (the same steps, events and output rows).
 """
 
 from __future__ import annotations
@@ -22,6 +29,7 @@ from .events import (
     C_RHS,
     C_SAMPLES,
     C_STEPS,
+    S_CONTROLLER,
     S_EVENT,
     S_OK,
     S_ROOT,
@@ -37,11 +45,49 @@ from .events import (
     record,
 )
 from .kernels import D_OUT, copy_into, input_at, kernel, scratch_size
-from .laws import SAMPLED, applied_input, is_closed, sample_law
+from .laws import (
+    EXTERNAL,
+    I_BAD,
+    LTI,
+    SAMPLED,
+    USER,
+    applied_input,
+    controller_rates,
+    is_closed,
+    sample_law,
+)
 from .stepper import STAGE_NODES, closed_loop_step, dense_at, dense_step, error_norm, rk_step
 
 RESTART_FACTOR = 0.35
 INPUT_JUMP, SAMPLE_INSTANT = 1, 2  # codes of stop_break
+FRESH, PAUSED = 0, 1  # phases of the loop state (li[1])
+S_PAUSE = 99  # run's status at an EXTERNAL controller's sample instant (resume with run)
+
+
+def new_loop_state(y0: np.ndarray, n_wheels: int) -> tuple[np.ndarray, ...]:
+    """The loop state ``st`` of a run that has not started, from the initial state ``y0``.
+
+    Parameters
+    ----------
+    y0 : ndarray, shape (n,)
+        Initial state.
+    n_wheels : int
+        Number of wheels N.
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(lf, li, y, f, slopes, known)`` for :func:`run`.
+    """
+    y = np.array(y0, dtype=float)
+    return (
+        np.zeros(2),
+        np.zeros(2, dtype=np.int64),
+        y,
+        np.zeros(y.size),
+        np.zeros((2, 2 * n_wheels)),
+        np.zeros(2, dtype=np.bool_),
+    )
 
 
 @kernel
@@ -54,6 +100,11 @@ def sample(ctx, smp, cnt, t, y):  # type: ignore[no-untyped-def]
     held = ctl[3]
     for i in range(held.size):
         smp[k, 1 + i] = held[i]
+    if ctl[0][4] == LTI or ctl[0][4] == USER:  # the controller's state after the update
+        nc = ctl[0][5]
+        start = ctl[1].size - nc
+        for i in range(nc):
+            smp[k, 1 + held.size + i] = ctl[1][start + i]
     cnt[C_SAMPLES] = k + 1
 
 
@@ -85,17 +136,61 @@ def record_grid(ctx, rec, cnt, tp, t, y, t_end, F, h, have_dense, y_end, inclusi
 
 
 @kernel
-def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  # type: ignore[no-untyped-def]
-    """Integrate from ``fset[0]`` to ``fset[1]``; returns a status (0: done)."""
+def begin(ctx, rec, evs, smp, cnt, info, iset, fset, tp, y, f):  # type: ignore[no-untyped-def]
+    """The run's first instant: a sampled law's first update, the first output rows, ``f``
+    and the events due at the start; returns a status."""
+    ctl, t = ctx[4], fset[0]
+    if ctl[0][0] == SAMPLED:
+        sample(ctx, smp, cnt, t, y)
+    if tp.size == 0:
+        record(ctx, rec, cnt, t, y)
+    yes, no = np.bool_(True), np.bool_(False)  # not literals: one compiled record_grid
+    F = np.empty((7, y.size))
+    record_grid(ctx, rec, cnt, tp, t, y, t, F, 1.0, no, y, yes)
+    derivative(ctx, cnt, t, y, f)
+    return immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f)
+
+
+@kernel
+def restart(ctx, rec, evs, cnt, info, iset, fset, stops, stop_idx, sampled, has_tp, t1, y, f):  # type: ignore[no-untyped-def]
+    """After a stop that breaks the step sequence (an input jump, a sample instant): the held
+    output's right-hand row, ``f`` with the input's right-hand limit, the events due now."""
     prm, dirs, disc, inp, ctl = ctx
-    t0, t_final, rtol, atol, max_step = fset[0], fset[1], fset[2], fset[3], fset[4]
+    N = dirs.shape[0]
+    if sampled and not has_tp:
+        record(ctx, rec, cnt, t1, y)  # the held output's right-hand value
+    nxt = stops[min(stop_idx + 1, stops.size - 1)]
+    gap = nxt - t1
+    u_right = np.empty((1, N))
+    when = np.empty(1)
+    when[0] = t1 + LIMIT_NUDGE * max(gap, 0.0)
+    input_at(inp, when, u_right)
+    cnt[C_RHS] += 1
+    OUT = np.empty((1, y.size))
+    first = np.int64(0)
+    z = np.empty(scratch_size(N))
+    if is_closed(ctl):
+        Ua = np.empty((1, N))
+        applied_input(prm, dirs, disc, ctl, t1, y, u_right, first, Ua)
+        rhs(prm, dirs, disc, y, Ua, first, OUT, first, z)
+        controller_rates(ctl, N, y, OUT, first)
+    else:
+        rhs(prm, dirs, disc, y, u_right, first, OUT, first, z)
+    for j in range(y.size):
+        f[j] = OUT[0, j]
+    return immediate_events(ctx, rec, evs, cnt, info, iset, fset, t1, y, f)
+
+
+@kernel
+def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st):  # type: ignore[no-untyped-def]
+    """Integrate to ``fset[1]`` from where the loop state ``st`` stands; returns a status
+    (0: done, ``S_PAUSE``: at an ``EXTERNAL`` controller's sample instant, call again)."""
+    prm, dirs, disc, inp, ctl = ctx
+    lf, li, y, f, slopes, known = st
+    t_final, rtol, atol, max_step = fset[1], fset[2], fset[3], fset[4]
     max_steps = iset[0]
     has_tp = tp.size > 0
-    n, N = y0.size, dirs.shape[0]
-    t = t0
-    y = np.empty(n)
-    copy_into(y, y0)
-    f = np.empty(n)
+    n, N = y.size, dirs.shape[0]
     y1 = np.empty(n)
     f1 = np.empty(n)
     W = np.empty((17, n))
@@ -105,8 +200,6 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
     hA = np.empty(12)
     work = new_work(n, N)
     U = np.empty((STAGE_NODES.size, N))
-    slopes = np.empty((2, 2 * N))
-    known = np.zeros(2, dtype=np.bool_)  # known[0]: slopes[0] valid; known[1]: slopes[1]
     found = np.empty(2)
     scale = np.empty(n)
     S = np.empty((5, 2 * N))
@@ -114,19 +207,24 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
     times = np.empty(STAGE_NODES.size)
     Ua = np.empty((1, N))
     closed = is_closed(ctl)
-    if ctl[0][0] == SAMPLED:
-        sample(ctx, smp, cnt, t, y)
-    if not has_tp:
-        record(ctx, rec, cnt, t, y)
-    yes, no = np.bool_(True), np.bool_(False)  # not literals: one compiled record_grid
-    first = np.int64(0)
-    record_grid(ctx, rec, cnt, tp, t, y, t, F, 1.0, no, y, yes)
-    derivative(ctx, cnt, t, y, f)
-    status = immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f)
-    if status != S_OK:
-        return status
-    h = min(1e-3, t_final - t0, max_step)
-    stop_idx = 0
+    yes, no = np.bool_(True), np.bool_(False)
+    if li[1] == FRESH:
+        t = fset[0]
+        known[0] = known[1] = False
+        status = begin(ctx, rec, evs, smp, cnt, info, iset, fset, tp, y, f)
+        if status != S_OK:
+            return status
+        h = min(1e-3, t_final - t, max_step)
+        stop_idx = 0
+    else:  # resume at the sample instant where the loop paused
+        t, h, stop_idx = lf[0], lf[1], li[0]
+        li[1] = FRESH
+        status = restart(
+            ctx, rec, evs, cnt, info, iset, fset, stops, stop_idx, yes, has_tp, t, y, f
+        )
+        known[0] = False
+        if status != S_OK:
+            return status
     while t < t_final:
         while stops[stop_idx] <= t:
             stop_idx += 1
@@ -151,6 +249,8 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
             input_at(inp, times, U)
             if closed:
                 closed_loop_step(prm, dirs, disc, ctl, t, y, f, h_try, U, W, y1, z, Ua, arg, hA)
+                if ctl[0][I_BAD]:  # a user function returned NaN or inf: stop here
+                    return S_CONTROLLER
             else:
                 rk_step(prm, dirs, disc, t, y, f, h_try, U, W, y1, z, arg, hA)
             for j in range(n):
@@ -226,27 +326,16 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, y0):  
                 slopes[0, r] = slopes[1, r]
             known[0] = known[1]
         if last and stop_break[stop_idx]:
-            if stop_break[stop_idx] == SAMPLE_INSTANT:  # the sampled law updates its output
+            sampled = stop_break[stop_idx] == SAMPLE_INSTANT
+            if sampled and ctl[0][0] == EXTERNAL:  # the caller updates the held output
+                lf[0], lf[1], li[0], li[1] = t1, h, stop_idx, PAUSED
+                return S_PAUSE
+            if sampled:  # the sampled law updates its output
                 sample(ctx, smp, cnt, t1, y1)
-                if not has_tp:
-                    record(ctx, rec, cnt, t1, y1)  # the held output's right-hand value
-            nxt = stops[min(stop_idx + 1, stops.size - 1)]
-            gap = nxt - t1
-            u_right = np.empty((1, N))
-            when = np.empty(1)
-            when[0] = t1 + LIMIT_NUDGE * max(gap, 0.0)
-            input_at(inp, when, u_right)
-            cnt[C_RHS] += 1
-            OUT = np.empty((1, n))
-            if closed:
-                applied_input(prm, dirs, disc, ctl, t1, y, u_right, first, Ua)
-                rhs(prm, dirs, disc, y, Ua, first, OUT, first, z)
-            else:
-                rhs(prm, dirs, disc, y, u_right, first, OUT, first, z)
-            for j in range(n):
-                f[j] = OUT[0, j]
+            status = restart(
+                ctx, rec, evs, cnt, info, iset, fset, stops, stop_idx, sampled, has_tp, t1, y, f
+            )
             known[0] = False
-            status = immediate_events(ctx, rec, evs, cnt, info, iset, fset, t, y, f)
             if status != S_OK:
                 return status
     if has_tp:

@@ -14,7 +14,7 @@ import numpy as np
 from .. import _dop853 as rk
 from .discrete import is_fixed, rhs
 from .kernels import fixed_rhs, inline_kernel, input_at, kernel
-from .laws import CONTINUOUS, applied_input, held_input, is_closed
+from .laws import CONTINUOUS, applied_input, controller_rates, held_input, is_closed
 
 A_AUG = np.ascontiguousarray(rk._A_AUG)
 C_NODES = np.ascontiguousarray(rk._C)
@@ -69,6 +69,8 @@ def closed_loop_step(prm, dirs, disc, ctl, t, y, f, h, U, W, y_new, z, Ua, arg, 
             fixed_rhs(P, target, Ua, 0, W, s + 1, z)
         else:
             rhs(prm, dirs, disc, target, Ua, 0, W, s + 1, z)
+        if continuous:
+            controller_rates(ctl, dirs.shape[0], target, W, s + 1)
 
 
 @inline_kernel
@@ -129,6 +131,7 @@ def dense_step(prm, dirs, disc, inp, ctl, t0, h, y0, y1, f0, f1, W, F, z, arg, U
             Ua = np.empty((1, U.shape[1]))
             applied_input(prm, dirs, disc, ctl, times[k], arg, U, k, Ua)
             rhs(prm, dirs, disc, arg, Ua, 0, W, s + 1, z)
+            controller_rates(ctl, U.shape[1], arg, W, s + 1)
         else:
             rhs(prm, dirs, disc, arg, U, k, W, s + 1, z)
     for j in range(n):

@@ -1,0 +1,153 @@
+"""The user's numba-compiled controller functions, called inside the compiled core.
+
+The core holds two function slots of one type, ``FunctionType(FUNCTION_SIGNATURE)``
+(numba's first-class functions): any function of that signature runs in the same compiled
+core, so a user's function costs only its own compile (a fraction of a second), never the
+core's. Each user function is wrapped in a small ``cfunc`` of that signature (an adapter that
+calls it and copies its result); the placeholders fill the slots of every other law.
+
+- ``k(t, x) -> (N,)`` (a continuous state feedback): ``adapter(t, x, _, out)``;
+- a discrete-time ``nlsys`` whose ``outfcn`` and ``updfcn`` are numba functions
+  ``f(t, x, u, params)``: ``adapter(t, xd, uc, out)``, called with ``params=None`` (numba
+  cannot take python-control's parameter dictionary).
+
+A result of the wrong size fills ``out`` with NaN, which the core reports as a non-finite
+controller output (the Python-side check before the run names the shape).
+"""
+
+from __future__ import annotations
+
+import sys
+import warnings
+from collections.abc import Callable
+from typing import Any
+
+FUNCTION_SIGNATURE = "void(float64, float64[::1], float64[::1], float64[::1])"
+
+
+def is_numba_function(obj: object) -> bool:
+    """Whether ``obj`` is a ``numba.njit`` function (told without importing numba: a program
+    that made one has imported it).
+
+    Parameters
+    ----------
+    obj : object
+        A controller or one of its functions.
+
+    Returns
+    -------
+    bool
+        True for a numba CPU dispatcher.
+    """
+    registry = sys.modules.get("numba.core.registry")
+    return registry is not None and isinstance(obj, registry.CPUDispatcher)
+
+
+_PLACEHOLDER: list[Any] = []
+
+
+def placeholder() -> Any:
+    """The function that fills an unused slot (does nothing; compiled once, cached).
+
+    Returns
+    -------
+    numba cfunc
+        Of :data:`FUNCTION_SIGNATURE`.
+    """
+    if not _PLACEHOLDER:
+        import numba
+
+        @numba.cfunc(FUNCTION_SIGNATURE, cache=True)
+        def nothing(t, a, b, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+            return
+
+        _PLACEHOLDER.append(nothing)
+    return _PLACEHOLDER[0]
+
+
+def state_feedback(k: Callable[..., Any]) -> Any:
+    """The adapter of a numba ``k(t, x) -> (N,)``.
+
+    Parameters
+    ----------
+    k : numba dispatcher
+        The user's state feedback.
+
+    Returns
+    -------
+    numba cfunc
+        ``adapter(t, x, _, out)``.
+
+    Raises
+    ------
+    numba.core.errors.NumbaError
+        When ``k`` cannot be compiled for a float64 time and state.
+    """
+    import numba
+    import numpy as np
+
+    @numba.cfunc(FUNCTION_SIGNATURE)
+    def adapter(t, x, _unused, out):  # type: ignore[no-untyped-def]  # pragma: no cover
+        v = np.asarray(k(t, x), dtype=np.float64).ravel()
+        if v.size != out.size:
+            out[:] = np.nan
+            return
+        for i in range(out.size):
+            out[i] = v[i]
+
+    return adapter
+
+
+def system_function(f: Callable[..., Any]) -> Any:
+    """The adapter of a numba ``f(t, x, u, params)`` (an ``nlsys``'s output or update).
+
+    Parameters
+    ----------
+    f : numba dispatcher
+        The user's function; it is called with ``params=None``.
+
+    Returns
+    -------
+    numba cfunc
+        ``adapter(t, x, u, out)``.
+
+    Raises
+    ------
+    numba.core.errors.NumbaError
+        When ``f`` cannot be compiled for float64 arrays and ``params=None``.
+    """
+    import numba
+    import numpy as np
+
+    @numba.cfunc(FUNCTION_SIGNATURE)
+    def adapter(t, x, u, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+        v = np.asarray(f(t, x, u, None), dtype=np.float64).ravel()
+        if v.size != out.size:
+            out[:] = np.nan
+            return
+        for i in range(out.size):
+            out[i] = v[i]
+
+    return adapter
+
+
+def quiet_run(run: Callable[..., int], *args: Any) -> int:
+    """``run(*args)`` with numba's note that first-class functions are experimental silenced.
+
+    Parameters
+    ----------
+    run : callable
+        The core's loop.
+    *args
+        Its arguments.
+
+    Returns
+    -------
+    int
+        Its status.
+    """
+    from numba.core.errors import NumbaExperimentalFeatureWarning
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", NumbaExperimentalFeatureWarning)
+        return run(*args)

@@ -229,6 +229,48 @@ def first_contact() -> str:
     )
 
 
+def user_controllers() -> str:
+    """The user's controllers in the loop: compiled core, interpreted core, chaining; and a
+    Monte-Carlo of the user's LQR over wheel angles."""
+    data = _load("user_controllers")
+    table = markdown_table(
+        ["controller (Case 2, 30 s)", "method", "median [s]", "× compiled", "final-state diff"],
+        [
+            [
+                r["controller"],
+                r["method"],
+                _s(r["median_s"]),
+                f"{r['ratio_to_compiled']:.1f}×",
+                _e(r["final_state_difference"]),
+            ]
+            for r in data["in_the_loop"]
+        ],
+    )
+    blocks: list[list[str] | str] = [
+        table,
+        f"Medians of {data['repeats']} interleaved rounds in one process; "
+        f"{data['case']}. *× compiled* is each method's time over the compiled core's for "
+        "the same controller.",
+    ]
+    if data["monte_carlo"]:
+        blocks.append(
+            markdown_table(
+                ["Monte-Carlo over wheel angles", "draws", "workers", "wall [s]", "runs/s"],
+                [
+                    [
+                        r["controller"],
+                        str(r["draws"]),
+                        str(r["workers"]),
+                        _s(r["wall_s"]),
+                        _s(r["runs_per_s"]),
+                    ]
+                    for r in data["monte_carlo"]
+                ],
+            )
+        )
+    return _lines(*blocks)
+
+
 TABLES: dict[str, Callable[[], str]] = {
     "simulation": simulation,
     "compiled_core": compiled_core,
@@ -238,6 +280,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "lmi": lmi,
     "report": report,
     "first_contact": first_contact,
+    "user_controllers": user_controllers,
 }
 
 if __name__ == "__main__":

@@ -10,7 +10,7 @@ import numba
 import numpy as np
 import pytest
 
-from omni_analysis import CircleReference, RobotParameters, paper_case, simulate
+from omni_analysis import CircleReference, RobotParameters, paper_case, simulate, wheel_jacobian
 from omni_analysis.simulation import Budgets
 
 from .helpers import TOL, assert_same_run, random_design, run_both_cores
@@ -204,3 +204,63 @@ def test_a_paused_run_keeps_the_budgets():
             )
         outcomes.append((type(caught.value), str(caught.value)))
     assert outcomes[0] == outcomes[1]
+
+
+@numba.njit(cache=False)
+def _sampled_gain(t, x):
+    return np.array([-2.0 * x[3] - 0.5 * x[0], -2.0 * x[4], -1.0 * x[5] + 0.1 * x[2]])
+
+
+def _plain_gain(t, x):
+    return np.array([-2.0 * x[3] - 0.5 * x[0], -2.0 * x[4], -1.0 * x[5] + 0.1 * x[2]])
+
+
+@pytest.mark.parametrize("k", [_sampled_gain, _plain_gain], ids=["numba", "python"])
+def test_a_callable_with_a_sample_period_is_held_between_its_instants(k):
+    rng = np.random.default_rng(8)
+    ref, fast = run_both_cores(P, _reference(rng), 3.0, controller=k, controller_dt=0.05)
+    _assert_controller_matches(ref, fast)
+    samples = fast.controller_samples
+    np.testing.assert_allclose(samples.time, 0.05 * np.arange(60), atol=1e-12)
+    calls = fast.stats["python_controller_calls"]
+    assert calls == (0 if k is _sampled_gain else 60)
+    # the held voltage is k at the last sample instant: recompute it from the states there
+    inside = (fast.time > 1.0) & (fast.time < 1.05)
+    x_at = fast.states[:, np.argmin(np.abs(fast.time - 1.0))]
+    feedback = fast.inputs[:, inside] - fast.feedforward[:, inside]
+    np.testing.assert_allclose(
+        feedback, np.repeat(_plain_gain(1.0, x_at)[:, None], inside.sum(), 1), atol=1e-7
+    )
+
+
+def test_controller_dt_is_for_callables_only():
+    ctrl = ct.ss([], [], [], np.zeros((3, 1)), 0.01, inputs=["vx"])
+    with pytest.raises(ValueError, match="controller_dt is the sample period of a callable"):
+        simulate(P, None, 1.0, controller=ctrl, controller_dt=0.01)
+    for bad in (0.0, -1.0, float("nan"), True):
+        with pytest.raises(ValueError, match="controller_dt must be a sample period"):
+            simulate(P, None, 1.0, controller=_plain_gain, controller_dt=bad)
+
+
+@numba.njit(cache=False)
+def _raises_late(t, x):
+    if t > 0.5:
+        raise ValueError("no estimate")
+    return np.zeros(3)
+
+
+def test_a_numba_controller_that_raises_fails_the_run_with_its_time():
+    with pytest.raises(ValueError, match="an exception raised in it"):
+        simulate(P, None, 2.0, controller=_raises_late, core="compiled")
+
+
+def test_a_state_that_decays_below_the_smallest_float_ends_in_both_cores():
+    """A strong damping from a moving start: after a few hundred time constants the error
+    estimate's terms underflow (0.01 * e3 rounds to zero); both cores go on to the end."""
+    J = wheel_jacobian(P, (P.L_average,) * 3)  # the drive directions and lever arms
+    ctrl = ct.ss([], [], [], -20.0 * J, 0.01, inputs=VELOCITY, outputs=3)
+    x0 = np.zeros(9)
+    x0[3:6] = (0.3, -0.2, 0.5)
+    ref, fast = run_both_cores(P, None, 30.0, initial_state=x0, controller=ctrl)
+    assert np.abs(ref.states[3:6, -1]).max() < 1e-200
+    _assert_controller_matches(ref, fast)

@@ -134,9 +134,10 @@ def error_norm(ws: Workspace, h: float, scale: np.ndarray) -> float:
     """Hairer's combined 5th/3rd-order error estimate, RMS-scaled by ``scale``."""
     err = (_E53 @ ws.K_main) / scale
     e5, e3 = (err * err).sum(axis=1).tolist()
-    if e5 == 0.0 and e3 == 0.0:
-        return 0.0
-    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * scale.size)
+    denominator = e5 + 0.01 * e3
+    if denominator == 0.0:  # both zero, or 0.01 * e3 underflowed (then e5 is 0): no error
+        return 0.0  # (as SciPy's DOP853, which divides only where the denominator is > 0)
+    return abs(h) * e5 / math.sqrt(denominator * scale.size)
 
 
 class DenseStep:

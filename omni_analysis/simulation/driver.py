@@ -173,15 +173,14 @@ def simulate(
     controller: object = None,
     saturation: float | Sequence[float] | np.ndarray | None = None,
     controller_state0: Sequence[float] | np.ndarray | None = None,
+    controller_dt: float | None = None,
     t0: float = 0.0,
     tolerances: Tolerances = Tolerances(),  # noqa: B008 - a frozen value, safe to share
     budgets: Budgets = Budgets(),  # noqa: B008
     core: str = "auto",
     params: Mapping[str, Any] | None = None,
 ) -> SimulationResult:
-    """Simulate the detailed switched model (or the average model, or one mode) exactly.
-
-    Every switch is located on its switching angle (docs/model.md §5, §6, §11).
+    """Simulate the switched model (or the average, or one mode), each switch located exactly.
 
     Parameters
     ----------
@@ -214,23 +213,24 @@ def simulate(
         Times [s] at which the input jumps (PWM edges, steps): the integrator steps onto each.
     controller : callable or control.InputOutputSystem, optional
         In the loop, added to the input: ``k(t, x) -> (N,)`` volts on the plant state
-        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``, or a python-control system whose
-        inputs are matched by name to ``x .. phiN, L1..LN`` and whose N outputs are volts;
-        continuous ones are integrated with the plant, discrete ones (``dt > 0``) are held.
+        ``x = (x, y, theta, vx, vy, omega, phi1..phiN)``, or a python-control system (inputs
+        matched by name to ``x .. phiN, L1..LN``, N volt outputs; discrete ones are held).
     saturation : float or sequence of float, optional
         Limit of the applied voltage per motor [V] (clipped to ``±saturation``).
     controller_state0 : array_like, optional
         Initial state of a python-control controller (default zeros).
+    controller_dt : float, optional
+        Sample period [s] of a callable ``controller``: evaluated at ``t0 + k*dt`` and held.
     t0 : float
         Start time [s] of the clock, the input and a sampled controller's instants.
     tolerances : Tolerances
         The integrator's ``rtol``, ``atol`` and ``max_step``.
     budgets : Budgets
-        Caps on steps and events and the Zeno guard; exceeding one raises
-        :class:`SimulationError` or :class:`ZenoError` with the time reached.
+        Caps on steps and events, the Zeno guard (:class:`SimulationError`, :class:`ZenoError`).
     core : {"auto", "compiled", "python"}
-        The numba core (built-in inputs; open loop, saturated or a ``computed_torque`` law),
-        the interpreted reference core (everything), or ``"auto"``: compiled where it applies.
+        The numba core, the interpreted reference core, or ``"auto"``: compiled where it
+        applies (docs/guide/simulation.md lists what it runs; ``res.stats["compiled"]`` says
+        which core ran, ``res.stats["python_controller_calls"]`` how often it called Python).
     params : dict, optional
         Overrides of the robot's fields, as python-control's ``params=``.
 
@@ -252,7 +252,7 @@ def simulate(
     settings = _settings(t_final, t0, reset, sliding, tolerances, budgets)
     tp = _check_timepts(timepts, t_final, t0)
     plant = _Plant(robot)
-    law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0)
+    law = FeedbackLaw(controller, plant.N, plant.n, saturation, controller_state0, controller_dt)
     signal = as_input_signal(robot, _feedforward(inputs, controller, plant.N), t_final, tp, t0)
     x0 = _initial_state(plant, signal, wheel_angles, initial_state, t0)
     spec = _resolve_model(model, plant, x0, sliding)

@@ -56,6 +56,137 @@ def _is_python_control(obj: object) -> bool:
     )
 
 
+def checked_feedback(k: Callable[..., object], t: float, x: np.ndarray, n: int) -> np.ndarray:
+    """``k(t, x)`` as N finite volts, or a ValueError naming what is wrong.
+
+    Parameters
+    ----------
+    k : callable
+        The state feedback ``k(t, x) -> (N,)``.
+    t : float
+        Time [s].
+    x : ndarray
+        Plant state (copied: the controller never holds the live state).
+    n : int
+        Number of motors N.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        Volts.
+    """
+    state = np.array(x, dtype=float)
+    state.flags.writeable = False
+    try:
+        raw = k(t, state)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"controller k(t, x) failed at t = {t:.9g} s: {exc}") from exc
+    v = np.asarray(raw)
+    if v.dtype.kind not in "iuf":  # booleans are not volts
+        raise ValueError(
+            f"controller k(t, x) returned non-real values (dtype {v.dtype}) at "
+            f"t = {t:.9g} s; expected real voltages [V]"
+        )
+    if v.shape != (n,):
+        raise ValueError(
+            f"controller k(t, x) has the wrong shape; expected ({n},) volts instead of {v.shape}"
+        )
+    v = v.astype(float, copy=False)
+    if not np.all(np.isfinite(v)):
+        raise ValueError(
+            f"controller k(t, x) is not finite at t = {t:.9g} s; expected finite volts"
+        )
+    return v
+
+
+class SampledFeedback:
+    """A callable ``k(t, x)`` sampled every ``dt`` seconds and held (zero-order hold).
+
+    It offers the discrete-time face of :class:`~.io_controllers.IOController` (no states; its
+    inputs are the plant state), so the loop samples it as a discrete python-control system.
+
+    Parameters
+    ----------
+    k : callable
+        ``k(t, x) -> (N,)`` volts on the plant state.
+    dt : float
+        Sample period [s], positive and finite.
+    n_inputs : int
+        Number of motors N.
+    n_plant : int
+        Size of the plant state, ``6 + N``.
+    """
+
+    nstates = 0
+    system = None
+    name = "k(t, x)"
+    discrete = True
+
+    def __init__(self, k: Callable[..., object], dt: object, n_inputs: int, n_plant: int):
+        if (
+            isinstance(dt, bool)
+            or not isinstance(dt, (int, float))
+            or not (math.isfinite(dt) and dt > 0)
+        ):
+            raise ValueError(f"controller_dt must be a sample period > 0 [s]; got {dt!r}")
+        self.k, self.dt, self.n, self.n_plant = k, float(dt), n_inputs, n_plant
+        self.input_index = np.arange(n_plant)
+        self.output_order = np.arange(n_inputs)
+
+    def plant_outputs(self, x: np.ndarray, radii: np.ndarray) -> np.ndarray:
+        """The controller's input: the plant state.
+
+        Parameters
+        ----------
+        x : ndarray
+            Plant state (further entries are ignored).
+        radii : ndarray
+            Contact radii (unused).
+
+        Returns
+        -------
+        ndarray, shape (6 + N,)
+            The plant state.
+        """
+        return np.asarray(x[: self.n_plant])
+
+    def output(self, t: float, xc: np.ndarray, uc: np.ndarray) -> np.ndarray:
+        """``k(t, x)`` at the sample instant, checked.
+
+        Parameters
+        ----------
+        t : float
+            The sample instant [s].
+        xc : ndarray
+            Controller state (empty).
+        uc : ndarray
+            The plant state.
+
+        Returns
+        -------
+        ndarray, shape (N,)
+            Volts.
+        """
+        return checked_feedback(self.k, t, uc, self.n)
+
+    def derivative(self, t: float, xc: np.ndarray, uc: np.ndarray) -> np.ndarray:
+        """No state: an empty next state.
+
+        Parameters
+        ----------
+        t : float
+            Time [s].
+        xc, uc : ndarray
+            Controller state and input (unused).
+
+        Returns
+        -------
+        ndarray, shape (0,)
+            The next state.
+        """
+        return np.zeros(0)
+
+
 @dataclass(frozen=True)
 class ControllerSamples:
     """What a discrete-time controller did at its sample instants.
@@ -90,6 +221,8 @@ class FeedbackLaw:
         Voltage limit per motor [V]; None for no limit.
     initial_state : array_like, optional
         Initial state of a python-control controller (default zeros).
+    sample_time : float, optional
+        Sample period [s] of a callable ``controller`` (then held between its instants).
     """
 
     def __init__(
@@ -99,12 +232,20 @@ class FeedbackLaw:
         n_plant: int,
         saturation: float | Sequence[float] | np.ndarray | None = None,
         initial_state: Sequence[float] | np.ndarray | None = None,
+        sample_time: float | None = None,
     ) -> None:
         self.n, self.n_plant = n_inputs, n_plant
         self.limits = _saturation_limits(saturation, n_inputs)
         self.k: Callable[[float, np.ndarray], object] | None = None
-        self.io: IOController | None = None
-        if _is_python_control(controller):
+        self.io: IOController | SampledFeedback | None = None
+        if sample_time is not None:
+            if controller is None or _is_python_control(controller) or not callable(controller):
+                raise ValueError(
+                    "controller_dt is the sample period of a callable controller k(t, x); "
+                    "a python-control system has its own dt"
+                )
+            self.io = SampledFeedback(controller, sample_time, n_inputs, n_plant)
+        elif _is_python_control(controller):
             from .io_controllers import IOController  # python-control only when it is used
 
             self.io = IOController(controller, n_inputs)
@@ -143,29 +284,7 @@ class FeedbackLaw:
 
     def _memoryless(self, t: float, x: np.ndarray) -> np.ndarray:
         assert self.k is not None
-        state = np.array(x, dtype=float)  # a copy: the controller never holds the live state
-        state.flags.writeable = False
-        try:
-            raw = self.k(t, state)
-        except (TypeError, ValueError) as exc:
-            raise ValueError(f"controller k(t, x) failed at t = {t:.9g} s: {exc}") from exc
-        v = np.asarray(raw)
-        if v.dtype.kind not in "iuf":  # booleans are not volts
-            raise ValueError(
-                f"controller k(t, x) returned non-real values (dtype {v.dtype}) at "
-                f"t = {t:.9g} s; expected real voltages [V]"
-            )
-        if v.shape != (self.n,):
-            raise ValueError(
-                f"controller k(t, x) has the wrong shape; expected ({self.n},) volts instead "
-                f"of {v.shape}"
-            )
-        v = v.astype(float, copy=False)
-        if not np.all(np.isfinite(v)):
-            raise ValueError(
-                f"controller k(t, x) is not finite at t = {t:.9g} s; expected finite volts"
-            )
-        return v
+        return checked_feedback(self.k, t, x, self.n)
 
     def feedback(self, t: float, Y: np.ndarray, radii_at: RadiiAt) -> np.ndarray:
         """The controller's output [V] at time ``t`` and (augmented) state ``Y``.

@@ -25,7 +25,7 @@ from .._integrator import (
 from .._plant import _Plant
 from ..errors import SimulationError
 from ..inputs import InputSignal
-from ..loop import ControllerSamples, FeedbackLaw, time_saturated
+from ..loop import ControllerSamples, FeedbackLaw, SampledFeedback, time_saturated
 from ..results import EventTable, SimulationResult
 from . import events as ev
 from . import remove_cache
@@ -49,11 +49,12 @@ from .laws import (
     SAMPLED,
     USER,
 )
-from .loop import S_PAUSE, new_loop_state, run
+from .loop import S_PAUSE, new_loop_state, run, run_pausing
 from .user_functions import (
     is_numba_function,
     placeholder,
     quiet_run,
+    sampled_feedback,
     state_feedback,
     system_function,
 )
@@ -286,6 +287,8 @@ def _user_system(
     functions: their adapters and ``cf = (input indices, xd)``; None for any other."""
     io = law.io
     assert io is not None
+    if isinstance(io, SampledFeedback):
+        return _sampled_user_feedback(io, ci)
     sys = io.system
     out_fn, upd_fn = getattr(sys, "outfcn", None), getattr(sys, "updfcn", None)
     if not is_numba_function(out_fn) or (io.nstates and not is_numba_function(upd_fn)):
@@ -301,6 +304,21 @@ def _user_system(
     ci[I_NC], ci[I_M] = io.nstates, io.input_index.size
     cf = np.concatenate([io.input_index.astype(float), law.x0.astype(float)])
     return cf, (out_adapter, upd_adapter), None
+
+
+def _sampled_user_feedback(
+    io: SampledFeedback, ci: np.ndarray
+) -> tuple[np.ndarray, tuple[Any, Any], None] | None:
+    """A numba ``k(t, x)`` with a sample period: its adapter (None for a Python callable)."""
+    if not is_numba_function(io.k):
+        return None
+    try:
+        adapter = sampled_feedback(io.k)
+    except Exception:  # numba's typing errors: call it from Python at the samples
+        return None
+    ci[0], ci[4] = SAMPLED, USER
+    ci[I_NC], ci[I_M] = 0, io.n_plant
+    return io.input_index.astype(float), (adapter, placeholder()), None
 
 
 def _is_state_space(system: object) -> bool:
@@ -405,12 +423,15 @@ def simulate_compiled(
     cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
     iset, fset = _settings_arrays(settings, plant.p)
-    ctx = (prm, dirs, disc, inp, ctl)
+    ctx = (prm, dirs, disc, inp, ctl[:8])  # the functions ctl[8] travel apart (loop.run)
     y0 = np.concatenate([x0, law.x0]) if law.n_extra else x0
     if ctl[0][4] == USER and ctl[0][0] == CONTINUOUS:  # shape and dtype told as in Python
         law.feedback(settings.t0, np.array(x0, dtype=float), _no_radii)
+    elif ctl[0][4] == USER and isinstance(law.io, SampledFeedback):
+        law.io.output(settings.t0, np.zeros(0), np.array(x0, dtype=float))
     st = new_loop_state(y0, N)
-    status = _run_loop((ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st), law)
+    args = (ctx, ctl[8], rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st)
+    status = _run_loop(args, law, settings.t0)
     events = EventTable(evs[: cnt[ev.C_EVENTS]])
     if ctl[0][I_BAD]:
         raise _controller_error(law, ctl)
@@ -434,16 +455,28 @@ def _no_radii(y: np.ndarray) -> np.ndarray:  # pragma: no cover - a state feedba
     raise AssertionError("a state feedback k(t, x) reads no contact radii")
 
 
-def _run_loop(args: tuple[Any, ...], law: FeedbackLaw) -> int:
-    """Run the core's loop to its end: its first call (recompiling once after a corrupt cache
-    file), then, for a controller that runs in Python, one call per sample instant."""
+def _run_loop(args: tuple[Any, ...], law: FeedbackLaw, t0: float) -> int:
+    """Run the core's loop to its end (recompiling once after a corrupt cache file); a
+    controller that runs in Python is called at each sample instant, where the loop pauses."""
     ctx, st = args[0], args[-1]
-    dirs, disc, ctl = ctx[1], ctx[2], ctx[4]
-    external = ctl[0][0] == EXTERNAL
-    if external:  # the controller's first sample, at t0
-        _sample_in_python(law, float(args[7][0]), st[2], dirs, disc, ctl)
+    ctl = ctx[4]
+    if ctl[0][0] != EXTERNAL:
+        return _recompiling_once(lambda: quiet_run(run, *args))
+    radii = np.empty(ctx[1].shape[0])
+    radii_at(ctx[1], ctx[2], st[2], radii)
+    _sample_in_python(law, t0, st[2], radii, ctl)  # the controller's first sample, at t0
+    steps = quiet_run(run_pausing, *args)
+    status = _recompiling_once(lambda: next(steps))
+    while status == S_PAUSE:  # one sample instant of the controller (radii in ctl[5][0])
+        _sample_in_python(law, float(st[0][0]), st[2], ctl[5][0], ctl)
+        status = next(steps)
+    return int(status)
+
+
+def _recompiling_once(first: Any) -> int:
+    """``first()``, the run's first call; after a corrupt cache file, once more."""
     try:
-        status = quiet_run(run, *args)
+        return int(first())
     except Exception as exc:
         if not _from_numba_cache(exc):
             raise
@@ -454,14 +487,10 @@ def _run_loop(args: tuple[Any, ...], law: FeedbackLaw) -> int:
             f"{str(exc)[:120]}); it was removed and the core is compiled again (once, about a "
             "minute)",
             RuntimeWarning,
-            stacklevel=5,
+            stacklevel=6,
         )
         remove_cache()
-        status = quiet_run(run, *args)
-    while status == S_PAUSE:  # one sample instant of a controller that runs in Python
-        _sample_in_python(law, float(st[0][0]), st[2], dirs, disc, ctl)
-        status = quiet_run(run, *args)
-    return status
+        return int(first())
 
 
 def _controller_error(law: FeedbackLaw, ctl: tuple[Any, ...]) -> ValueError:
@@ -470,29 +499,23 @@ def _controller_error(law: FeedbackLaw, ctl: tuple[Any, ...]) -> ValueError:
     if law.k is not None:
         return ValueError(
             f"controller k(t, x) is not finite at t = {t:.9g} s (output {index + 1} of "
-            f"{law.n}, or a result of the wrong size); expected finite volts"
+            f"{law.n}, a result of the wrong size, or an exception raised in it); expected "
+            "finite volts"
         )
     assert law.io is not None
     return ValueError(
         f"controller {law.io.name!r}: its output {index + 1} is not finite at t = {t:.9g} s "
-        f"(or its output or update has the wrong size; expected {law.n} volts and "
+        f"(or its output or update has the wrong size or raised; expected {law.n} volts and "
         f"{law.io.nstates} states)"
     )
 
 
 def _sample_in_python(
-    law: FeedbackLaw,
-    t: float,
-    y: np.ndarray,
-    dirs: np.ndarray,
-    disc: tuple[np.ndarray, ...],
-    ctl: tuple[np.ndarray, ...],
+    law: FeedbackLaw, t: float, y: np.ndarray, radii: np.ndarray, ctl: tuple[np.ndarray, ...]
 ) -> None:
     """The Python controller's update at its sample instant ``t``: its new held output into
     ``ctl[3]`` (what the interpreted core's ``FeedbackLaw.sample`` does at the same instant)."""
-    radii = np.empty(dirs.shape[0])
-    radii_at(dirs, disc, y, radii)
-    law.sample(t, y.copy(), radii)
+    law.sample(t, y.copy(), radii.copy())
     ctl[3][:] = law.held
 
 

@@ -21,7 +21,7 @@ import math
 import numpy as np
 
 from .._dop853 import ERROR_EXPONENT, MAX_GROWTH, MAX_SHRINK, SAFETY
-from .discrete import n_rows, rhs
+from .discrete import n_rows, radii_at, rhs
 from .events import (
     C_NEXT_TP,
     C_RECORDS,
@@ -182,10 +182,17 @@ def restart(ctx, rec, evs, cnt, info, iset, fset, stops, stop_idx, sampled, has_
 
 
 @kernel
-def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st):  # type: ignore[no-untyped-def]
+def run(ctx, fns, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st):  # type: ignore[no-untyped-def]
     """Integrate to ``fset[1]`` from where the loop state ``st`` stands; returns a status
-    (0: done, ``S_PAUSE``: at an ``EXTERNAL`` controller's sample instant, call again)."""
-    prm, dirs, disc, inp, ctl = ctx
+    (0: done, ``S_PAUSE``: at an ``EXTERNAL`` controller's sample instant, call again).
+
+    ``ctx``'s controller comes without its functions ``fns``, which join it here: numba
+    types a call's arguments fast when they hold arrays only, so the two function objects
+    travel apart (a tuple holding them cost a millisecond per call to type).
+    """
+    prm, dirs, disc, inp, ctl_arrays = ctx
+    ctl = (*ctl_arrays, fns)
+    ctx = (prm, dirs, disc, inp, ctl)
     lf, li, y, f, slopes, known = st
     t_final, rtol, atol, max_step = fset[1], fset[2], fset[3], fset[4]
     max_steps = iset[0]
@@ -343,3 +350,18 @@ def run(ctx, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st):  
         if k == 0 or rec[k - 1, 0] != t_final:
             record(ctx, rec, cnt, t_final, y)
     return S_OK
+
+
+@kernel
+def run_pausing(ctx, fns, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st):  # type: ignore[no-untyped-def]
+    """:func:`run` as a generator for an ``EXTERNAL`` controller: yields ``S_PAUSE`` at each
+    of its sample instants (the contact radii there in ``ctl[5][0]``, the state in ``st[2]``)
+    and finally the run's status. The caller sets the held output ``ctl[3]`` before asking
+    for the next value; resuming costs no argument passing (the generator keeps them)."""
+    dirs, disc, ws = ctx[1], ctx[2], ctx[4][5]
+    status = run(ctx, fns, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st)
+    while status == S_PAUSE:
+        radii_at(dirs, disc, st[2], ws[0])
+        yield status
+        status = run(ctx, fns, rec, evs, smp, cnt, info, iset, fset, tp, stops, stop_break, st)
+    yield status

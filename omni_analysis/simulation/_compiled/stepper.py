@@ -104,9 +104,10 @@ def error_norm(W, h, scale):  # type: ignore[no-untyped-def]
         a3 /= scale[j]
         e5 += a5 * a5
         e3 += a3 * a3
-    if e5 == 0.0 and e3 == 0.0:
+    denominator = e5 + 0.01 * e3
+    if denominator == 0.0:  # both zero, or 0.01 * e3 underflowed (then e5 is 0): no error
         return 0.0
-    return abs(h) * e5 / math.sqrt((e5 + 0.01 * e3) * n)
+    return abs(h) * e5 / math.sqrt(denominator * n)
 
 
 @kernel

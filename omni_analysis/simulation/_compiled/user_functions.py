@@ -6,23 +6,29 @@ core, so a user's function costs only its own compile (a fraction of a second), 
 core's. Each user function is wrapped in a small ``cfunc`` of that signature (an adapter that
 calls it and copies its result); the placeholders fill the slots of every other law.
 
-- ``k(t, x) -> (N,)`` (a continuous state feedback): ``adapter(t, x, _, out)``;
+- ``k(t, x) -> (N,)``: ``adapter(t, x, _, out)`` (continuous) or ``adapter(t, _, x, out)``
+  (sampled: the plant state is the controller's input);
 - a discrete-time ``nlsys`` whose ``outfcn`` and ``updfcn`` are numba functions
   ``f(t, x, u, params)``: ``adapter(t, xd, uc, out)``, called with ``params=None`` (numba
   cannot take python-control's parameter dictionary).
 
-A result of the wrong size fills ``out`` with NaN, which the core reports as a non-finite
-controller output (the Python-side check before the run names the shape).
+A result of the wrong size, or an exception raised in the function, fills ``out`` with NaN,
+which the core reports as a failed controller output (the Python-side check before the run
+names a wrong shape).
 """
 
 from __future__ import annotations
 
+import functools
 import sys
 import warnings
 from collections.abc import Callable
 from typing import Any
 
 FUNCTION_SIGNATURE = "void(float64, float64[::1], float64[::1], float64[::1])"
+#: adapters kept per process (each costs a fraction of a second to compile): a sweep that
+#: runs one user function thousands of times compiles its adapter once
+ADAPTERS_KEPT = 64
 
 
 def is_numba_function(obj: object) -> bool:
@@ -47,7 +53,8 @@ _PLACEHOLDER: list[Any] = []
 
 
 def placeholder() -> Any:
-    """The function that fills an unused slot (does nothing; compiled once, cached).
+    """The function that fills an unused slot (does nothing; compiled once, cached). The
+    kernels call a slot only for a user law, whose slots hold real adapters.
 
     Returns
     -------
@@ -65,6 +72,7 @@ def placeholder() -> Any:
     return _PLACEHOLDER[0]
 
 
+@functools.lru_cache(maxsize=ADAPTERS_KEPT)
 def state_feedback(k: Callable[..., Any]) -> Any:
     """The adapter of a numba ``k(t, x) -> (N,)``.
 
@@ -88,7 +96,10 @@ def state_feedback(k: Callable[..., Any]) -> Any:
 
     @numba.cfunc(FUNCTION_SIGNATURE)
     def adapter(t, x, _unused, out):  # type: ignore[no-untyped-def]  # pragma: no cover
-        v = np.asarray(k(t, x), dtype=np.float64).ravel()
+        try:
+            v = np.asarray(k(t, x), dtype=np.float64).ravel()
+        except Exception:  # it raised: the core reports a failed (non-finite) output
+            v = np.full(out.size, np.nan)
         if v.size != out.size:
             out[:] = np.nan
             return
@@ -98,6 +109,45 @@ def state_feedback(k: Callable[..., Any]) -> Any:
     return adapter
 
 
+@functools.lru_cache(maxsize=ADAPTERS_KEPT)
+def sampled_feedback(k: Callable[..., Any]) -> Any:
+    """The adapter of a numba ``k(t, x) -> (N,)`` sampled at its instants (the plant state
+    arrives as the controller's input ``u``).
+
+    Parameters
+    ----------
+    k : numba dispatcher
+        The user's state feedback.
+
+    Returns
+    -------
+    numba cfunc
+        ``adapter(t, _, x, out)``.
+
+    Raises
+    ------
+    numba.core.errors.NumbaError
+        When ``k`` cannot be compiled for a float64 time and state.
+    """
+    import numba
+    import numpy as np
+
+    @numba.cfunc(FUNCTION_SIGNATURE)
+    def adapter(t, _unused, x, out):  # type: ignore[no-untyped-def]  # pragma: no cover
+        try:
+            v = np.asarray(k(t, x), dtype=np.float64).ravel()
+        except Exception:  # it raised: the core reports a failed (non-finite) output
+            v = np.full(out.size, np.nan)
+        if v.size != out.size:
+            out[:] = np.nan
+            return
+        for i in range(out.size):
+            out[i] = v[i]
+
+    return adapter
+
+
+@functools.lru_cache(maxsize=ADAPTERS_KEPT)
 def system_function(f: Callable[..., Any]) -> Any:
     """The adapter of a numba ``f(t, x, u, params)`` (an ``nlsys``'s output or update).
 
@@ -121,7 +171,10 @@ def system_function(f: Callable[..., Any]) -> Any:
 
     @numba.cfunc(FUNCTION_SIGNATURE)
     def adapter(t, x, u, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-        v = np.asarray(f(t, x, u, None), dtype=np.float64).ravel()
+        try:
+            v = np.asarray(f(t, x, u, None), dtype=np.float64).ravel()
+        except Exception:  # it raised: the core reports a failed (non-finite) output
+            v = np.full(out.size, np.nan)
         if v.size != out.size:
             out[:] = np.nan
             return

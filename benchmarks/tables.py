@@ -271,6 +271,32 @@ def user_controllers() -> str:
     return _lines(*blocks)
 
 
+def report_jobs() -> str:
+    """The whole report on one process against several (``--jobs``)."""
+    data = _load("report_jobs")
+    rows = data["rows"]
+    one = rows["--jobs 1"]["median_s"]
+    table = markdown_table(
+        ["command", "median wall [s]", "best [s]", "median CPU [s]", "speed-up"],
+        [
+            [
+                f"`omni-analysis report {name}`",
+                _s(r["median_s"]),
+                _s(r["best_s"]),
+                _s(r["median_cpu_s"]),
+                _ratio(one, r["median_s"]),
+            ]
+            for name, r in rows.items()
+        ],
+    )
+    same = "byte-identical" if data["identical_files"] else "NOT identical"
+    return _lines(
+        table,
+        f"Medians of {data['repeats']} alternating fresh processes; CPU counts the report's "
+        f"process and its workers. The files of the two were {same}.",
+    )
+
+
 TABLES: dict[str, Callable[[], str]] = {
     "simulation": simulation,
     "compiled_core": compiled_core,
@@ -281,6 +307,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "report": report,
     "first_contact": first_contact,
     "user_controllers": user_controllers,
+    "report_jobs": report_jobs,
 }
 
 if __name__ == "__main__":

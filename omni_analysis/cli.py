@@ -106,6 +106,23 @@ def _rate(text: str) -> float:
     return _number(text, least=0.0, most=1e9, strict=False, unit="1/s")
 
 
+#: the most processes ``--jobs`` (and ``sweep --workers``) take
+MAX_JOBS = 512
+
+
+def _jobs(text: str) -> int:
+    """``--jobs``: a whole number of processes, from 1 to :data:`MAX_JOBS`."""
+    try:
+        value = int(text)
+    except ValueError:
+        value = 0
+    if not 1 <= value <= MAX_JOBS or str(value) != text.strip():
+        raise argparse.ArgumentTypeError(
+            f"expected a whole number of processes from 1 to {MAX_JOBS}; got {text!r}"
+        )
+    return value
+
+
 def _section_list(text: str) -> list[str]:
     """``--skip``'s value: distinct names of optional reports, comma-separated."""
     names = [n.strip() for n in text.split(",") if n.strip()]
@@ -185,6 +202,14 @@ def _report_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
         action="store_true",
         help="design studies at full size: 1000 wheel-angle draws per case, 12 x 12 maps "
         "(default 64 draws and 6 x 6 maps, a few seconds)",
+    )
+    rep.add_argument(
+        "--jobs",
+        type=_jobs,
+        default=None,
+        metavar="N",
+        help="processes for the independent analyses and the figures (default: every core; "
+        "the files are the same for any N)",
     )
     rep.add_argument(
         "--skip",
@@ -526,6 +551,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
             force=args.force,
             design="full" if args.design_full else "report",
             skip=args.skip,
+            jobs=args.jobs,
         )
     except UnsafeOutputError as exc:
         _error(str(exc))

@@ -241,9 +241,10 @@ def test_core_cache_key_covers_every_kernel_source():
     from omni_analysis.simulation import _compiled
 
     here = Path(_compiled.__file__).parent
-    # bridge packs arrays; user_functions makes the cfuncs passed to the core as values (the
-    # core's type names their signature, not their file)
-    kernels = {p.stem for p in here.glob("*.py")} - {"__init__", "bridge", "user_functions"}
+    # bridge and controllers pack arrays; user_functions makes the cfuncs passed to the core
+    # as values (the core's type names their signature, not their file)
+    python_side = {"__init__", "bridge", "controllers", "user_functions"}
+    kernels = {p.stem for p in here.glob("*.py")} - python_side
     assert set(_compiled._SOURCES) == kernels
     # the step-size controller's constants live in the shared _dop853.py, also hashed
     assert {p.name for p in _compiled.core_sources()} == {f"{k}.py" for k in kernels} | {

@@ -164,12 +164,12 @@ def test_write_text_atomic(tmp_path):
 
 
 def _never_compute(monkeypatch):
-    import omni_analysis.reporting.build as build
+    import omni_analysis.reporting.analyses as analyses
 
     def fail(*args, **kwargs):
         raise AssertionError("the analysis must not start")
 
-    monkeypatch.setattr(build, "_analyse", fail)
+    monkeypatch.setattr(analyses, "analyse", fail)
 
 
 def test_report_refuses_before_computing(tmp_path, monkeypatch, capsys):

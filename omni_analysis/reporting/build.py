@@ -2,52 +2,29 @@
 
 from __future__ import annotations
 
-import functools
 import json
 import os
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..certify.cascade import cascade_bound
-from ..certify.stability import stability_checks
-from ..control.synthesis import (
-    VelocityFeedback,
-    cascade_certificate,
-    hinf_velocity_feedback,
-    synthesize_velocity_feedback,
-)
-from ..lmi.dwell import minimum_dwell_time
-from ..model.contact import contact_modes
-from ..model.linearization import default_envelope, nonrotating_lti
-from ..model.parameters import U_MAX, RobotParameters, check_wheel_limit
-from ..model.references import Reference
+from ..model.parameters import RobotParameters, check_wheel_limit
 from ..plotting.certificates import plot_contraction_map, plot_error_bounds
 from ..plotting.closed_loop import plot_closed_loop_error, plot_closed_loop_radii
 from ..plotting.design import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
 from ..plotting.perturbation import plot_perturbation
 from ..plotting.switching import plot_dwell_histogram, plot_mode_sequence, plot_switches_per_turn
-from ..studies.certificates import certificate_study
-from ..studies.closed_loop import (
-    cascade_name,
-    closed_loop_study,
-    offset_convergence,
-    study_references,
-)
-from ..studies.design import DesignMap, paper_design_maps, wheel_angle_study
-from ..studies.open_loop import OpenLoopStudy, open_loop_study
-from ..studies.perturbation import perturbation_bound, perturbation_study
-from ..studies.switching import switches_per_turn_study, switching_rate_map, switching_study
+from . import analyses
+from .analyses import DESIGN_SIZES, Analyses
 from .certificates_md import certificates_report
 from .closed_loop_md import closed_loop_report, closed_loop_summary
 from .design_md import design_report, design_summary
+from .jobs import Jobs, Pending, check_jobs, render_png
 from .model_md import model_report
 from .open_loop_md import FIGURES, open_loop_report
-from .paper_statements import StatementCheck, check_paper_statements
 from .perturbation_md import perturbation_report
 from .safe_output import ReportFolder
 from .sections import (
@@ -60,7 +37,6 @@ from .sections import (
     report_files,
     written_sections,
 )
-from .stability_json import stability_summary
 from .stability_md import stability_report
 from .summary import _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
@@ -84,15 +60,6 @@ def report_folder(out: str | os.PathLike[str], *, force: bool = False) -> Report
         Its manifest trusted only for the report's own file names.
     """
     return ReportFolder(out, force=force, known=report_files((1, 2)))
-
-
-#: Sizes of the design studies: draws of the wheel angles per case, points per map axis.
-DESIGN_SIZES = {"report": (64, 6), "full": (1000, 12)}
-
-
-def _closed_loop_references(cases: Sequence[int]) -> list[Reference]:
-    refs = study_references()
-    return [refs[c - 1] for c in cases] + [refs[2]]
 
 
 #: the most wheels :func:`write_reports` (``omni-analysis report``) takes: 6 wheels took 65 s and
@@ -133,6 +100,7 @@ def write_reports(
     force: bool = False,
     design: str = "report",
     skip: Sequence[str] = (),
+    jobs: int | None = 1,
 ) -> list[Path]:
     """Write every report for ``params`` into the folder ``out``; return the files written.
 
@@ -165,6 +133,9 @@ def write_reports(
         ``"certificates"``, ``"closed_loop"``, ``"design"``): their analyses are not run and
         their files not written (files of an earlier run that wrote them are removed, like
         any stale file); ``summary.json`` lists them under ``"skipped"``.
+    jobs : int or None
+        Processes that compute the independent analyses and draw the figures (None: every
+        available core); the files are byte-identical for any number.
 
     Returns
     -------
@@ -192,178 +163,30 @@ def write_reports(
             )
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
+    n_jobs = check_jobs(jobs)
     sections = written_sections(skip)
     folder = report_folder(out, force=force)
     planned = report_files(cases, skip)
     folder.check(planned)
     say = progress or (lambda msg: None)
-    with folder:  # staging exists from here on: an unwritable folder fails before computing
-        results = _analyse(robot, cases, wheel_angles, say, DESIGN_SIZES[design], sections)
+    with folder, Jobs(n_jobs) as pool:  # staging exists from here on: an unwritable folder
+        # fails before computing
+        size = DESIGN_SIZES[design]
+        results = analyses.analyse(robot, cases, wheel_angles, say, size, sections, pool)
         say(f"writing {folder.out}/")
-        _render(folder, robot, results)
+        _render(folder, robot, results, pool)
         assert sorted(folder.staged) == sorted(planned), f"report_files() is stale: {folder.staged}"
         return folder.commit()
 
 
-# Analyses that depend on the robot alone (not on the cases or the wheel angles) are computed
-# once per process: a second report of the same robot (another case, other angles) reuses
-# them. They are read, never changed, by the renderers.
-@functools.lru_cache(maxsize=4)
-def _feedback(robot: RobotParameters) -> dict[str, VelocityFeedback]:
-    return {
-        "decay": synthesize_velocity_feedback(robot),
-        "L2": hinf_velocity_feedback(robot, decay_rate=10.0),
-    }
-
-
-@functools.lru_cache(maxsize=4)
-def _design_maps(robot: RobotParameters, size: int) -> tuple[DesignMap, ...]:
-    return paper_design_maps(robot, size)
-
-
-@dataclass(frozen=True)
-class _Analyses:
-    """Everything the reports show, computed once; the optional sections' parts are None
-    when their section is skipped."""
-
-    sections: frozenset[str]
-    cases: tuple[int, ...]
-    studies: dict[str, OpenLoopStudy]
-    checks: tuple[StatementCheck, ...]
-    switching: dict[str, Any]
-    switches_per_turn: Any
-    rate_map: tuple[np.ndarray, np.ndarray, np.ndarray]
-    bound: Any
-    perturbations: dict[str, Any]
-    case_bounds: dict[str, float]
-    dwell: Any
-    closed_loop: list[Any] | None = None
-    feedback: dict[str, VelocityFeedback] | None = None
-    cascade_certificates: dict[str, Any] | None = None
-    cascade_bounds: dict[tuple[str, str, str], Any] | None = None
-    offsets: dict[str, Any] | None = None
-    stability: dict[str, Any] | None = None
-    certificates: Any = None
-    wheel_angle_studies: list[Any] | None = None
-    design_maps: tuple[DesignMap, ...] | None = None
-
-
-def _analyse(
-    robot: RobotParameters,
-    cases: tuple[int, ...],
-    wheel_angles: Sequence[float] | None,
-    say: Callable[[str], None],
-    design_size: tuple[int, int] = DESIGN_SIZES["report"],
-    sections: frozenset[str] = frozenset(OPTIONAL_SECTIONS),
-) -> _Analyses:
-    """Run every analysis the reports of ``sections`` (and the four always written) show."""
-    say(f"open-loop study, cases {', '.join(map(str, cases))}")
-    studies = {str(c): open_loop_study(robot, c, wheel_angles=wheel_angles) for c in cases}
-    checks: tuple[StatementCheck, ...] = ()
-    if set(cases) == {1, 2}:
-        say("checking the paper's statements")
-        checks = check_paper_statements(robot, studies["1"], studies["2"])
-    say("switching analysis (and other switch-wheel mechanisms)")
-    v_max, w_max = default_envelope(robot, U_MAX)
-    rm_speeds = np.linspace(0.0, v_max, 5)
-    rm_omegas = np.linspace(0.0, w_max, 5)
-    say("perturbation term and bound")
-    bound = perturbation_bound(robot)
-    traces = {k: perturbation_study(s, bound) for k, s in studies.items()}
-    optional: dict[str, Any] = {}
-    if "closed_loop" in sections:
-        optional.update(_closed_loop_analyses(robot, cases, wheel_angles, say))
-    if "stability" in sections:
-        say("LMI certificates of linear models")
-        optional["stability"] = stability_summary(stability_checks(robot))
-    if "certificates" in sections:
-        say("LMI certificates of the nonlinear velocity dynamics on a box")
-        optional["certificates"] = certificate_study(robot, studies, traces=traces)
-    if "design" in sections:
-        draws, size = design_size
-        say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
-        optional["wheel_angle_studies"] = [
-            wheel_angle_study(robot, c, draws=draws, seed=c) for c in cases
-        ]
-        optional["design_maps"] = _design_maps(robot, size)
-    return _Analyses(
-        sections=sections,
-        cases=cases,
-        studies=studies,
-        checks=checks,
-        switching={k: switching_study(s) for k, s in studies.items()},
-        switches_per_turn=switches_per_turn_study(robot, cases[0], wheel_angles=wheel_angles),
-        rate_map=(rm_speeds, rm_omegas, switching_rate_map(robot, rm_speeds, rm_omegas)),
-        bound=bound,
-        perturbations=traces,
-        case_bounds={k: _case_bound(bound, s) for k, s in studies.items()},
-        dwell=minimum_dwell_time([nonrotating_lti(robot, m).A for m in contact_modes(robot)]),
-        **optional,
-    )
-
-
-def _case_bound(bound: Any, study: OpenLoopStudy) -> float:
-    """The worst-case bound of ``g`` at the largest speed, rotation and input of the run."""
-    d = study.detailed
-    return float(
-        bound(
-            np.hypot(d.states[3], d.states[4]).max(),
-            np.abs(d.states[5]).max(),
-            np.linalg.norm(d.inputs, axis=0).max(),
-        )
-    )
-
-
-def _closed_loop_analyses(
-    robot: RobotParameters,
-    cases: tuple[int, ...],
-    wheel_angles: Sequence[float] | None,
-    say: Callable[[str], None],
-) -> dict[str, Any]:
-    """The LMI feedback designs, the closed-loop runs and the cascades' certified bounds."""
-    say("LMI synthesis of velocity feedback (one P for every mode at every vertex)")
-    feedback = _feedback(robot)
-    wholes = {k: cascade_certificate(robot, f, 5.0) for k, f in feedback.items() if f.verified}
-    cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {
-        k: (f.K, ("average", "switching") if k == "decay" else ("average",))
-        for k, f in feedback.items()
-        if f.verified
-    }
-    say("closed loop: open loop and the tracking controllers, continuous and sampled")
-    closed = [
-        closed_loop_study(robot, ref, wheel_angles=wheel_angles, cascades=cascades)
-        for ref in _closed_loop_references(cases)
-    ]
-    cascade_bounds = {
-        (st.name, r.controller, r.timing): cascade_bound(
-            robot,
-            r.result,
-            st.reference,
-            feedback[design],
-            model=model,
-        )
-        for st in closed
-        for design, (_, models) in cascades.items()
-        for model in models
-        for r in st.runs
-        if r.controller == cascade_name(design, model)
-    }
-    return dict(
-        closed_loop=closed,
-        feedback=feedback,
-        cascade_certificates=wholes,
-        cascade_bounds=cascade_bounds,
-        offsets=offset_convergence(robot, cases[0]),
-    )
-
-
-def _render(folder: ReportFolder, robot: RobotParameters, r: _Analyses) -> None:
-    """Stage every file of the reports into ``folder``."""
-    studies, analyses, traces = r.studies, r.switching, r.perturbations
+def _render(folder: ReportFolder, robot: RobotParameters, r: Analyses, jobs: Jobs) -> None:
+    """Stage every file of the reports into ``folder`` (the figures drawn by ``jobs``)."""
+    studies, switching, traces = r.studies, r.switching, r.perturbations
     sections = r.sections
+    drawn: dict[str, Pending] = {}
 
-    def figure(fig: Figure, rel: str) -> str:
-        folder.stage(rel, lambda path: fig.savefig(path, dpi=110, metadata={"Software": None}))
+    def figure(rel: str, plot: Callable[..., Figure], *args: Any, **kwargs: Any) -> str:
+        drawn[rel] = jobs.submit(render_png, plot, *args, **kwargs)  # queued after the analyses
         return rel
 
     text, model = model_report(robot)
@@ -373,31 +196,33 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: _Analyses) -> None:
     pt_figs: dict[str, str] = {}
     for key, study in studies.items():
         ol_figs[key] = {
-            title: figure(plot(study), case_figure(key, name))
+            title: figure(case_figure(key, name), plot, study)
             for name, (title, plot) in FIGURES.items()
         }
         sw_figs[key] = {
             "active subsystem, first 10 s": figure(
-                plot_mode_sequence(analyses[key], t_max=10.0), case_figure(key, "modes")
+                case_figure(key, "modes"), plot_mode_sequence, switching[key], t_max=10.0
             ),
             "dwell-time histogram": figure(
-                plot_dwell_histogram(analyses[key]), case_figure(key, "dwell")
+                case_figure(key, "dwell"), plot_dwell_histogram, switching[key]
             ),
         }
         pt_figs[key] = figure(
-            plot_perturbation(traces[key], title=f"g(t), {study.name}"),
             case_figure(key, "perturbation"),
+            plot_perturbation,
+            traces[key],
+            title=f"g(t), {study.name}",
         )
     sw_figs["spt"] = {
         "switching frequency against switches per turn": figure(
-            plot_switches_per_turn(r.switches_per_turn), "figures/switches_per_turn.png"
+            "figures/switches_per_turn.png", plot_switches_per_turn, r.switches_per_turn
         )
     }
     checks = r.checks
     folder.write_text("open_loop.md", open_loop_report(studies, checks, ol_figs))
     folder.write_text(
         "switching.md",
-        switching_report(analyses, r.switches_per_turn, r.dwell, sw_figs, r.rate_map),
+        switching_report(switching, r.switches_per_turn, r.dwell, sw_figs, r.rate_map),
     )
     pcheck = [
         c for c in checks if c.statement.startswith("IV: the average") or "rotates" in c.statement
@@ -406,6 +231,7 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: _Analyses) -> None:
         "perturbation.md",
         perturbation_report(traces, studies, r.bound, r.case_bounds, pcheck, pt_figs),
     )
+    r = r.complete()  # the optional sections' analyses, from the workers
     if "stability" in sections:
         folder.write_text("stability.md", stability_report(r.stability))
     if "certificates" in sections:
@@ -416,33 +242,32 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: _Analyses) -> None:
         _render_design(folder, figure, r)
     folder.write_text("README.md", _index(robot, r))
     folder.write_text("summary.json", _summary_json(robot, model, r))
+    for rel, png in drawn.items():  # in the order drawn: the same for any number of jobs
+        data = png.result()
+        folder.stage(rel, lambda path, data=data: path.write_bytes(data))
 
 
-def _render_design(
-    folder: ReportFolder, figure: Callable[[Figure, str], str], r: _Analyses
-) -> None:
+def _render_design(folder: ReportFolder, figure: Callable[..., str], r: Analyses) -> None:
     """``design.md`` and its five figures."""
     dg_figs = {
         "distribution": figure(
-            plot_wheel_angle_distribution(r.wheel_angle_studies), design_figure("distribution")
+            design_figure("distribution"), plot_wheel_angle_distribution, r.wheel_angle_studies
         ),
-        "radius": figure(plot_radius_choice(r.wheel_angle_studies), design_figure("radius")),
+        "radius": figure(design_figure("radius"), plot_radius_choice, r.wheel_angle_studies),
     }
     for tag, dmap in zip(DESIGN_FIGURES[2:], r.design_maps, strict=True):
-        dg_figs[dmap.title] = figure(plot_design_map(dmap), design_figure(tag))
+        dg_figs[dmap.title] = figure(design_figure(tag), plot_design_map, dmap)
     folder.write_text("design.md", design_report(r.wheel_angle_studies, r.design_maps, dg_figs))
 
 
-def _render_certificates(
-    folder: ReportFolder, figure: Callable[[Figure, str], str], r: _Analyses
-) -> None:
+def _render_certificates(folder: ReportFolder, figure: Callable[..., str], r: Analyses) -> None:
     """``certificates.md`` and its two figures."""
     certs, names = r.certificates, {k: s.name for k, s in r.studies.items()}
     ct_figs = {
         "map": figure(
-            plot_contraction_map(certs.rate_map, certs.box), "figures/contraction_map.png"
+            "figures/contraction_map.png", plot_contraction_map, certs.rate_map, certs.box
         ),
-        "bounds": figure(plot_error_bounds(certs.checks, names), "figures/error_bounds.png"),
+        "bounds": figure("figures/error_bounds.png", plot_error_bounds, certs.checks, names),
     }
     grid_rates = []
     if r.stability is not None:
@@ -456,18 +281,16 @@ def _render_certificates(
     )
 
 
-def _render_closed_loop(
-    folder: ReportFolder, figure: Callable[[Figure, str], str], r: _Analyses
-) -> None:
+def _render_closed_loop(folder: ReportFolder, figure: Callable[..., str], r: Analyses) -> None:
     """``closed_loop.md`` and its figures (two per reference)."""
     cl_figs: dict[str, dict[str, str]] = {}
     for slug, st in zip(closed_loop_slugs(r.cases), r.closed_loop, strict=True):
         cl_figs[st.name] = {
             "tracking error of each controller (sampled)": figure(
-                plot_closed_loop_error(st), closed_loop_figure(slug, "error")
+                closed_loop_figure(slug, "error"), plot_closed_loop_error, st
             ),
             "contact radii under each (first 10 s)": figure(
-                plot_closed_loop_radii(st), closed_loop_figure(slug, "radii")
+                closed_loop_figure(slug, "radii"), plot_closed_loop_radii, st
             ),
         }
     folder.write_text(
@@ -478,7 +301,7 @@ def _render_closed_loop(
     )
 
 
-def _summary_json(robot: RobotParameters, model: dict[str, Any], r: _Analyses) -> str:
+def _summary_json(robot: RobotParameters, model: dict[str, Any], r: Analyses) -> str:
     """``summary.json``: strict JSON, validated against the schema."""
     traces, analyses, dwell = r.perturbations, r.switching, r.dwell
     summary: dict[str, Any] = {
@@ -524,7 +347,7 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: _Analyses) -
     return json.dumps(summary, indent=2, default=float, allow_nan=False) + "\n"
 
 
-def _index(robot: RobotParameters, r: _Analyses) -> str:
+def _index(robot: RobotParameters, r: Analyses) -> str:
     """``README.md``: one line per report written, with the verdict of the certificates."""
     sections = r.sections
     lines = [

@@ -5,18 +5,23 @@ What it offers: :func:`plan` (whether a simulation can run here, and why not) an
 the interpreted core; imported on use, as it loads numba). It covers the detailed model (both
 resets, both sliding models), the average model and fixed modes, with the built-in inputs
 (the inverse dynamics of circle and line references, constant and sampled voltages),
-saturation, and the built-in tracking controllers
-(:func:`omni_analysis.control.tracking.computed_torque`, continuous or sampled). A user's callable
-input or controller, other python-control controllers and encoder quantisation stay in the
-interpreted core, which is also the reference the compiled one is tested against (same events,
-states within round-off; docs/model.md §11).
+saturation, the built-in tracking controllers
+(:func:`omni_analysis.control.tracking.computed_torque`, continuous or sampled) and the
+user's controllers: python-control LTI systems, numba functions, and any discrete-time
+controller (its Python function called at the sample instants, where the loop pauses). A
+user's callable input, a Python ``k(t, x)`` evaluated continuously, a continuous nonlinear
+python-control system and encoder quantisation stay in the interpreted core, which is also
+the reference the compiled one is tested against (same events, states within round-off;
+docs/model.md §11).
 
 The modules: ``kernels`` (model matrices, vector fields, inputs), ``discrete`` (sectors,
 sliding wheels, event rows), ``stepper`` (DOP853 step, continuous extension, Brent's method),
-``events`` (event location and handling), ``loop`` (the integration loop), ``tracking`` (the
-computed-torque law in the loop) and ``bridge`` (packing a simulation into arrays and the
-result back). Functions are compiled on first use and cached on disk (``cache=True``), so a
-machine compiles them once.
+``events`` (event location and handling), ``loop`` (the integration loop, resumable), ``laws``
+(the controllers in the loop), and on the Python side ``bridge`` (packing a simulation into
+arrays and the result back), ``controllers`` (packing the loop's controller) and
+``user_functions`` (the user's numba functions as first-class functions of the core).
+Functions are compiled on first use and cached on disk (``cache=True``), so a machine compiles
+them once.
 """
 
 from __future__ import annotations
@@ -56,7 +61,7 @@ def plan(
     ----------
     law : FeedbackLaw
         The loop: open (perhaps saturated) or a controller
-        (:func:`.bridge.controller_arrays` says which ones run compiled).
+        (:func:`.controllers.controller_arrays` says which ones run compiled).
     signal : InputSignal
         The input (a built-in closed form is needed).
     settings : _Settings
@@ -83,7 +88,8 @@ def plan(
         )
     fresh_cache()
     announce_compile()
-    from .bridge import controller_arrays, fits
+    from .bridge import fits
+    from .controllers import controller_arrays
 
     ctl, reason = controller_arrays(law, plant)
     if ctl is None:

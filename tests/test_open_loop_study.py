@@ -144,3 +144,32 @@ def test_the_papers_statements_are_not_judged_on_another_robot():
     checks = check_paper_statements(heavy, *studies)
     assert checks and all(c.verdict == NOT_APPLICABLE for c in checks)
     assert all(c.measured for c in checks)  # still measured on this robot
+
+
+def test_a_shared_average_run_gives_each_draw_its_own_average_run():
+    """The average model does not depend on the wheel angles: one run shifted to a draw's
+    angles equals the draw's own run to the integrator's tolerance."""
+    from omni_analysis.studies.open_loop import average_run
+
+    p = RobotParameters.paper()
+    shared = average_run(p, paper_case(2), 6.0)
+    rng = np.random.default_rng(4)
+    for _ in range(3):
+        phi = rng.uniform(-3.0, 3.0, 3)
+        a = open_loop_study(p, 2, t_final=6.0, wheel_angles=phi, average=shared)
+        b = open_loop_study(p, 2, t_final=6.0, wheel_angles=phi)
+        np.testing.assert_allclose(a.average.states, b.average.states, rtol=0, atol=1e-8)
+        np.testing.assert_allclose(a.pose_error_max, b.pose_error_max, rtol=0, atol=1e-8)
+        np.testing.assert_array_equal(a.detailed.states, b.detailed.states)
+
+
+def test_an_average_run_of_another_robot_or_grid_is_refused():
+    from omni_analysis.studies.open_loop import average_run
+
+    p = RobotParameters.paper()
+    other = average_run(p.replace(m=20.0), paper_case(1), 3.0)
+    with pytest.raises(ValueError, match="average must be average_run"):
+        open_loop_study(p, 1, t_final=3.0, average=other)
+    coarse = average_run(p, paper_case(1), 3.0, dt=0.1)
+    with pytest.raises(ValueError, match="on the study's grid"):
+        open_loop_study(p, 1, t_final=3.0, average=coarse)

@@ -28,6 +28,7 @@ _EXPORTS = {
     "paper_design_maps": ".design",
     "wheel_angle_study": ".design",
     "OpenLoopStudy": ".open_loop",
+    "average_run": ".open_loop",
     "open_loop_study": ".open_loop",
     "PerturbationBound": ".perturbation",
     "PerturbationStudy": ".perturbation",
@@ -64,6 +65,7 @@ if TYPE_CHECKING:
     from .error_bound import ErrorBoundStudy as ErrorBoundStudy
     from .error_bound import error_bound_study as error_bound_study
     from .open_loop import OpenLoopStudy as OpenLoopStudy
+    from .open_loop import average_run as average_run
     from .open_loop import open_loop_study as open_loop_study
     from .perturbation import PerturbationBound as PerturbationBound
     from .perturbation import PerturbationStudy as PerturbationStudy

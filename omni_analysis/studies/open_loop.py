@@ -9,7 +9,7 @@ difference between the models, the velocity ripple, the switching and the slidin
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -26,6 +26,7 @@ from ..simulation.results import SimulationResult, sample
 
 __all__ = [
     "OpenLoopStudy",
+    "average_run",
     "open_loop_study",
 ]
 
@@ -140,6 +141,86 @@ class OpenLoopStudy:
         }
 
 
+def average_run(
+    robot: RobotParameters,
+    reference: Reference,
+    t_final: float,
+    *,
+    dt: float = 0.01,
+    max_steps: int = 500_000,
+    max_events: int = 100_000,
+) -> SimulationResult:
+    """The average model's open-loop run of ``reference``, wheels at 0, for
+    :func:`open_loop_study` to share across wheel-angle draws.
+
+    The average model's velocities do not depend on the shaft angles (its radii are constant),
+    and its shaft angles move by the same amount whatever they start at: the run of any other
+    draw is this one with the draw's angles added (:func:`open_loop_study` does so). The two
+    agree to the integrator's tolerance, not to round-off (the step sizes see the angles).
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    reference : Reference
+        The reference (its average-model inverse dynamics drive the run).
+    t_final : float
+        Length [s].
+    dt : float
+        Spacing of the comparison grid [s], as in :func:`open_loop_study`.
+    max_steps, max_events : int
+        Budgets of the simulation.
+
+    Returns
+    -------
+    SimulationResult
+        The run, on the study's grid.
+
+    Examples
+    --------
+    >>> p = RobotParameters.paper()
+    >>> shared = average_run(p, paper_case(1), 3.0)
+    >>> a = open_loop_study(p, 1, t_final=3.0, wheel_angles=(0.1, 0.2, 0.3), average=shared)
+    >>> b = open_loop_study(p, 1, t_final=3.0, wheel_angles=(0.1, 0.2, 0.3))
+    >>> bool(np.allclose(a.pose_error_max, b.pose_error_max, rtol=1e-6, atol=1e-9))
+    True
+    """
+    n = int(np.ceil(t_final / dt - 1e-9))
+    return simulate(
+        robot,
+        inverse_dynamics_input(robot, reference),
+        t_final,
+        timepts=np.linspace(0.0, t_final, n + 1),
+        model="average",
+        budgets=Budgets(max_steps=max_steps, max_events=max_events),
+    )
+
+
+def _checked_average(
+    average: SimulationResult,
+    robot: RobotParameters,
+    timepts: np.ndarray,
+    wheel_angles: Sequence[float] | np.ndarray | None,
+) -> SimulationResult:
+    """``average`` (from :func:`average_run`) with the draw's shaft angles added."""
+    if (
+        not isinstance(average, SimulationResult)
+        or average.model != "average"
+        or average.params != robot
+        or average.time.shape != timepts.shape
+        or not np.array_equal(average.time, timepts)
+        or np.any(average.states[6:, 0] != 0.0)
+    ):
+        raise ValueError(
+            "average must be average_run() of this robot and reference on the study's grid "
+            "(the average model, wheels at 0)"
+        )
+    phi0 = np.zeros(robot.n_wheels) if wheel_angles is None else np.asarray(wheel_angles, float)
+    states = average.states.copy()
+    states[6:] += phi0[:, None]
+    return replace(average, states=states)
+
+
 def open_loop_study(
     robot: RobotParameters,
     reference: Reference | int,
@@ -151,6 +232,7 @@ def open_loop_study(
     sliding: str = "equivalent",
     max_steps: int = 500_000,
     max_events: int = 100_000,
+    average: SimulationResult | None = None,
 ) -> OpenLoopStudy:
     """Run the paper's open-loop comparison for one reference.
 
@@ -170,6 +252,9 @@ def open_loop_study(
         Passed to :func:`simulate`.
     max_steps, max_events : int
         Budgets of each simulation (:func:`simulate`).
+    average : SimulationResult, optional
+        The average model's run to compare with, from :func:`average_run` (shared by studies
+        that differ only in the wheel angles); default: run it here.
 
     Returns
     -------
@@ -203,15 +288,18 @@ def open_loop_study(
         sliding=sliding,
         budgets=Budgets(max_steps=max_steps, max_events=max_events),
     )
-    avg = simulate(
-        robot,
-        u,
-        t_final,
-        wheel_angles=wheel_angles,
-        timepts=timepts,
-        model="average",
-        budgets=Budgets(max_steps=max_steps, max_events=max_events),
-    )
+    if average is None:
+        avg = simulate(
+            robot,
+            u,
+            t_final,
+            wheel_angles=wheel_angles,
+            timepts=timepts,
+            model="average",
+            budgets=Budgets(max_steps=max_steps, max_events=max_events),
+        )
+    else:
+        avg = _checked_average(average, robot, timepts, wheel_angles)
     Xd, Xa = sample(det, timepts), sample(avg, timepts)
     dpose = Xd[:3] - Xa[:3]
     dvel = Xd[3:6] - Xa[3:6]

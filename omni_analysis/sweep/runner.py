@@ -7,6 +7,7 @@
 
 from __future__ import annotations
 
+import functools
 import json
 import math
 import os
@@ -26,7 +27,7 @@ from ..model.references import inverse_dynamics_input
 from ..simulation import Budgets
 from ..simulation.driver import simulate
 from ..studies.closed_loop import pose_error
-from ..studies.open_loop import open_loop_study
+from ..studies.open_loop import average_run, open_loop_study
 from .store import read_results, results_lock, write_results
 from .tasks import BUILT_IN_CONTROLLERS, controller_factory, normalise_tasks, reference_of
 
@@ -41,16 +42,31 @@ def _vector(row: dict[str, Any], name: str, values: Iterable[float], axes: tuple
         row[f"{name}_{axis}"] = float(v)
 
 
+#: average-model runs a process keeps: tasks that differ only in their wheel angles (a
+#: Monte-Carlo over them) share one run, since the average model does not depend on them
+AVERAGE_RUNS_KEPT = 8
+
+
+@functools.lru_cache(maxsize=AVERAGE_RUNS_KEPT)
+def _shared_average(
+    robot: RobotParameters, reference: Any, t_final: float, max_steps: int, max_events: int
+) -> Any:
+    return average_run(robot, reference, t_final, max_steps=max_steps, max_events=max_events)
+
+
 def _open_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, Any]:
+    ref = reference_of(task)
+    budgets = (task["max_steps"], task["max_events"])
     st = open_loop_study(
         robot,
-        reference_of(task),
+        ref,
         t_final=task["t_final"],
         wheel_angles=task["wheel_angles"],
         reset=task["reset"],
         sliding=task["sliding"],
         max_steps=task["max_steps"],
         max_events=task["max_events"],
+        average=_shared_average(robot, ref, float(task["t_final"]), *budgets),
     )
     det = st.detailed
     row: dict[str, Any] = {"n_events": len(det.events), "n_switches": sum(st.switch_counts)}

@@ -264,3 +264,8 @@ def test_a_state_that_decays_below_the_smallest_float_ends_in_both_cores():
     ref, fast = run_both_cores(P, None, 30.0, initial_state=x0, controller=ctrl)
     assert np.abs(ref.states[3:6, -1]).max() < 1e-200
     _assert_controller_matches(ref, fast)
+
+
+def test_a_sampled_callable_has_no_state_to_start():
+    with pytest.raises(ValueError, match="controller_state0 needs a python-control controller"):
+        simulate(P, None, 1.0, controller=_plain_gain, controller_dt=0.1, controller_state0=[1.0])

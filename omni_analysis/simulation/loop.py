@@ -257,7 +257,7 @@ class FeedbackLaw:
                 f"system; got {type(controller).__name__}"
             )
         nc = self.io.nstates if self.io is not None else 0
-        if initial_state is not None and self.io is None:
+        if initial_state is not None and (self.io is None or isinstance(self.io, SampledFeedback)):
             raise ValueError("controller_state0 needs a python-control controller")
         x0 = np.zeros(nc) if initial_state is None else np.asarray(initial_state, dtype=float)
         if x0.shape != (nc,) or not np.all(np.isfinite(x0)):

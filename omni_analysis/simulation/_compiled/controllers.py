@@ -71,7 +71,7 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[tuple[Any, ...] 
     if law.k is not None:
         if not is_numba_function(law.k):
             return None, "the controller is a Python callable k(t, x) (a numba.njit one runs here)"
-        fns, reason = _user_feedback(law, plant)
+        fns, reason = _user_feedback(law)
         if reason is not None:
             return None, reason
         ci[0], ci[4] = CONTINUOUS, USER
@@ -93,8 +93,9 @@ def controller_arrays(law: FeedbackLaw, plant: _Plant) -> tuple[tuple[Any, ...] 
     return ctl, None
 
 
-def _user_feedback(law: FeedbackLaw, plant: _Plant) -> tuple[tuple[Any, Any], str | None]:
-    """The adapter of a numba ``k(t, x)``, checked once in Python at rest (shape, dtype)."""
+def _user_feedback(law: FeedbackLaw) -> tuple[tuple[Any, Any], str | None]:
+    """The adapter of a numba ``k(t, x)``, or why it cannot be made (the run then checks the
+    function's output once in Python at its first instant: shape, dtype)."""
     try:
         adapter = state_feedback(law.k)  # type: ignore[arg-type]
     except Exception as exc:  # numba's typing errors: the interpreted core runs it

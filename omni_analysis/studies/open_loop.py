@@ -185,15 +185,19 @@ def average_run(
     >>> bool(np.allclose(a.pose_error_max, b.pose_error_max, rtol=1e-6, atol=1e-9))
     True
     """
-    n = int(np.ceil(t_final / dt - 1e-9))
     return simulate(
         robot,
         inverse_dynamics_input(robot, reference),
         t_final,
-        timepts=np.linspace(0.0, t_final, n + 1),
+        timepts=_comparison_grid(t_final, dt),
         model="average",
         budgets=Budgets(max_steps=max_steps, max_events=max_events),
     )
+
+
+def _comparison_grid(t_final: float, dt: float) -> np.ndarray:
+    """The grid both models are compared on: ``0, dt, ..., t_final``."""
+    return np.linspace(0.0, t_final, int(np.ceil(t_final / dt - 1e-9)) + 1)
 
 
 def _checked_average(
@@ -275,8 +279,7 @@ def open_loop_study(
         t_final = float(period) if np.isfinite(period) else 30.0
     if not (np.isfinite(dt) and 0.0 < dt <= t_final):
         raise ValueError(f"dt must be in (0, t_final]; got {dt!r}")
-    n = int(np.ceil(t_final / dt - 1e-9))
-    timepts = np.linspace(0.0, t_final, n + 1)
+    timepts = _comparison_grid(t_final, dt)
     u = inverse_dynamics_input(robot, ref)
     det = simulate(
         robot,

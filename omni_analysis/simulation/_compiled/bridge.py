@@ -24,7 +24,13 @@ from .._integrator import (
 from .._plant import _Plant
 from ..errors import SimulationError
 from ..inputs import InputSignal
-from ..loop import ControllerSamples, FeedbackLaw, SampledFeedback, time_saturated
+from ..loop import (
+    ControllerSamples,
+    FeedbackLaw,
+    SampledFeedback,
+    checked_feedback,
+    time_saturated,
+)
 from ..results import EventTable, SimulationResult
 from . import events as ev
 from . import remove_cache
@@ -226,7 +232,7 @@ def simulate_compiled(
     ctx = (prm, dirs, disc, inp, ctl[:8])  # the functions ctl[8] travel apart (loop.run)
     y0 = np.concatenate([x0, law.x0]) if law.n_extra else x0
     if ctl[0][4] == USER and ctl[0][0] == CONTINUOUS:  # shape and dtype told as in Python
-        law.feedback(settings.t0, np.array(x0, dtype=float), _no_radii)
+        checked_feedback(law.k, settings.t0, x0, law.n)  # type: ignore[arg-type]
     elif ctl[0][4] == USER and isinstance(law.io, SampledFeedback):
         law.io.output(settings.t0, np.zeros(0), np.array(x0, dtype=float))
     st = new_loop_state(y0, N)
@@ -249,10 +255,6 @@ def simulate_compiled(
         law,
         ctl,
     )
-
-
-def _no_radii(y: np.ndarray) -> np.ndarray:  # pragma: no cover - a state feedback reads none
-    raise AssertionError("a state feedback k(t, x) reads no contact radii")
 
 
 def _run_loop(args: tuple[Any, ...], law: FeedbackLaw, t0: float) -> int:

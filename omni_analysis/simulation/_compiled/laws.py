@@ -242,6 +242,19 @@ def lti_offsets(ci, N):  # type: ignore[no-untyped-def]
     return o_b, o_c, o_d, o_i, o_i + m
 
 
+@inline_kernel
+def affine_row(cf, o_p, o_q, nc, m, i, x, o_x, u):  # type: ignore[no-untyped-def]
+    """Row ``i`` of ``P x + Q u``: ``P`` (by rows, ``nc`` columns) from ``cf[o_p]``, ``Q``
+    (``m`` columns) from ``cf[o_q]``, ``x`` read from ``x[o_x]`` on (an LTI law's ``C xd + D
+    uc``, ``A xd + B uc``, with ``xd`` in ``cf`` or in the integrated state)."""
+    acc = 0.0
+    for j in range(nc):
+        acc += cf[o_p + i * nc + j] * x[o_x + j]
+    for j in range(m):
+        acc += cf[o_q + i * m + j] * u[j]
+    return acc
+
+
 @kernel
 def lti_update(ci, cf, N, y, radii, held):  # type: ignore[no-untyped-def]
     """A discrete-time LTI controller's sample: ``held = C xd + D uc``, ``xd = A xd + B uc``.
@@ -254,20 +267,10 @@ def lti_update(ci, cf, N, y, radii, held):  # type: ignore[no-untyped-def]
     uc = np.empty(m)
     controller_inputs(cf, o_i, m, N, y, radii, uc)
     for i in range(N):
-        acc = 0.0
-        for j in range(nc):
-            acc += cf[o_c + i * nc + j] * cf[o_x + j]
-        for j in range(m):
-            acc += cf[o_d + i * m + j] * uc[j]
-        held[i] = acc
+        held[i] = affine_row(cf, o_c, o_d, nc, m, i, cf, o_x, uc)
     x_next = np.empty(nc)
     for i in range(nc):
-        acc = 0.0
-        for j in range(nc):
-            acc += cf[i * nc + j] * cf[o_x + j]
-        for j in range(m):
-            acc += cf[o_b + i * m + j] * uc[j]
-        x_next[i] = acc
+        x_next[i] = affine_row(cf, 0, o_b, nc, m, i, cf, o_x, uc)
     for i in range(nc):
         cf[o_x + i] = x_next[i]
 
@@ -290,14 +293,8 @@ def lti_output(ci, cf, aux, N, y, radii, out):  # type: ignore[no-untyped-def]
     _, o_c, o_d, o_i, _ = lti_offsets(ci, N)
     uc = aux[1 : 1 + m]
     controller_inputs(cf, o_i, m, N, y, radii, uc)
-    n_plant = 6 + N
     for i in range(N):
-        acc = 0.0
-        for j in range(nc):
-            acc += cf[o_c + i * nc + j] * y[n_plant + j]
-        for j in range(m):
-            acc += cf[o_d + i * m + j] * uc[j]
-        out[i] = acc
+        out[i] = affine_row(cf, o_c, o_d, nc, m, i, y, 6 + N, uc)
 
 
 @inline_kernel
@@ -307,17 +304,11 @@ def controller_rates(ctl, N, y, OUT, r):  # type: ignore[no-untyped-def]
     ci = ctl[0]
     if ci[0] != CONTINUOUS or ci[4] != LTI:
         return
-    cf, aux = ctl[1], ctl[7]
-    nc, m = ci[I_NC], ci[I_M]
-    o_b = nc * nc
+    cf, nc, m = ctl[1], ci[I_NC], ci[I_M]
+    uc = ctl[7][1 : 1 + m]
     n_plant = 6 + N
     for i in range(nc):
-        acc = 0.0
-        for j in range(nc):
-            acc += cf[i * nc + j] * y[n_plant + j]
-        for j in range(m):
-            acc += cf[o_b + i * m + j] * aux[1 + j]
-        OUT[r, n_plant + i] = acc
+        OUT[r, n_plant + i] = affine_row(cf, 0, nc * nc, nc, m, i, y, n_plant, uc)
 
 
 @inline_kernel

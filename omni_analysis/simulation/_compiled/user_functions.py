@@ -72,9 +72,30 @@ def placeholder() -> Any:
     return _PLACEHOLDER[0]
 
 
+def _adapter(call: Any) -> Any:
+    """A ``cfunc`` of :data:`FUNCTION_SIGNATURE` writing ``call(t, a, b)`` into ``out``: NaN
+    everywhere when the result has the wrong size or ``call`` raised."""
+    import numba
+    import numpy as np
+
+    @numba.cfunc(FUNCTION_SIGNATURE)
+    def adapter(t, a, b, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
+        try:
+            v = np.asarray(call(t, a, b), dtype=np.float64).ravel()
+        except Exception:  # it raised: the core reports a failed (non-finite) output
+            v = np.full(out.size, np.nan)
+        if v.size != out.size:
+            out[:] = np.nan
+            return
+        for i in range(out.size):
+            out[i] = v[i]
+
+    return adapter
+
+
 @functools.lru_cache(maxsize=ADAPTERS_KEPT)
 def state_feedback(k: Callable[..., Any]) -> Any:
-    """The adapter of a numba ``k(t, x) -> (N,)``.
+    """The adapter of a numba ``k(t, x) -> (N,)`` evaluated continuously.
 
     Parameters
     ----------
@@ -92,21 +113,8 @@ def state_feedback(k: Callable[..., Any]) -> Any:
         When ``k`` cannot be compiled for a float64 time and state.
     """
     import numba
-    import numpy as np
 
-    @numba.cfunc(FUNCTION_SIGNATURE)
-    def adapter(t, x, _unused, out):  # type: ignore[no-untyped-def]  # pragma: no cover
-        try:
-            v = np.asarray(k(t, x), dtype=np.float64).ravel()
-        except Exception:  # it raised: the core reports a failed (non-finite) output
-            v = np.full(out.size, np.nan)
-        if v.size != out.size:
-            out[:] = np.nan
-            return
-        for i in range(out.size):
-            out[i] = v[i]
-
-    return adapter
+    return _adapter(numba.njit(lambda t, x, _unused: k(t, x)))
 
 
 @functools.lru_cache(maxsize=ADAPTERS_KEPT)
@@ -130,21 +138,8 @@ def sampled_feedback(k: Callable[..., Any]) -> Any:
         When ``k`` cannot be compiled for a float64 time and state.
     """
     import numba
-    import numpy as np
 
-    @numba.cfunc(FUNCTION_SIGNATURE)
-    def adapter(t, _unused, x, out):  # type: ignore[no-untyped-def]  # pragma: no cover
-        try:
-            v = np.asarray(k(t, x), dtype=np.float64).ravel()
-        except Exception:  # it raised: the core reports a failed (non-finite) output
-            v = np.full(out.size, np.nan)
-        if v.size != out.size:
-            out[:] = np.nan
-            return
-        for i in range(out.size):
-            out[i] = v[i]
-
-    return adapter
+    return _adapter(numba.njit(lambda t, _unused, x: k(t, x)))
 
 
 @functools.lru_cache(maxsize=ADAPTERS_KEPT)
@@ -167,21 +162,8 @@ def system_function(f: Callable[..., Any]) -> Any:
         When ``f`` cannot be compiled for float64 arrays and ``params=None``.
     """
     import numba
-    import numpy as np
 
-    @numba.cfunc(FUNCTION_SIGNATURE)
-    def adapter(t, x, u, out):  # type: ignore[no-untyped-def]  # pragma: no cover - numba
-        try:
-            v = np.asarray(f(t, x, u, None), dtype=np.float64).ravel()
-        except Exception:  # it raised: the core reports a failed (non-finite) output
-            v = np.full(out.size, np.nan)
-        if v.size != out.size:
-            out[:] = np.nan
-            return
-        for i in range(out.size):
-            out[i] = v[i]
-
-    return adapter
+    return _adapter(numba.njit(lambda t, x, u: f(t, x, u, None)))
 
 
 def quiet_run(run: Callable[..., int], *args: Any) -> int:

@@ -297,6 +297,33 @@ def report_jobs() -> str:
     )
 
 
+def identification() -> str:
+    """Fitting a 20 s log on one core, and the truth recovered."""
+    data = _load("identification")
+    table = markdown_table(
+        ["log", "median CPU [s]", "slowest [s]", "median model runs", "largest error",
+         "largest offset error [rad]", "true values inside 95 %"],
+        [
+            [
+                label,
+                _s(r["median_cpu_s"]),
+                _s(r["max_cpu_s"]),
+                f"{r['median_runs']:.0f}",
+                f"{100 * r['max_rel_error']:.3g} %",
+                _e(r["max_offset_error"]),
+                f"{r['inside']} of {r['values']}",
+            ]
+            for label, r in data["summary"].items()
+        ],
+    )  # fmt: skip
+    return _lines(
+        table,
+        f"{data['seeds']} logs each ({data['log_s']:g} s, {data['samples']} samples), fitted "
+        "from the paper's robot with every fitted field up to 20 % off; one process, one BLAS "
+        "thread.",
+    )
+
+
 TABLES: dict[str, Callable[[], str]] = {
     "simulation": simulation,
     "compiled_core": compiled_core,
@@ -308,6 +335,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "first_contact": first_contact,
     "user_controllers": user_controllers,
     "report_jobs": report_jobs,
+    "identification": identification,
 }
 
 if __name__ == "__main__":

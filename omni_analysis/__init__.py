@@ -25,7 +25,10 @@ Public surface (see each object's docstring):
 - simulation: :func:`simulate` (event-accurate, with sliding, controllers in the loop),
   :func:`concatenate`, :class:`SimulationResult`,
   :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
-  :class:`ZenoError`
+  :class:`ZenoError`, :func:`held_input` (logged voltages, held between samples)
+- identification: :func:`read_log`, :class:`RobotLog`, :func:`identify`,
+  :class:`IdentificationResult`, :func:`validate`, :class:`ValidationResult`,
+  :func:`excitation`, :class:`Excitation`, :func:`simulated_log`
 
 The names are imported on first use (SPEC 1 lazy loading), so ``import omni_analysis`` and the
 command line start fast; ``from omni_analysis import simulate`` works as usual.
@@ -80,6 +83,16 @@ _EXPORTS: dict[str, str] = {
     "Tolerances": ".simulation",
     "ZenoError": ".simulation",
     "simulate": ".simulation",
+    "held_input": ".simulation.inputs",
+    "RobotLog": ".studies.robot_log",
+    "read_log": ".studies.robot_log",
+    "simulated_log": ".studies.robot_log",
+    "IdentificationResult": ".studies.identification",
+    "identify": ".studies.identification",
+    "ValidationResult": ".studies.validation",
+    "validate": ".studies.validation",
+    "Excitation": ".studies.experiment",
+    "excitation": ".studies.experiment",
     "Event": ".simulation.results",
     "EventKind": ".simulation.results",
     "SimulationResult": ".simulation.results",
@@ -104,17 +117,21 @@ __all__ = [
     "DwellTimeResult",
     "Event",
     "EventKind",
+    "Excitation",
+    "IdentificationResult",
     "InverseDynamicsInput",
     "LineReference",
     "LyapunovCertificate",
     "ModelMatrices",
     "Reference",
+    "RobotLog",
     "RobotParameters",
     "SimulationError",
     "SimulationResult",
     "SlidingInterval",
     "Tolerances",
     "TrackingGains",
+    "ValidationResult",
     "ZenoError",
     "average_dwell_time",
     "average_matrices",
@@ -125,6 +142,9 @@ __all__ = [
     "contact_mode",
     "contact_modes",
     "contact_radius",
+    "excitation",
+    "held_input",
+    "identify",
     "input_names",
     "inverse_dynamics_input",
     "linearize_mode",
@@ -136,17 +156,20 @@ __all__ = [
     "nonrotating_lti",
     "output_names",
     "paper_case",
+    "read_log",
     "rigid_body_matrices",
     "rotation",
     "rotation_rate",
     "sector_index",
     "simulate",
+    "simulated_log",
     "speed_constant_to_back_emf",
     "state_names",
     "switched_system",
     "switching_angle",
     "tracking_gains",
     "trim_input",
+    "validate",
     "velocity_derivative",
     "verify_certificate",
     "wheel_jacobian",
@@ -201,6 +224,7 @@ if TYPE_CHECKING:  # the static view of the same names
     from .simulation.driver import simulate as simulate
     from .simulation.errors import SimulationError as SimulationError
     from .simulation.errors import ZenoError as ZenoError
+    from .simulation.inputs import held_input as held_input
     from .simulation.options import Budgets as Budgets
     from .simulation.options import Tolerances as Tolerances
     from .simulation.results import Event as Event
@@ -208,6 +232,15 @@ if TYPE_CHECKING:  # the static view of the same names
     from .simulation.results import SimulationResult as SimulationResult
     from .simulation.results import SlidingInterval as SlidingInterval
     from .simulation.results import concatenate as concatenate
+    from .studies.experiment import Excitation as Excitation
+    from .studies.experiment import excitation as excitation
+    from .studies.identification import IdentificationResult as IdentificationResult
+    from .studies.identification import identify as identify
+    from .studies.robot_log import RobotLog as RobotLog
+    from .studies.robot_log import read_log as read_log
+    from .studies.robot_log import simulated_log as simulated_log
+    from .studies.validation import ValidationResult as ValidationResult
+    from .studies.validation import validate as validate
 
 
 def __getattr__(name: str) -> Any:

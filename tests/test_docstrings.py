@@ -57,6 +57,11 @@ FUNCTIONS = [(n, o) for n, o in OBJECTS if inspect.isfunction(o) and "." not in 
 ENTRY_POINTS = {
     "RobotParameters",
     "simulate",
+    "held_input",
+    "read_log",
+    "identify",
+    "validate",
+    "excitation",
     "mode_system",
     "average_system",
     "switched_system",

@@ -462,6 +462,29 @@ class RobotParameters:
         out["switches_per_turn"] = self.switches_per_turn
         return out
 
+    def to_toml(self) -> str:
+        """The parameters as a TOML parameter file (``--params`` and :meth:`from_file` read it).
+
+        Floats are written with :func:`repr`, so reading the text back gives the same values
+        exactly.
+
+        Returns
+        -------
+        str
+            TOML text, one ``field = value`` line per field (SI units).
+
+        Examples
+        --------
+        >>> import tomllib
+        >>> p = RobotParameters.paper()
+        >>> RobotParameters.from_dict(tomllib.loads(p.to_toml())) == p
+        True
+        """
+        lines = [f"{name} = {getattr(self, name)!r}" for name in SCALAR_FIELDS]
+        lines.append("psi = [" + ", ".join(repr(a) for a in self.psi) + "]")
+        lines.append(f"switches_per_turn = {self.switches_per_turn}")
+        return "\n".join(lines) + "\n"
+
     def replace(self, **changes: Any) -> RobotParameters:
         """A copy with some fields changed (validated again).
 

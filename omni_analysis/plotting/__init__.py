@@ -19,6 +19,9 @@ _EXPORTS = {
     "plot_design_map": ".design",
     "plot_radius_choice": ".design",
     "plot_wheel_angle_distribution": ".design",
+    "plot_identification_fit": ".identification",
+    "plot_identification_intervals": ".identification",
+    "plot_residuals": ".identification",
     "plot_contact_radius": ".open_loop",
     "plot_inputs": ".open_loop",
     "plot_path": ".open_loop",
@@ -42,6 +45,9 @@ if TYPE_CHECKING:
     from .design import plot_design_map as plot_design_map
     from .design import plot_radius_choice as plot_radius_choice
     from .design import plot_wheel_angle_distribution as plot_wheel_angle_distribution
+    from .identification import plot_identification_fit as plot_identification_fit
+    from .identification import plot_identification_intervals as plot_identification_intervals
+    from .identification import plot_residuals as plot_residuals
     from .open_loop import plot_contact_radius as plot_contact_radius
     from .open_loop import plot_inputs as plot_inputs
     from .open_loop import plot_path as plot_path

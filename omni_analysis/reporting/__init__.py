@@ -10,6 +10,8 @@ What it offers:
 - one renderer per report (``model_md``, ``open_loop_md``, ``switching_md``,
   ``perturbation_md``, ``stability_md``, ``certificates_md``, ``closed_loop_md``,
   ``design_md``), each a function of analysis results to Markdown;
+- :func:`write_identification_report` (``identification_md``): ``identification.md`` and its
+  figures (the ``omni-analysis identify --report`` command);
 - :func:`markdown_table` (``tables``): the one table helper of every report;
 - ``summary.json``'s schema, validator and strict-JSON conversion (``summary``);
 - the safe writer (``safe_output``): never overwrites a user's file, stages inside the
@@ -18,6 +20,7 @@ What it offers:
 
 from .build import write_reports as write_reports
 from .closed_loop_md import closed_loop_report as closed_loop_report
+from .identification_md import write_identification_report as write_identification_report
 from .model_md import model_report as model_report
 from .open_loop_md import open_loop_report as open_loop_report
 from .perturbation_md import perturbation_report as perturbation_report
@@ -56,6 +59,7 @@ __all__ = [
     "strict_json",
     "switching_report",
     "validate_summary",
+    "write_identification_report",
     "write_reports",
     "write_text_atomic",
 ]

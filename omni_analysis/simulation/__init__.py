@@ -44,6 +44,7 @@ from .driver import simulate as simulate
 from .errors import CoreCompileWarning as CoreCompileWarning
 from .errors import SimulationError as SimulationError
 from .errors import ZenoError as ZenoError
+from .inputs import held_input as held_input
 from .options import Budgets as Budgets
 from .options import Tolerances as Tolerances
 from .results import Event as Event
@@ -64,5 +65,6 @@ __all__ = [
     "ZenoError",
     "compiled_core_is_cached",
     "concatenate",
+    "held_input",
     "simulate",
 ]

@@ -58,6 +58,7 @@ def time_stops(
     signal_breaks: np.ndarray,
     user_breaks: np.ndarray,
     sample_time: float | None,
+    signal_jumps: bool = False,
 ) -> tuple[np.ndarray, set[float], set[float]]:
     """The times the integrator steps onto, which of them are input jumps, which are samples.
 
@@ -71,6 +72,8 @@ def time_stops(
         Declared input jumps (``breakpoints=``); those outside ``(t0, t_final)`` are ignored.
     sample_time : float or None
         ``dt`` of a sampled controller: its instants ``t0 + k*dt`` are time events.
+    signal_jumps : bool
+        The input jumps at its breakpoints (a held input) instead of only kinking there.
 
     Returns
     -------
@@ -95,7 +98,9 @@ def time_stops(
         samples = samples[samples < t_final]
     sample_times = set(samples.tolist())
     stops = np.unique(np.concatenate([[t_final], signal_breaks, user, samples]))
-    return stops, set(user.tolist()) | sample_times, sample_times
+    jumps = set(signal_breaks[(signal_breaks > t0) & (signal_breaks < t_final)].tolist())
+    breaks = set(user.tolist()) | sample_times | (jumps if signal_jumps else set())
+    return stops, breaks, sample_times
 
 
 class _Integrator:
@@ -139,7 +144,7 @@ class _Integrator:
         self.n_steps = self.n_rejected = 0
         self.n_rhs = 0
         self.stops, self.breaks, self.sample_times = time_stops(
-            settings, signal.breakpoints, breakpoints, law.sample_time
+            settings, signal.breakpoints, breakpoints, law.sample_time, signal.jumps
         )
         self.next_tp = 0  # index of the next output time to record
         self._slope: np.ndarray | None = None  # G @ f at the current point, when known

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -17,7 +18,7 @@ from ..model.references import (
     inverse_dynamics_input,
 )
 
-__all__ = ["InputSignal", "as_input_signal"]
+__all__ = ["InputSignal", "as_input_signal", "held_input"]
 
 
 @dataclass(frozen=True)
@@ -33,6 +34,9 @@ class InputSignal:
     breakpoints : ndarray
         Times where the signal is not smooth (grid points of a sampled input); the integrator
         steps onto each of them.
+    jumps : bool
+        The signal jumps at its breakpoints (a held input): the integrator evaluates the steps
+        before each one with its left-hand value and restarts with its right-hand one.
     reference : Reference or None
         The reference the input came from, if any (sets the default initial state).
     description : str
@@ -41,7 +45,8 @@ class InputSignal:
         The signal in closed form for the compiled core: ``("harmonic", coef, rate, phase)``
         (a circle's inverse dynamics, ``coef @ [1, cos chi, sin chi]`` with
         ``chi = rate t + phase``), ``("line", (K_acc, K_damp, K_cor), start, rate)`` (a
-        line's), ``("constant", u)`` or ``("sampled", T, U)``; None for a user's callable.
+        line's), ``("constant", u)``, ``("sampled", T, U)`` (linear interpolation) or
+        ``("held", T, U)`` (zero-order hold, :func:`held_input`); None for a user's callable.
     """
 
     at: Callable[[np.ndarray], np.ndarray]
@@ -50,6 +55,7 @@ class InputSignal:
     reference: Reference | None
     description: str
     builtin: tuple[Any, ...] | None = None
+    jumps: bool = False
 
     def __call__(self, t: float) -> np.ndarray:
         """Input at one time, shape (N,)."""
@@ -106,8 +112,9 @@ def as_input_signal(
         Robot parameters (N wheels).
     inputs : callable, Reference, or array_like
         ``u(t) -> (N,)`` voltages [V]; a :class:`Reference` (its average-model inverse dynamics,
-        as in the paper); a constant ``(N,)`` array; or an ``(N, len(timepts))`` array sampled
-        on ``timepts`` and interpolated linearly between them (python-control's convention).
+        as in the paper); a constant ``(N,)`` array; an ``(N, len(timepts))`` array sampled
+        on ``timepts`` and interpolated linearly between them (python-control's convention);
+        or an :class:`InputSignal` such as :func:`held_input` (samples held constant).
     t_final : float
         End of the simulation [s]; a sampled input must cover ``[0, t_final]``.
     timepts : ndarray, optional
@@ -121,6 +128,8 @@ def as_input_signal(
         The voltages in the simulator's form.
     """
     N = robot.n_wheels
+    if isinstance(inputs, InputSignal):
+        return _checked_signal(inputs, N, t0)
     if isinstance(inputs, Reference):
         inputs = _inverse_dynamics(inputs, robot)
     if isinstance(inputs, InverseDynamicsInput):
@@ -186,6 +195,75 @@ def as_input_signal(
     return InputSignal(
         interp, N, inner, None, "sampled voltages (linear interpolation)", ("sampled", T, U)
     )
+
+
+def held_input(times: Any, voltages: Any) -> InputSignal:
+    """Voltages held constant from each sample to the next (a zero-order hold, as drives log).
+
+    The simulator steps onto every sample time and never mixes two samples in one step, in
+    both cores; before the first sample the first one applies, after the last the last one.
+
+    Parameters
+    ----------
+    times : array_like, shape (K,)
+        Sample times [s], finite and strictly increasing.
+    voltages : array_like, shape (N, K)
+        The voltage of each motor [V] from ``times[k]`` until ``times[k + 1]``.
+
+    Returns
+    -------
+    InputSignal
+        The held voltages, for the ``inputs`` argument of :func:`~omni_analysis.simulate`.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> u = held_input([0.0, 1.0], np.array([[1.0, 2.0], [0.0, 0.0], [-1.0, 3.0]]))
+    >>> u(0.999).tolist(), u(1.0).tolist()
+    ([1.0, 0.0, -1.0], [2.0, 0.0, 3.0])
+    """
+    T, U = _numbers(times, "times"), _numbers(voltages, "voltages")
+    if T.ndim != 1 or T.size < 1:
+        raise ValueError(f"times must be a 1-D array of sample times [s]; got shape {T.shape}")
+    if U.ndim != 2 or U.shape[1] != T.size:
+        raise ValueError(
+            f"voltages has the wrong shape; expected (N, {T.size}) to match times instead of "
+            f"{U.shape}"
+        )
+    if not (np.all(np.isfinite(T)) and np.all(np.isfinite(U))):
+        raise ValueError("times and voltages must be finite (seconds and volts)")
+    if np.any(np.diff(T) <= 0):
+        k = int(np.nonzero(np.diff(T) <= 0)[0][0]) + 1
+        raise ValueError(f"times must be strictly increasing; times[{k}] = {T[k]!r} is not")
+    T, U = T.copy(), U.copy()
+    T.setflags(write=False)
+    U.setflags(write=False)
+
+    def at(when: np.ndarray) -> np.ndarray:
+        idx = np.maximum(np.searchsorted(T, when, side="right") - 1, 0)
+        return U[:, idx]
+
+    return InputSignal(at, U.shape[0], T[1:], None, "held voltages", ("held", T, U), jumps=True)
+
+
+def _numbers(value: object, name: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value)
+    except (TypeError, ValueError) as exc:  # ragged
+        raise ValueError(f"{name} must be an array of real numbers; got {value!r:.80}") from exc
+    if arr.dtype.kind not in "iuf":
+        raise ValueError(f"{name} must be an array of real numbers; got dtype {arr.dtype}")
+    return arr.astype(float)
+
+
+def _checked_signal(signal: InputSignal, N: int, t0: float) -> InputSignal:
+    """An :class:`InputSignal` given directly: its size, and its breakpoints after ``t0``."""
+    if signal.n_inputs != N:
+        raise ValueError(
+            f"inputs: the signal drives {signal.n_inputs} motors; the robot has {N} wheels"
+        )
+    inner = signal.breakpoints[signal.breakpoints > t0]
+    return dataclasses.replace(signal, breakpoints=inner)
 
 
 @functools.lru_cache(maxsize=32)

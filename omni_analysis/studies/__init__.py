@@ -1,4 +1,5 @@
-"""What we measure: the open-loop, closed-loop, switching, perturbation and design studies.
+"""What we measure: the open-loop, closed-loop, switching, perturbation and design studies, and
+identification (a real robot's log to its parameters).
 
 Each study simulates the robot and returns a frozen result object; none draws a figure or
 writes Markdown (that is :mod:`omni_analysis.plotting` and :mod:`omni_analysis.reporting`).
@@ -27,6 +28,17 @@ _EXPORTS = {
     "design_map": ".design",
     "paper_design_maps": ".design",
     "wheel_angle_study": ".design",
+    "Excitation": ".experiment",
+    "excitation": ".experiment",
+    "excitation_voltages": ".experiment",
+    "IdentificationResult": ".identification",
+    "IdentificationWarning": ".identification",
+    "identify": ".identification",
+    "RobotLog": ".robot_log",
+    "read_log": ".robot_log",
+    "simulated_log": ".robot_log",
+    "ValidationResult": ".validation",
+    "validate": ".validation",
     "OpenLoopStudy": ".open_loop",
     "average_run": ".open_loop",
     "open_loop_study": ".open_loop",
@@ -64,6 +76,12 @@ if TYPE_CHECKING:
     from .design import wheel_angle_study as wheel_angle_study
     from .error_bound import ErrorBoundStudy as ErrorBoundStudy
     from .error_bound import error_bound_study as error_bound_study
+    from .experiment import Excitation as Excitation
+    from .experiment import excitation as excitation
+    from .experiment import excitation_voltages as excitation_voltages
+    from .identification import IdentificationResult as IdentificationResult
+    from .identification import IdentificationWarning as IdentificationWarning
+    from .identification import identify as identify
     from .open_loop import OpenLoopStudy as OpenLoopStudy
     from .open_loop import average_run as average_run
     from .open_loop import open_loop_study as open_loop_study
@@ -71,6 +89,9 @@ if TYPE_CHECKING:
     from .perturbation import PerturbationStudy as PerturbationStudy
     from .perturbation import perturbation_bound as perturbation_bound
     from .perturbation import perturbation_study as perturbation_study
+    from .robot_log import RobotLog as RobotLog
+    from .robot_log import read_log as read_log
+    from .robot_log import simulated_log as simulated_log
     from .switching import SwitchesPerTurnStudy as SwitchesPerTurnStudy
     from .switching import SwitchingStudy as SwitchingStudy
     from .switching import predicted_switch_counts as predicted_switch_counts
@@ -78,3 +99,5 @@ if TYPE_CHECKING:
     from .switching import switches_per_turn_study as switches_per_turn_study
     from .switching import switching_rate_map as switching_rate_map
     from .switching import switching_study as switching_study
+    from .validation import ValidationResult as ValidationResult
+    from .validation import validate as validate

@@ -36,6 +36,7 @@ from . import events as ev
 from . import remove_cache
 from .discrete import new_discrete_state, radii_at
 from .kernels import CONSTANT, HARMONIC
+from .kernels import HELD as HELD_INPUT
 from .kernels import LINE as LINE_INPUT
 from .kernels import SAMPLED as SAMPLED_INPUT
 from .laws import (
@@ -106,8 +107,8 @@ def input_arrays(signal: InputSignal, N: int) -> tuple[object, ...] | None:
     elif name == "constant":
         kind = CONSTANT
         Us = np.ascontiguousarray(np.asarray(spec[1], dtype=float).reshape(N, 1))
-    elif name == "sampled":
-        kind = SAMPLED_INPUT
+    elif name in ("sampled", "held"):
+        kind = SAMPLED_INPUT if name == "sampled" else HELD_INPUT
         T = np.ascontiguousarray(spec[1], dtype=float)
         Us = np.ascontiguousarray(spec[2], dtype=float)
     else:  # pragma: no cover - a new closed form without a kernel
@@ -216,7 +217,9 @@ def simulate_compiled(
     prm, dirs = robot_arrays(plant)
     N, n = plant.N, plant.n + law.n_extra  # the plant's states, then a controller's
     disc = _discrete_state(prm, dirs, spec, N, n)
-    stops, breaks, samples = time_stops(settings, signal.breakpoints, breakpoints, law.sample_time)
+    stops, breaks, samples = time_stops(
+        settings, signal.breakpoints, breakpoints, law.sample_time, signal.jumps
+    )
     stop_break = np.array(
         [2 if s in samples else 1 if s in breaks else 0 for s in stops.tolist()], dtype=np.int64
     )

@@ -26,7 +26,7 @@ M, IV, P0, P1, P2, RW, D_IN, D_OUT, SECTOR = range(9)
 # ist (int64 array of the discrete state): mode, any sliding, fixed model, filippov, rows
 I_MODE, I_ANY, I_FIXED, I_FILIPPOV, I_ROWS = range(5)
 # input kinds
-HARMONIC, LINE, CONSTANT, SAMPLED = range(4)
+HARMONIC, LINE, CONSTANT, SAMPLED, HELD = range(5)
 # event-row kinds (as in _hybrid.py)
 UP, LO, EXIT_LO, EXIT_UP = range(4)
 
@@ -275,6 +275,24 @@ def filippov_rhs(prm, dirs, base, sliding, Pst, idx, L_lo, L_up, k, y, U, s, OUT
 
 
 @kernel
+def hold(T, Us, t, U, j):  # type: ignore[no-untyped-def]
+    """``U[j] = `` the sample ``Us[:, k]`` of the last ``T[k] <= t`` (zero-order hold).
+
+    Before ``T[0]`` the first sample; the loop steps onto every ``T[k]`` and evaluates the
+    last stages before it just below ``T[k]``, so a step never mixes two samples.
+    """
+    lo, hi = 0, T.size
+    while hi - lo > 1:  # T[lo] <= t < T[hi] (T[T.size] read as +inf)
+        mid = (lo + hi) // 2
+        if T[mid] <= t:
+            lo = mid
+        else:
+            hi = mid
+    for i in range(Us.shape[0]):
+        U[j, i] = Us[i, lo]
+
+
+@kernel
 def interpolate(T, Us, t, U, j):  # type: ignore[no-untyped-def]
     """``U[j] = `` the samples ``Us`` (N, K) at ``T`` interpolated linearly at ``t``."""
     K = T.size
@@ -302,7 +320,7 @@ def input_at(inp, times, U):  # type: ignore[no-untyped-def]
     ``inp = (kind, fpar, coef, K_acc, K_damp, K_cor, T, Us)``: a circle's inverse dynamics
     (``coef @ [1, cos chi, sin chi]``, ``chi = fpar[0] t + fpar[1]``), a line's
     (``fpar = start, rate``; ``K_acc Vdot + K_damp V + omega K_cor V``), constant voltages
-    (``Us[:, 0]``), or samples ``Us`` at ``T`` interpolated linearly.
+    (``Us[:, 0]``), or samples ``Us`` at ``T`` interpolated linearly or held.
     """
     kind, fpar, coef, K_acc, K_damp, K_cor, T, Us = inp
     N = U.shape[1]
@@ -331,5 +349,7 @@ def input_at(inp, times, U):  # type: ignore[no-untyped-def]
         elif kind[0] == CONSTANT:
             for i in range(N):
                 U[j, i] = Us[i, 0]
+        elif kind[0] == HELD:
+            hold(T, Us, t, U, j)
         else:
             interpolate(T, Us, t, U, j)

@@ -1,10 +1,12 @@
-"""Command line: ``omni-analysis report`` (the reports), ``lmi`` (a CI check), ``sweep`` (studies).
+"""Command line: ``omni-analysis report`` (the reports), ``lmi`` (a CI check), ``sweep`` (studies),
+``identify`` (parameters from a log, :mod:`.identify`).
 
 Exit codes (also in ``--help``):
 
 - 0: success;
-- 1: a check failed (a certificate not verified, or a rate below ``--min-decay-rate``), or an
-  analysis could not finish (the message says why);
+- 1: a check failed (a certificate not verified, or a rate below ``--min-decay-rate``), an
+  analysis could not finish (the message says why), or an identification did not converge or
+  cannot determine what it was asked to fit;
 - 2: bad arguments or a bad input file, or an output that would overwrite a user's file —
   found before anything is computed, nothing written;
 - 3: an I/O failure writing the output (unwritable or read-only folder, disk full) —
@@ -42,7 +44,8 @@ EXIT_INTERRUPTED, EXIT_TERMINATED = 130, 143
 _EPILOG = """exit codes:
   0    success
   1    a check failed (certificate not verified, rate below --min-decay-rate),
-       or an analysis could not finish
+       an analysis could not finish, or a fit did not converge or is not
+       identifiable from the log
   2    bad arguments or input file, or output that would overwrite a user's file
        (found before computing; nothing written)
   3    I/O failure writing the output (nothing left half-written)
@@ -140,7 +143,7 @@ def _version() -> str:
 
         return version("omni_analysis")
     except Exception:  # not installed as a distribution: the package's own number
-        from . import __version__
+        from .. import __version__
 
         return __version__
 
@@ -169,6 +172,9 @@ def _parser() -> argparse.ArgumentParser:
     _report_arguments(sub, common)
     _sweep_arguments(sub, common)
     _lmi_arguments(sub, common)
+    from .identify import add_arguments as _identify_arguments
+
+    _identify_arguments(sub, common, _EPILOG)
     return parser
 
 
@@ -378,7 +384,7 @@ def _partial(args: argparse.Namespace) -> str:
 
 
 def _dispatch(args: argparse.Namespace) -> int:
-    from .model.parameters import RobotParameters
+    from ..model.parameters import RobotParameters
 
     try:
         params = (
@@ -389,6 +395,10 @@ def _dispatch(args: argparse.Namespace) -> int:
     except (ValueError, OSError) as exc:
         _error(str(exc) if isinstance(exc, ValueError) else f"cannot read {args.params}: {exc}")
         return EXIT_USAGE
+    if args.command == "identify":
+        from .identify import run as identify
+
+        return identify(args, params, _error)
     run = {"report": _report, "lmi": _lmi, "sweep": _sweep}[args.command]
     return run(args, params)
 
@@ -412,7 +422,7 @@ def _warm_up(params: Any, say: Callable[[str], None]) -> None:
 
     import numpy as np
 
-    from .simulation import CoreCompileWarning, compiled_core_is_cached, simulate
+    from ..simulation import CoreCompileWarning, compiled_core_is_cached, simulate
 
     if not compiled_core_is_cached():
         say("compiling the simulator core for this machine (once, about a minute)")
@@ -454,8 +464,8 @@ def _quiet_dask_logs() -> None:
 
 
 def _sweep(args: argparse.Namespace, params: Any) -> int:
-    from .sweep.runner import run_sweep
-    from .sweep.tasks import load_study, normalise_tasks
+    from ..sweep.runner import run_sweep
+    from ..sweep.tasks import load_study, normalise_tasks
 
     # a controller factory 'module:function' may live beside the study file or in the current
     # folder, as `python -m` would find it (worker processes inherit the path)
@@ -521,9 +531,9 @@ def _sweep(args: argparse.Namespace, params: Any) -> int:
 
 
 def _report(args: argparse.Namespace, params: Any) -> int:
-    from .reporting.build import check_report_wheels, report_folder, write_reports
-    from .reporting.safe_output import OutputWriteError, UnsafeOutputError
-    from .reporting.sections import report_files
+    from ..reporting.build import check_report_wheels, report_folder, write_reports
+    from ..reporting.safe_output import OutputWriteError, UnsafeOutputError
+    from ..reporting.sections import report_files
 
     if args.wheel_angles is not None and len(args.wheel_angles) != params.n_wheels:
         _error(f"--wheel-angles needs {params.n_wheels} angles; got {len(args.wheel_angles)}")
@@ -603,10 +613,10 @@ def _json_target(path: str, force: bool) -> Path:
 def _lmi(args: argparse.Namespace, params: Any) -> int:
     import json
 
-    from .certify.stability import check_lmi_wheels, stability_checks
-    from .reporting.safe_output import OutputWriteError, write_text_atomic
-    from .reporting.stability_json import stability_summary
-    from .reporting.summary import strict_json
+    from ..certify.stability import check_lmi_wheels, stability_checks
+    from ..reporting.safe_output import OutputWriteError, write_text_atomic
+    from ..reporting.stability_json import stability_summary
+    from ..reporting.summary import strict_json
 
     try:
         check_lmi_wheels(params)

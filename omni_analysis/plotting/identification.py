@@ -1,0 +1,180 @@
+"""Figures of an identification: the fit against the log, its residuals, its intervals."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..studies.identification import WIDE, IdentificationResult
+from ._style import axes_for as _axes
+from ._style import plain_log_labels as _plain_log_labels
+
+__all__ = ["plot_identification_fit", "plot_identification_intervals", "plot_residuals"]
+
+
+def _log_of(result: IdentificationResult):  # type: ignore[no-untyped-def]
+    if result.log is None:
+        raise ValueError("the result carries no log to plot against")
+    return result.log
+
+
+def plot_identification_fit(
+    result: IdentificationResult, ax: Sequence[Axes] | None = None
+) -> Figure:
+    """Measured and fitted encoder angles (and the motion-capture path) against time.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        The fit.
+    ax : sequence of Axes, optional
+        Where to draw: two (angles, and the path when the pose was logged) or one.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    log = _log_of(result)
+    pose = "pose" in result.residuals
+    fig, axes = _axes(
+        ax,
+        2 if pose else 1,
+        "Identification: the fitted model against the log",
+        (9, 6.4 if pose else 3.6),
+    )
+    if ax is None and pose:  # the path is not a time plot: unshare its axes
+        fig.clear()
+        axes = list(fig.subplots(2, 1, squeeze=False)[:, 0])
+        fig.suptitle("Identification: the fitted model against the log")
+    t = log.time - log.time[0]
+    fitted = log.encoder_angles + result.residuals["encoders"]
+    for i in range(log.n_wheels):
+        (line,) = axes[0].plot(t, fitted[i], lw=1.0, label=f"wheel {i + 1}, fitted")
+        step = max(1, t.size // 200)
+        axes[0].plot(
+            t[::step],
+            log.encoder_angles[i, ::step],
+            ".",
+            ms=3,
+            color=line.get_color(),
+            label=f"wheel {i + 1}, encoder",
+        )
+    axes[0].set_xlabel("time since the log's start [s]")
+    axes[0].set_ylabel("encoder angle [rad]")
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    axes[0].grid(alpha=0.3)
+    if pose:
+        model = log.pose + result.residuals["pose"]
+        axes[1].plot(log.pose[0], log.pose[1], ".", ms=2, color="0.5", label="motion capture")
+        axes[1].plot(model[0], model[1], lw=1.0, label="fitted model")
+        axes[1].set_xlabel("x [m]")
+        axes[1].set_ylabel("y [m]")
+        axes[1].set_aspect("equal", adjustable="datalim")
+        axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+        axes[1].grid(alpha=0.3)
+    return fig
+
+
+def plot_residuals(result: IdentificationResult, ax: Sequence[Axes] | None = None) -> Figure:
+    """Model minus log against time: each encoder [mrad] and, when logged, the pose.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        The fit.
+    ax : sequence of Axes, optional
+        Where to draw: two (encoders, pose) or one (encoders only).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    log = _log_of(result)
+    pose = "pose" in result.residuals
+    fig, axes = _axes(
+        ax,
+        2 if pose else 1,
+        "Identification residuals (model minus log)",
+        (9, 5.4 if pose else 3.2),
+    )
+    t = log.time - log.time[0]
+    q = result.noise["encoder"] * np.sqrt(12.0)
+    for i in range(log.n_wheels):
+        axes[0].plot(t, result.residuals["encoders"][i] * 1e3, lw=0.6, label=f"wheel {i + 1}")
+    axes[0].axhspan(-q * 1e3, q * 1e3, color="0.85", zorder=0, label="± one encoder count")
+    axes[0].set_ylabel("encoder residual [mrad]")
+    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    if pose:
+        r = result.residuals["pose"]
+        axes[1].plot(t, r[0] * 1e3, lw=0.6, label="x [mm]")
+        axes[1].plot(t, r[1] * 1e3, lw=0.6, label="y [mm]")
+        axes[1].plot(t, r[2] * 1e3, lw=0.6, label="heading [mrad]")
+        axes[1].set_ylabel("pose residual [mm, mrad]")
+        axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    axes[-1].set_xlabel("time since the log's start [s]")
+    for a in axes:
+        a.grid(alpha=0.3)
+    return fig
+
+
+def plot_identification_intervals(result: IdentificationResult, ax: Axes | None = None) -> Figure:
+    """How sure the fit is of each value: the 95 % interval's half-width relative to it.
+
+    Parameters
+    ----------
+    result : IdentificationResult
+        The fit.
+    ax : Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    names = list(result.fit)
+    fig, axes = _axes(ax, 1, "How sure the fit is: 95 % intervals", (7, 0.45 * len(names) + 1.8))
+    a = axes[0]
+    y = np.arange(len(names))[::-1]
+    widths = []
+    for name in names:
+        lo, hi = result.intervals[name]
+        widths.append(100 * 0.5 * (hi - lo) / abs(result.estimates[name]))
+    finite = [w for w in widths if np.isfinite(w) and w > 0]
+    top = max([WIDE * 100, *finite]) * 3
+    for k, w in enumerate(widths):
+        if np.isfinite(w) and w > 0:
+            a.barh(y[k], w, color="C0" if w <= WIDE * 100 else "C3", height=0.6)
+        else:
+            a.barh(y[k], top, color="C3", height=0.6, alpha=0.3)
+            a.annotate(
+                "not determined",
+                (top, y[k]),
+                xytext=(-4, 0),
+                textcoords="offset points",
+                ha="right",
+                va="center",
+            )
+    a.axvline(WIDE * 100, color="C3", lw=1, ls="--")
+    a.annotate(
+        f"±{WIDE:.0%}: not identifiable beyond",
+        (WIDE * 100, y[0] + 0.5),
+        xytext=(4, 0),
+        textcoords="offset points",
+        fontsize="small",
+        color="C3",
+        va="bottom",
+    )
+    a.set_xscale("log")
+    _plain_log_labels(a.xaxis)
+    a.set_xlim(min([*finite, 1.0]) / 3, top)
+    a.set_ylim(-0.6, len(names) - 0.1)
+    a.set_yticks(y, names)
+    a.set_xlabel("95 % interval half-width, relative to the value [%]")
+    a.grid(alpha=0.3, axis="x")
+    return fig

@@ -12,7 +12,8 @@ GUIDES = sorted((ROOT / "docs" / "guide").glob("*.md"))
 
 
 @pytest.mark.parametrize("page", GUIDES, ids=lambda p: p.stem)
-def test_guide_python_blocks_run(page, capsys):
+def test_guide_python_blocks_run(page, capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # a guide that writes a file writes it here
     blocks = re.findall(r"```python\n(.*?)```", page.read_text(encoding="utf-8"), flags=re.S)
     namespace: dict = {"__name__": "__main__"}  # as a script runs them
     for code in blocks:  # one namespace per page: later blocks may use earlier names

@@ -23,7 +23,7 @@ LAB_ROBOT = oa.RobotParameters.paper(m=36.0, Iv=1.55, b0=7.0e-5, D_in=0.21, D_ou
 LAB_OFFSETS = (0.41, 1.13, 0.22)  # each encoder's zero in the contact pattern [rad]
 
 
-def lab_log(seed: int, duration: float = 20.0) -> oa.RobotLog:
+def lab_log(seed: int, duration: float = 10.0) -> oa.RobotLog:
     """One experiment: the excitation played on the lab robot, measured.
 
     Parameters
@@ -46,8 +46,8 @@ def lab_log(seed: int, duration: float = 20.0) -> oa.RobotLog:
 
 def main(out: Path) -> None:
     out.mkdir(parents=True, exist_ok=True)
-    lab_log(1).to_csv(out / "run1.csv", comment="lab robot, excitation seed 1")
-    lab_log(2).to_csv(out / "run2.csv", comment="lab robot, excitation seed 2")
+    lab_log(1, 20.0).to_csv(out / "run1.csv", comment="lab robot, excitation seed 1")
+    lab_log(2, 20.0).to_csv(out / "run2.csv", comment="lab robot, excitation seed 2")
     guess = oa.RobotParameters.paper()
     fit = oa.identify(out / "run1.csv", guess, fit=("m", "Iv", "b0", "D_in", "D_out"))
     fit.to_toml(out / "fitted.toml")
@@ -69,7 +69,7 @@ if __name__ == "__main__":
                 "simulated by examples/identify_robot.py --example (a lab robot, not the\n"
                 "paper's: m=36 kg, Iv=1.55 kg m^2, b0=7e-5 N m s/rad, D_in=0.21 m,\n"
                 "D_out=0.28 m, encoder offsets 0.41, 1.13, 0.22 rad; 10,000-count encoders,\n"
-                "1 mm / 1 mrad motion-capture noise; excitation seed 0, 20 s at 100 Hz)"
+                "1 mm / 1 mrad motion-capture noise; excitation seed 0, 10 s at 100 Hz)"
             ),
         )
     elif len(sys.argv) == 2:

@@ -11,6 +11,7 @@ import pytest
 
 import omni_analysis as oa
 from omni_analysis.cli import EXIT_FAILED, EXIT_IO, EXIT_OK, EXIT_USAGE, main
+from omni_analysis.cli.identify import HEADER
 
 EXAMPLE = files("omni_analysis") / "data" / "example_log.csv"
 
@@ -37,7 +38,9 @@ def short_log(tmp_path_factory):
     return log.to_csv(tmp_path_factory.mktemp("short") / "short.csv")
 
 
-def test_identify_writes_a_parameter_file_and_a_report(fitted):
+def test_identify_writes_a_parameter_file_and_a_report_that_the_other_commands_read(
+    fitted, tmp_path
+):
     code, out = fitted
     assert code == EXIT_OK
     robot = oa.RobotParameters.from_file(out / "fitted.toml")
@@ -53,23 +56,24 @@ def test_identify_writes_a_parameter_file_and_a_report(fitted):
     ]
     text = (out / "report" / "identification.md").read_text()
     assert "**Converged**" in text and "| `D_out` |" in text and "Encoder offsets" in text
-
-
-def test_the_fitted_file_runs_the_lmi_check(fitted):
-    _, out = fitted
+    # the identified robot's LMI check and (open-loop) reports run from the written file
     assert main(["lmi", "--params", str(out / "fitted.toml"), "--quiet"]) == EXIT_OK
+    skip = "stability,certificates,closed_loop,design"
+    code = main(
+        ["report", "--params", str(out / "fitted.toml"), "--out", str(tmp_path), "--skip", skip,
+         "--cases", "1", "-q", "--jobs", "1"]
+    )  # fmt: skip
+    assert code == EXIT_OK and (tmp_path / "open_loop.md").exists()
 
 
 def test_a_second_run_replaces_its_own_file_but_not_a_users(short_log, tmp_path):
     user, ours = tmp_path / "mine.toml", tmp_path / "fitted.toml"
     user.write_text("m = 1.0\n")
+    ours.write_text(HEADER + " to an earlier log\nm = 1.0\n")  # as an earlier run left it
     code = main(["identify", str(short_log), "--out", str(user), "--quiet", "--fit", "m"])
     assert code == EXIT_USAGE and user.read_text() == "m = 1.0\n"
     assert main(["identify", str(short_log), "--out", str(ours), "-q", "--fit", "m"]) == 0
-    first = ours.read_text()
     assert oa.RobotParameters.from_file(ours).m == pytest.approx(36.0, rel=1e-3)
-    assert main(["identify", str(short_log), "--out", str(ours), "-q", "--fit", "m,b0"]) == 0
-    assert ours.read_text() != first
 
 
 @pytest.mark.parametrize(
@@ -109,14 +113,13 @@ def test_fields_the_log_cannot_separate_exit_1_without_a_parameter_file(
     assert "does not determine kt, Ra" in err or "not separately identifiable" in err, err
 
 
-def test_a_report_folder_holding_another_output_is_refused(fitted, tmp_path):
-    _, out = fitted
+def test_a_report_folder_holding_another_output_is_refused(short_log, tmp_path):
     (tmp_path / "rep").mkdir()
     (tmp_path / "rep" / ".omni-analysis-manifest.json").write_text(
         '{"written_by": "omni-analysis report", "files": {"summary.json": "0"}}'
     )
     code = main(
-        ["identify", str(out / "run.csv"), "--out", str(tmp_path / "f.toml"), "--report",
+        ["identify", str(short_log), "--out", str(tmp_path / "f.toml"), "--report",
          str(tmp_path / "rep"), "-q"]
     )  # fmt: skip
     assert code == EXIT_USAGE and not (tmp_path / "f.toml").exists()
@@ -159,14 +162,3 @@ def test_the_fitted_file_runs_the_reports(fitted, tmp_path):
     _, out = fitted
     code = main(["report", "--params", str(out / "fitted.toml"), "--out", str(tmp_path), "-q"])
     assert code == EXIT_OK and (tmp_path / "summary.json").exists()
-
-
-def test_the_fitted_file_runs_the_open_loop_reports(fitted, tmp_path):
-    _, out = fitted
-    skip = "stability,certificates,closed_loop,design"
-    code = main(
-        ["report", "--params", str(out / "fitted.toml"), "--out", str(tmp_path), "--skip", skip,
-         "--cases", "1", "-q", "--jobs", "1"]
-    )  # fmt: skip
-    assert code == EXIT_OK
-    assert "open_loop.md" in {p.name for p in tmp_path.iterdir()}

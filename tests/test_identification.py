@@ -21,11 +21,14 @@ from omni_analysis.studies.identification import IdentificationWarning
 
 PAPER = oa.RobotParameters.paper()
 FIT = ("m", "Iv", "b0", "D_in", "D_out")
+FAST = 10.0  # [s] of the fast tests' logs
 TOLERANCE = {"m": 0.02, "Iv": 0.02, "D_in": 0.02, "D_out": 0.02, "b0": 0.10}  # the issue's
 
 
-def lab_case(seed: int, pose: bool = True):
-    """A random true robot (each fitted field within ±20 % of the paper's), its offsets, its log."""
+def lab_case(seed: int, pose: bool = True, duration: float = 20.0):
+    """A random true robot (each fitted field within ±20 % of the paper's), its offsets, its
+    log: ``duration`` seconds at 100 Hz (the issue's 20 s in the slow tests and the benchmark,
+    10 s in the fast ones)."""
     rng = np.random.default_rng(seed)
     while True:
         factors = rng.uniform(0.8, 1.2, len(FIT))
@@ -36,7 +39,7 @@ def lab_case(seed: int, pose: bool = True):
         except ValueError:  # D_in >= D_out: draw again
             continue
     offsets = rng.uniform(0.0, 2 * PAPER.sector_width, PAPER.n_wheels)
-    t, u = excitation_voltages(PAPER, 20.0, u_max=12.0)
+    t, u = excitation_voltages(PAPER, duration, u_max=12.0)
     log = oa.simulated_log(
         truth, t, u, encoder_offsets=offsets, seed=seed, pose_noise=(1e-3, 1e-3) if pose else None
     )
@@ -56,8 +59,14 @@ def check_recovered(res, truth, offsets):
 
 
 @pytest.fixture(scope="module")
+def quick_log():
+    """A 2 s log, for the checks that refuse arguments before fitting."""
+    return lab_case(5, duration=2.0)[2]
+
+
+@pytest.fixture(scope="module")
 def pose_fit():
-    truth, offsets, log = lab_case(3)
+    truth, offsets, log = lab_case(3, duration=FAST)
     return truth, offsets, log, oa.identify(log, PAPER, FIT)
 
 
@@ -74,7 +83,7 @@ def test_identify_recovers_parameters_and_offsets_from_encoders_and_motion_captu
 
 
 def test_identify_from_encoders_alone_recovers_with_wider_intervals(pose_fit):
-    truth, offsets, log = lab_case(3, pose=False)
+    truth, offsets, log = lab_case(3, pose=False, duration=FAST)
     res = oa.identify(log, PAPER, FIT)
     assert res.converged and res.identifiable
     assert all(check_recovered(res, truth, offsets))
@@ -123,9 +132,9 @@ def test_validate_predicts_a_held_out_log_with_the_fitted_parameters(pose_fit):
 
 
 def test_excitation_expects_the_standard_errors_a_fit_then_gets(pose_fit):
-    plan = oa.excitation(PAPER, 20.0, u_max=12.0)
+    plan = oa.excitation(PAPER, FAST, u_max=12.0)
     assert np.abs(plan.voltages).max() == pytest.approx(12.0)
-    assert plan.times.size == 2000 and plan.log.pose is not None
+    assert plan.times.size == 100 * FAST and plan.log.pose is not None
     got = pose_fit[3].standard_errors
     for name in FIT:  # the same experiment on a robot up to 20 % different: same order
         assert 0.3 < got[name] / plan.expected_standard_errors[name] < 3.0, name
@@ -142,19 +151,19 @@ def test_excitation_expects_the_standard_errors_a_fit_then_gets(pose_fit):
         ({"max_evaluations": 10}, "max_evaluations must be an integer >= 50"),
     ],
 )
-def test_bad_identify_arguments_are_refused_naming_them(pose_fit, kwargs, match):
-    log = pose_fit[2]
+def test_bad_identify_arguments_are_refused_naming_them(quick_log, kwargs, match):
+    log = quick_log
     kwargs = {"fit": FIT, **kwargs}
     with pytest.raises(ValueError, match=match):
         oa.identify(log, PAPER, **kwargs)
 
 
-def test_a_log_of_another_robot_is_refused(pose_fit):
+def test_a_log_of_another_robot_is_refused(quick_log):
     four = oa.RobotParameters.paper(psi=(0.0, 1.5, 3.0, 4.5))
     with pytest.raises(ValueError, match="has 3 wheels; the robot has 4"):
-        oa.identify(pose_fit[2], four, ("m",))
+        oa.identify(quick_log, four, ("m",))
     with pytest.raises(ValueError, match="calibration must be a number of seconds"):
-        oa.validate(pose_fit[2], PAPER, calibration=25.0)
+        oa.validate(quick_log, PAPER, calibration=25.0)
 
 
 def test_excitation_refuses_bad_arguments():

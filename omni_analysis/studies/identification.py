@@ -250,7 +250,7 @@ def identify(
     )
     if q <= 0.0:
         raise ValueError(f"log {log.source!r}: no encoder reading ever changes; nothing to fit")
-    sigma_pose = _pose_sigma(log, pose_noise)
+    sigma_pose = pose_sigma(log, pose_noise)
     problem = FitProblem(log, robot, fit, q / math.sqrt(12.0), sigma_pose, reset, sliding, use_pose)
     if (
         isinstance(max_evaluations, bool)
@@ -281,7 +281,21 @@ def _checked_counts(counts: int) -> int:
     return int(counts)
 
 
-def _pose_sigma(log: RobotLog, pose_noise: tuple[float, float] | None) -> np.ndarray:
+def pose_sigma(log: RobotLog, pose_noise: tuple[float, float] | None) -> np.ndarray:
+    """The pose's weights [m, m, rad]: ``pose_noise`` checked, or estimated from the log.
+
+    Parameters
+    ----------
+    log : RobotLog
+        The log.
+    pose_noise : (float, float) or None
+        Position [m] and heading [rad] standard deviations, or None to estimate them.
+
+    Returns
+    -------
+    ndarray, shape (3,)
+        The standard deviations of ``x, y, theta`` (ones when the log has no pose).
+    """
     if log.pose is None:
         return np.ones(3)
     if pose_noise is None:

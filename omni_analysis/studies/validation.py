@@ -16,6 +16,7 @@ import numpy as np
 
 from ..model.parameters import RobotParameters
 from ._fit import FitProblem, encoder_quantum, fit_initial_conditions
+from .identification import pose_sigma
 from .robot_log import RobotLog, read_log
 
 __all__ = ["ValidationResult", "validate"]
@@ -111,7 +112,7 @@ def validate(
             f"length); got {calibration!r}"
         )
     q = encoder_quantum(log.encoder_angles) or 1e-6
-    sigma_pose = np.full(3, 1e-3)
+    sigma_pose = pose_sigma(log, None)  # estimated from the log, as identify does
     problem = FitProblem(log, robot, (), q / math.sqrt(12.0), sigma_pose, reset, sliding)
     k_cal = int(np.searchsorted(log.time, log.time[0] + calibration))
     z = fit_initial_conditions(problem, max(k_cal, 2))

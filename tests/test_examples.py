@@ -4,6 +4,8 @@ import runpy
 import sys
 from pathlib import Path
 
+import pytest
+
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
 
@@ -112,3 +114,12 @@ def test_help_shows_the_example_files(capsys):
         with pytest.raises(SystemExit):
             main([command, "--help"])
         assert example in capsys.readouterr().out
+
+
+@pytest.mark.slow
+def test_identify_robot_example(tmp_path, monkeypatch, capsys):
+    monkeypatch.setattr(sys, "argv", ["identify_robot.py", str(tmp_path)])
+    runpy.run_path(str(EXAMPLES / "identify_robot.py"), run_name="__main__")
+    out = capsys.readouterr().out
+    assert out.startswith("m ") and "offsets" in out and "predicts run2" in out
+    assert (tmp_path / "fitted.toml").exists()

@@ -66,7 +66,27 @@ def test_identify_writes_a_parameter_file_and_a_report_that_the_other_commands_r
     assert code == EXIT_OK and (tmp_path / "open_loop.md").exists()
 
 
-def test_a_second_run_replaces_its_own_file_but_not_a_users(short_log, tmp_path):
+@pytest.fixture(scope="module")
+def short_fit(short_log):
+    """``identify`` of the short log, fitting ``m``: computed once."""
+    return oa.identify(short_log, oa.RobotParameters.paper(), ("m",))
+
+
+@pytest.fixture
+def fitted_once(short_fit):
+    """Make the command reuse ``short_fit`` (its file handling and exit codes still run)."""
+    import omni_analysis.studies.identification as identification
+
+    def use(monkeypatch):
+        monkeypatch.setattr(identification, "identify", lambda *args, **kwargs: short_fit)
+
+    return use
+
+
+def test_a_second_run_replaces_its_own_file_but_not_a_users(
+    short_log, tmp_path, monkeypatch, fitted_once
+):
+    fitted_once(monkeypatch)
     user, ours = tmp_path / "mine.toml", tmp_path / "fitted.toml"
     user.write_text("m = 1.0\n")
     ours.write_text(HEADER + " to an earlier log\nm = 1.0\n")  # as an earlier run left it
@@ -125,8 +145,12 @@ def test_a_report_folder_holding_another_output_is_refused(short_log, tmp_path):
     assert code == EXIT_USAGE and not (tmp_path / "f.toml").exists()
 
 
-def test_an_unwritable_output_exits_3_and_leaves_nothing(short_log, tmp_path, monkeypatch):
+def test_an_unwritable_output_exits_3_and_leaves_nothing(
+    short_log, tmp_path, monkeypatch, fitted_once
+):
     import tempfile
+
+    fitted_once(monkeypatch)
 
     def read_only(*args, **kwargs):
         raise OSError(errno.EROFS, "Read-only file system")

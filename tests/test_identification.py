@@ -82,6 +82,7 @@ def test_identify_recovers_parameters_and_offsets_from_encoders_and_motion_captu
     np.testing.assert_allclose(np.diag(res.correlation), 1.0, atol=1e-9)
 
 
+@pytest.mark.slow  # also in the 20-seed coverage test below, encoders alone
 def test_identify_from_encoders_alone_recovers_with_wider_intervals(pose_fit):
     truth, offsets, log = lab_case(3, pose=False, duration=FAST)
     res = oa.identify(log, PAPER, FIT)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 from matplotlib.axes import Axes
@@ -15,10 +16,14 @@ from ._style import plain_log_labels as _plain_log_labels
 __all__ = ["plot_identification_fit", "plot_identification_intervals", "plot_residuals"]
 
 
-def _log_of(result: IdentificationResult):  # type: ignore[no-untyped-def]
+def _panels(result: IdentificationResult, ax: Any, title: str, heights: tuple[float, float]):  # type: ignore[no-untyped-def]
+    """The log, whether it has a pose, and the figure: one panel, or two with the pose
+    (``heights`` [in] of the figure without and with it)."""
     if result.log is None:
         raise ValueError("the result carries no log to plot against")
-    return result.log
+    pose = "pose" in result.residuals
+    fig, axes = _axes(ax, 2 if pose else 1, title, (9, heights[pose]))
+    return result.log, pose, fig, axes
 
 
 def plot_identification_fit(
@@ -38,13 +43,8 @@ def plot_identification_fit(
     matplotlib.figure.Figure
         The figure drawn on.
     """
-    log = _log_of(result)
-    pose = "pose" in result.residuals
-    fig, axes = _axes(
-        ax,
-        2 if pose else 1,
-        "Identification: the fitted model against the log",
-        (9, 6.4 if pose else 3.6),
+    log, pose, fig, axes = _panels(
+        result, ax, "Identification: the fitted model against the log", (3.6, 6.4)
     )
     if ax is None and pose:  # the path is not a time plot: unshare its axes
         fig.clear()
@@ -94,13 +94,8 @@ def plot_residuals(result: IdentificationResult, ax: Sequence[Axes] | None = Non
     matplotlib.figure.Figure
         The figure drawn on.
     """
-    log = _log_of(result)
-    pose = "pose" in result.residuals
-    fig, axes = _axes(
-        ax,
-        2 if pose else 1,
-        "Identification residuals (model minus log)",
-        (9, 5.4 if pose else 3.2),
+    log, pose, fig, axes = _panels(
+        result, ax, "Identification residuals (model minus log)", (3.2, 5.4)
     )
     t = log.time - log.time[0]
     q = result.noise["encoder"] * np.sqrt(12.0)

@@ -76,9 +76,7 @@ def encoder_quantum(angles: np.ndarray) -> float:
     steps = steps[steps > 1e-12]
     if steps.size == 0:
         return 0.0
-    q = float(steps.min())
-    # round-off in a text log: the steps are multiples of q up to a few parts in 1e9
-    return q
+    return float(steps.min())
 
 
 def pose_noise_estimate(pose: np.ndarray) -> np.ndarray:
@@ -188,7 +186,6 @@ class FitProblem:
         self.period = 2.0 * robot.sector_width
         self.input = held_input(log.time, log.voltages)
         self.evaluations = 0
-        self.last_failure = ""
         self.model = "detailed"  # "average" in the fit's first stage
         self.pose_fitted = True  # False while the offsets are searched (encoders only)
 
@@ -283,8 +280,7 @@ class FitProblem:
         k_end = log.time.size - 1 if k_end is None else k_end
         try:
             X = self.predicted(z, k_end)
-        except (SimulationError, ValueError, OverflowError) as exc:  # out of range: a wall
-            self.last_failure = str(exc)
+        except (SimulationError, ValueError, OverflowError):  # out of the model's range: a wall
             return np.full(self.residual_size(k_end), WALL)
         parts = [self.encoder_error(X, z).ravel() / self.encoder_sigma]
         if lay.has_pose and self.pose_fitted:
@@ -510,33 +506,41 @@ class _Runner:
         """Least squares on samples ``0..k_end`` with ``share`` of the budget left (the
         initial pose held while the pose is not fitted: nothing would determine it)."""
         problem, before = self.problem, self.problem.evaluations
-        full = problem.wrapped(z)
-        free = np.ones(full.size, dtype=bool)
+        free = np.ones(z.size, dtype=bool)
         if not problem.pose_fitted:
             free[problem.layout.pose] = False
-        lo, hi = problem.bounds()
-        left = max(self.end - before, 0)
-        nfev = max(2, int(share * left) // (int(free.sum()) + 1))  # Jacobian runs not counted
-
-        def residuals(sub: np.ndarray) -> np.ndarray:
-            trial = full.copy()
-            trial[free] = sub
-            return problem.residuals(trial, k_end)
-
-        res = least_squares(
-            residuals,
-            full[free],
-            bounds=(lo[free], hi[free]),
-            method="trf",
-            x_scale="jac",
-            diff_step=DIFF_STEP,
-            max_nfev=nfev,
-        )
-        x = full.copy()
-        x[free] = res.x
-        res.x = x
+        runs = int(share * max(self.end - before, 0))
+        res = _least_squares(problem, problem.wrapped(z), k_end, free, runs)
         self.record(name, k_end, _variance(res), before)
         return res
+
+
+def _least_squares(
+    problem: FitProblem, z: np.ndarray, k_end: int, free: np.ndarray, runs: int
+) -> Any:
+    """``least_squares`` of samples ``0..k_end`` over the unknowns ``free`` (the rest held at
+    ``z``), within the bounds and about ``runs`` model runs; ``result.x`` is the whole ``z``."""
+    lo, hi = problem.bounds()
+    nfev = max(2, runs // (int(free.sum()) + 1))  # its Jacobian runs are not in max_nfev
+
+    def residuals(sub: np.ndarray) -> np.ndarray:
+        trial = z.copy()
+        trial[free] = sub
+        return problem.residuals(trial, k_end)
+
+    res = least_squares(
+        residuals,
+        z[free],
+        bounds=(lo[free], hi[free]),
+        method="trf",
+        x_scale="jac",
+        diff_step=DIFF_STEP,
+        max_nfev=nfev,
+    )
+    x = z.copy()
+    x[free] = res.x
+    res.x = x
+    return res
 
 
 def windows(duration: float, first: float = 1.0) -> list[float]:
@@ -583,24 +587,9 @@ def _average_fit(problem: FitProblem, z: np.ndarray, k_end: int, budget: float) 
     free[lay.velocity] = True
     free[lay.pose] = True
 
-    def residuals(sub: np.ndarray) -> np.ndarray:
-        full = z.copy()
-        full[free] = sub
-        return problem.residuals(full, k_end)
-
     problem.model = "average"
     try:
-        nfev = max(2, int(budget) // (int(free.sum()) + 1))
-        lo, hi = problem.bounds()
-        res = least_squares(
-            residuals,
-            z[free],
-            bounds=(lo[free], hi[free]),
-            method="trf",
-            x_scale="jac",
-            diff_step=DIFF_STEP,
-            max_nfev=nfev,
-        )
+        res = _least_squares(problem, z, k_end, free, int(budget))
     finally:
         problem.model = "detailed"
     out = z.copy()
@@ -684,16 +673,8 @@ def fit_initial_conditions(
     candidates = _offset_candidates(problem, z, k_end, grid, starts)
     for z in candidates:
         left = max(end - problem.evaluations, 0) // max(len(candidates), 1)
-        res = least_squares(
-            problem.residuals,
-            problem.wrapped(z),
-            args=(k_end,),
-            bounds=problem.bounds(),
-            method="trf",
-            x_scale="jac",
-            diff_step=DIFF_STEP,
-            max_nfev=max(2, left // (z.size + 1)),
-        )
+        every = np.ones(z.size, dtype=bool)
+        res = _least_squares(problem, problem.wrapped(z), k_end, every, left)
         if best is None or res.cost < best.cost:
             best = res
     return problem.wrapped(best.x)

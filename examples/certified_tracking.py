@@ -4,7 +4,8 @@
    24 V allows (LMIs at the 8 vertices; docs/model.md §12).
 2. The certified bound of the detailed-vs-average velocity error on the paper's Case 2.
 3. A velocity feedback synthesised by LMIs, in the cascade tracking law, sampled at 100 Hz,
-   and the certificate's bounds along the run next to the measured errors.
+   and the certificate's estimate along the run (its own mismatch at each integrator step)
+   next to the measured errors.
 
 Usage::
 
@@ -16,7 +17,7 @@ from __future__ import annotations
 import numpy as np
 
 import omni_analysis as oa
-from omni_analysis.certify.cascade import cascade_bound
+from omni_analysis.certify.cascade import cascade_estimate
 from omni_analysis.certify.contraction import contraction_certificate
 from omni_analysis.control.synthesis import cascade_certificate, synthesize_velocity_feedback
 from omni_analysis.control.tracking import cascade_tracking
@@ -36,11 +37,11 @@ def main() -> None:
     )
 
     study = open_loop_study(p, 2)
-    chk = error_bound_study(p, study.detailed, study.average)
+    chk = error_bound_study(p, study.detailed, study.average, steps=study.detailed_steps())
     speed = chk.bound.components["speed"]
     print(
         f"case 2, planar velocity error: certified {speed.bound:.3f} m/s on the box, "
-        f"{chk.a_posteriori['speed']:.4f} from the run's g(t), measured "
+        f"estimated {chk.run_estimate['speed']:.4f} from the run's g(t), measured "
         f"{chk.measured['speed']:.4f} (holds: {chk.holds})"
     )
 
@@ -60,10 +61,11 @@ def main() -> None:
         controller=ctrl,
         saturation=24.0,
     )
-    b = cascade_bound(p, res, ref, fb, kp=5.0, model="average")
+    est = cascade_estimate(p, res, ref, fb, kp=5.0, model="average")
     print(
-        f"cascade, average feedforward, 100 Hz: position error {1e3 * b.position_measured:.2f} "
-        f"mm, certified {1e3 * b.position_bound:.2f} mm along the run (holds: {b.holds})"
+        f"cascade, average feedforward, 100 Hz: position error "
+        f"{1e3 * est.position_measured:.2f} mm, estimated {1e3 * est.position_estimate:.2f} mm "
+        f"from the run (covers: {est.covers})"
     )
 
 

@@ -205,7 +205,10 @@ def case_checks():
     out = {}
     for case in (1, 2):
         study = open_loop_study(P_PAPER, case, t_final=10.0)
-        out[case] = (study, error_bound_study(P_PAPER, study.detailed, study.average))
+        chk = error_bound_study(
+            P_PAPER, study.detailed, study.average, steps=study.detailed_steps()
+        )
+        out[case] = (study, chk)
     return out
 
 
@@ -214,10 +217,11 @@ def test_certified_bound_holds_on_the_paper_cases(case_checks):
         assert chk.bound.verified and chk.holds
         # equivalent-radius sliding needs the radius continuum
         assert chk.radii == ("continuum" if study.detailed.sliding else "modes")
+        assert chk.estimate_covers
         for k in ("vx", "vy", "omega", "speed"):
-            assert chk.measured[k] <= chk.a_posteriori[k] <= chk.bound.components[k].bound
+            assert chk.measured[k] <= chk.run_estimate[k] <= chk.bound.components[k].bound
             assert chk.ratio(k) >= 1.0
-        assert chk.measured_heading <= chk.a_posteriori["heading"] <= chk.heading_bound
+        assert chk.measured_heading <= chk.run_estimate["heading"] <= chk.heading_bound
 
 
 def test_bound_refuses_what_it_does_not_cover(certs):
@@ -229,16 +233,55 @@ def test_bound_refuses_what_it_does_not_cover(certs):
         moved = study.average.states.copy()
         moved[3, 0] += 0.01
         error_bound_study(P_PAPER, study.detailed, replace(study.average, states=moved))
+    study = open_loop_study(P_PAPER, 1, t_final=1.0)
+    with pytest.raises(ValueError, match="every integrator step"):
+        error_bound_study(P_PAPER, study.detailed, study.average)  # a run on a grid
+    other = open_loop_study(P_PAPER, 1, t_final=1.0, wheel_angles=[0.1, 0.2, 0.3])
+    with pytest.raises(ValueError, match="steps must be the same run as detailed"):
+        error_bound_study(P_PAPER, study.detailed, study.average, steps=other.detailed_steps())
 
 
-def test_impact_runs_get_the_bound_with_their_jumps_only():
-    """The box bound does not cover velocity jumps; the run's own g(t) plus jumps does."""
+def test_impact_runs_get_no_certified_verdict_and_an_estimate_with_their_jumps():
+    """The box bound does not cover velocity jumps: ``holds`` is None; the run's own g(t)
+    plus the jumps gives the estimate."""
     study = open_loop_study(P_PAPER, 2, t_final=10.0, reset="impact")
     assert np.any(np.diff(study.detailed.time) == 0)  # velocity jumps happened
-    chk = error_bound_study(P_PAPER, study.detailed, study.average)
-    assert chk.reset == "impact" and not chk.box_bound_applies and chk.holds
+    chk = error_bound_study(P_PAPER, study.detailed, study.average, steps=study.detailed_steps())
+    assert chk.reset == "impact" and not chk.box_bound_applies and chk.holds is None
+    assert chk.summary()["holds"] is None and chk.estimate_covers
     for k in ("vx", "vy", "omega", "speed"):
-        assert chk.measured[k] <= chk.a_posteriori[k]
+        assert chk.measured[k] <= chk.run_estimate[k]
+
+
+def test_the_run_estimate_does_not_depend_on_the_output_grid():
+    """The estimate is computed on the run's steps: two studies on different comparison
+    grids give the same number, and the steps are those of the grid runs' trajectory."""
+    a = open_loop_study(P_PAPER, 2, t_final=5.0, dt=0.01)
+    b = open_loop_study(P_PAPER, 2, t_final=5.0, dt=0.001)
+    ca = error_bound_study(P_PAPER, a.detailed, a.average, steps=a.detailed_steps())
+    cb = error_bound_study(P_PAPER, b.detailed, b.average, steps=b.detailed_steps(), dt=0.001)
+    for k, value in ca.run_estimate.items():
+        assert cb.run_estimate[k] == pytest.approx(value, rel=1e-9)
+    steps = a.detailed_steps()
+    assert steps.every_step and not a.detailed.every_step
+    assert steps.stats["n_steps"] == a.detailed.stats["n_steps"]  # the same integration
+
+
+def test_holds_allows_the_stated_simulation_error_and_says_so():
+    """A steady translation has an exact detailed-vs-average error of zero (docs/model.md
+    §7) and a bound of round-off size; the runs differ by their integration error, which
+    the allowance covers and the summary states."""
+    ref = oa.LineReference((0.0, 0.0, 0.0), (0.3, 0.1, 0.0))
+    t = np.linspace(0.0, 30.0, 3001)
+    det = oa.simulate(P_PAPER, ref, 30.0, timepts=t)
+    avg = oa.simulate(P_PAPER, ref, 30.0, timepts=t, model="average")
+    chk = error_bound_study(P_PAPER, det, avg, steps=oa.simulate(P_PAPER, ref, 30.0))
+    assert chk.holds is True
+    allowance = chk.summary()["allowance"]
+    assert set(allowance) == {"vx", "vy", "omega", "speed", "heading", "position"}
+    for k in ("vx", "vy", "omega", "speed"):
+        assert chk.measured[k] <= chk.bound.components[k].bound + allowance[k]
+    assert 0.0 < allowance["position"] < 1e-4
 
 
 @pytest.mark.parametrize(

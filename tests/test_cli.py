@@ -88,7 +88,7 @@ def test_report_end_to_end(paper_report):
         assert len(runs) == 1 + 2 * 2 + 3 * 2
         for (name, _), r in runs.items():
             if name.startswith("LMI cascade"):
-                assert r["certified"]["holds"] and r["certified"]["in_box"]
+                assert r["estimate"]["covers"] and r["estimate"]["in_box"]
         for timing in ("continuous", "sampled"):
             avg = runs[("average-model controller", timing)]["pose_error_rms"]
             sw = runs[("switching-aware controller", timing)]["pose_error_rms"]

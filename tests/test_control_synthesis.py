@@ -8,6 +8,7 @@ import pytest
 import omni_analysis as oa
 from omni_analysis.control.synthesis import hinf_velocity_feedback, synthesize_velocity_feedback
 from omni_analysis.control.tracking import cascade_tracking
+from omni_analysis.lmi import VERIFY_TOL
 from omni_analysis.model.references import paper_case
 from omni_analysis.model.velocity_box import VelocityBox, default_box, jacobian
 from omni_analysis.simulation._compiled import refresh
@@ -43,10 +44,36 @@ def test_decay_certificate_checked_here_at_random_points(gains):
             assert np.linalg.eigvalsh(lmi).max() < 0
     # the input bound on the ellipsoid, and the initial errors inside it
     Pinv = np.linalg.inv(dec.P)
-    assert all(np.sqrt(k @ Pinv @ k) <= dec.u_bar * (1 + 1e-9) for k in dec.K)
+    assert all(np.sqrt(k @ Pinv @ k) <= dec.u_bar for k in dec.K)
     for s in itertools.product((-1, 1), repeat=3):
         e0 = np.array(s) * dec.initial_error
-        assert e0 @ dec.P @ e0 <= 1 + 1e-9
+        assert e0 @ dec.P @ e0 <= 1
+
+
+def test_the_limit_checks_reject_values_just_above_their_limits(gains):
+    """The voltage bound and the initial-error box are checked with no tolerance: a gain
+    1e-9 (relative) over the bound, or an ellipsoid 1e-9 short of a corner, is rejected."""
+    from omni_analysis.control.synthesis import _verify, _vertex_pairs
+
+    dec, _ = gains
+    pairs = _vertex_pairs(P_PAPER, dec.box)
+    e0 = np.array(dec.initial_error)
+    assert _verify(pairs, dec.P, dec.K, dec.decay_rate, np.nan, dec.u_bar, e0)[0]
+    Pinv = np.linalg.inv(dec.P)
+    largest = max(float(np.sqrt(k @ Pinv @ k)) for k in dec.K)
+    at_limit = largest * (1.0 - 1e-12)
+    assert _verify(pairs, dec.P, dec.K, dec.decay_rate, np.nan, at_limit, e0)[0] is False
+    corner = max(
+        float(np.array(s) * e0 @ dec.P @ (np.array(s) * e0))
+        for s in itertools.product((-1, 1), repeat=3)
+    )
+    beyond = e0 * np.sqrt((1.0 + 1e-9) / corner)  # a corner 1e-9 outside the ellipsoid
+    assert _verify(pairs, dec.P, dec.K, dec.decay_rate, np.nan, dec.u_bar, beyond)[0] is False
+    assert dec.summary()["verification"] == {
+        "lmi_relative_margin": VERIFY_TOL,
+        "input_bound_tolerance": 0.0,
+        "initial_error_tolerance": 0.0,
+    }
 
 
 def test_l2_gain_is_an_upper_bound_of_the_frequency_response(gains):
@@ -189,7 +216,7 @@ def test_cascade_certificate_holds_at_any_heading_and_in_simulation(gains):
 
 @pytest.mark.parametrize("model", ["average", "switching"])
 def test_batched_commands_equal_the_law_one_time_at_a_time(gains, model):
-    """``CascadeLaw.commands`` (used by ``cascade_bound`` along a whole run) gives what the
+    """``CascadeLaw.commands`` (used by ``cascade_estimate`` along a whole run) gives what the
     law computes at each time, on a run with switches, sliding and headings past pi; with
     four wheels the feedforward is the least-norm solution, as lstsq gives it."""
     from omni_analysis.control.tracking import CascadeLaw
@@ -213,3 +240,51 @@ def test_batched_commands_equal_the_law_one_time_at_a_time(gains, model):
 
 def _four_wheels():
     return oa.RobotParameters.paper(psi=np.deg2rad([45, 135, 225, 315]))
+
+
+def test_the_cascade_estimate_is_computed_on_the_runs_own_steps(gains):
+    """A run on a chosen output grid is refused (its steps are not in it); the run at every
+    step gives the estimate, which covers the measured errors, and the grid run is the same
+    integration (the output grid does not move the steps)."""
+    from omni_analysis.certify import cascade_estimate
+
+    dec, _ = gains
+    ref = paper_case(2)
+    law = cascade_tracking(P_PAPER, ref, dec.K, kp=5.0, model="average", dt=0.01)
+    x0 = ref.initial_state(np.zeros(3))
+    kwargs = {"initial_state": x0, "controller": law, "saturation": 24.0}
+    steps = oa.simulate(P_PAPER, None, 5.0, **kwargs)
+    grid = oa.simulate(P_PAPER, None, 5.0, timepts=np.linspace(0.0, 5.0, 51), **kwargs)
+    with pytest.raises(ValueError, match="every integrator step"):
+        cascade_estimate(P_PAPER, grid, ref, dec)
+    assert grid.stats["n_steps"] == steps.stats["n_steps"]
+    est = cascade_estimate(P_PAPER, steps, ref, dec)
+    assert est.covers and est.in_box
+    assert 0.0 < est.position_measured <= est.position_estimate
+    summary = est.summary()
+    assert summary["covers"] is True and len(summary["allowance"]) == 5
+
+
+def test_the_cascade_estimate_of_an_exact_loop_is_covered_by_the_stated_error(gains):
+    """The switching-aware continuous law makes the error dynamics exactly linear with
+    ``w = 0``, started on the reference: the estimate is zero and the measured error is the
+    simulator's own, which the allowance (from the run's tolerances) covers; a run at
+    looser tolerances has a larger allowance."""
+    from omni_analysis.certify import cascade_estimate
+    from omni_analysis.simulation import Tolerances
+
+    dec, _ = gains
+    ref = paper_case(1)
+    law = cascade_tracking(P_PAPER, ref, dec.K, kp=5.0, model="switching")
+    x0 = ref.initial_state(np.zeros(3))
+    tight = oa.simulate(P_PAPER, None, 5.0, initial_state=x0, controller=law)
+    loose = oa.simulate(
+        P_PAPER, None, 5.0, initial_state=x0, controller=law, tolerances=Tolerances(rtol=1e-7)
+    )
+    est = cascade_estimate(P_PAPER, tight, ref, dec, model="switching")
+    # round-off: the measured error exceeds the (zero up to round-off) estimate ...
+    assert est.position_estimate < 1e-15 < est.position_measured
+    assert est.heading_measured > est.heading_estimate
+    assert est.covers  # ... and is within the simulator's stated error
+    wider = cascade_estimate(P_PAPER, loose, ref, dec, model="switching")
+    assert wider.allowance[3] > 10 * est.allowance[3]

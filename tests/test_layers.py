@@ -164,7 +164,7 @@ def test_the_checker_sees_an_upward_import(where, source, caught):
 
 
 def test_no_package_exports_a_name_of_its_own_submodule():
-    """``from omni_analysis.certify import cascade_bound`` must give the function whichever
+    """``from omni_analysis.certify import cascade_estimate`` must give the function whichever
     submodules were imported before (an import binds the submodule on its package)."""
     import importlib
     import pkgutil

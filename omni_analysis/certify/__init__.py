@@ -4,7 +4,8 @@
 ``omni-analysis lmi`` checks;
 :mod:`.contraction` certifies the nonlinear velocity dynamics on a velocity box;
 :mod:`.bound` bounds the detailed-versus-average error that follows from it;
-:mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run.
+:mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run (an
+estimate from the run's steps).
 Every certificate is verified independently in the original coordinates (``eigvalsh``).
 """
 
@@ -19,9 +20,8 @@ _EXPORTS = {
     "ErrorBound": ".bound",
     "box_perturbation_bound": ".bound",
     "error_bound": ".bound",
-    "CascadeBound": ".cascade",
-    "ROUND_OFF": ".cascade",
-    "cascade_bound": ".cascade",
+    "CascadeEstimate": ".cascade",
+    "cascade_estimate": ".cascade",
     "ContractionCertificate": ".contraction",
     "ContractionMap": ".contraction",
     "contraction_certificate": ".contraction",
@@ -49,9 +49,8 @@ if TYPE_CHECKING:
     from .bound import ErrorBound as ErrorBound
     from .bound import box_perturbation_bound as box_perturbation_bound
     from .bound import error_bound as error_bound
-    from .cascade import ROUND_OFF as ROUND_OFF
-    from .cascade import CascadeBound as CascadeBound
-    from .cascade import cascade_bound as cascade_bound
+    from .cascade import CascadeEstimate as CascadeEstimate
+    from .cascade import cascade_estimate as cascade_estimate
     from .contraction import ContractionCertificate as ContractionCertificate
     from .contraction import ContractionMap as ContractionMap
     from .contraction import contraction_certificate as contraction_certificate

@@ -14,7 +14,10 @@ saturation, sliding — is in ``w``. With the certificate's ``(P, lambda)``,
     ||e(t)||_P <= exp(-lambda t) ||e(0)||_P + int_0^t exp(-lambda (t - s)) ||w(s)||_P ds,
 
 and the pose error ``e_q' = -k_p e_q + R(theta) e`` adds ``int exp(-k_p (t - s)) |e| ds``.
-:func:`cascade_bound` evaluates these with the run's own ``w`` on its output grid.
+:func:`cascade_estimate` evaluates these with the run's own ``w`` at every integrator step
+of the run (each interval taking its larger end value). That is an estimate, not a bound:
+``w`` is known at the steps only, not between them. It needs the run's steps
+(``SimulationResult.every_step``), so one run gives one number, whatever grid it is plotted on.
 """
 
 from __future__ import annotations
@@ -33,55 +36,55 @@ from ..model.references import Reference
 from ..simulation.results import SimulationResult
 from .bound import _mass
 
-__all__ = ["ROUND_OFF", "CascadeBound", "cascade_bound"]
-
-#: Errors below this (m, rad, m/s, rad/s) are numerical zero: a loop whose bound is 0 (the
-#: switching-aware feedforward, continuous) still shows round-off.
-ROUND_OFF = 1e-9
+__all__ = ["CascadeEstimate", "cascade_estimate"]
 
 
 @dataclass(frozen=True)
-class CascadeBound:
-    """The certificate's bounds along one run, next to the errors the run shows.
+class CascadeEstimate:
+    """The certificate's estimate along one run, next to the errors the run shows.
 
     Attributes
     ----------
     decay_rate : float
         Certified rate of the velocity loop [1/s].
     in_box : bool
-        ``V`` and ``V_c`` stayed in the certificate's box (the bounds need it).
-    velocity_bound, velocity_measured : tuple of float
-        Largest ``|e_vx|, |e_vy|`` [m/s], ``|e_omega|`` [rad/s]: bound and measured.
-    position_bound, position_measured : float
+        ``V`` and ``V_c`` stayed in the certificate's box at every step (the estimate
+        needs it).
+    velocity_estimate, velocity_measured : tuple of float
+        Largest ``|e_vx|, |e_vy|`` [m/s], ``|e_omega|`` [rad/s]: estimate and measured.
+    position_estimate, position_measured : float
         Largest position error [m].
-    heading_bound, heading_measured : float
+    heading_estimate, heading_measured : float
         Largest heading error [rad].
     feedforward_max : float
         Largest ``|u_ff,i|`` over the run [V]: with the certificate's ``u_bar`` the applied
         voltage stays within ``feedforward_max + u_bar`` while ``e`` is in the ellipsoid.
+    allowance : tuple of float
+        The simulator's stated error of the measured ``e_vx, e_vy, e_omega`` [m/s, m/s,
+        rad/s], position [m] and heading [rad]
+        (:meth:`~omni_analysis.simulation.SimulationResult.stated_accuracy`):
+        :attr:`covers` compares each measured error with its estimate plus this.
     """
 
     __repr__ = short_repr
 
     decay_rate: float
     in_box: bool
-    velocity_bound: tuple[float, float, float]
+    velocity_estimate: tuple[float, float, float]
     velocity_measured: tuple[float, float, float]
-    position_bound: float
+    position_estimate: float
     position_measured: float
-    heading_bound: float
+    heading_estimate: float
     heading_measured: float
-    feedforward_max: float = 0.0
+    feedforward_max: float
+    allowance: tuple[float, float, float, float, float]
 
     @property
-    def holds(self) -> bool:
-        """Every measured error is within its bound (up to ``ROUND_OFF``)."""
-        pairs = [
-            *zip(self.velocity_measured, self.velocity_bound, strict=True),
-            (self.position_measured, self.position_bound),
-            (self.heading_measured, self.heading_bound),
-        ]
-        return all(m <= b + ROUND_OFF for m, b in pairs)
+    def covers(self) -> bool:
+        """Every measured error is within its estimate plus the simulator's stated error."""
+        measured = (*self.velocity_measured, self.position_measured, self.heading_measured)
+        estimate = (*self.velocity_estimate, self.position_estimate, self.heading_estimate)
+        return all(m <= e + a for m, e, a in zip(measured, estimate, self.allowance, strict=True))
 
     def summary(self) -> dict[str, object]:
         """JSON-ready numbers.
@@ -89,19 +92,20 @@ class CascadeBound:
         Returns
         -------
         dict
-            Rate, bounds and measured errors.
+            Rate, estimates, measured errors and the allowance :attr:`covers` used.
         """
         return {
             "decay_rate": self.decay_rate,
             "in_box": self.in_box,
-            "velocity_bound": list(self.velocity_bound),
+            "velocity_estimate": list(self.velocity_estimate),
             "velocity_measured": list(self.velocity_measured),
-            "position_bound": self.position_bound,
+            "position_estimate": self.position_estimate,
             "position_measured": self.position_measured,
-            "heading_bound": self.heading_bound,
+            "heading_estimate": self.heading_estimate,
             "heading_measured": self.heading_measured,
             "feedforward_max": self.feedforward_max,
-            "holds": self.holds,
+            "allowance": list(self.allowance),
+            "covers": self.covers,
         }
 
 
@@ -123,7 +127,7 @@ def _convolve(t: np.ndarray, drive: np.ndarray, rate: float, start: float) -> np
     return b
 
 
-def cascade_bound(
+def cascade_estimate(
     robot: RobotParameters,
     result: SimulationResult,
     reference: Reference,
@@ -131,15 +135,19 @@ def cascade_bound(
     *,
     kp: float = 5.0,
     model: str = "average",
-) -> CascadeBound:
+) -> CascadeEstimate:
     """Evaluate the velocity-loop certificate along a closed-loop run of the cascade law.
+
+    The certificate's inequality is evaluated with the run's own mismatch ``w`` at each of
+    its integrator steps (module docstring): an estimate of the largest errors, not a bound.
 
     Parameters
     ----------
     robot : RobotParameters
         The robot.
     result : SimulationResult
-        A run of ``cascade_tracking(params, reference, feedback.K, kp=kp, model=model)``.
+        A run of ``cascade_tracking(params, reference, feedback.K, kp=kp, model=model)``
+        at every integrator step (simulated without ``timepts``).
     reference : Reference
         Its reference.
     feedback : VelocityFeedback
@@ -151,15 +159,32 @@ def cascade_bound(
 
     Returns
     -------
-    CascadeBound
-        Bounds from the run's own ``w`` and the measured errors.
+    CascadeEstimate
+        Estimates from the run's own ``w`` and the measured errors.
+
+    Examples
+    --------
+    >>> from omni_analysis.control import cascade_tracking, synthesize_velocity_feedback
+    >>> p, ref = RobotParameters.paper(), paper_case(2)
+    >>> fb = synthesize_velocity_feedback(p, u_bar=6.0)
+    >>> law = cascade_tracking(p, ref, fb.K, kp=5.0)
+    >>> res = simulate(p, None, 3.0, initial_state=ref.initial_state((0, 0, 0)), controller=law)
+    >>> est = cascade_estimate(p, res, ref, fb)
+    >>> est.covers and est.position_measured <= est.position_estimate
+    True
     """
     if not feedback.verified:
-        raise ValueError("cascade_bound needs a verified velocity-feedback certificate")
+        raise ValueError("cascade_estimate needs a verified velocity-feedback certificate")
+    if not result.every_step:
+        raise ValueError(
+            "result must hold every integrator step (simulate it without timepts=): the "
+            "estimate uses the run's own steps, so that it does not depend on an output grid"
+        )
     law = CascadeLaw(robot, reference, model, feedback.K, kp)
-    keep = np.concatenate([result.time[1:] != result.time[:-1], [True]])
-    t = result.time[keep]
-    X, U, Lr = result.states[:, keep], result.inputs[:, keep], result.contact_radius[:, keep]
+    # every row, the two sides of an event or a sample instant too: the interval before it
+    # ends on the left value (the hold's largest error), the zero-length one adds nothing
+    t = result.time
+    X, U, Lr = result.states, result.inputs, result.contact_radius
     lo, hi = robot.D_in, robot.D_out
     P, lam = feedback.P, feedback.decay_rate
     Vc, Vc_dot, u_ff = law.commands(t, X[:6], Lr)
@@ -189,7 +214,7 @@ def cascade_bound(
     position = _convolve(t, planar, kp, float(np.hypot(eq[0, 0], eq[1, 0])))
     box = feedback.box
     in_box = bool(np.all(box.contains(X[3:6].T)) and np.all(box.contains(Vcs.T)))
-    return CascadeBound(
+    return CascadeEstimate(
         lam,
         in_box,
         (float(comp[0].max()), float(comp[1].max()), float(comp[2].max())),
@@ -199,4 +224,27 @@ def cascade_bound(
         float(heading.max()),
         float(np.abs(eq[2]).max()),
         float(np.abs(u_ff).max()),
+        _allowance(result, Vcs, kp),
+    )
+
+
+def _allowance(
+    result: SimulationResult, Vc: np.ndarray, kp: float
+) -> tuple[float, float, float, float, float]:
+    """The run's stated error carried into ``e = V_c - V`` and the pose error.
+
+    The planar part of ``V_c = R(theta)^T (q_ref' + k_p e_q)`` moves by at most ``k_p``
+    times a position error plus ``|V_c|`` times a heading error, its rotation rate by
+    ``k_p`` times a heading error; ``e``'s allowance is ``V``'s plus those.
+    """
+    acc = result.stated_accuracy()
+    pose, heading = math.hypot(acc[0], acc[1]), float(acc[2])
+    size = float(np.hypot(Vc[0], Vc[1]).max()) if Vc.size else 0.0
+    planar = kp * pose + size * heading
+    return (
+        float(acc[3]) + planar,
+        float(acc[4]) + planar,
+        float(acc[5]) + kp * heading,
+        pose,
+        heading,
     )

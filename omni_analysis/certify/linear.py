@@ -189,9 +189,7 @@ def envelope_map(
         for j, v in enumerate(sp):
             V0s = [(v * np.cos(d), v * np.sin(d), w) for d in (dirs if v > 0 else dirs[:1])]
             mats = [velocity_jacobians(robot, m, V0)[0] for m in modes for V0 in V0s]
-            adm[i, j] = all(
-                np.abs(trim_input(robot, "average", V0)).max() <= u_max * (1.0 + 1e-9) for V0 in V0s
-            )
+            adm[i, j] = all(np.abs(trim_input(robot, "average", V0)).max() <= u_max for V0 in V0s)
             # the neighbour's certificate (left, else below) starts the search
             near = certs.get((i, j - 1), certs.get((i - 1, j)))
             res = max_common_decay_rate(mats, tol=tol, solver=solver, warm_start=near)

@@ -35,7 +35,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._repr import short_repr
-from ..lmi.certificate import verify_certificate
+from ..lmi.certificate import VERIFY_TOL, verify_certificate
 from ..lmi.conic import Affine, LMIProgram
 from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.contact import contact_modes
@@ -74,7 +74,10 @@ class VelocityFeedback:
     initial_error : tuple of float
         Half-widths of the initial error box inside that ellipsoid.
     verified : bool
-        Every condition checked independently (module docstring).
+        Every condition checked independently in the original variables: each closed-loop
+        LMI negative by the relative margin ``VERIFY_TOL``, ``sqrt(K_j P^-1 K_j^T) <= u_bar``
+        and ``e0^T P e0 <= 1`` at the initial-error corners with no tolerance (the solve
+        aimed ``SOLVE_MARGIN`` inside them).
     max_eig : float
         Largest eigenvalue of the checked closed-loop LMIs (< 0).
     n_solves : int
@@ -112,7 +115,17 @@ class VelocityFeedback:
             "initial_error": list(self.initial_error),
             "box": {"v_bar": self.box.v_bar, "w_bar": self.box.w_bar},
             "verified": self.verified,
+            "verification": {
+                "lmi_relative_margin": VERIFY_TOL,
+                "input_bound_tolerance": 0.0,
+                "initial_error_tolerance": 0.0,
+            },
         }
+
+
+#: The solve aims this far (relative) inside the voltage bound and outside the initial-error
+#: box, so that the checks afterwards test the limits themselves with no tolerance.
+SOLVE_MARGIN = 1e-6
 
 
 def _vertex_pairs(robot: RobotParameters, box: VelocityBox) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -151,6 +164,9 @@ def _program(
     rate: float | None,
     l2: bool,
 ) -> tuple[LMIProgram, Affine, Affine, Affine | None]:
+    """The synthesis LMIs, with the voltage bound and the initial errors ``SOLVE_MARGIN``
+    inside their limits, so that the exact checks of :func:`_verify` pass on the solution."""
+    u_bar, e0 = u_bar * (1.0 - SOLVE_MARGIN), e0 * (1.0 + SOLVE_MARGIN)
     N = pairs[0][1].shape[1]
     prog = LMIProgram()
     Q = prog.symmetric(3)
@@ -217,9 +233,10 @@ def _verify(
             worst = max(worst, top)
             ok = ok and top < -1e-12 * np.abs(M).max()
     Pinv = np.linalg.inv(P)
-    ok = ok and all(math.sqrt(float(k @ Pinv @ k)) <= u_bar * (1 + 1e-9) for k in K)
+    # the limits themselves, no tolerance: the solve aimed SOLVE_MARGIN inside them
+    ok = ok and all(math.sqrt(float(k @ Pinv @ k)) <= u_bar for k in K)
     corners = [np.array(s) * e0 for s in itertools.product((-1.0, 1.0), repeat=3)]
-    ok = ok and all(float(v @ P @ v) <= 1.0 + 1e-9 for v in corners)
+    ok = ok and all(float(v @ P @ v) <= 1.0 for v in corners)
     return bool(ok), worst
 
 

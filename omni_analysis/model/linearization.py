@@ -285,4 +285,6 @@ def default_envelope(robot: RobotParameters, u_max: float) -> tuple[float, float
         np.abs(trim_input(robot, "average", (np.cos(d), np.sin(d), 0.0))).max() for d in dirs
     )
     per_rate = np.abs(trim_input(robot, "average", (0.0, 0.0, 1.0))).max()
-    return u_max / per_speed, u_max / per_rate
+    # a hair inside, so that the trim at the envelope itself is within u_max despite round-off
+    inside = 1.0 - 1e-12
+    return inside * u_max / per_speed, inside * u_max / per_rate

@@ -93,7 +93,7 @@ def plot_error_bounds(checks: Mapping[str, ErrorBoundStudy], names: Mapping[str,
         x = np.arange(len(comps))
         series = [
             ("certified on the box", [chk.bound.components[c].bound for c, _ in comps]),
-            ("certified from the run's g(t)", [chk.a_posteriori[c] for c, _ in comps]),
+            ("estimated from the run's g(t)", [chk.run_estimate[c] for c, _ in comps]),
             ("measured", [chk.measured[c] for c, _ in comps]),
         ]
         for k, (label, vals) in enumerate(series):

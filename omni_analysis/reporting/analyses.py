@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from ..certify.cascade import cascade_bound
+from ..certify.cascade import cascade_estimate
 from ..certify.stability import stability_checks
 from ..control.synthesis import (
     VelocityFeedback,
@@ -23,11 +23,14 @@ from ..control.synthesis import (
     hinf_velocity_feedback,
     synthesize_velocity_feedback,
 )
+from ..control.tracking import cascade_tracking
 from ..lmi.dwell import minimum_dwell_time
 from ..model.contact import contact_modes
 from ..model.linearization import default_envelope, nonrotating_lti
 from ..model.parameters import U_MAX, RobotParameters
 from ..model.references import Reference
+from ..simulation.driver import simulate
+from ..simulation.results import SimulationResult
 from ..studies.certificates import certificate_study
 from ..studies.closed_loop import (
     cascade_name,
@@ -101,7 +104,7 @@ class Analyses:
         The bound at each case's largest speed, rotation and input.
     dwell : object
         The minimum dwell time of the modes.
-    closed_loop, feedback, cascade_certificates, cascade_bounds, offsets : optional
+    closed_loop, feedback, cascade_certificates, cascade_estimates, offsets : optional
         The closed-loop section's results.
     stability : dict, optional
         The linear-model certificates' summary.
@@ -127,7 +130,7 @@ class Analyses:
     closed_loop: list[Any] | None = None
     feedback: dict[str, VelocityFeedback] | None = None
     cascade_certificates: dict[str, Any] | None = None
-    cascade_bounds: dict[tuple[str, str, str], Any] | None = None
+    cascade_estimates: dict[tuple[str, str, str], Any] | None = None
     offsets: dict[str, Any] | None = None
     stability: dict[str, Any] | None = None
     certificates: Any = None
@@ -190,7 +193,7 @@ def analyse(
     traces = {k: perturbation_study(s, bound) for k, s in studies.items()}
     if "certificates" in sections:  # the longest piece first, so that it starts at once
         say("LMI certificates of the nonlinear velocity dynamics on a box")
-        pending["certificates"] = jobs.submit(certificate_study, robot, studies, traces=traces)
+        pending["certificates"] = jobs.submit(certificate_study, robot, studies)
     if "design" in sections:
         draws, size = design_size
         say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
@@ -260,10 +263,27 @@ def _case_bound(bound: Any, study: OpenLoopStudy) -> float:
     )
 
 
+def _every_step(
+    robot: RobotParameters, study: Any, run: Any, K: np.ndarray, model: str
+) -> SimulationResult:
+    """A cascade run of the closed-loop study again, with every integrator step as output
+    (the study's runs are on its comparison grid; the certificate's estimate needs steps)."""
+    dt = study.dt if run.timing == "sampled" else None
+    law = cascade_tracking(robot, study.reference, K, kp=5.0, model=model, dt=dt)
+    return simulate(
+        robot,
+        None,
+        study.t_final,
+        initial_state=run.result.states[:, 0],
+        controller=law,
+        saturation=study.u_max,
+    )
+
+
 def _closed_loop_analyses(
     robot: RobotParameters, cases: tuple[int, ...], wheel_angles: Sequence[float] | None
 ) -> dict[str, Any]:
-    """The LMI feedback designs, the closed-loop runs and the cascades' certified bounds."""
+    """The LMI feedback designs, the closed-loop runs and the cascades' estimates."""
     feedback = _feedback(robot)
     wholes = {k: cascade_certificate(robot, f, 5.0) for k, f in feedback.items() if f.verified}
     cascades: dict[str, tuple[np.ndarray, tuple[str, ...]]] = {
@@ -275,10 +295,10 @@ def _closed_loop_analyses(
         closed_loop_study(robot, ref, wheel_angles=wheel_angles, cascades=cascades)
         for ref in _closed_loop_references(cases)
     ]
-    cascade_bounds = {
-        (st.name, r.controller, r.timing): cascade_bound(
+    cascade_estimates = {
+        (st.name, r.controller, r.timing): cascade_estimate(
             robot,
-            r.result,
+            _every_step(robot, st, r, feedback[design].K, model),
             st.reference,
             feedback[design],
             model=model,
@@ -293,6 +313,6 @@ def _closed_loop_analyses(
         closed_loop=closed,
         feedback=feedback,
         cascade_certificates=wholes,
-        cascade_bounds=cascade_bounds,
+        cascade_estimates=cascade_estimates,
         offsets=offset_convergence(robot, cases[0]),
     )

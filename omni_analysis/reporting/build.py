@@ -296,7 +296,12 @@ def _render_closed_loop(folder: ReportFolder, figure: Callable[..., str], r: Ana
     folder.write_text(
         "closed_loop.md",
         closed_loop_report(
-            r.closed_loop, r.offsets, cl_figs, r.feedback, r.cascade_bounds, r.cascade_certificates
+            r.closed_loop,
+            r.offsets,
+            cl_figs,
+            r.feedback,
+            r.cascade_estimates,
+            r.cascade_certificates,
         ),
     )
 
@@ -332,7 +337,7 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: Analyses) ->
         summary["certificates"] = r.certificates.summary()
     if "closed_loop" in sections:
         summary["closed_loop"] = closed_loop_summary(
-            r.closed_loop, r.feedback, r.cascade_bounds, r.cascade_certificates
+            r.closed_loop, r.feedback, r.cascade_estimates, r.cascade_certificates
         )
     if "design" in sections:
         summary["design"] = design_summary(r.wheel_angle_studies, r.design_maps)

@@ -42,7 +42,7 @@ def _bound_table(chk: ErrorBoundStudy) -> list[str]:
             [
                 f"{_LABELS[k]} [{_UNITS[k]}]",
                 box(c),
-                f"{chk.a_posteriori[k]:.3g}",
+                f"{chk.run_estimate[k]:.3g}",
                 f"{chk.measured[k]:.3g}",
                 ratio(c, chk.measured[k], ".1f"),
             ]
@@ -55,7 +55,7 @@ def _bound_table(chk: ErrorBoundStudy) -> list[str]:
             [
                 f"{label} at {chk.horizon:.0f} s [{unit}]",
                 box(bound),
-                f"{chk.a_posteriori[post]:.3g}",
+                f"{chk.run_estimate[post]:.3g}",
                 f"{measured:.3g}",
                 ratio(bound, measured, ".0f"),
             ]
@@ -63,7 +63,7 @@ def _bound_table(chk: ErrorBoundStudy) -> list[str]:
     header = [
         "error",
         "certified on the box",
-        "certified from the run's g(t)",
+        "estimated from the run's g(t)",
         "measured",
         "box bound / measured",
     ]
@@ -87,11 +87,13 @@ def _bound_section(
         "(docs/model.md §12). An LMI chooses a metric per component to make that "
         "component's bound smallest.",
         "",
-        "Two bounds are given. *Certified on the box* uses the worst `g` over the box and "
-        "holds for any input within it, under the continuous reset. *Certified from the "
-        "run's g(t)* puts the run's own `g` into the integral (sampled on the output grid, "
-        "each interval taking its larger end) and adds each velocity jump of the impact "
-        "reset.",
+        "*Certified on the box* uses the worst `g` over the box and holds for any input "
+        "within it, under the continuous reset. *Estimated from the run's g(t)* puts the "
+        "run's own `g` into the same integral, at every integrator step of the run (each "
+        "interval taking its larger end), and adds each velocity jump of the impact reset: "
+        "an estimate, not a bound, since `g` is known at the steps only. A measured error "
+        "counts as within a bound when it is below the bound plus the two runs' stated "
+        "simulation error (docs/model.md §11).",
         "",
     ]
     for key, chk in rc.checks.items():
@@ -108,9 +110,11 @@ def _bound_section(
             )
             + f"; reset: {chk.reset}. "
             + (
-                "Every measured error is within each bound that applies."
+                "The box bound does not cover the velocity jumps of this reset."
+                if chk.holds is None
+                else "Every measured error is within its certified bound."
                 if chk.holds
-                else "**A measured error exceeds its bound.**"
+                else "**A measured error exceeds its certified bound.**"
             ),
             "",
             *_bound_table(chk),
@@ -128,15 +132,15 @@ def _bound_section(
                 else (f"{lo:{digits}}–{hi:{digits}}")
             )
 
-        post = [c.a_posteriori["speed"] / c.measured["speed"] for c in checks]
-        post_w = [c.a_posteriori["omega"] / c.measured["omega"] for c in checks]
+        post = [c.run_estimate["speed"] / c.measured["speed"] for c in checks]
+        post_w = [c.run_estimate["omega"] / c.measured["omega"] for c in checks]
         heading = [c.heading_bound / c.measured_heading for c in checks]
         lines += [
             "In numbers: the box bound of the planar velocity error is "
             f"{span([c.ratio('speed') for c in checks])} times the measured error, and that "
             f"of ω {span([c.ratio('omega') for c in checks])} times: the worst case over "
             "the box turns every wheel's torque the same way. The "
-            f"bound from the run's own g(t) is {span(post, '.2f')} times the measured "
+            f"estimate from the run's own g(t) is {span(post, '.2f')} times the measured "
             f"planar error and {span(post_w)} times the measured ω error. The pose bounds "
             "integrate the velocity bounds and cannot see that the heading error's "
             f"oscillations cancel. Over {max(c.horizon for c in checks):.0f} s the box "

@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..certify.cascade import CascadeBound
+from ..certify.cascade import CascadeEstimate
 from ..control.synthesis import CascadeCertificate, VelocityFeedback
 from ..studies.closed_loop import ClosedLoopRun, ClosedLoopStudy, pose_error
 from .tables import markdown_table
@@ -34,7 +34,7 @@ def closed_loop_report(
     offsets: dict[str, list[tuple[float, float, float]]],
     figures: dict[str, dict[str, str]],
     feedback: dict[str, VelocityFeedback] | None = None,
-    bounds: dict[tuple[str, str, str], CascadeBound] | None = None,
+    estimates: dict[tuple[str, str, str], CascadeEstimate] | None = None,
     wholes: dict[str, CascadeCertificate] | None = None,
 ) -> str:
     """The closed-loop report (Markdown).
@@ -50,8 +50,8 @@ def closed_loop_report(
         Per study name, figure title to relative PNG path.
     feedback : dict of str to VelocityFeedback, optional
         The synthesised gains of the cascade controllers, by design.
-    bounds : dict, optional
-        ``(study name, controller, timing)`` to the certificate's bounds along that run.
+    estimates : dict, optional
+        ``(study name, controller, timing)`` to the certificate's estimate along that run.
     wholes : dict of str to CascadeCertificate, optional
         Per design, the certificate of the pose-and-velocity error at any heading.
 
@@ -107,8 +107,8 @@ def closed_loop_report(
             ],
         ),
     ]
-    if feedback and bounds:
-        lines += _cascade_section(studies, feedback, bounds, wholes or {})
+    if feedback and estimates:
+        lines += _cascade_section(studies, feedback, estimates, wholes or {})
     lines += [
         "",
         "What this shows, in the numbers above: in open loop the average model's input leaves "
@@ -124,10 +124,10 @@ def closed_loop_report(
 def _cascade_section(
     studies: list[ClosedLoopStudy],
     feedback: dict[str, VelocityFeedback],
-    bounds: dict[tuple[str, str, str], CascadeBound],
+    estimates: dict[tuple[str, str, str], CascadeEstimate],
     wholes: dict[str, CascadeCertificate],
 ) -> list[str]:
-    """The LMI cascade controllers: their certificates, and bound against measured error."""
+    """The LMI cascade controllers: their certificates, and estimate against measured error."""
     lines = [
         "",
         "## LMI cascade controllers: certified and measured",
@@ -151,23 +151,27 @@ def _cascade_section(
         "",
         "Along each run the velocity error obeys `e' = (A − B K) e + w`. Here `w` collects "
         "everything that is not the ideal continuous loop: the feedforward's model error, "
-        "the zero-order hold, saturation and sliding. The certificate then bounds `e` by "
-        "the run's own `w(t)` (docs/model.md §12). The pose error follows from "
-        "`e_q' = −k_p e_q + R(θ) e`. Bound / measured, largest over the run:",
+        "the zero-order hold, saturation and sliding. Given `w`, the certificate bounds `e` "
+        "(docs/model.md §12); with the run's own `w` at each of its integrator steps (each "
+        "interval taking its larger end) that is an *estimate*, not a bound, since `w` is "
+        "known at the steps only. The pose error follows from `e_q' = −k_p e_q + R(θ) e`. "
+        "Estimate / measured, largest over the run (a run counts as covered when each "
+        "measured error is within its estimate plus the simulator's stated error, and its "
+        "velocities stayed in the certificate's box):",
         "",
         *markdown_table(
-            _BOUND_HEADER,
+            _ESTIMATE_HEADER,
             [
-                _bound_row(st.name, r, b)
+                _estimate_row(st.name, r, b)
                 for st in studies
                 for r in st.runs
-                if (b := bounds.get((st.name, r.controller, r.timing))) is not None
+                if (b := estimates.get((st.name, r.controller, r.timing))) is not None
             ],
             "lllrrrl",
         ),
     ]
     u_bar = max(f.u_bar for f in feedback.values())
-    ff = max(b.feedforward_max for b in bounds.values())
+    ff = max(b.feedforward_max for b in estimates.values())
     limit = studies[0].u_max
     lines += [
         "",
@@ -211,14 +215,14 @@ _DESIGN_HEADER = [
     "pose-and-velocity rate, any heading [1/s]",
     "verified",
 ]
-_BOUND_HEADER = [
+_ESTIMATE_HEADER = [
     "reference",
     "controller",
     "timing",
     "v_x, v_y [mm/s]; ω [mrad/s]",
     "position [mm]",
     "heading [mrad]",
-    "holds",
+    "covered",
 ]
 
 
@@ -247,19 +251,19 @@ def _design_row(name: str, f: VelocityFeedback, whole: CascadeCertificate | None
     ]
 
 
-def _bound_row(reference: str, r: ClosedLoopRun, b: CascadeBound) -> list[object]:
+def _estimate_row(reference: str, r: ClosedLoopRun, b: CascadeEstimate) -> list[object]:
     vel = "; ".join(
         f"{_mm(np.array([x]))} / {_mm(np.array([y]))}"
-        for x, y in zip(b.velocity_bound, b.velocity_measured, strict=True)
+        for x, y in zip(b.velocity_estimate, b.velocity_measured, strict=True)
     )
     return [
         reference,
         r.controller,
         r.timing,
         vel,
-        f"{_mm(np.array([b.position_bound]))} / {_mm(np.array([b.position_measured]))}",
-        f"{_mm(np.array([b.heading_bound]))} / {_mm(np.array([b.heading_measured]))}",
-        "yes" if b.holds and b.in_box else "**NO**",
+        f"{_mm(np.array([b.position_estimate]))} / {_mm(np.array([b.position_measured]))}",
+        f"{_mm(np.array([b.heading_estimate]))} / {_mm(np.array([b.heading_measured]))}",
+        "yes" if b.covers and b.in_box else "**NO**",
     ]
 
 
@@ -272,7 +276,7 @@ def _largest_position_error(st: ClosedLoopStudy, controller: str) -> str:
 def closed_loop_summary(
     studies: list[ClosedLoopStudy],
     feedback: dict[str, VelocityFeedback] | None = None,
-    bounds: dict[tuple[str, str, str], CascadeBound] | None = None,
+    estimates: dict[tuple[str, str, str], CascadeEstimate] | None = None,
     wholes: dict[str, CascadeCertificate] | None = None,
 ) -> dict[str, Any]:
     """The ``closed_loop`` section of ``summary.json``.
@@ -283,8 +287,8 @@ def closed_loop_summary(
         One per reference.
     feedback : dict of str to VelocityFeedback, optional
         The cascade controllers' gains and certificates.
-    bounds : dict, optional
-        ``(study name, controller, timing)`` to :class:`CascadeBound`.
+    estimates : dict, optional
+        ``(study name, controller, timing)`` to :class:`CascadeEstimate`.
     wholes : dict of str to CascadeCertificate, optional
         Per design, the pose-and-velocity certificate.
 
@@ -292,9 +296,9 @@ def closed_loop_summary(
     -------
     dict
         Per reference: duration, sample time, voltage limit and each run's measures (with
-        its certified bounds for the cascade runs); ``"lmi_feedback"`` with the gains.
+        the certificate's estimate for the cascade runs); ``"lmi_feedback"`` with the gains.
     """
-    bounds = bounds or {}
+    estimates = estimates or {}
     out: dict[str, Any] = {
         st.name: {
             "t_final": st.t_final,
@@ -304,8 +308,8 @@ def closed_loop_summary(
                 {
                     **r.summary(),
                     **(
-                        {"certified": bounds[st.name, r.controller, r.timing].summary()}
-                        if (st.name, r.controller, r.timing) in bounds
+                        {"estimate": estimates[st.name, r.controller, r.timing].summary()}
+                        if (st.name, r.controller, r.timing) in estimates
                         else {}
                     ),
                 }

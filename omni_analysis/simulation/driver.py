@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import warnings
 from collections.abc import Mapping, Sequence
@@ -307,10 +308,13 @@ def _run(
         inp = input_arrays(signal, plant.N)
         assert inp is not None  # plan() accepted the input: it has a closed form
         res = simulate_compiled(plant, spec, signal, inp, x0, settings, tp, bps, law, ctl)
-        return _warn_if_rejections_dominate(res)
-    sim = _Integrator(plant, spec.build(plant), signal, x0, settings, tp, bps, law)
-    sim.run()
-    return _warn_if_rejections_dominate(sim.result(spec.label))
+    else:
+        sim = _Integrator(plant, spec.build(plant), signal, x0, settings, tp, bps, law)
+        sim.run()
+        res = sim.result(spec.label)
+    tol = Tolerances(settings.rtol, settings.atol, settings.max_step)
+    res = dataclasses.replace(res, tolerances=tol, every_step=tp is None)
+    return _warn_if_rejections_dominate(res)
 
 
 def _compiled_plan(

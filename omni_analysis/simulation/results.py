@@ -16,8 +16,22 @@ if TYPE_CHECKING:
 from ..model.dynamics import filippov_velocity_derivative, velocity_derivatives
 from ..model.parameters import RobotParameters
 from ..model.systems import input_names, output_names, state_names
+from .options import Tolerances
 
-__all__ = ["Event", "EventKind", "SimulationResult", "SlidingInterval", "concatenate"]
+__all__ = [
+    "ACCURACY_FACTOR",
+    "Event",
+    "EventKind",
+    "SimulationResult",
+    "SlidingInterval",
+    "concatenate",
+]
+
+#: The simulator states its global error as at most this multiple of its tolerances,
+#: ``ACCURACY_FACTOR * (rtol * max|x_k| + atol)`` per state over a run (docs/model.md §11).
+#: Measured against runs at ``rtol=1e-13`` (tests/test_stated_accuracy.py): at most 38 times
+#: the tolerances over 30 s (a random 4-wheel design; the paper's cases at most 5).
+ACCURACY_FACTOR = 1000.0
 
 
 class EventKind(StrEnum):
@@ -203,6 +217,11 @@ class SimulationResult:
         A continuous-time python-control controller's states on the output grid.
     controller_samples : ControllerSamples or None
         A discrete-time controller's states and held outputs at its sample instants.
+    tolerances : Tolerances
+        The integrator's tolerances (:meth:`stated_accuracy` follows from them).
+    every_step : bool
+        The output holds every accepted integrator step and event (``timepts`` not given);
+        False on a chosen output grid. Run-based estimates need the steps.
     """
 
     time: np.ndarray
@@ -222,6 +241,8 @@ class SimulationResult:
     time_saturated: float = 0.0
     controller_states: np.ndarray | None = None
     controller_samples: Any = None
+    tolerances: Tolerances = Tolerances()  # noqa: RUF009 - a frozen value, safe to share
+    every_step: bool = True
 
     def __post_init__(self) -> None:
         for name in (
@@ -246,6 +267,29 @@ class SimulationResult:
         )
 
     # ---------------------------------------------------------------- derived views
+    def stated_accuracy(self) -> np.ndarray:
+        """The simulator's stated global error of each state over this run.
+
+        ``ACCURACY_FACTOR * (rtol * max_t |x_k(t)| + atol)`` with the run's tolerances
+        (docs/model.md §11). It is a stated allowance backed by measurement (tests compare
+        runs with a run at ``rtol=1e-13``), not a proof: checks that compare two runs with a
+        bound add it and say so.
+
+        Returns
+        -------
+        ndarray, shape (6 + N,)
+            Allowance per state: m, m, rad, m/s, m/s, rad/s, rad.
+
+        Examples
+        --------
+        >>> res = simulate(RobotParameters.paper(), paper_case(1), 1.0)
+        >>> bool(res.stated_accuracy()[3] < 1e-6)
+        True
+        """
+        tol = self.tolerances
+        size = np.abs(self.states).max(axis=1) if self.time.size else np.zeros(len(self.states))
+        return ACCURACY_FACTOR * (tol.rtol * size + tol.atol)
+
     @property
     def state_labels(self) -> list[str]:
         """State names, as in the systems of :mod:`omni_analysis.model.systems`."""
@@ -546,6 +590,8 @@ def concatenate(results: Sequence[SimulationResult]) -> SimulationResult:
         time_saturated=float(sum(r.time_saturated for r in parts)),
         controller_states=cat_optional("controller_states"),
         controller_samples=joined_samples,
+        tolerances=max((r.tolerances for r in parts), key=lambda tol: (tol.rtol, tol.atol)),
+        every_step=all(r.every_step for r in parts),
     )
 
 

@@ -20,7 +20,6 @@ from ..model.parameters import U_MAX, RobotParameters
 from ..model.velocity_box import VelocityBox, default_box
 from .error_bound import ErrorBoundStudy, error_bound_study
 from .open_loop import OpenLoopStudy
-from .perturbation import PerturbationStudy
 
 __all__ = ["CertificateStudy", "certificate_study"]
 
@@ -143,7 +142,6 @@ def certificate_study(
     studies: Mapping[str, OpenLoopStudy],
     *,
     u_max: float = U_MAX,
-    traces: Mapping[str, PerturbationStudy] | None = None,
 ) -> CertificateStudy:
     """Run every polytopic certificate for a robot and its open-loop studies.
 
@@ -158,8 +156,6 @@ def certificate_study(
         Runs (detailed and average, same input) whose error the bound is compared with.
     u_max : float
         Voltage limit of the default box [V].
-    traces : mapping of str to PerturbationStudy, optional
-        ``perturbation_study`` of each study's detailed run, if already computed.
 
     Returns
     -------
@@ -169,9 +165,8 @@ def certificate_study(
     box, modes, average, largest_modes, largest_average, rate_map = _box_certificates(
         robot, float(u_max)
     )
-    traces = traces or {}
     checks = {
-        k: error_bound_study(robot, s.detailed, s.average, trace=traces.get(k))
+        k: error_bound_study(robot, s.detailed, s.average, steps=s.detailed_steps())
         for k, s in studies.items()
     }
     return CertificateStudy(box, modes, average, largest_modes, largest_average, rate_map, checks)

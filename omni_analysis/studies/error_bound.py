@@ -1,4 +1,10 @@
-"""The certified detailed-vs-average bound next to the error two simulations actually show."""
+"""The certified detailed-vs-average bound next to the error two simulations actually show.
+
+Beside the certified bound on a box, :func:`error_bound_study` evaluates the same
+inequality with the run's own ``g(t)`` at each of its integrator steps: an *estimate*
+(``g`` is known at the steps only), computed on the run's steps so that it does not depend
+on an output grid.
+"""
 
 from __future__ import annotations
 
@@ -13,7 +19,7 @@ from ..certify.contraction import contraction_certificate
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox
 from ..simulation.results import SimulationResult
-from .perturbation import PerturbationStudy, perturbation_study
+from .perturbation import perturbation_study
 
 __all__ = ["ErrorBoundStudy", "error_bound_study"]
 
@@ -41,14 +47,17 @@ class ErrorBoundStudy:
         Length of the run [s].
     radii : str
         ``"modes"`` or ``"continuum"`` (the run slid with the equivalent radius).
-    a_posteriori : dict of str to float
-        The same bounds with the run's own ``g(t)`` in place of the box's worst case:
-        ``int_0^t exp(-lambda (t - s)) ||g(s)||_P ds`` in each component's metric, largest
-        over the run (``g`` sampled on the detailed run's output grid, each interval taking
-        the larger end value), plus ``||V+ - V-||_P`` at each velocity jump of
-        ``reset="impact"``, and the heading and position bounds at the end.
+    run_estimate : dict of str to float
+        The same inequality with the run's own ``g(t)`` in place of the box's worst case,
+        an estimate: ``int_0^t exp(-lambda (t - s)) ||g(s)||_P ds`` in each component's
+        metric, largest over the run, with ``g`` at every integrator step of the detailed
+        run (each interval taking its larger end value), plus ``||V+ - V-||_P`` at each
+        velocity jump of ``reset="impact"``, and the heading and position at the end.
     reset : str
         The detailed run's reset map.
+    allowance : dict of str to float
+        The two runs' stated simulation error (``SimulationResult.stated_accuracy``) of
+        each measured error: :attr:`holds` compares ``measured <= bound + allowance``.
     """
 
     __repr__ = short_repr
@@ -62,8 +71,9 @@ class ErrorBoundStudy:
     position_bound: float
     horizon: float
     radii: str
-    a_posteriori: dict[str, float]
-    reset: str = "continuous"
+    run_estimate: dict[str, float]
+    reset: str
+    allowance: dict[str, float]
 
     @property
     def box_bound_applies(self) -> bool:
@@ -71,17 +81,31 @@ class ErrorBoundStudy:
         return self.reset == "continuous"
 
     @property
-    def holds(self) -> bool:
-        """Every measured error is within each bound that applies (as the proofs say)."""
-        post = self.a_posteriori
-        ok = all(self.measured[k] <= post[k] for k in COMPONENTS)
-        ok = ok and self.measured_heading <= post["heading"]
-        ok = ok and self.measured_position <= post["position"]
-        if self.box_bound_applies:
-            ok = ok and all(self.measured[k] <= self.bound.components[k].bound for k in COMPONENTS)
-            ok = ok and self.measured_heading <= self.heading_bound
-            ok = ok and self.measured_position <= self.position_bound
-        return ok
+    def holds(self) -> bool | None:
+        """Every measured error is within its certified box bound plus the allowance.
+
+        None when the box bound does not apply (``reset="impact"``): nothing certified
+        is compared then.
+        """
+        if not self.box_bound_applies:
+            return None
+        bounds = {k: self.bound.components[k].bound for k in COMPONENTS}
+        bounds |= {"heading": self.heading_bound, "position": self.position_bound}
+        return all(self._measured(k) <= b + self.allowance[k] for k, b in bounds.items())
+
+    @property
+    def estimate_covers(self) -> bool:
+        """Every measured error is within the run's estimate plus the allowance."""
+        return all(
+            self._measured(k) <= self.run_estimate[k] + self.allowance[k] for k in self.allowance
+        )
+
+    def _measured(self, name: str) -> float:
+        if name == "heading":
+            return self.measured_heading
+        if name == "position":
+            return self.measured_position
+        return self.measured[name]
 
     def ratio(self, name: str) -> float:
         """Certified bound over measured error of a component (``inf`` if none measured).
@@ -124,10 +148,12 @@ class ErrorBoundStudy:
             "components": comps,
             "heading": {"certified": self.heading_bound, "measured": self.measured_heading},
             "position": {"certified": self.position_bound, "measured": self.measured_position},
-            "a_posteriori": self.a_posteriori,
+            "run_estimate": self.run_estimate,
             "reset": self.reset,
             "box_bound_applies": self.box_bound_applies,
+            "allowance": self.allowance,
             "holds": self.holds,
+            "estimate_covers": self.estimate_covers,
             "verified": self.bound.verified,
         }
 
@@ -145,7 +171,7 @@ def error_bound_study(
     *,
     margin: float = 1.05,
     dt: float = 0.01,
-    trace: PerturbationStudy | None = None,
+    steps: SimulationResult | None = None,
 ) -> ErrorBoundStudy:
     """Fit a box around two runs, certify the bound there, and measure the actual error.
 
@@ -154,20 +180,33 @@ def error_bound_study(
     robot : RobotParameters
         The robot.
     detailed, average : SimulationResult
-        The same input and initial velocity. With ``reset="impact"`` only the bound from
-        the run's own ``g(t)`` applies (it adds each velocity jump's size); the box bound
-        does not cover jumps and :attr:`ErrorBoundStudy.box_bound_applies` is False.
+        The same input and initial velocity. With ``reset="impact"`` the box bound does
+        not cover the velocity jumps (:attr:`ErrorBoundStudy.box_bound_applies` is False);
+        the run's estimate adds each jump's size.
     margin : float
         Factor (>= 1) on the largest velocities and voltage of the runs for the box.
     dt : float
-        Comparison grid [s].
-    trace : PerturbationStudy, optional
-        ``perturbation_study(detailed)``, if already computed.
+        Comparison grid [s] of the measured errors (the runs are sampled on it exactly when
+        they were simulated with it as ``timepts``).
+    steps : SimulationResult, optional
+        The detailed run at every integrator step (simulated without ``timepts``), for the
+        run's estimate; default ``detailed`` itself, which must then hold every step.
 
     Returns
     -------
     ErrorBoundStudy
-        Bound, measured errors and the box.
+        Bound, measured errors, the run's estimate and the box.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies import error_bound_study
+    >>> p, ref = RobotParameters.paper(), paper_case(1)
+    >>> grid = np.linspace(0.0, 3.0, 301)
+    >>> det = simulate(p, ref, 3.0, timepts=grid)
+    >>> avg = simulate(p, ref, 3.0, timepts=grid, model="average")
+    >>> chk = error_bound_study(p, det, avg, steps=simulate(p, ref, 3.0))
+    >>> chk.holds and chk.estimate_covers
+    True
     """
     if not (math.isfinite(margin) and margin >= 1.0):
         raise ValueError(f"margin must be finite and >= 1; got {margin!r}")
@@ -175,10 +214,13 @@ def error_bound_study(
         raise ValueError("the two runs must start from the same velocity")
     if detailed.feedforward is not None or average.feedforward is not None:
         raise ValueError("the runs must be open loop (the same input to both models)")
-    V = np.concatenate([detailed.states[3:6], average.states[3:6]], axis=1)
+    steps = detailed if steps is None else steps
+    _check_steps(detailed, steps)
+    # the detailed run at its own steps (and the smooth average run on its grid)
+    V = np.concatenate([steps.states[3:6], detailed.states[3:6], average.states[3:6]], axis=1)
     v_bar = float(np.abs(V[:2]).max()) * margin
     w_bar = float(np.abs(V[2]).max()) * margin
-    u_max = float(np.abs(np.concatenate([detailed.inputs, average.inputs], axis=1)).max())
+    u_max = float(np.abs(steps.inputs).max())  # the input both runs share, at every step
     box = VelocityBox(v_bar, w_bar, max(u_max * margin, 1e-9))
     radii = "continuum" if detailed.sliding and detailed.sliding_model == "equivalent" else "modes"
     cert = contraction_certificate(robot, box, which="average")
@@ -195,7 +237,7 @@ def error_bound_study(
     }
     speed = float(np.hypot(average.states[3], average.states[4]).max())
     heading, position = bound.pose_at(np.array([t_end]), speed)
-    post = _a_posteriori(detailed, bound, speed, trace)
+    post = _run_estimate(steps, bound, speed)
     return ErrorBoundStudy(
         box,
         bound,
@@ -208,17 +250,47 @@ def error_bound_study(
         radii,
         post,
         detailed.reset,
+        _allowance(detailed, average),
     )
 
 
-def _a_posteriori(
-    detailed: SimulationResult,
-    bound: ErrorBound,
-    speed: float,
-    trace: PerturbationStudy | None,
-) -> dict[str, float]:
-    """The bounds with the run's ``g(t)`` (moving frame) instead of the box's worst case."""
-    trace = perturbation_study(detailed) if trace is None else trace
+def _check_steps(detailed: SimulationResult, steps: SimulationResult) -> None:
+    """``steps`` is the detailed run at every integrator step."""
+    if not steps.every_step:
+        raise ValueError(
+            "the run's estimate needs the detailed run at every integrator step: give "
+            "steps=simulate(...) without timepts (or a detailed run without timepts)"
+        )
+    same = (
+        steps.reset == detailed.reset
+        and steps.sliding_model == detailed.sliding_model
+        and steps.t_final == detailed.t_final
+        and np.array_equal(steps.states[:, 0], detailed.states[:, 0])
+    )
+    if not same:
+        raise ValueError(
+            "steps must be the same run as detailed (initial state, t_final, reset and "
+            "sliding model), simulated without timepts"
+        )
+
+
+def _allowance(detailed: SimulationResult, average: SimulationResult) -> dict[str, float]:
+    """The stated error of ``detailed - average`` per measured component."""
+    acc = detailed.stated_accuracy()[:6] + average.stated_accuracy()[:6]
+    return {
+        "vx": float(acc[3]),
+        "vy": float(acc[4]),
+        "omega": float(acc[5]),
+        "speed": math.hypot(acc[3], acc[4]),
+        "heading": float(acc[2]),
+        "position": math.hypot(acc[0], acc[1]),
+    }
+
+
+def _run_estimate(detailed: SimulationResult, bound: ErrorBound, speed: float) -> dict[str, float]:
+    """The inequality with the run's ``g(t)`` (moving frame) at every step instead of the
+    box's worst case."""
+    trace = perturbation_study(detailed)
     t = trace.time
     theta = np.interp(t, detailed.time, detailed.states[2])
     c, s_ = np.cos(theta), np.sin(theta)

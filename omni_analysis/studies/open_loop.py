@@ -93,6 +93,29 @@ class OpenLoopStudy:
         """Changes of the active subsystem per second (any event) [Hz]."""
         return len(self.detailed.mode_change_times) / self.t_final
 
+    def detailed_steps(self) -> SimulationResult:
+        """The detailed run again, with every integrator step as output (no ``timepts``).
+
+        The integrator's steps do not depend on the output grid, so this is the same
+        trajectory as :attr:`detailed`, recorded at its own steps: what run-based
+        estimates (``error_bound_study(..., steps=...)``) are computed on.
+
+        Returns
+        -------
+        SimulationResult
+            The same input, initial state, reset and sliding model, at every step.
+        """
+        det = self.detailed
+        return simulate(
+            det.params,
+            inverse_dynamics_input(det.params, self.reference),
+            det.t_final,
+            initial_state=det.states[:, 0],
+            reset=det.reset,
+            sliding=det.sliding_model,
+            tolerances=det.tolerances,
+        )
+
     def mode_at(self, t: float) -> int:
         """Active Table I mode of the detailed model at time ``t`` (0 while sliding).
 

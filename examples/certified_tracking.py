@@ -1,7 +1,8 @@
 """Certificates of the robot's velocity dynamics and an LMI-designed tracking controller.
 
-1. One metric in which every contact mode's velocity dynamics contract on the box of what
-   24 V allows (LMIs at the 8 vertices; docs/model.md §12).
+1. An ellipsoid of velocities the robot never leaves under 24 V (docs/model.md §13), and one
+   metric in which every contact mode's velocity dynamics contract on the box around it
+   (LMIs at the 8 vertices; docs/model.md §12).
 2. The certified bound of the detailed-vs-average velocity error on the paper's Case 2.
 3. A velocity feedback synthesised by LMIs, in the cascade tracking law, sampled at 100 Hz,
    and the certificate's estimate along the run (its own mismatch at each integrator step)
@@ -21,14 +22,19 @@ from omni_analysis.certify.cascade import cascade_estimate
 from omni_analysis.certify.contraction import contraction_certificate
 from omni_analysis.control.synthesis import cascade_certificate, synthesize_velocity_feedback
 from omni_analysis.control.tracking import cascade_tracking
+from omni_analysis.lmi import default_box, invariant_set
 from omni_analysis.model.references import paper_case
-from omni_analysis.model.velocity_box import default_box
 from omni_analysis.studies.error_bound import error_bound_study
 from omni_analysis.studies.open_loop import open_loop_study
 
 
 def main() -> None:
     p = oa.RobotParameters.paper()
+    inv = invariant_set(p)
+    print(
+        f"invariant velocity ellipsoid under 24 V: verified {inv.verified}, |vx|, |vy|, |w| up "
+        f"to {', '.join(f'{e:.2f}' for e in inv.extents)}"
+    )
     box = default_box(p)
     cert = contraction_certificate(p, box, which="modes")
     print(

@@ -20,9 +20,10 @@ from omni_analysis.certify.contraction import (
     largest_certified_box,
 )
 from omni_analysis.control.synthesis import synthesize_velocity_feedback
+from omni_analysis.lmi import default_box
 from omni_analysis.model.dynamics import filippov_velocity_derivative, velocity_derivative
 from omni_analysis.model.linearization import linearize_mode
-from omni_analysis.model.velocity_box import VelocityBox, default_box, jacobian, vertex_jacobians
+from omni_analysis.model.velocity_box import VelocityBox, jacobian, vertex_jacobians
 from omni_analysis.studies.error_bound import error_bound_study
 from omni_analysis.studies.open_loop import open_loop_study
 

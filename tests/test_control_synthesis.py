@@ -8,9 +8,9 @@ import pytest
 import omni_analysis as oa
 from omni_analysis.control.synthesis import hinf_velocity_feedback, synthesize_velocity_feedback
 from omni_analysis.control.tracking import cascade_tracking
-from omni_analysis.lmi import VERIFY_TOL
+from omni_analysis.lmi import VERIFY_TOL, default_box
 from omni_analysis.model.references import paper_case
-from omni_analysis.model.velocity_box import VelocityBox, default_box, jacobian
+from omni_analysis.model.velocity_box import VelocityBox, jacobian
 from omni_analysis.simulation._compiled import refresh
 from omni_analysis.studies.closed_loop import pose_error
 

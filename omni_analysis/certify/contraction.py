@@ -21,9 +21,10 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.common import common_lyapunov, max_common_decay_rate
+from ..lmi.invariance import default_box
 from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.parameters import RobotParameters
-from ..model.velocity_box import VelocityBox, default_box, vertex_jacobians
+from ..model.velocity_box import VelocityBox, vertex_jacobians
 
 __all__ = [
     "ContractionCertificate",
@@ -117,7 +118,7 @@ def contraction_certificate(
     robot : RobotParameters
         The robot.
     box : VelocityBox, optional
-        Default :func:`default_box` (what 24 V allows).
+        Default :func:`omni_analysis.lmi.default_box` (around the invariant ellipsoid).
     which : {"modes", "average"}
         Every contact mode, or the average model alone.
     tol : float
@@ -134,9 +135,9 @@ def contraction_certificate(
     Examples
     --------
     >>> from omni_analysis.certify import contraction_certificate
-    >>> cert = contraction_certificate(RobotParameters.paper())  # every mode, the 24 V box
+    >>> cert = contraction_certificate(RobotParameters.paper())  # every mode, the default box
     >>> cert.verified, round(cert.decay_rate, 1)
-    (True, 12.5)
+    (True, 11.6)
     """
     box = default_box(robot) if box is None else box
     mats = vertex_jacobians(robot, box, _which(which))
@@ -188,7 +189,8 @@ def largest_certified_box(
     robot : RobotParameters
         The robot.
     box : VelocityBox, optional
-        The shape of the box (its ``v_bar : w_bar`` ratio); default :func:`default_box`.
+        The shape of the box (its ``v_bar : w_bar`` ratio); default
+        :func:`omni_analysis.lmi.default_box`.
     which : {"modes", "average"}
         As in :func:`contraction_certificate`.
     min_rate : float

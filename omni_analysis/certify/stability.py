@@ -15,9 +15,10 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from ..lmi.common import DecayRateResult
+from ..lmi.invariance import box_for_certificates
 from ..model.linearization import default_envelope
 from ..model.parameters import U_MAX, RobotParameters, check_wheel_limit
-from ..model.velocity_box import VelocityBox, default_box
+from ..model.velocity_box import VelocityBox
 from .contraction import ContractionCertificate, contraction_certificate
 from .linear import (
     EnvelopeMap,
@@ -62,8 +63,10 @@ SCOPES = {
 }
 SCOPES["velocity_box_contraction"] = (
     "One metric P in which the nonlinear velocity dynamics of every contact mode contract on "
-    "the velocity box of what u_max allows (|vx|, |vy| <= v_bar, |omega| <= w_bar), verified "
-    "at every vertex (the Jacobians are affine in the velocity, docs/model.md §12): two "
+    "the velocity box of the invariant velocity ellipsoid (|vx|, |vy| <= v_bar, |omega| <= "
+    "w_bar: velocities starting in the ellipsoid stay in the box under |u_i| <= u_max; with "
+    "more than 4 wheels the average model's steady-motion envelope, not proven invariant), "
+    "verified at every vertex (the Jacobians are affine in the velocity, docs/model.md §12): two "
     "solutions under the same input and the same state-independent switching signal that stay "
     "in the box approach each other at this rate, at any heading. It is not a certificate of "
     "the state-dependent switching or of sliding."
@@ -98,6 +101,9 @@ class StabilityChecks:
         ``rotating_linearisation_grid``: one certificate per grid point.
     box : VelocityBox
         The velocity box of ``velocity_box_contraction``.
+    box_invariant : bool
+        ``box`` is the box around a verified invariant velocity ellipsoid
+        (:func:`omni_analysis.lmi.box_for_certificates`).
     contraction : ContractionCertificate
         ``velocity_box_contraction``: every mode's nonlinear velocity dynamics on ``box``.
     min_decay_rate : float
@@ -113,6 +119,7 @@ class StabilityChecks:
     envelope: EnvelopeMap
     box: VelocityBox
     contraction: ContractionCertificate
+    box_invariant: bool = False
     min_decay_rate: float = 0.0
 
     def verified(self, check: str) -> bool:
@@ -351,7 +358,7 @@ def _certify(
         (float(h), float(a))
         for h, a in zip(headings, heading_abscissa(robot, lqr.K, headings), strict=True)
     )
-    box = default_box(robot, u_max)
+    box, invariant = box_for_certificates(robot, u_max)
     return StabilityChecks(
         robot=robot,
         solver=solver,
@@ -362,4 +369,5 @@ def _certify(
         envelope=envelope,
         box=box,
         contraction=contraction_certificate(robot, box, which="modes"),
+        box_invariant=invariant is not None,
     )

@@ -37,10 +37,11 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import VERIFY_TOL, verify_certificate
 from ..lmi.conic import Affine, LMIProgram
+from ..lmi.invariance import default_box
 from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.contact import contact_modes
 from ..model.parameters import RobotParameters
-from ..model.velocity_box import VelocityBox, default_box, jacobian
+from ..model.velocity_box import VelocityBox, jacobian
 
 __all__ = [
     "CascadeCertificate",
@@ -268,7 +269,8 @@ def synthesize_velocity_feedback(
     robot : RobotParameters
         The robot.
     box : VelocityBox, optional
-        Velocities the plant and the command stay in; default :func:`default_box`.
+        Velocities the plant and the command stay in; default
+        :func:`omni_analysis.lmi.default_box` (around the invariant velocity ellipsoid).
     u_bar : float
         Bound of each feedback voltage on the invariant ellipsoid [V].
     initial_error : sequence of 3 float
@@ -289,7 +291,7 @@ def synthesize_velocity_feedback(
     >>> from omni_analysis.control import synthesize_velocity_feedback
     >>> fb = synthesize_velocity_feedback(RobotParameters.paper(), u_bar=6.0)
     >>> fb.verified, fb.K.shape, round(fb.decay_rate)
-    (True, (3, 3), 43)
+    (True, (3, 3), 41)
     """
     box, u_bar, e0 = _check(robot, box, u_bar, initial_error)
     tol = check_tolerance("tol", tol)
@@ -352,7 +354,8 @@ def hinf_velocity_feedback(
     robot : RobotParameters
         The robot.
     box : VelocityBox, optional
-        Velocities the plant and the command stay in; default :func:`default_box`.
+        Velocities the plant and the command stay in; default
+        :func:`omni_analysis.lmi.default_box` (around the invariant velocity ellipsoid).
     u_bar : float
         Bound of each feedback voltage on the ellipsoid ``e^T P e <= 1`` [V].
     initial_error : sequence of 3 float

@@ -57,7 +57,7 @@ _EXPORTS = {
     "state_names": ".systems",
     "switched_system": ".systems",
     "VelocityBox": ".velocity_box",
-    "default_box": ".velocity_box",
+    "envelope_box": ".velocity_box",
     "jacobian": ".velocity_box",
     "vertex_jacobians": ".velocity_box",
 }
@@ -109,6 +109,6 @@ if TYPE_CHECKING:
     from .systems import state_names as state_names
     from .systems import switched_system as switched_system
     from .velocity_box import VelocityBox as VelocityBox
-    from .velocity_box import default_box as default_box
+    from .velocity_box import envelope_box as envelope_box
     from .velocity_box import jacobian as jacobian
     from .velocity_box import vertex_jacobians as vertex_jacobians

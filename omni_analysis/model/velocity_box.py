@@ -12,7 +12,7 @@ from .contact import contact_modes
 from .linearization import default_envelope, mode_radii
 from .parameters import U_MAX, RobotParameters
 
-__all__ = ["VelocityBox", "default_box", "jacobian", "vertex_jacobians"]
+__all__ = ["VelocityBox", "envelope_box", "jacobian", "vertex_jacobians"]
 
 _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 _E3 = np.array([0.0, 0.0, 1.0])
@@ -99,9 +99,14 @@ class VelocityBox:
         return VelocityBox(self.v_bar * factor, self.w_bar * factor, self.u_max)
 
 
-def default_box(robot: RobotParameters, u_max: float = U_MAX) -> VelocityBox:
-    """The box of what ``u_max`` allows: ``v_bar`` = the largest steady speed of the average
-    model in any direction, ``w_bar`` = its largest steady rotation rate.
+def envelope_box(robot: RobotParameters, u_max: float = U_MAX) -> VelocityBox:
+    """The box of the average model's steady motions: ``v_bar`` = its largest steady speed
+    in any direction, ``w_bar`` = its largest steady rotation rate under ``|u_i| <= u_max``.
+
+    Not an invariant set: the detailed robot's steady motions reach beyond it (at
+    ``u = (24, -24, 0)`` V the paper's robot settles at ``v_y = 1.825`` m/s, above ``v_bar =
+    1.58``), and nothing keeps trajectories in it. The box that does is
+    :func:`omni_analysis.lmi.default_box`.
 
     Parameters
     ----------
@@ -113,13 +118,12 @@ def default_box(robot: RobotParameters, u_max: float = U_MAX) -> VelocityBox:
     Returns
     -------
     VelocityBox
-        The box (its corners, ``sqrt(2) v_bar`` fast, lie beyond what ``u_max`` holds: the
-        box covers every steady motion the voltage allows, and more).
+        The box.
 
     Examples
     --------
-    >>> from omni_analysis.model import default_box
-    >>> box = default_box(RobotParameters.paper())
+    >>> from omni_analysis.model import envelope_box
+    >>> box = envelope_box(RobotParameters.paper())
     >>> round(box.v_bar, 2), round(box.w_bar, 2), box.u_max
     (1.58, 6.32, 24.0)
     """
@@ -181,15 +185,15 @@ def vertex_jacobians(
 
     Examples
     --------
-    >>> from omni_analysis.model import default_box, vertex_jacobians
+    >>> from omni_analysis.model import envelope_box, vertex_jacobians
     >>> p = RobotParameters.paper()
-    >>> len(vertex_jacobians(p, default_box(p)))  # 8 modes x 8 vertices
+    >>> len(vertex_jacobians(p, envelope_box(p)))  # 8 modes x 8 vertices
     64
     """
     if which not in ("modes", "average"):
         raise ValueError(f"which must be 'modes' or 'average'; got {which!r}")
     if not isinstance(box, VelocityBox):
-        raise ValueError(f"box must be a VelocityBox (see default_box); got {type(box).__name__}")
+        raise ValueError(f"box must be a VelocityBox; got {type(box).__name__}")
     radii = (
         [mode_radii(robot, "average")]
         if which == "average"

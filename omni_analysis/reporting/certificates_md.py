@@ -70,6 +70,53 @@ def _bound_table(chk: ErrorBoundStudy) -> list[str]:
     return markdown_table(header, rows)
 
 
+def _invariance_section(rc: CertificateStudy) -> list[str]:
+    """The invariant velocity ellipsoid: what it is, its size against what the robot
+    reaches, what it proves."""
+    inv = rc.invariant
+    if inv is None or rc.envelope is None or rc.steady_translation is None:
+        return []
+    vx, vy, w = inv.extents
+    steady = rc.steady_translation
+    vx_s, vy_s = (f"{v:.3g}" for v in steady)
+    beyond = max(steady) > rc.envelope.v_bar * (1.0 + 1e-6)
+    return [
+        "## An invariant set of velocities",
+        "",
+        f"An ellipsoid `Vᵀ P V ≤ 1` that the velocity dynamics never leave under |u_i| ≤ "
+        f"{inv.u_max:g} V, proven by LMIs at the vertices of a polytope that holds every "
+        "radius set the robot can have (docs/model.md §13, Theorem 3): "
+        f"**{'verified' if inv.verified else 'NOT verified'}** with `eigvalsh` at all "
+        f"{inv.n_vertices} vertex LMIs. It proves {inv.proves}.",
+        "",
+        *markdown_table(
+            ["", "v_x [m/s]", "v_y [m/s]", "ω [rad/s]"],
+            [
+                ["largest on the ellipsoid", f"{vx:.3g}", f"{vy:.3g}", f"{w:.3g}"],
+                ["largest steady translation of the detailed robot", vx_s, vy_s, "0"],
+                [
+                    "the average model's steady-motion envelope (not invariant)",
+                    f"{rc.envelope.v_bar:.3g}",
+                    f"{rc.envelope.v_bar:.3g}",
+                    f"{rc.envelope.w_bar:.3g}",
+                ],
+            ],
+            "lrrr",
+        ),
+        "",
+        "Every steady motion lies inside any invariant set. In a steady translation every "
+        "traction force vanishes, so the steady translations fill the polygon "
+        "`|d_i · v| ≤ p2 u_max / p1`"
+        + (
+            ", which reaches beyond the envelope: the envelope box is not invariant, the "
+            "ellipsoid holds them."
+            if beyond
+            else "."
+        ),
+        "",
+    ]
+
+
 def _bound_section(
     rc: CertificateStudy, names: Mapping[str, str], figures: Mapping[str, str]
 ) -> list[str]:
@@ -191,10 +238,19 @@ def certificates_report(
         "certificates. Statements and proofs: docs/model.md §12. Every certificate below "
         "was verified with `eigvalsh` at every vertex Jacobian.",
         "",
+        *_invariance_section(rc),
         "## Contraction",
         "",
-        f"The default box is what u_max = {box.u_max:g} V allows the average model in steady "
-        f"motion: v_bar = {box.v_bar:.3g} m/s, ω_bar = {box.w_bar:.3g} rad/s.",
+        (
+            f"The default box is the box around that ellipsoid: v_bar = {box.v_bar:.3g} m/s, "
+            f"ω_bar = {box.w_bar:.3g} rad/s. Every certificate on it holds along every "
+            "trajectory that starts in the ellipsoid."
+            if rc.invariant is not None
+            else f"The default box is the average model's steady-motion envelope at u_max = "
+            f"{box.u_max:g} V: v_bar = {box.v_bar:.3g} m/s, ω_bar = {box.w_bar:.3g} rad/s. "
+            "**Nothing proves that trajectories stay in it** (no invariant set is computed "
+            "for more than 4 wheels): the certificates hold while they do."
+        ),
         "",
         *markdown_table(
             ["certificate", "box", "verified", "rate λ [1/s]", "cond P", "vertex Jacobians"],

@@ -136,7 +136,8 @@ def _cascade_section(
         "(`V_c = R(θ)ᵀ (q̇_ref + k_p e)`, k_p = 5 1/s). It then applies a feedforward that "
         "makes a model follow `V_c` (the average model, or the plant's contact radii) plus "
         "velocity feedback `K (V_c − V)`. `K` comes from LMIs with one `P` for every mode "
-        "at every vertex of the velocity box of what 24 V allows "
+        "at every vertex of the default velocity box (around the invariant velocity "
+        "ellipsoid of certificates.md) "
         "(`omni_analysis.control.synthesis`, docs/model.md §12). Each result was verified with "
         "`eigvalsh` in the original variables. The last rate certifies the pose and the "
         "velocity error together, with `c ‖e_q‖² + eᵀPe` (`w = 0`, docs/model.md §12):",

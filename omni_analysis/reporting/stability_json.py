@@ -132,6 +132,7 @@ def _box(checks: StabilityChecks) -> dict[str, Any]:
         {
             "v_bar": checks.box.v_bar,
             "w_bar": checks.box.w_bar,
+            "box_invariant": checks.box_invariant,
             "vertex_jacobians": c.n_vertices,
             "condition_number": c.condition_number if c.verified else None,
             "max_eig_lmi": c.max_eig_lmi if c.verified else None,

@@ -7,6 +7,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.optimize
 
 from .._repr import short_repr
 from ..certify.contraction import (
@@ -16,12 +17,13 @@ from ..certify.contraction import (
     contraction_map,
     largest_certified_box,
 )
+from ..lmi.invariance import InvariantSet, box_for_certificates
 from ..model.parameters import U_MAX, RobotParameters
-from ..model.velocity_box import VelocityBox, default_box
+from ..model.velocity_box import VelocityBox, envelope_box
 from .error_bound import ErrorBoundStudy, error_bound_study
 from .open_loop import OpenLoopStudy
 
-__all__ = ["CertificateStudy", "certificate_study"]
+__all__ = ["CertificateStudy", "certificate_study", "steady_translation"]
 
 # box sizes of the rate map, as multiples of the default box's bounds (the rate depends far
 # more on v_bar than on w_bar)
@@ -36,7 +38,8 @@ class CertificateStudy:
     Attributes
     ----------
     box : VelocityBox
-        What ``u_max`` allows (:func:`default_box`).
+        The box around the invariant velocity ellipsoid (:func:`omni_analysis.lmi.default_box`),
+        or with more than 4 wheels the steady-motion envelope (``invariant`` None).
     modes, average : ContractionCertificate
         Certificates on ``box``: every mode, the average model.
     largest_modes, largest_average : tuple of (float, ContractionCertificate)
@@ -46,6 +49,14 @@ class CertificateStudy:
         :data:`MAP_W_FACTORS`; rates to 1 %).
     checks : dict of str to ErrorBoundStudy
         The detailed-vs-average bound next to the measured error, per case.
+    invariant : InvariantSet or None
+        The ellipsoid that keeps velocities in ``box``.
+    envelope : VelocityBox or None
+        The average model's steady-motion envelope at the same ``u_max``, for comparison.
+    steady_translation : tuple of float or None
+        Largest ``|v_x|`` and ``|v_y|`` [m/s] of the detailed robot's steady translations
+        (every traction force zero: ``|d_i . v| <= p2 u_max / p1``), which any invariant set
+        must hold.
     """
 
     __repr__ = short_repr
@@ -57,6 +68,9 @@ class CertificateStudy:
     largest_average: tuple[float, ContractionCertificate]
     rate_map: ContractionMap
     checks: dict[str, ErrorBoundStudy]
+    invariant: InvariantSet | None = None
+    envelope: VelocityBox | None = None
+    steady_translation: tuple[float, float] | None = None
 
     @property
     def all_verified(self) -> bool:
@@ -90,6 +104,13 @@ class CertificateStudy:
 
         return {
             "box": {"v_bar": self.box.v_bar, "w_bar": self.box.w_bar, "u_max": self.box.u_max},
+            "invariant_set": None if self.invariant is None else self.invariant.summary(),
+            "envelope_box": None
+            if self.envelope is None
+            else {"v_bar": self.envelope.v_bar, "w_bar": self.envelope.w_bar},
+            "steady_translation": None
+            if self.steady_translation is None
+            else list(self.steady_translation),
             "modes": cert(self.modes),
             "average": cert(self.average),
             "largest_box_modes": {"factor": self.largest_modes[0], **cert(self.largest_modes[1])},
@@ -120,9 +141,10 @@ def _box_certificates(
     tuple[float, ContractionCertificate],
     tuple[float, ContractionCertificate],
     ContractionMap,
+    InvariantSet | None,
 ]:
     """The certificates that depend on the robot alone, once per process (immutable)."""
-    box = default_box(robot, u_max)
+    box, invariant = box_for_certificates(robot, u_max)
     modes = contraction_certificate(robot, box, which="modes")
     average = contraction_certificate(robot, box, which="average")
     largest_modes = largest_certified_box(robot, box, which="modes", tol=1e-2)
@@ -134,7 +156,7 @@ def _box_certificates(
         which="modes",
         tol=1e-2,
     )
-    return box, modes, average, largest_modes, largest_average, rate_map
+    return box, modes, average, largest_modes, largest_average, rate_map, invariant
 
 
 def certificate_study(
@@ -162,11 +184,52 @@ def certificate_study(
     CertificateStudy
         Everything the certificates report shows.
     """
-    box, modes, average, largest_modes, largest_average, rate_map = _box_certificates(
+    box, modes, average, largest_modes, largest_average, rate_map, invariant = _box_certificates(
         robot, float(u_max)
     )
     checks = {
         k: error_bound_study(robot, s.detailed, s.average, steps=s.detailed_steps())
         for k, s in studies.items()
     }
-    return CertificateStudy(box, modes, average, largest_modes, largest_average, rate_map, checks)
+    return CertificateStudy(
+        box, modes, average, largest_modes, largest_average, rate_map, checks, invariant,
+        envelope_box(robot, float(u_max)), steady_translation(robot, float(u_max)),
+    )  # fmt: skip
+
+
+def steady_translation(robot: RobotParameters, u_max: float = U_MAX) -> tuple[float, float]:
+    """Largest ``|v_x|`` and ``|v_y|`` of the detailed robot's steady translations.
+
+    In a steady translation (``omega = 0``, ``V' = 0``) every traction force vanishes, so
+    each wheel's speed ``d_i . v`` is ``p2 u_i / p1``: the steady translations are the polygon
+    ``|d_i . v| <= p2 u_max / p1``, whatever the contact radii. Two linear programs give its
+    extents.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    u_max : float
+        Motor voltage limit [V].
+
+    Returns
+    -------
+    tuple of float
+        ``(largest |v_x|, largest |v_y|)`` [m/s].
+
+    Examples
+    --------
+    >>> from omni_analysis.studies.certificates import steady_translation
+    >>> [round(v, 2) for v in steady_translation(RobotParameters.paper())]
+    [1.58, 1.83]
+    """
+    limit = robot.p2 * u_max / robot.p1
+    d = robot.directions
+    A = np.vstack([d, -d])
+    b = np.full(A.shape[0], limit)
+    out = []
+    for axis in (0, 1):
+        cost = -np.eye(2)[axis]
+        res = scipy.optimize.linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * 2)
+        out.append(float(-res.fun))
+    return out[0], out[1]

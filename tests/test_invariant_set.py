@@ -123,3 +123,14 @@ def test_more_wheels_than_the_limit_are_refused_by_name():
 
     box, inv = box_for_certificates(robot)
     assert inv is None and box == envelope_box(robot)
+
+
+def test_every_box_certificate_says_which_trajectories_it_holds_along(paper_set):
+    """On the default box a contraction certificate holds from the invariant ellipsoid; on a
+    smaller box only while the velocities stay in it, and it says so."""
+    from omni_analysis.certify import contraction_certificate
+
+    on_default = contraction_certificate(P_PAPER, which="average")
+    assert on_default.box_invariant and "invariant ellipsoid" in on_default.valid_from
+    small = contraction_certificate(P_PAPER, envelope_box(P_PAPER), which="average")
+    assert not small.box_invariant and "nothing here proves" in small.valid_from

@@ -21,7 +21,7 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.common import common_lyapunov, max_common_decay_rate
-from ..lmi.invariance import default_box
+from ..lmi.invariance import default_box, valid_from
 from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, vertex_jacobians
@@ -74,6 +74,10 @@ class ContractionCertificate:
         LMI solves.
     proves : str
         What the certificate proves, in words.
+    valid_from : str
+        Along which trajectories it holds (:func:`omni_analysis.lmi.valid_from`).
+    box_invariant : bool
+        The box holds a verified invariant velocity ellipsoid.
     """
 
     __repr__ = short_repr
@@ -87,6 +91,8 @@ class ContractionCertificate:
     n_vertices: int
     n_solves: int
     proves: str
+    valid_from: str = ""
+    box_invariant: bool = False
 
     @property
     def condition_number(self) -> float:
@@ -141,6 +147,7 @@ def contraction_certificate(
     """
     box = default_box(robot) if box is None else box
     mats = vertex_jacobians(robot, box, _which(which))
+    invariant, where = valid_from(robot, box)
     res = max_common_decay_rate(mats, tol=tol, warm_start=warm_start)
     cert = res.certificate
     if cert is None or cert.P is None or not (res.decay_rate > 0):
@@ -154,6 +161,8 @@ def contraction_certificate(
             len(mats),
             res.n_solves,
             PROVES[which],
+            where,
+            invariant,
         )
     ok, _, lmis = verify_certificate(mats, cert.P, res.decay_rate, balancing=cert.balancing)
     return ContractionCertificate(
@@ -166,6 +175,8 @@ def contraction_certificate(
         len(mats),
         res.n_solves,
         PROVES[which],
+        where,
+        invariant,
     )
 
 

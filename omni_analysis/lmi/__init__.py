@@ -30,6 +30,7 @@ from .invariance import (
     box_for_certificates,
     default_box,
     invariant_set,
+    valid_from,
 )
 
 __all__ = [
@@ -48,5 +49,6 @@ __all__ = [
     "invariant_set",
     "max_common_decay_rate",
     "minimum_dwell_time",
+    "valid_from",
     "verify_certificate",
 ]

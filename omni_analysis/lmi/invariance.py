@@ -34,7 +34,7 @@ import numpy as np
 from .._repr import short_repr
 from ..model.linearization import default_envelope
 from ..model.parameters import U_MAX, RobotParameters
-from ..model.velocity_box import VelocityBox, envelope_box
+from ..model.velocity_box import VelocityBox, envelope_box, steady_translation
 from .certificate import VERIFY_TOL
 from .conic import Affine, LMIProgram
 
@@ -44,6 +44,7 @@ __all__ = [
     "box_for_certificates",
     "default_box",
     "invariant_set",
+    "valid_from",
 ]
 
 RADII = ("modes", "continuum")
@@ -554,3 +555,38 @@ def box_for_certificates(
         if inv.verified:
             return inv.box, inv
     return envelope_box(robot, u_max), None
+
+
+def valid_from(robot: RobotParameters, box: VelocityBox) -> tuple[bool, str]:
+    """Which trajectories a certificate on ``box`` holds along, in words.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    box : VelocityBox
+        The certificate's box.
+
+    Returns
+    -------
+    tuple of (bool, str)
+        Whether the box holds a verified invariant ellipsoid (for inputs within that
+        ellipsoid's ``u_max``), and the statement: the trajectories that start in the
+        ellipsoid, or only those that stay in the box (nothing proving that they do).
+    """
+    # any invariant set holds every steady translation: a box narrower than those cannot
+    # hold one (a cheap test before the SDP)
+    holds_steady = max(steady_translation(robot, box.u_max)) <= box.v_bar
+    if holds_steady and robot.n_wheels <= MAX_INVARIANT_WHEELS:
+        inv = invariant_set(robot, box.u_max)
+        inner = inv.box if inv.verified else None
+        if inner is not None and box.v_bar >= inner.v_bar and box.w_bar >= inner.w_bar:
+            return True, (
+                "every trajectory whose velocity starts in the invariant ellipsoid of "
+                f"lmi.invariant_set at u_max = {inv.u_max:g} V (docs/model.md §13): under "
+                "inputs within that bound it never leaves the ellipsoid, so never this box"
+            )
+    return False, (
+        "trajectories while their velocities stay in this box; nothing here proves that "
+        "they do (lmi.invariant_set gives a set they never leave)"
+    )

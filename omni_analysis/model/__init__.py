@@ -59,6 +59,7 @@ _EXPORTS = {
     "VelocityBox": ".velocity_box",
     "envelope_box": ".velocity_box",
     "jacobian": ".velocity_box",
+    "steady_translation": ".velocity_box",
     "vertex_jacobians": ".velocity_box",
 }
 
@@ -111,4 +112,5 @@ if TYPE_CHECKING:
     from .velocity_box import VelocityBox as VelocityBox
     from .velocity_box import envelope_box as envelope_box
     from .velocity_box import jacobian as jacobian
+    from .velocity_box import steady_translation as steady_translation
     from .velocity_box import vertex_jacobians as vertex_jacobians

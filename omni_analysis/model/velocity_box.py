@@ -7,12 +7,13 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+import scipy.optimize
 
 from .contact import contact_modes
 from .linearization import default_envelope, mode_radii
 from .parameters import U_MAX, RobotParameters
 
-__all__ = ["VelocityBox", "envelope_box", "jacobian", "vertex_jacobians"]
+__all__ = ["VelocityBox", "envelope_box", "jacobian", "steady_translation", "vertex_jacobians"]
 
 _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 _E3 = np.array([0.0, 0.0, 1.0])
@@ -129,6 +130,44 @@ def envelope_box(robot: RobotParameters, u_max: float = U_MAX) -> VelocityBox:
     """
     v_bar, w_bar = default_envelope(robot, u_max)
     return VelocityBox(float(v_bar), float(w_bar), float(u_max))
+
+
+def steady_translation(robot: RobotParameters, u_max: float = U_MAX) -> tuple[float, float]:
+    """Largest ``|v_x|`` and ``|v_y|`` of the detailed robot's steady translations.
+
+    In a steady translation (``omega = 0``, ``V' = 0``) every traction force vanishes, so
+    each wheel's speed ``d_i . v`` is ``p2 u_i / p1``: the steady translations are the polygon
+    ``|d_i . v| <= p2 u_max / p1``, whatever the contact radii. Two linear programs give its
+    extents.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    u_max : float
+        Motor voltage limit [V].
+
+    Returns
+    -------
+    tuple of float
+        ``(largest |v_x|, largest |v_y|)`` [m/s].
+
+    Examples
+    --------
+    >>> from omni_analysis.model import steady_translation
+    >>> [round(v, 2) for v in steady_translation(RobotParameters.paper())]
+    [1.58, 1.83]
+    """
+    limit = robot.p2 * u_max / robot.p1
+    d = robot.directions
+    A = np.vstack([d, -d])
+    b = np.full(A.shape[0], limit)
+    out = []
+    for axis in (0, 1):
+        cost = -np.eye(2)[axis]
+        res = scipy.optimize.linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * 2)
+        out.append(float(-res.fun))
+    return out[0], out[1]
 
 
 def jacobian(robot: RobotParameters, radii: tuple[float, ...], V: np.ndarray) -> np.ndarray:

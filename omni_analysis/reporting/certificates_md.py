@@ -148,7 +148,8 @@ def _bound_section(
         lines += [
             f"### {names.get(key, key)}",
             "",
-            f"Box fitted around both runs (5 % margin): v_bar = {b.v_bar:.3g} m/s, "
+            f"Box fitted around both runs (5 % margin, not proven invariant: the bound holds "
+            f"for {chk.valid_from}): v_bar = {b.v_bar:.3g} m/s, "
             f"ω_bar = {b.w_bar:.3g} rad/s, u_max = {b.u_max:.3g} V; radii: "
             + (
                 "every value in [D_in, D_out] (the run slides with the equivalent radius)"
@@ -223,9 +224,6 @@ def certificates_report(
     str
         Markdown: the contraction certificates, the rate map, the error bounds.
     """
-    box = rc.box
-    s_m, c_m = rc.largest_modes
-    s_a, c_a = rc.largest_average
     lines = [
         "# Certificates of the nonlinear velocity dynamics (LMIs at the vertices of a box)",
         "",
@@ -239,6 +237,20 @@ def certificates_report(
         "was verified with `eigvalsh` at every vertex Jacobian.",
         "",
         *_invariance_section(rc),
+        *_contraction_section(rc, figures, linearised),
+    ]
+    lines += _bound_section(rc, names, figures)
+    return "\n".join(lines) + "\n"
+
+
+def _contraction_section(
+    rc: CertificateStudy, figures: Mapping[str, str], linearised: tuple[float, float] | None
+) -> list[str]:
+    """The contraction certificates on the default box, the largest boxes and the map."""
+    box = rc.box
+    s_m, c_m = rc.largest_modes
+    s_a, c_a = rc.largest_average
+    return [
         "## Contraction",
         "",
         (
@@ -274,6 +286,8 @@ def certificates_report(
         f"- *every mode*: {rc.modes.proves}.",
         f"- *average model*: {rc.average.proves}.",
         "",
+        f"On the default box they hold along {rc.modes.valid_from}.",
+        "",
         "What it does not prove: the robot's wheels switch when their shaft angles cross a "
         "sector end, so the switching depends on the state. Two robots started apart are "
         "generally in different modes at the same moment, and they approach each other "
@@ -294,5 +308,3 @@ def certificates_report(
             else ""
         ),
     ]
-    lines += _bound_section(rc, names, figures)
-    return "\n".join(lines) + "\n"

@@ -7,7 +7,6 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 
 from .._repr import short_repr
 from ..certify.contraction import (
@@ -19,11 +18,11 @@ from ..certify.contraction import (
 )
 from ..lmi.invariance import InvariantSet, box_for_certificates
 from ..model.parameters import U_MAX, RobotParameters
-from ..model.velocity_box import VelocityBox, envelope_box
+from ..model.velocity_box import VelocityBox, envelope_box, steady_translation
 from .error_bound import ErrorBoundStudy, error_bound_study
 from .open_loop import OpenLoopStudy
 
-__all__ = ["CertificateStudy", "certificate_study", "steady_translation"]
+__all__ = ["CertificateStudy", "certificate_study"]
 
 # box sizes of the rate map, as multiples of the default box's bounds (the rate depends far
 # more on v_bar than on w_bar)
@@ -100,6 +99,8 @@ class CertificateStudy:
                 "max_eig_lmi": c.max_eig_lmi if c.verified else None,
                 "vertices": c.n_vertices,
                 "proves": c.proves,
+                "valid_from": c.valid_from,
+                "box_invariant": c.box_invariant,
             }
 
         return {
@@ -195,41 +196,3 @@ def certificate_study(
         box, modes, average, largest_modes, largest_average, rate_map, checks, invariant,
         envelope_box(robot, float(u_max)), steady_translation(robot, float(u_max)),
     )  # fmt: skip
-
-
-def steady_translation(robot: RobotParameters, u_max: float = U_MAX) -> tuple[float, float]:
-    """Largest ``|v_x|`` and ``|v_y|`` of the detailed robot's steady translations.
-
-    In a steady translation (``omega = 0``, ``V' = 0``) every traction force vanishes, so
-    each wheel's speed ``d_i . v`` is ``p2 u_i / p1``: the steady translations are the polygon
-    ``|d_i . v| <= p2 u_max / p1``, whatever the contact radii. Two linear programs give its
-    extents.
-
-    Parameters
-    ----------
-    robot : RobotParameters
-        The robot.
-    u_max : float
-        Motor voltage limit [V].
-
-    Returns
-    -------
-    tuple of float
-        ``(largest |v_x|, largest |v_y|)`` [m/s].
-
-    Examples
-    --------
-    >>> from omni_analysis.studies.certificates import steady_translation
-    >>> [round(v, 2) for v in steady_translation(RobotParameters.paper())]
-    [1.58, 1.83]
-    """
-    limit = robot.p2 * u_max / robot.p1
-    d = robot.directions
-    A = np.vstack([d, -d])
-    b = np.full(A.shape[0], limit)
-    out = []
-    for axis in (0, 1):
-        cost = -np.eye(2)[axis]
-        res = scipy.optimize.linprog(cost, A_ub=A, b_ub=b, bounds=[(None, None)] * 2)
-        out.append(float(-res.fun))
-    return out[0], out[1]

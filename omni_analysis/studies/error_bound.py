@@ -25,6 +25,12 @@ __all__ = ["ErrorBoundStudy", "error_bound_study"]
 
 COMPONENTS = ("vx", "vy", "omega", "speed")
 
+FITTED_BOX = (
+    "runs whose velocities stay in the box; the box is fitted around these two runs (which "
+    "stay in it at every integrator step), so this is not an a-priori proof that another "
+    "run does (the invariant ellipsoid of lmi.invariant_set is one, larger)"
+)
+
 
 @dataclass(frozen=True)
 class ErrorBoundStudy:
@@ -58,6 +64,10 @@ class ErrorBoundStudy:
     allowance : dict of str to float
         The two runs' stated simulation error (``SimulationResult.stated_accuracy``) of
         each measured error: :attr:`holds` compares ``measured <= bound + allowance``.
+    valid_from : str
+        What the box bound assumes: the box is fitted around these two runs, so it holds for
+        them (they stay in the box at every integrator step) and for any run that stays in
+        the box; it is not an a-priori proof that a run does.
     """
 
     __repr__ = short_repr
@@ -74,6 +84,7 @@ class ErrorBoundStudy:
     run_estimate: dict[str, float]
     reset: str
     allowance: dict[str, float]
+    valid_from: str = FITTED_BOX
 
     @property
     def box_bound_applies(self) -> bool:
@@ -152,6 +163,7 @@ class ErrorBoundStudy:
             "reset": self.reset,
             "box_bound_applies": self.box_bound_applies,
             "allowance": self.allowance,
+            "valid_from": self.valid_from,
             "holds": self.holds,
             "estimate_covers": self.estimate_covers,
             "verified": self.bound.verified,

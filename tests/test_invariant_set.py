@@ -134,3 +134,12 @@ def test_every_box_certificate_says_which_trajectories_it_holds_along(paper_set)
     assert on_default.box_invariant and "invariant ellipsoid" in on_default.valid_from
     small = contraction_certificate(P_PAPER, envelope_box(P_PAPER), which="average")
     assert not small.box_invariant and "nothing here proves" in small.valid_from
+
+
+def test_the_feedback_certificate_says_what_keeps_its_velocities_in_the_box():
+    from omni_analysis.control import synthesize_velocity_feedback
+
+    fb = synthesize_velocity_feedback(P_PAPER, u_bar=6.0, tol=1e-2)
+    assert "invariant ellipsoid" in fb.valid_from
+    assert "nothing here proves that V_c" in fb.valid_from
+    assert fb.summary()["valid_from"] == fb.valid_from

@@ -37,7 +37,7 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import VERIFY_TOL, verify_certificate
 from ..lmi.conic import Affine, LMIProgram
-from ..lmi.invariance import default_box
+from ..lmi.invariance import default_box, valid_from
 from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.contact import contact_modes
 from ..model.parameters import RobotParameters
@@ -83,6 +83,10 @@ class VelocityFeedback:
         Largest eigenvalue of the checked closed-loop LMIs (< 0).
     n_solves : int
         LMI solves.
+    valid_from : str
+        Along which runs it holds: it needs ``V`` and ``V_c`` in ``box``. For ``V`` that is
+        :func:`omni_analysis.lmi.valid_from` of the box (when the applied voltages stay
+        within its ``u_max``, as saturation keeps them); for ``V_c`` nothing here proves it.
     """
 
     __repr__ = short_repr
@@ -98,6 +102,7 @@ class VelocityFeedback:
     verified: bool
     max_eig: float
     n_solves: int
+    valid_from: str = ""
 
     def summary(self) -> dict[str, object]:
         """JSON-ready numbers.
@@ -116,6 +121,7 @@ class VelocityFeedback:
             "initial_error": list(self.initial_error),
             "box": {"v_bar": self.box.v_bar, "w_bar": self.box.w_bar},
             "verified": self.verified,
+            "valid_from": self.valid_from,
             "verification": {
                 "lmi_relative_margin": VERIFY_TOL,
                 "input_bound_tolerance": 0.0,
@@ -127,6 +133,15 @@ class VelocityFeedback:
 #: The solve aims this far (relative) inside the voltage bound and outside the initial-error
 #: box, so that the checks afterwards test the limits themselves with no tolerance.
 SOLVE_MARGIN = 1e-6
+
+
+def _valid_from(robot: RobotParameters, box: VelocityBox) -> str:
+    """The runs a feedback certificate on ``box`` holds along, in words."""
+    _, where = valid_from(robot, box)
+    return (
+        f"runs whose velocity V and command V_c stay in the box. V does along {where}; "
+        "nothing here proves that V_c does"
+    )
 
 
 def _vertex_pairs(robot: RobotParameters, box: VelocityBox) -> list[tuple[np.ndarray, np.ndarray]]:
@@ -330,12 +345,13 @@ def synthesize_velocity_feedback(
         zero = np.zeros((robot.n_wheels, 3))
         return VelocityFeedback(
             "decay", zero, np.eye(3), -math.inf, math.nan, box, u_bar, tuple(e0), False,
-            math.nan, n,
+            math.nan, n, _valid_from(robot, box),
         )  # fmt: skip
     rate, P, K = best
     ok, worst = _verify(pairs, P, K, rate, math.nan, u_bar, e0)
     return VelocityFeedback(
-        "decay", K, P, rate, math.nan, box, u_bar, tuple(e0), ok, worst, n
+        "decay", K, P, rate, math.nan, box, u_bar, tuple(e0), ok, worst, n,
+        _valid_from(robot, box),
     )  # fmt: skip
 
 
@@ -377,15 +393,18 @@ def hinf_velocity_feedback(
     zero = np.zeros((robot.n_wheels, 3))
     if sol.status != "optimal" or sol.x is None or gamma is None:
         return VelocityFeedback(
-            "l2", zero, np.eye(3), -math.inf, math.inf, box, u_bar, tuple(e0), False, math.nan, 1
-        )
+            "l2", zero, np.eye(3), -math.inf, math.inf, box, u_bar, tuple(e0), False, math.nan,
+            1, _valid_from(robot, box),
+        )  # fmt: skip
     Qv = Q.value(sol.x)
     P = np.linalg.inv(0.5 * (Qv + Qv.T))
     P = 0.5 * (P + P.T)
     K = Y.value(sol.x) @ P
     g = float(gamma.value(sol.x)[0, 0]) * (1.0 + 1e-6)  # a hair above the optimum
     ok, worst = _verify(pairs, P, K, decay_rate, g, u_bar, e0)
-    return VelocityFeedback("l2", K, P, decay_rate, g, box, u_bar, tuple(e0), ok, worst, 1)
+    return VelocityFeedback(
+        "l2", K, P, decay_rate, g, box, u_bar, tuple(e0), ok, worst, 1, _valid_from(robot, box)
+    )
 
 
 @dataclass(frozen=True)

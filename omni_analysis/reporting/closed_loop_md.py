@@ -180,9 +180,16 @@ def _cascade_section(
         f"bound of {u_bar:g} V on the ellipsoid, the certified voltage is at most "
         f"{ff + u_bar:.3g} V, "
         + (
-            f"within the {limit:g} V limit: the ellipsoid keeps the motors off saturation."
+            f"within the {limit:g} V limit: with no model mismatch (`w = 0`), where the "
+            "ellipsoid is invariant, it keeps the motors off saturation. With the mismatch of "
+            "these runs nothing here proves that the error stays in the ellipsoid."
             if ff + u_bar <= limit
             else f"**above the {limit:g} V limit**: saturation may act inside the ellipsoid."
+        )
+        + (
+            f" The certificates hold along {next(iter(feedback.values())).valid_from}."
+            if next(iter(feedback.values())).valid_from
+            else ""
         ),
     ]
     names = [r.controller for r in studies[0].runs if r.timing == "sampled"]

@@ -64,6 +64,7 @@ def test_runs_from_the_boundary_under_extreme_voltages_stay_inside(paper_set, sl
         assert len(res.events) > 0
 
 
+@pytest.mark.slow  # about 20 s: the proof checks 1,024 vertex LMIs
 def test_a_four_wheel_design_gets_a_verified_set_that_holds_in_simulation():
     rng = np.random.default_rng(4)
     robot = random_design(rng, 4)

@@ -144,3 +144,34 @@ def test_the_feedback_certificate_says_what_keeps_its_velocities_in_the_box():
     assert "invariant ellipsoid" in fb.valid_from
     assert "nothing here proves that V_c" in fb.valid_from
     assert fb.summary()["valid_from"] == fb.valid_from
+
+
+def test_the_vertex_lmis_hold_inside_the_polytope_they_span(paper_set):
+    """The proof's step from the vertices to every radius set: with the verified ``G``, the
+    LMI at random points of the polytope (radii data, rotation rate, inputs) is negative,
+    and at the radii the robot really has (``sigma = sum L_k^2``) too."""
+    from omni_analysis.lmi import invariance
+
+    P, G, alpha, w_bar = paper_set.P, paper_set.G, paper_set.alpha, paper_set.omega_bar
+    scale = max(
+        float(np.abs(C).max())
+        for C in (
+            invariance._constraint(P_PAPER, l_, sigma, theta, u)
+            for l_, sigma in invariance._vertices(P_PAPER, "continuum")
+            for theta in (-w_bar, w_bar)
+            for u in invariance._input_vertices(3, 24.0)
+        )
+    )
+    T = invariance._theta(P, alpha)
+    rng = np.random.default_rng(3)
+    a, b = P_PAPER.D_in, P_PAPER.D_out
+    c = 0.5 * (a + b)
+    for k in range(3000):
+        L = rng.uniform(a, b, 3)
+        low, high = np.sum(2 * c * L - c * c), np.sum((a + b) * L - a * b)
+        sigma = float(L @ L) if k % 2 else rng.uniform(low, high)
+        C = invariance._constraint(
+            P_PAPER, L, sigma, rng.uniform(-w_bar, w_bar), rng.uniform(-24.0, 24.0, 3)
+        )
+        F = T + G @ (C / scale) + (C / scale).T @ G.T
+        assert np.linalg.eigvalsh(F)[-1] < 0.0

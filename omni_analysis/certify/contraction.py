@@ -143,7 +143,7 @@ def contraction_certificate(
     >>> from omni_analysis.certify import contraction_certificate
     >>> cert = contraction_certificate(RobotParameters.paper())  # every mode, the default box
     >>> cert.verified, round(cert.decay_rate, 1)
-    (True, 11.6)
+    (True, 11.7)
     """
     box = default_box(robot) if box is None else box
     mats = vertex_jacobians(robot, box, _which(which))

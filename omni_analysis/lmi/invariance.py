@@ -230,16 +230,18 @@ def _theta(P: np.ndarray, alpha: float) -> np.ndarray:
 def _all_constraints(
     robot: RobotParameters, radii: str, omega_bar: float, u_max: float
 ) -> list[np.ndarray]:
-    """``C`` at every vertex (radii data, ``theta = +-omega_bar``, input corners), each scaled
-    to largest entry 1: the same null space, so the same dynamics, and LMIs of order one."""
+    """``C`` at every vertex (radii data, ``theta = +-omega_bar``, input corners), all divided
+    by one number, their largest entry: the same null spaces, LMIs of order one, and ``C``
+    still affine in the vertex data (a scale per vertex would break the vertex argument)."""
     U = _input_vertices(robot.n_wheels, u_max)
-    out = []
-    for l_, sigma in _vertices(robot, radii):
-        for theta in (-omega_bar, omega_bar):
-            for u in U:
-                C = _constraint(robot, l_, sigma, theta, u)
-                out.append(C / np.abs(C).max())
-    return out
+    out = [
+        _constraint(robot, l_, sigma, theta, u)
+        for l_, sigma in _vertices(robot, radii)
+        for theta in (-omega_bar, omega_bar)
+        for u in U
+    ]
+    scale = max(float(np.abs(C).max()) for C in out)
+    return [C / scale for C in out]
 
 
 def _input_vertices(n_wheels: int, u_max: float) -> np.ndarray:

@@ -314,7 +314,8 @@ def test_a_corrupt_cache_file_on_disk_is_recompiled(tmp_path):
     cached = sorted((copy / "simulation" / "_compiled" / "__pycache__").glob("loop.run-*.nbc"))
     if not cached:
         pytest.skip("the compiled core is not cached here")
-    cached[0].write_bytes(b"\xb4 not a pickle")
+    for path in cached:  # every signature cached here: the run below loads one of them
+        path.write_bytes(b"\xb4 not a pickle")
     code = "import omni_analysis as oa; print(oa.simulate(oa.RobotParameters.paper(), "
     code += "oa.paper_case(1), 1.0).stats['compiled'])"
     done = subprocess.run(

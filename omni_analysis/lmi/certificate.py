@@ -146,6 +146,7 @@ class LyapunovCertificate:
             "solver": self.solver,
             "solve_time": self.solve_time,
             "balancing": self.balancing.tolist(),
+            "verification_relative_margin": VERIFY_TOL,
         }
 
 

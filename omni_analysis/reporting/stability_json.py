@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from ..certify.stability import CHECKS, SCOPES, StabilityChecks
+from ..lmi.certificate import VERIFY_TOL
 from ..lmi.common import DecayRateResult
 
 __all__ = ["SCHEMA", "stability_summary"]
@@ -54,6 +55,10 @@ def stability_summary(checks: StabilityChecks) -> dict[str, Any]:
         "solver": checks.solver,
         "convention": _CONVENTION,
         "scope": _SCOPE,
+        "verification": (
+            "eigvalsh in the original coordinates: P > 0 and every LMI negative by the relative "
+            f"margin {VERIFY_TOL:g} (docs/model.md §10)"
+        ),
         "nonrotating_velocity_modes": _entry(
             checks, "nonrotating_velocity_modes", checks.nonrotating
         ),

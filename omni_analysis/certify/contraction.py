@@ -25,6 +25,7 @@ from ..lmi.invariance import default_box, valid_from
 from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, vertex_jacobians
+from .continuum import continuum_contraction
 
 __all__ = [
     "ContractionCertificate",
@@ -45,6 +46,13 @@ PROVES = {
         "contraction on the box of the average model's velocity dynamics: two of its "
         "solutions under the same input that stay in the box approach each other at rate "
         "lambda"
+    ),
+    "continuum": (
+        "contraction on the box of the velocity dynamics with any contact radii in "
+        "[D_in, D_out] (every mode and every equivalent radius of a sliding wheel), in one "
+        "metric P: two solutions under the same input and the same radii at each instant "
+        "(a state-independent radius signal) that stay in the box approach each other at "
+        "rate lambda"
     ),
 }
 
@@ -78,6 +86,8 @@ class ContractionCertificate:
         Along which trajectories it holds (:func:`omni_analysis.lmi.valid_from`).
     box_invariant : bool
         The box holds a verified invariant velocity ellipsoid.
+    multiplier : ndarray or None
+        For ``which="continuum"``: the Finsler multiplier ``G`` (6 x 3) of the proof.
     """
 
     __repr__ = short_repr
@@ -93,6 +103,7 @@ class ContractionCertificate:
     proves: str
     valid_from: str = ""
     box_invariant: bool = False
+    multiplier: np.ndarray | None = None
 
     @property
     def condition_number(self) -> float:
@@ -125,8 +136,9 @@ def contraction_certificate(
         The robot.
     box : VelocityBox, optional
         Default :func:`omni_analysis.lmi.default_box` (around the invariant ellipsoid).
-    which : {"modes", "average"}
-        Every contact mode, or the average model alone.
+    which : {"modes", "average", "continuum"}
+        Every contact mode, the average model alone, or every radius set in
+        ``[D_in, D_out]^N`` (equivalent-radius sliding too: Finsler LMIs, :mod:`.continuum`).
     tol : float
         Relative tolerance of the rate.
     warm_start : ndarray, optional
@@ -146,7 +158,9 @@ def contraction_certificate(
     (True, 11.7)
     """
     box = default_box(robot) if box is None else box
-    mats = vertex_jacobians(robot, box, _which(which))
+    if _which(which) == "continuum":
+        return _continuum_certificate(robot, box, tol)
+    mats = vertex_jacobians(robot, box, which)
     invariant, where = valid_from(robot, box)
     res = max_common_decay_rate(mats, tol=tol, warm_start=warm_start)
     cert = res.certificate
@@ -178,6 +192,23 @@ def contraction_certificate(
         where,
         invariant,
     )
+
+
+def _continuum_certificate(
+    robot: RobotParameters, box: VelocityBox, tol: float
+) -> ContractionCertificate:
+    """``which="continuum"``: the Finsler LMIs of :mod:`.continuum`, bisected below the
+    corners' rate (a smaller set of radii contracts at least as fast)."""
+    corners = contraction_certificate(robot, box, which="modes", tol=tol)
+    upper = corners.decay_rate if corners.verified else 0.0
+    rate, P, G, ok, worst, n_vertices, solves = continuum_contraction(
+        robot, box, upper=max(upper, 0.0), tol=tol
+    )
+    invariant, where = valid_from(robot, box)
+    return ContractionCertificate(
+        box, "continuum", rate, P, bool(ok and rate > 0), worst, n_vertices,
+        solves + corners.n_solves, PROVES["continuum"], where, invariant, G,
+    )  # fmt: skip
 
 
 def largest_certified_box(

@@ -157,7 +157,7 @@ def test_the_vertex_lmis_hold_inside_the_polytope_they_span(paper_set):
         float(np.abs(C).max())
         for C in (
             invariance._constraint(P_PAPER, l_, sigma, theta, u)
-            for l_, sigma in invariance._vertices(P_PAPER, "continuum")
+            for l_, sigma in invariance.radius_vertices(P_PAPER, "continuum")
             for theta in (-w_bar, w_bar)
             for u in invariance._input_vertices(3, 24.0)
         )

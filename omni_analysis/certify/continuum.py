@@ -17,14 +17,14 @@ with ``eigvalsh`` at every vertex.
 
 from __future__ import annotations
 
-import itertools
 import math
 
 import numpy as np
 
 from ..lmi.certificate import VERIFY_TOL
 from ..lmi.conic import Affine, LMIProgram
-from ..lmi.search import MAX_BISECTIONS
+from ..lmi.invariance import radius_gram, radius_vertices
+from ..lmi.search import bisect_largest
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox
 
@@ -38,28 +38,10 @@ _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 _E3 = np.array([0.0, 0.0, 1.0])
 
 
-def _radii_vertices(robot: RobotParameters) -> list[tuple[np.ndarray, float]]:
-    """``(l, sigma)`` at the vertices of the polytope holding every radius set: a corner of
-    the radius box, ``sigma`` on the chord of ``sum l_k^2`` above or its tangent below."""
-    a, b = robot.D_in, robot.D_out
-    c = 0.5 * (a + b)
-    out = []
-    for corner in itertools.product((a, b), repeat=robot.n_wheels):
-        l_ = np.array(corner)
-        out.append((l_, float(np.sum((a + b) * l_ - a * b))))
-        out.append((l_, float(np.sum(2.0 * c * l_ - c * c))))
-    return out
-
-
 def _constraint(robot: RobotParameters, l_: np.ndarray, sigma: float, V: np.ndarray) -> np.ndarray:
     """``[C(l, sigma, V), M2(l, sigma)]`` (3 x 6): ``C delta + M2 y = 0`` for ``y = J_L delta``,
     ``C = p1 J^T J + m omega S + m (S V) e3^T`` (the Jacobian's numerator, docs/model.md §12)."""
-    d = robot.directions
-    JtJ = np.zeros((3, 3))
-    JtJ[:2, :2] = d.T @ d
-    JtJ[:2, 2] = JtJ[2, :2] = d.T @ l_
-    JtJ[2, 2] = sigma
-    M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
+    JtJ, M = radius_gram(robot, l_, sigma)
     C = robot.p1 * JtJ + robot.m * V[2] * _S + robot.m * np.outer(_S @ V, _E3)
     return np.concatenate([C, M], axis=1)
 
@@ -67,7 +49,7 @@ def _constraint(robot: RobotParameters, l_: np.ndarray, sigma: float, V: np.ndar
 def _constraints(robot: RobotParameters, box: VelocityBox) -> list[np.ndarray]:
     """Every vertex's constraint, all divided by one number (their largest entry): the same
     null spaces, and still affine in the vertex data."""
-    out = [_constraint(robot, l_, s, V) for l_, s in _radii_vertices(robot) for V in box.vertices()]
+    out = [_constraint(robot, l_, s, V) for l_, s in radius_vertices(robot) for V in box.vertices()]
     scale = max(float(np.abs(C).max()) for C in out)
     return [C / scale for C in out]
 
@@ -175,15 +157,7 @@ def continuum_contraction(
 
     if not attempt(0.0):
         return -math.inf, None, None, False, math.inf, len(constraints), solves
-    lo, hi = 0.0, float(upper)
-    for _ in range(MAX_BISECTIONS):
-        if hi - lo <= tol * hi:
-            break
-        mid = 0.5 * (lo + hi)
-        if attempt(mid):
-            lo = mid
-        else:
-            hi = mid
+    bisect_largest(attempt, 0.0, float(upper), tol)
     assert best is not None
     rate, P, G = best
     ok, worst = verify_continuum(constraints, P, G, rate)

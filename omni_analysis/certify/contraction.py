@@ -22,7 +22,7 @@ from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.common import common_lyapunov, max_common_decay_rate
 from ..lmi.invariance import default_box, valid_from
-from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
+from ..lmi.search import bisect_largest, check_limit, check_tolerance
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, vertex_jacobians
 from .continuum import continuum_contraction
@@ -256,6 +256,12 @@ def largest_certified_box(
     tol = check_tolerance("tol", tol)
     max_factor = check_limit("max_factor", max_factor, 1.0)
 
+    if _which(which) == "continuum":
+        raise ValueError(
+            "largest_certified_box takes which='modes' or 'average' (the continuum "
+            "certificate is contraction_certificate(..., which='continuum'))"
+        )
+
     def ok(s: float) -> bool:
         # one feasibility solve: a verified common function at rate min_rate (every LMI
         # strictly negative) proves a rate above min_rate
@@ -269,14 +275,7 @@ def largest_certified_box(
         found = ok(hi)
     if found:  # certified up to max_factor
         return hi, contraction_certificate(robot, box.scaled(hi), which=which)
-    for _ in range(MAX_BISECTIONS):
-        if hi - lo <= tol * hi or hi <= 1e-3:
-            break
-        mid = 0.5 * (lo + hi)
-        if ok(mid):
-            lo = mid
-        else:
-            hi = mid
+    lo, hi = bisect_largest(ok, lo, hi, tol, floor=1e-3)
     best = contraction_certificate(robot, box.scaled(lo), which=which) if lo > 0 else None
     if best is None or not (best.verified and best.decay_rate > min_rate):
         return 0.0, contraction_certificate(robot, box.scaled(hi), which=which)

@@ -38,7 +38,7 @@ from .._repr import short_repr
 from ..lmi.certificate import VERIFY_TOL, verify_certificate
 from ..lmi.conic import Affine, LMIProgram
 from ..lmi.invariance import default_box, valid_from
-from ..lmi.search import MAX_BISECTIONS, check_limit, check_tolerance
+from ..lmi.search import bisect_largest, check_limit, check_tolerance
 from ..model.contact import contact_modes
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, jacobian
@@ -333,14 +333,7 @@ def synthesize_velocity_feedback(
     if attempt(0.0):
         while hi < max_rate and attempt(hi):
             lo, hi = hi, 2.0 * hi
-        for _ in range(MAX_BISECTIONS):
-            if hi - lo <= tol * hi:
-                break
-            mid = 0.5 * (lo + hi)
-            if attempt(mid):
-                lo = mid
-            else:
-                hi = mid
+        bisect_largest(attempt, lo, hi, tol)
     if best is None:
         zero = np.zeros((robot.n_wheels, 3))
         return VelocityFeedback(

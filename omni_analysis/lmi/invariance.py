@@ -44,6 +44,8 @@ __all__ = [
     "box_for_certificates",
     "default_box",
     "invariant_set",
+    "radius_gram",
+    "radius_vertices",
     "valid_from",
 ]
 
@@ -181,11 +183,26 @@ class InvariantSet:
         }
 
 
-def _vertices(robot: RobotParameters, radii: str) -> list[tuple[np.ndarray, float]]:
+def radius_vertices(
+    robot: RobotParameters, radii: str = "continuum"
+) -> list[tuple[np.ndarray, float]]:
     """The radii data ``(l, sigma)`` at the vertices of the polytope that holds every radius
-    set: ``l`` a corner of ``[D_in, D_out]^N`` and ``sigma`` (the value of ``sum l_k^2``) on
-    its chord above or its tangent at the middle below (``"continuum"``), or exactly
-    ``sum l_k^2`` at the corners (``"modes"``)."""
+    set (docs/model.md §13).
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    radii : {"continuum", "modes"}
+        ``"continuum"``: ``l`` a corner of ``[D_in, D_out]^N`` and ``sigma`` (standing for
+        ``sum l_k^2``) on its chord above or its tangent at the middle radius below;
+        ``"modes"``: the corners with ``sigma = sum l_k^2`` exactly.
+
+    Returns
+    -------
+    list of (ndarray, float)
+        ``2^(N+1)`` (``"continuum"``) or ``2^N`` (``"modes"``) vertices.
+    """
     a, b = robot.D_in, robot.D_out
     c = 0.5 * (a + b)
     out = []
@@ -199,6 +216,34 @@ def _vertices(robot: RobotParameters, radii: str) -> list[tuple[np.ndarray, floa
     return out
 
 
+def radius_gram(
+    robot: RobotParameters, l_: np.ndarray, sigma: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """``J^T J`` and ``M2`` written with ``sigma`` in place of ``sum l_k^2``: affine in
+    ``(l, sigma)``, and the true ones when ``sigma = l @ l``.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    l_ : ndarray, shape (N,)
+        Contact radii [m].
+    sigma : float
+        The value standing for ``sum l_k^2`` [m^2].
+
+    Returns
+    -------
+    tuple of ndarray
+        ``(J^T J, M2)``, each (3, 3).
+    """
+    d = robot.directions
+    JtJ = np.zeros((3, 3))
+    JtJ[:2, :2] = d.T @ d
+    JtJ[:2, 2] = JtJ[2, :2] = d.T @ l_
+    JtJ[2, 2] = sigma
+    return JtJ, np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
+
+
 def _constraint(
     robot: RobotParameters, l_: np.ndarray, sigma: float, theta: float, u: np.ndarray
 ) -> np.ndarray:
@@ -206,11 +251,7 @@ def _constraint(
     ``(p1 J^T J + m theta S) V + M2 V' - p2 J^T u = 0``, ``J^T J`` written with
     ``sigma = sum l_k^2`` (so that ``C`` is affine in ``(l, sigma)``), ``theta = omega``."""
     d = robot.directions
-    JtJ = np.zeros((3, 3))
-    JtJ[:2, :2] = d.T @ d
-    JtJ[:2, 2] = JtJ[2, :2] = d.T @ l_
-    JtJ[2, 2] = sigma
-    M = np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
+    JtJ, M = radius_gram(robot, l_, sigma)
     C2 = robot.p1 * JtJ + robot.m * theta * _S
     Bu = robot.p2 * np.concatenate([d.T @ u, [l_ @ u]])
     return np.concatenate([C2, M, -Bu[:, None]], axis=1)
@@ -236,7 +277,7 @@ def _all_constraints(
     U = _input_vertices(robot.n_wheels, u_max)
     out = [
         _constraint(robot, l_, sigma, theta, u)
-        for l_, sigma in _vertices(robot, radii)
+        for l_, sigma in radius_vertices(robot, radii)
         for theta in (-omega_bar, omega_bar)
         for u in U
     ]
@@ -457,7 +498,7 @@ def _invariant_set(robot: RobotParameters, u_max: float, radii: str) -> Invarian
     v_env, w_env = default_envelope(robot, u_max)
     reference = (float(v_env), float(w_env))
     proves = PROVES.format(radii=_RADII_WORDS[radii])
-    n_vertices = 2 * len(_vertices(robot, radii)) * 2**robot.n_wheels
+    n_vertices = 2 * len(radius_vertices(robot, radii)) * 2**robot.n_wheels
     omega_bar, solves = 1.6 * float(w_env), 0
     alpha, Q = math.nan, None
     for _ in range(2):

@@ -9,8 +9,14 @@ from __future__ import annotations
 
 import math
 import numbers
+from collections.abc import Callable
 
-__all__ = ["MAX_BISECTIONS", "check_limit", "check_tolerance"]
+__all__ = [
+    "MAX_BISECTIONS",
+    "bisect_largest",
+    "check_limit",
+    "check_tolerance",
+]
 
 #: Most halvings of a search interval: 2^-64 is far below any useful relative tolerance.
 MAX_BISECTIONS = 64
@@ -70,3 +76,36 @@ def check_limit(name: str, value: float, least: float, unit: str = "") -> float:
         suffix = f" [{unit}]" if unit else ""
         raise ValueError(f"{name} must be finite and at least {least:g}{suffix}; got {value!r}")
     return float(value)
+
+
+def bisect_largest(
+    accept: Callable[[float], bool], lo: float, hi: float, tol: float, *, floor: float = 0.0
+) -> tuple[float, float]:
+    """Bisection between an accepted ``lo`` and a rejected ``hi``: at most
+    :data:`MAX_BISECTIONS` halvings, until ``hi - lo <= tol * hi`` or ``hi <= floor``.
+
+    Parameters
+    ----------
+    accept : callable
+        ``accept(x) -> bool``, monotone: True below some value, False above.
+    lo, hi : float
+        The bracket.
+    tol : float
+        Relative tolerance.
+    floor : float
+        Stop once ``hi`` is at or below it.
+
+    Returns
+    -------
+    tuple of float
+        The final ``(lo, hi)``.
+    """
+    for _ in range(MAX_BISECTIONS):
+        if hi - lo <= tol * hi or hi <= floor:
+            break
+        mid = 0.5 * (lo + hi)
+        if accept(mid):
+            lo = mid
+        else:
+            hi = mid
+    return lo, hi

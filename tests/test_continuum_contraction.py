@@ -58,3 +58,10 @@ def test_more_wheels_than_the_limit_are_refused_by_name():
     robot = random_design(np.random.default_rng(1), MAX_CONTINUUM_WHEELS + 1)
     with pytest.raises(ValueError, match="MAX_CONTINUUM_WHEELS"):
         continuum_contraction(robot, VelocityBox(0.5, 1.0), upper=10.0)
+
+
+def test_the_largest_box_search_refuses_the_continuum_by_name():
+    from omni_analysis.certify import largest_certified_box
+
+    with pytest.raises(ValueError, match="which='modes' or 'average'"):
+        largest_certified_box(P_PAPER, which="continuum")

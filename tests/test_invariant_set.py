@@ -80,7 +80,7 @@ def test_a_four_wheel_design_gets_a_verified_set_that_holds_in_simulation():
     assert inv.contains(res.states[3:6].T).all()
 
 
-def test_the_modes_only_set_is_no_larger_and_both_say_what_they_prove(paper_set):
+def test_the_modes_only_set_checks_fewer_vertices_and_both_say_what_they_prove(paper_set):
     modes = invariant_set(P_PAPER, radii="modes")
     assert modes.verified and modes.n_vertices < paper_set.n_vertices
     assert "equivalent-radius sliding" in paper_set.proves

@@ -32,6 +32,7 @@ import numpy as np
 from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.conic import Affine, LMIProgram
+from ..lmi.search import golden_section
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, vertex_jacobians
 from .contraction import ContractionCertificate
@@ -484,16 +485,7 @@ def _best_component(
         found = cache[lam]
         return math.inf if found is None else found[0]
 
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = 0.02 * lam_max, 0.98 * lam_max
-    c, d = b - ratio * (b - a), a + ratio * (b - a)
-    for _ in range(7):
-        if value(c) <= value(d):
-            b, d = d, c
-            c = b - ratio * (b - a)
-        else:
-            a, c = c, d
-            d = a + ratio * (b - a)
+    golden_section(value, 0.02 * lam_max, 0.98 * lam_max, 7)
     best = min(cache, key=value)
     found = cache[best]
     if found is None:

@@ -23,7 +23,7 @@ import numpy as np
 
 from ..lmi.certificate import VERIFY_TOL
 from ..lmi.conic import Affine, LMIProgram
-from ..lmi.invariance import radius_gram, radius_vertices
+from ..lmi.finsler import check_finsler, common_scale, radius_gram, radius_vertices
 from ..lmi.search import bisect_largest
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox
@@ -49,9 +49,9 @@ def _constraint(robot: RobotParameters, l_: np.ndarray, sigma: float, V: np.ndar
 def _constraints(robot: RobotParameters, box: VelocityBox) -> list[np.ndarray]:
     """Every vertex's constraint, all divided by one number (their largest entry): the same
     null spaces, and still affine in the vertex data."""
-    out = [_constraint(robot, l_, s, V) for l_, s in radius_vertices(robot) for V in box.vertices()]
-    scale = max(float(np.abs(C).max()) for C in out)
-    return [C / scale for C in out]
+    return common_scale(
+        [_constraint(robot, l_, s, V) for l_, s in radius_vertices(robot) for V in box.vertices()]
+    )
 
 
 def _theta(P: np.ndarray, rate: float) -> np.ndarray:
@@ -86,15 +86,7 @@ def verify_continuum(
     eP = np.linalg.eigvalsh(P)
     if eP[0] <= VERIFY_TOL * eP[-1]:
         return False, math.inf
-    T = _theta(P, rate)
-    worst, ok = -math.inf, True
-    for C in constraints:
-        F = T + G @ C + C.T @ G.T
-        top = float(np.linalg.eigvalsh(0.5 * (F + F.T))[-1])
-        scale = float(np.linalg.norm(T, 2) + 2.0 * np.linalg.norm(G, 2) * np.linalg.norm(C, 2))
-        worst = max(worst, top)
-        ok = ok and top < -VERIFY_TOL * scale
-    return ok, worst
+    return check_finsler(_theta(P, rate), G, constraints)
 
 
 def _feasible(constraints: list[np.ndarray], rate: float) -> tuple[np.ndarray, np.ndarray] | None:

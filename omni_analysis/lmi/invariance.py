@@ -32,11 +32,14 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._repr import short_repr
+from ..model.dynamics import moving_frame_matrices
 from ..model.linearization import default_envelope
 from ..model.parameters import U_MAX, RobotParameters
 from ..model.velocity_box import VelocityBox, envelope_box, steady_translation
 from .certificate import VERIFY_TOL
 from .conic import Affine, LMIProgram
+from .finsler import check_finsler, common_scale, radius_gram, radius_vertices
+from .search import golden_section
 
 __all__ = [
     "MAX_INVARIANT_WHEELS",
@@ -44,15 +47,13 @@ __all__ = [
     "box_for_certificates",
     "default_box",
     "invariant_set",
-    "radius_gram",
-    "radius_vertices",
     "valid_from",
 ]
 
 RADII = ("modes", "continuum")
 
 #: Most wheels :func:`invariant_set` takes: its proof checks ``2^(N+2) * 2^N`` vertex LMIs
-#: (1,024 at four wheels, about 20 s; 4,096 at five, about 100 s).
+#: (1,024 at four wheels, 4,096 at five), and the SDP's time grows with them.
 MAX_INVARIANT_WHEELS = 4
 
 #: The multiplier ``alpha``: its range [1/s], the points of the first scan, and the
@@ -183,67 +184,6 @@ class InvariantSet:
         }
 
 
-def radius_vertices(
-    robot: RobotParameters, radii: str = "continuum"
-) -> list[tuple[np.ndarray, float]]:
-    """The radii data ``(l, sigma)`` at the vertices of the polytope that holds every radius
-    set (docs/model.md §13).
-
-    Parameters
-    ----------
-    robot : RobotParameters
-        The robot.
-    radii : {"continuum", "modes"}
-        ``"continuum"``: ``l`` a corner of ``[D_in, D_out]^N`` and ``sigma`` (standing for
-        ``sum l_k^2``) on its chord above or its tangent at the middle radius below;
-        ``"modes"``: the corners with ``sigma = sum l_k^2`` exactly.
-
-    Returns
-    -------
-    list of (ndarray, float)
-        ``2^(N+1)`` (``"continuum"``) or ``2^N`` (``"modes"``) vertices.
-    """
-    a, b = robot.D_in, robot.D_out
-    c = 0.5 * (a + b)
-    out = []
-    for corner in itertools.product((a, b), repeat=robot.n_wheels):
-        l_ = np.array(corner)
-        if radii == "modes":
-            out.append((l_, float(l_ @ l_)))
-        else:
-            out.append((l_, float(np.sum((a + b) * l_ - a * b))))  # the chord: above
-            out.append((l_, float(np.sum(2.0 * c * l_ - c * c))))  # the tangent: below
-    return out
-
-
-def radius_gram(
-    robot: RobotParameters, l_: np.ndarray, sigma: float
-) -> tuple[np.ndarray, np.ndarray]:
-    """``J^T J`` and ``M2`` written with ``sigma`` in place of ``sum l_k^2``: affine in
-    ``(l, sigma)``, and the true ones when ``sigma = l @ l``.
-
-    Parameters
-    ----------
-    robot : RobotParameters
-        The robot.
-    l_ : ndarray, shape (N,)
-        Contact radii [m].
-    sigma : float
-        The value standing for ``sum l_k^2`` [m^2].
-
-    Returns
-    -------
-    tuple of ndarray
-        ``(J^T J, M2)``, each (3, 3).
-    """
-    d = robot.directions
-    JtJ = np.zeros((3, 3))
-    JtJ[:2, :2] = d.T @ d
-    JtJ[:2, 2] = JtJ[2, :2] = d.T @ l_
-    JtJ[2, 2] = sigma
-    return JtJ, np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ
-
-
 def _constraint(
     robot: RobotParameters, l_: np.ndarray, sigma: float, theta: float, u: np.ndarray
 ) -> np.ndarray:
@@ -271,18 +211,17 @@ def _theta(P: np.ndarray, alpha: float) -> np.ndarray:
 def _all_constraints(
     robot: RobotParameters, radii: str, omega_bar: float, u_max: float
 ) -> list[np.ndarray]:
-    """``C`` at every vertex (radii data, ``theta = +-omega_bar``, input corners), all divided
-    by one number, their largest entry: the same null spaces, LMIs of order one, and ``C``
-    still affine in the vertex data (a scale per vertex would break the vertex argument)."""
+    """``C`` at every vertex (radii data, ``theta = +-omega_bar``, input corners), scaled by
+    :func:`common_scale`."""
     U = _input_vertices(robot.n_wheels, u_max)
-    out = [
-        _constraint(robot, l_, sigma, theta, u)
-        for l_, sigma in radius_vertices(robot, radii)
-        for theta in (-omega_bar, omega_bar)
-        for u in U
-    ]
-    scale = max(float(np.abs(C).max()) for C in out)
-    return [C / scale for C in out]
+    return common_scale(
+        [
+            _constraint(robot, l_, sigma, theta, u)
+            for l_, sigma in radius_vertices(robot, radii)
+            for theta in (-omega_bar, omega_bar)
+            for u in U
+        ]
+    )
 
 
 def _input_vertices(n_wheels: int, u_max: float) -> np.ndarray:
@@ -305,15 +244,7 @@ def _verify(
         return False, math.inf
     if not float(np.linalg.solve(P, _E3)[2]) <= omega_bar**2:  # |omega| <= omega_bar on E
         return False, math.inf
-    T = _theta(P, alpha)
-    worst, ok = -math.inf, True
-    for C in _all_constraints(robot, radii, omega_bar, u_max):
-        F = T + G @ C + C.T @ G.T
-        top = float(np.linalg.eigvalsh(0.5 * (F + F.T))[-1])
-        scale = float(np.linalg.norm(T, 2) + 2.0 * np.linalg.norm(G, 2) * np.linalg.norm(C, 2))
-        worst = max(worst, top)
-        ok = ok and top < -VERIFY_TOL * scale
-    return ok, worst
+    return check_finsler(_theta(P, alpha), G, _all_constraints(robot, radii, omega_bar, u_max))
 
 
 def _solve(
@@ -364,12 +295,13 @@ def _times(scalar: Affine, M: np.ndarray) -> Affine:
 def _corner_matrices(robot: RobotParameters, omega: float) -> tuple[np.ndarray, np.ndarray]:
     """``A_L(omega) = -M2^-1 (p1 J^T J + m omega S)`` and ``B_L = M2^-1 p2 J^T`` at the corner
     radii (the modes): shapes (2^N, 3, 3) and (2^N, 3, N)."""
-    L = np.array(list(itertools.product((robot.D_in, robot.D_out), repeat=robot.n_wheels)))
-    d = np.broadcast_to(robot.directions, (L.shape[0], *robot.directions.shape))
-    J = np.concatenate([d, L[:, :, None]], axis=2)
-    JtJ = J.transpose(0, 2, 1) @ J
-    Minv = np.linalg.inv(np.diag([robot.m, robot.m, robot.Iv]) + robot.p0 * JtJ)
-    return -Minv @ (robot.p1 * JtJ + robot.m * omega * _S), Minv @ (robot.p2 * J.transpose(0, 2, 1))
+    A, B = [], []
+    for radii in itertools.product((robot.D_in, robot.D_out), repeat=robot.n_wheels):
+        mats = moving_frame_matrices(robot, radii, omega)
+        Minv = np.linalg.inv(mats.M)
+        A.append(-Minv @ mats.C)
+        B.append(Minv @ mats.B)
+    return np.array(A), np.array(B)
 
 
 def _shape_size(
@@ -427,16 +359,7 @@ def _search_alpha(
     k = int(np.argmin(values))
     if not math.isfinite(values[k]):
         return math.nan, None, len(cache)
-    lo, hi = scan[max(k - 1, 0)], scan[min(k + 1, len(scan) - 1)]
-    ratio = (math.sqrt(5.0) - 1.0) / 2.0
-    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
-    for _ in range(ALPHA_STEPS):
-        if size(a) <= size(b):
-            hi, b = b, a
-            a = hi - ratio * (hi - lo)
-        else:
-            lo, a = a, b
-            b = lo + ratio * (hi - lo)
+    golden_section(size, scan[max(k - 1, 0)], scan[min(k + 1, len(scan) - 1)], ALPHA_STEPS)
     best = min(cache, key=size)
     found = cache[best]
     return math.exp(best), None if found is None else found[1], len(cache)

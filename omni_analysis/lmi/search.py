@@ -16,6 +16,7 @@ __all__ = [
     "bisect_largest",
     "check_limit",
     "check_tolerance",
+    "golden_section",
 ]
 
 #: Most halvings of a search interval: 2^-64 is far below any useful relative tolerance.
@@ -109,3 +110,28 @@ def bisect_largest(
         else:
             hi = mid
     return lo, hi
+
+
+def golden_section(value: Callable[[float], float], lo: float, hi: float, steps: int) -> None:
+    """``steps`` golden-section steps toward a minimum of ``value`` on ``[lo, hi]``.
+
+    The caller keeps what ``value`` evaluated (a cache) and picks the best point from it.
+
+    Parameters
+    ----------
+    value : callable
+        ``value(x) -> float``, to be minimised (``inf`` where nothing was found).
+    lo, hi : float
+        The interval.
+    steps : int
+        Steps (each evaluates one new point).
+    """
+    ratio = (math.sqrt(5.0) - 1.0) / 2.0
+    a, b = hi - ratio * (hi - lo), lo + ratio * (hi - lo)
+    for _ in range(steps):
+        if value(a) <= value(b):
+            hi, b = b, a
+            a = hi - ratio * (hi - lo)
+        else:
+            lo, a = a, b
+            b = lo + ratio * (hi - lo)

@@ -16,6 +16,7 @@ from ._plant import _impact, _Plant
 from .errors import SimulationError, ZenoError
 from .inputs import InputSignal
 from .loop import FeedbackLaw, time_saturated
+from .options import Tolerances
 from .results import Event, EventKind, SimulationResult
 
 _SAMPLES = np.linspace(0.0, 1.0, 33)[1:]
@@ -46,6 +47,10 @@ class _Settings:
     zeno_events: int
     zeno_window: float
     max_back_emf: float  # the runaway guard [V]
+
+    def tolerances(self) -> Tolerances:
+        """The integrator's tolerances, as the result records them."""
+        return Tolerances(self.rtol, self.atol, self.max_step)
 
 
 def runaway_speed(settings: _Settings, p: RobotParameters) -> float:
@@ -566,6 +571,8 @@ class _Integrator:
             time_saturated=time_saturated(time, self.law.saturated(inputs)),
             controller_states=Y[n:] if self.law.n_extra else None,
             controller_samples=self.law.samples(),
+            tolerances=self.settings.tolerances(),
+            every_step=self.timepts is None,
             stats={
                 "n_steps": self.n_steps,
                 "n_rejected": self.n_rejected,

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import warnings
 from collections.abc import Mapping, Sequence
@@ -312,8 +311,6 @@ def _run(
         sim = _Integrator(plant, spec.build(plant), signal, x0, settings, tp, bps, law)
         sim.run()
         res = sim.result(spec.label)
-    tol = Tolerances(settings.rtol, settings.atol, settings.max_step)
-    res = dataclasses.replace(res, tolerances=tol, every_step=tp is None)
     return _warn_if_rejections_dominate(res)
 
 

@@ -64,10 +64,6 @@ class ErrorBoundStudy:
     allowance : dict of str to float
         The two runs' stated simulation error (``SimulationResult.stated_accuracy``) of
         each measured error: :attr:`holds` compares ``measured <= bound + allowance``.
-    valid_from : str
-        What the box bound assumes: the box is fitted around these two runs, so it holds for
-        them (they stay in the box at every integrator step) and for any run that stays in
-        the box; it is not an a-priori proof that a run does.
     """
 
     __repr__ = short_repr
@@ -84,7 +80,13 @@ class ErrorBoundStudy:
     run_estimate: dict[str, float]
     reset: str
     allowance: dict[str, float]
-    valid_from: str = FITTED_BOX
+
+    @property
+    def valid_from(self) -> str:
+        """What the box bound assumes: the box is fitted around these two runs, so it holds
+        for them (they stay in it at every integrator step) and for any run that stays in
+        the box; it is not an a-priori proof that a run does."""
+        return FITTED_BOX
 
     @property
     def box_bound_applies(self) -> bool:

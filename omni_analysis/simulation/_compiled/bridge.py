@@ -257,6 +257,7 @@ def simulate_compiled(
         settings,
         law,
         ctl,
+        timepts is None,
     )
 
 
@@ -371,6 +372,7 @@ def _result(
     settings: _Settings,
     law: FeedbackLaw,
     ctl: tuple[np.ndarray, ...],
+    every_step: bool,
 ) -> SimulationResult:
     """The result object from the kernels' record rows."""
     N, n_plant = plant.N, plant.n
@@ -397,6 +399,8 @@ def _result(
         feedforward=None if law.is_open_loop else feedforward,
         time_saturated=time_saturated(time, law.saturated(inputs)),
         controller_samples=_samples(smp, law, ctl),
+        tolerances=settings.tolerances(),
+        every_step=every_step,
         stats={
             "n_steps": int(cnt[ev.C_STEPS]),
             "n_rejected": int(cnt[ev.C_REJECTED]),

@@ -3,7 +3,8 @@
 :mod:`.linear` certifies linear models of the robot and :mod:`.stability` runs the
 ``omni-analysis lmi`` checks;
 :mod:`.contraction` certifies the nonlinear velocity dynamics on a velocity box;
-:mod:`.bound` bounds the detailed-versus-average error that follows from it;
+:mod:`.bound` bounds the detailed-versus-average error that follows from it on a box, and
+:mod:`.reference_bound` along one circle's inverse-dynamics input;
 :mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run (an
 estimate from the run's steps).
 Every certificate is verified independently in the original coordinates (``eigvalsh``).
@@ -27,6 +28,8 @@ _EXPORTS = {
     "contraction_certificate": ".contraction",
     "contraction_map": ".contraction",
     "largest_certified_box": ".contraction",
+    "ReferenceErrorBound": ".reference_bound",
+    "reference_error_bound": ".reference_bound",
     "CHECKS": ".stability",
     "EnvelopeMap": ".linear",
     "LQRHeading0Check": ".linear",
@@ -62,6 +65,8 @@ if TYPE_CHECKING:
     from .linear import heading_abscissa as heading_abscissa
     from .linear import lqr_heading0_check as lqr_heading0_check
     from .linear import nonrotating_check as nonrotating_check
+    from .reference_bound import ReferenceErrorBound as ReferenceErrorBound
+    from .reference_bound import reference_error_bound as reference_error_bound
     from .stability import CHECKS as CHECKS
     from .stability import SCOPES as SCOPES
     from .stability import apply_requirement as apply_requirement

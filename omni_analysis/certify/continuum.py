@@ -28,7 +28,12 @@ from ..lmi.search import bisect_largest
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox
 
-__all__ = ["MAX_CONTINUUM_WHEELS", "continuum_contraction"]
+__all__ = [
+    "MAX_CONTINUUM_WHEELS",
+    "continuum_constraints",
+    "continuum_contraction",
+    "verify_continuum",
+]
 
 #: Most wheels the continuum certificate takes (its LMIs: ``2^(N+1)`` radius vertices times
 #: the box's 8 vertices).
@@ -46,9 +51,23 @@ def _constraint(robot: RobotParameters, l_: np.ndarray, sigma: float, V: np.ndar
     return np.concatenate([C, M], axis=1)
 
 
-def _constraints(robot: RobotParameters, box: VelocityBox) -> list[np.ndarray]:
-    """Every vertex's constraint, all divided by one number (their largest entry): the same
-    null spaces, and still affine in the vertex data."""
+def continuum_constraints(robot: RobotParameters, box: VelocityBox) -> list[np.ndarray]:
+    """The Finsler constraints of contraction at every vertex of the radius polytope and the
+    box, all divided by one number (their largest entry): the same null spaces, and still
+    affine in the vertex data.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    box : VelocityBox
+        The velocities.
+
+    Returns
+    -------
+    list of ndarray, each (3, 6)
+        ``[C, M2] / scale`` at the ``2^(N+1) * 8`` vertices.
+    """
     return common_scale(
         [_constraint(robot, l_, s, V) for l_, s in radius_vertices(robot) for V in box.vertices()]
     )
@@ -70,7 +89,7 @@ def verify_continuum(
     Parameters
     ----------
     constraints : list of ndarray
-        The vertex constraints (:func:`_constraints`).
+        The vertex constraints (:func:`continuum_constraints`).
     P, G : ndarray
         The metric and the multiplier.
     rate : float
@@ -135,7 +154,7 @@ def continuum_contraction(
             f"the continuum certificate takes at most {MAX_CONTINUUM_WHEELS} wheels "
             f"(MAX_CONTINUUM_WHEELS); this robot has {robot.n_wheels}"
         )
-    constraints = _constraints(robot, box)
+    constraints = continuum_constraints(robot, box)
     solves, best = 0, None
 
     def attempt(rate: float) -> bool:

@@ -276,7 +276,11 @@ def _render_certificates(folder: ReportFolder, figure: Callable[..., str], r: An
     folder.write_text(
         "certificates.md",
         certificates_report(
-            certs, names, ct_figs, (min(grid_rates), max(grid_rates)) if grid_rates else None
+            certs,
+            names,
+            ct_figs,
+            (min(grid_rates), max(grid_rates)) if grid_rates else None,
+            r.wheel_angle_studies,
         ),
     )
 

@@ -2,10 +2,14 @@
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
+
+import numpy as np
 
 from ..certify.contraction import ContractionCertificate
+from ..certify.reference_bound import ReferenceErrorBound
 from ..studies.certificates import CertificateStudy
+from ..studies.design import WheelAngleStudy
 from ..studies.error_bound import ErrorBoundStudy
 from .tables import markdown_table
 
@@ -204,6 +208,7 @@ def certificates_report(
     names: Mapping[str, str],
     figures: Mapping[str, str],
     linearised: tuple[float, float] | None = None,
+    wheel_angle_studies: Sequence[WheelAngleStudy] | None = None,
 ) -> str:
     """The polytopic certificates report (Markdown).
 
@@ -218,6 +223,9 @@ def certificates_report(
     linearised : tuple of float, optional
         Smallest and largest verified rate of the linearisation grid (stability.md), for
         comparison.
+    wheel_angle_studies : sequence of WheelAngleStudy, optional
+        The design section's Monte-Carlo over initial wheel angles, whose worst velocity
+        errors the bounds along each case's input are compared with.
 
     Returns
     -------
@@ -240,6 +248,7 @@ def certificates_report(
         *_contraction_section(rc, figures, linearised),
     ]
     lines += _bound_section(rc, names, figures)
+    lines += _reference_section(rc, names, wheel_angle_studies or ())
     return "\n".join(lines) + "\n"
 
 
@@ -308,3 +317,82 @@ def _contraction_section(
             else ""
         ),
     ]
+
+
+def _reference_table(
+    b: ReferenceErrorBound, chk: ErrorBoundStudy | None, mc: WheelAngleStudy | None
+) -> list[str]:
+    worst = mc.worst_velocity_error() if mc is not None else None
+    rows = []
+    for k in ("vx", "vy", "omega", "speed"):
+        c = b.components[k].bound
+        row = [f"{_LABELS[k]} [{_UNITS[k]}]", f"{c:.3g}"]
+        row.append(f"{chk.bound.components[k].bound:.3g}" if chk is not None else "–")
+        if worst is not None:
+            row += [f"{worst[k]:.3g}", f"{c / worst[k]:.2f}" if worst[k] > 0 else "–"]
+        if chk is not None:
+            row.append(f"{chk.measured[k]:.3g}")
+        rows.append(row)
+    header = ["error", "certified along the input", "certified on the box"]
+    if mc is not None:
+        header += [f"worst of {len(mc.position_error)} wheel-angle draws", "bound / worst"]
+    if chk is not None:
+        header.append("measured at φ(0) = 0")
+    return markdown_table(header, rows)
+
+
+def _reference_section(
+    rc: CertificateStudy, names: Mapping[str, str], studies: Sequence[WheelAngleStudy]
+) -> list[str]:
+    """The bound along each case's own input, against the Monte-Carlo over wheel angles."""
+    if not rc.reference_bounds:
+        return []
+    by_name = {st.name: st for st in studies}
+    lines = [
+        "## Detailed against average along each case's input",
+        "",
+        "The box bound above takes the worst perturbation over every velocity and input of "
+        "the box. Along a circle the input is the average model's inverse dynamics, known "
+        "exactly, and the average run follows the reference, so the perturbation needs "
+        "bounding on the reference only. With every radius set contracting on a box that "
+        "holds both runs (Finsler LMIs), the bound covers every initial wheel angle and every "
+        "switching and sliding, from the reference's velocity under the continuous reset; "
+        "the box is proven never left because the reference plus the bounds fits inside it "
+        "(docs/model.md §14, Theorem 4). The circle's phase is covered exactly (arcs with "
+        "exact ranges); radii between the grid points add a proven interpolation remainder "
+        "(Lemma 5).",
+        "",
+    ]
+    for key, b in rc.reference_bounds.items():
+        name = names.get(key, key)
+        mc = by_name.get(b.reference.name)
+        heading, position = b.pose_at(np.array([30.0]))
+        lines += [
+            f"### {name}",
+            "",
+            f"**{'Verified' if b.verified else 'NOT verified'}** on the box v_bar = "
+            f"{b.box.v_bar:.3g} m/s, ω_bar = {b.box.w_bar:.3g} rad/s ({b.intervals} arcs of "
+            f"the phase, radii: "
+            + (
+                f"every value in [D_in, D_out], {b.grid} per wheel on the grid, remainder "
+                f"{b.remainder:.3g}"
+                if b.radii == "continuum"
+                else "the modes' corners (Filippov sliding)"
+            )
+            + ").",
+            "",
+            *_reference_table(b, rc.checks.get(key), mc),
+            "",
+            f"Integrated, the velocity bounds give a heading bound of {heading[0]:.3g} rad and "
+            f"a position bound of {position[0]:.3g} m at 30 s"
+            + (
+                f", against {mc.heading_error.max():.3g} rad and "
+                f"{mc.position_error.max():.3g} m at worst over the draws"
+                if mc is not None
+                else ""
+            )
+            + ": the pose needs the ripple's cancellation, which integrating a velocity bound "
+            "cannot see.",
+            "",
+        ]
+    return lines

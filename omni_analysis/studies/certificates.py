@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import functools
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -16,8 +16,10 @@ from ..certify.contraction import (
     contraction_map,
     largest_certified_box,
 )
+from ..certify.reference_bound import ReferenceErrorBound, reference_error_bound
 from ..lmi.invariance import InvariantSet, box_for_certificates
 from ..model.parameters import U_MAX, RobotParameters
+from ..model.references import CircleReference
 from ..model.velocity_box import VelocityBox, envelope_box, steady_translation
 from .error_bound import ErrorBoundStudy, error_bound_study
 from .open_loop import OpenLoopStudy
@@ -56,6 +58,9 @@ class CertificateStudy:
         Largest ``|v_x|`` and ``|v_y|`` [m/s] of the detailed robot's steady translations
         (every traction force zero: ``|d_i . v| <= p2 u_max / p1``), which any invariant set
         must hold.
+    reference_bounds : dict of str to ReferenceErrorBound
+        The velocity bound along each case's own input, for every initial wheel angle
+        (circles run with the continuous reset from the reference's velocity only).
     """
 
     __repr__ = short_repr
@@ -70,6 +75,7 @@ class CertificateStudy:
     invariant: InvariantSet | None = None
     envelope: VelocityBox | None = None
     steady_translation: tuple[float, float] | None = None
+    reference_bounds: dict[str, ReferenceErrorBound] = field(default_factory=dict)
 
     @property
     def all_verified(self) -> bool:
@@ -78,6 +84,7 @@ class CertificateStudy:
             self.modes.verified
             and self.average.verified
             and all(c.bound.verified for c in self.checks.values())
+            and all(b.verified for b in self.reference_bounds.values())
         )
 
     def summary(self) -> dict[str, object]:
@@ -128,6 +135,7 @@ class CertificateStudy:
                 ],
             },
             "error_bounds": {k: c.summary() for k, c in self.checks.items()},
+            "reference_bounds": {k: b.summary() for k, b in self.reference_bounds.items()},
             "all_verified": self.all_verified,
         }
 
@@ -192,7 +200,21 @@ def certificate_study(
         k: error_bound_study(robot, s.detailed, s.average, steps=s.detailed_steps())
         for k, s in studies.items()
     }
+    along = {k: _reference_bound(robot, s) for k, s in studies.items()}
     return CertificateStudy(
         box, modes, average, largest_modes, largest_average, rate_map, checks, invariant,
         envelope_box(robot, float(u_max)), steady_translation(robot, float(u_max)),
+        {k: b for k, b in along.items() if b is not None},
     )  # fmt: skip
+
+
+def _reference_bound(robot: RobotParameters, study: OpenLoopStudy) -> ReferenceErrorBound | None:
+    """The bound along the study's own input, where it applies: a circle, the continuous
+    reset, the run started from the reference's velocity (any wheel angles)."""
+    ref, det = study.reference, study.detailed
+    if not isinstance(ref, CircleReference) or det.reset != "continuous":
+        return None
+    if not np.allclose(det.states[3:6, 0], ref.body_velocity(0.0), rtol=0.0, atol=1e-12):
+        return None
+    radii = "continuum" if det.sliding_model == "equivalent" else "modes"
+    return reference_error_bound(robot, ref, radii=radii)

@@ -41,6 +41,8 @@ __all__ = [
 ]
 
 T_FINAL = 30.0
+#: the velocity errors each draw records, in this order
+VELOCITY_ERRORS = ("vx", "vy", "omega", "speed")
 
 
 def _grid(t_final: float) -> np.ndarray:
@@ -76,6 +78,11 @@ class WheelAngleStudy:
         Largest position error of the constant-radius model against each draw [m].
     average_radius : float
         The average model's radius ``(D_in + D_out)/2`` [m].
+    velocity_error : ndarray, shape (n, 4)
+        Per draw: the average model's largest ``|e_vx|``, ``|e_vy|`` [m/s], ``|e_omega|``
+        [rad/s] and planar speed error [m/s] (:data:`VELOCITY_ERRORS`).
+    heading_error : ndarray, shape (n,)
+        Per draw: the average model's largest heading error [rad].
     """
 
     __repr__ = short_repr
@@ -89,6 +96,20 @@ class WheelAngleStudy:
     radii: np.ndarray
     error_by_radius: np.ndarray
     average_radius: float
+    velocity_error: np.ndarray
+    heading_error: np.ndarray
+
+    def worst_velocity_error(self) -> dict[str, float]:
+        """The largest velocity error over the draws, per component of
+        :data:`VELOCITY_ERRORS`.
+
+        Returns
+        -------
+        dict of str to float
+            ``{"vx", "vy"}`` [m/s], ``"omega"`` [rad/s], ``"speed"`` [m/s].
+        """
+        worst = self.velocity_error.max(axis=0)
+        return {k: float(v) for k, v in zip(VELOCITY_ERRORS, worst, strict=True)}
 
     @property
     def best_radius(self) -> np.ndarray:
@@ -144,6 +165,8 @@ class WheelAngleStudy:
             avg = float(_statistic(self.position_error[:, None], stat)[0])
             out[f"robust_radius_{stat}"] = {"radius": L, "error": value, "average_error": avg}
         out["average_radius"] = self.average_radius
+        out["worst_velocity_error"] = self.worst_velocity_error()
+        out["worst_heading_error"] = float(self.heading_error.max())
         return out
 
 
@@ -197,7 +220,7 @@ def wheel_angle_study(
     ref = paper_case(case)
     grid = _grid(T_FINAL)
     u = inverse_dynamics_input(robot, ref)
-    avg = sample(simulate(robot, u, T_FINAL, model="average", timepts=grid), grid)[:2]
+    avg = sample(simulate(robot, u, T_FINAL, model="average", timepts=grid), grid)[:6]
     radii = np.linspace(robot.D_in, robot.D_out, n_radii)
     const = [
         sample(simulate(robot, u, T_FINAL, model=f"constant:{float(L)!r}", timepts=grid), grid)[:2]
@@ -206,18 +229,21 @@ def wheel_angle_study(
     rng = np.random.default_rng(seed)
     phis = rng.uniform(0.0, 2.0 * robot.sector_width, (draws, robot.n_wheels))
 
-    def measure(phi: np.ndarray) -> tuple[float, float, int, np.ndarray]:
+    def measure(phi: np.ndarray) -> tuple[float, float, int, np.ndarray, np.ndarray]:
         det = simulate(robot, u, T_FINAL, wheel_angles=phi, timepts=grid)
-        pos = sample(det, grid)[:2]
-        by_radius = np.array([_position_error(pos, c) for c in const])
+        x = sample(det, grid)[:6]
+        by_radius = np.array([_position_error(x[:2], c) for c in const])
         sliding = float(sum(s.duration for s in det.sliding))
-        return _position_error(pos, avg), sliding, sum(det.switch_counts), by_radius
+        e = np.abs(x - avg)
+        motion = np.array([*e[2:6].max(axis=1), float(np.hypot(e[3], e[4]).max())])
+        return _position_error(x[:2], avg), sliding, sum(det.switch_counts), by_radius, motion
 
     rows = [measure(phi) for phi in phis]
     err = np.array([r[0] for r in rows])
     sld = np.array([r[1] for r in rows])
     sw = np.array([r[2] for r in rows])
-    e0, s0, n0, _ = measure(np.zeros(robot.n_wheels))
+    motion = np.array([r[4] for r in rows])
+    e0, s0, n0, _, _ = measure(np.zeros(robot.n_wheels))
     paper = {
         "position_error": e0,
         "sliding_time": s0,
@@ -236,6 +262,8 @@ def wheel_angle_study(
         radii,
         np.array([r[3] for r in rows]),
         robot.L_average,
+        motion[:, 1:],
+        motion[:, 0],
     )
 
 

@@ -80,8 +80,11 @@ def test_report_end_to_end(paper_report):
         for kind in ("error", "radii"):
             assert f"figures/closed_loop_{name}_{kind}.png" in cl
     closed = data["closed_loop"]
-    assert set(closed) == {"case 1", "case 2", "line, rotating", "lmi_feedback"}
+    assert set(closed) == {"case 1", "case 2", "line, rotating", "lmi_feedback", "regions"}
     assert all(f["verified"] for f in closed.pop("lmi_feedback").values())
+    regions = closed.pop("regions")
+    assert set(regions) == {"case 1", "case 2"}  # circles only
+    assert all(r["verified"] and r["check"]["holds"] for r in regions.values())
     for study in closed.values():
         runs = {(r["controller"], r["timing"]): r for r in study["runs"]}
         # open loop, 2 computed-torque and 3 LMI cascades, continuous and sampled

@@ -117,7 +117,8 @@ def test_the_box_holds_the_reference_plus_the_bounds(case1_bound):
     b, ref = case1_bound, case1_bound.reference
     assert b.verified and b.consistent and b.radii == "continuum"
     c = b.components
-    assert ref.radius * ref.alpha + max(c["vx"].bound, c["vy"].bound) <= b.box.v_bar
+    assert set(c) == {"speed", "omega"}  # the planar speed bounds v_x and v_y too
+    assert ref.radius * ref.alpha + c["speed"].bound <= b.box.v_bar
     assert abs(ref.beta) + c["omega"].bound <= b.box.w_bar
 
 
@@ -137,8 +138,7 @@ def test_runs_from_random_wheel_angles_stay_within_the_bound_and_the_box(case1_b
         phi = rng.uniform(0.0, 4.0 * math.pi / P_PAPER.switches_per_turn, 3)
         e, allowance, V = _errors(P_PAPER, ref, phi, t)
         c = b.components
-        for k, name in enumerate(("vx", "vy", "omega")):
-            assert np.all(np.abs(e[k]) <= c[name].at(t) + allowance[k])
+        assert np.all(np.abs(e[2]) <= c["omega"].at(t) + allowance[2])
         assert np.all(np.hypot(e[0], e[1]) <= c["speed"].at(t) + math.hypot(*allowance[:2]))
         assert np.abs(V[:2]).max() <= b.box.v_bar and np.abs(V[2]).max() <= b.box.w_bar
 
@@ -151,12 +151,11 @@ def test_the_bound_is_within_three_times_the_worst_of_64_wheel_angle_draws(case)
     b = reference_error_bound(P_PAPER, oa.paper_case(case))
     t = np.linspace(0.0, HORIZON, 3001)
     rng = np.random.default_rng(0)
-    worst = dict.fromkeys(("vx", "vy", "omega", "speed"), 0.0)
+    worst = dict.fromkeys(("omega", "speed"), 0.0)
     for _ in range(64):
         phi = rng.uniform(0.0, 4.0 * math.pi / P_PAPER.switches_per_turn, 3)
         e, _, _ = _errors(P_PAPER, oa.paper_case(case), phi, t)
-        for k, name in enumerate(("vx", "vy", "omega")):
-            worst[name] = max(worst[name], float(np.abs(e[k]).max()))
+        worst["omega"] = max(worst["omega"], float(np.abs(e[2]).max()))
         worst["speed"] = max(worst["speed"], float(np.hypot(e[0], e[1]).max()))
     for name, measured in worst.items():
         assert measured <= b.components[name].bound <= 3.0 * measured, name

@@ -5,6 +5,7 @@
 :mod:`.contraction` certifies the nonlinear velocity dynamics on a velocity box;
 :mod:`.bound` bounds the detailed-versus-average error that follows from it on a box, and
 :mod:`.reference_bound` along one circle's inverse-dynamics input;
+:mod:`.attraction` proves a region of attraction of the cascade law along a circle;
 :mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run (an
 estimate from the run's steps).
 Every certificate is verified independently in the original coordinates (``eigvalsh``).
@@ -17,6 +18,8 @@ from typing import TYPE_CHECKING
 from .._lazy import attach
 
 _EXPORTS = {
+    "CascadeRegion": ".attraction",
+    "cascade_region": ".attraction",
     "BoxPerturbationBound": ".bound",
     "ErrorBound": ".bound",
     "box_perturbation_bound": ".bound",
@@ -48,6 +51,8 @@ __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = attach(__name__, _EXPORTS)
 
 if TYPE_CHECKING:
+    from .attraction import CascadeRegion as CascadeRegion
+    from .attraction import cascade_region as cascade_region
     from .bound import BoxPerturbationBound as BoxPerturbationBound
     from .bound import ErrorBound as ErrorBound
     from .bound import box_perturbation_bound as box_perturbation_bound

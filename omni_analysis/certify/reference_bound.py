@@ -34,13 +34,16 @@ from ..model.dynamics import velocity_derivatives
 from ..model.parameters import RobotParameters
 from ..model.references import CircleReference, inverse_dynamics_input
 from ..model.velocity_box import VelocityBox, vertex_jacobians
-from .bound import TARGETS, ComponentBound, _extreme, best_component, pose_bounds
+from .bound import ComponentBound, _extreme, best_component, pose_bounds
 from .continuum import MAX_CONTINUUM_WHEELS, continuum_constraints
 from .contraction import contraction_certificate
 
 __all__ = ["ReferenceErrorBound", "reference_error_bound", "reference_samples"]
 
 RADII = ("modes", "continuum")
+#: the components bounded: the planar speed error (which bounds ``|e_vx|`` and ``|e_vy|``
+#: too) and the rotation-rate error
+COMPONENTS = ("speed", "omega")
 #: phase samples times radius sets one bound may evaluate
 MAX_EVALUATIONS = 30_000_000
 
@@ -66,8 +69,9 @@ class ReferenceErrorBound:
     radii : str
         ``"continuum"`` or ``"modes"``.
     components : dict of str to ComponentBound
-        ``"vx"``, ``"vy"`` [m/s], ``"omega"`` [rad/s], ``"speed"``: each with its metric
-        and rate; ``bound`` is ``sup |component|`` over all time.
+        ``"speed"`` (``||(e_vx, e_vy)||`` [m/s], so also a bound of each) and ``"omega"``
+        [rad/s]: each with its metric and rate; ``bound`` is ``sup |component|`` over all
+        time.
     remainder : float
         The proven interpolation error of ``g`` between the radii grid's points
         (Euclidean, [m/s^2 and rad/s^2]); 0 for ``"modes"``.
@@ -386,7 +390,7 @@ def reference_error_bound(
 
 def _needed(speed: float, beta: float, comps: dict[str, ComponentBound]) -> tuple[float, float]:
     """The box the reference plus the bounds needs: ``(v_bar, w_bar)``."""
-    return speed + max(comps["vx"].bound, comps["vy"].bound), beta + comps["omega"].bound
+    return speed + comps["speed"].bound, beta + comps["omega"].bound
 
 
 def _bounds_on(
@@ -403,12 +407,12 @@ def _bounds_on(
     lam_max = contraction_certificate(robot, box, which="modes").decay_rate
     if not lam_max > 0.0:
         inf = ComponentBound("", math.inf, 0.0, np.eye(3), math.inf, False)
-        return {k: inf for k in TARGETS}, 0
+        return dict.fromkeys(COMPONENTS, inf), 0
     mats = vertex_jacobians(robot, box, "modes")
     finsler = continuum_constraints(robot, box) if radii == "continuum" else None
     comps: dict[str, ComponentBound] = {}
     n = 0
-    for name in TARGETS:
+    for name in COMPONENTS:
         near = guess is not None and guess[name].verified
         bracket = (
             (0.7 * guess[name].decay_rate, min(1.3 * guess[name].decay_rate, 0.98 * lam_max))

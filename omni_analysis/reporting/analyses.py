@@ -15,6 +15,7 @@ from typing import Any
 
 import numpy as np
 
+from ..certify.attraction import cascade_region
 from ..certify.cascade import cascade_estimate
 from ..certify.stability import stability_checks
 from ..control.synthesis import (
@@ -28,9 +29,10 @@ from ..lmi.dwell import minimum_dwell_time
 from ..model.contact import contact_modes
 from ..model.linearization import default_envelope, nonrotating_lti
 from ..model.parameters import U_MAX, RobotParameters
-from ..model.references import Reference
+from ..model.references import CircleReference, Reference
 from ..simulation.driver import simulate
 from ..simulation.results import SimulationResult
+from ..studies.attraction import RegionCheck, region_check
 from ..studies.certificates import certificate_study
 from ..studies.closed_loop import (
     cascade_name,
@@ -67,6 +69,12 @@ def _feedback(robot: RobotParameters) -> dict[str, VelocityFeedback]:
         "decay": synthesize_velocity_feedback(robot),
         "L2": hinf_velocity_feedback(robot, decay_rate=10.0),
     }
+
+
+@functools.lru_cache(maxsize=8)
+def _region(robot: RobotParameters, reference: CircleReference) -> RegionCheck:
+    """The decay design's certified region along a circle, checked from its boundary."""
+    return region_check(robot, cascade_region(robot, reference, _feedback(robot)["decay"]))
 
 
 @functools.lru_cache(maxsize=4)
@@ -106,6 +114,8 @@ class Analyses:
         The minimum dwell time of the modes.
     closed_loop, feedback, cascade_certificates, cascade_estimates, offsets : optional
         The closed-loop section's results.
+    cascade_regions : dict, optional
+        Per circle, the certified region of the cascade law checked from its boundary.
     stability : dict, optional
         The linear-model certificates' summary.
     certificates : object, optional
@@ -131,6 +141,7 @@ class Analyses:
     feedback: dict[str, VelocityFeedback] | None = None
     cascade_certificates: dict[str, Any] | None = None
     cascade_estimates: dict[tuple[str, str, str], Any] | None = None
+    cascade_regions: dict[str, Any] | None = None
     offsets: dict[str, Any] | None = None
     stability: dict[str, Any] | None = None
     certificates: Any = None
@@ -309,10 +320,16 @@ def _closed_loop_analyses(
         for r in st.runs
         if r.controller == cascade_name(design, model)
     }
+    regions = {
+        st.name: _region(robot, st.reference)
+        for st in closed
+        if isinstance(st.reference, CircleReference) and feedback["decay"].verified
+    }
     return dict(
         closed_loop=closed,
         feedback=feedback,
         cascade_certificates=wholes,
         cascade_estimates=cascade_estimates,
+        cascade_regions=regions,
         offsets=offset_convergence(robot, cases[0]),
     )

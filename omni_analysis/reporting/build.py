@@ -306,6 +306,7 @@ def _render_closed_loop(folder: ReportFolder, figure: Callable[..., str], r: Ana
             r.feedback,
             r.cascade_estimates,
             r.cascade_certificates,
+            r.cascade_regions,
         ),
     )
 
@@ -341,7 +342,11 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: Analyses) ->
         summary["certificates"] = r.certificates.summary()
     if "closed_loop" in sections:
         summary["closed_loop"] = closed_loop_summary(
-            r.closed_loop, r.feedback, r.cascade_estimates, r.cascade_certificates
+            r.closed_loop,
+            r.feedback,
+            r.cascade_estimates,
+            r.cascade_certificates,
+            r.cascade_regions,
         )
     if "design" in sections:
         summary["design"] = design_summary(r.wheel_angle_studies, r.design_maps)

@@ -324,7 +324,7 @@ def _reference_table(
 ) -> list[str]:
     worst = mc.worst_velocity_error() if mc is not None else None
     rows = []
-    for k in ("vx", "vy", "omega", "speed"):
+    for k in b.components:
         c = b.components[k].bound
         row = [f"{_LABELS[k]} [{_UNITS[k]}]", f"{c:.3g}"]
         row.append(f"{chk.bound.components[k].bound:.3g}" if chk is not None else "–")

@@ -8,6 +8,8 @@ import numpy as np
 
 from ..certify.cascade import CascadeEstimate
 from ..control.synthesis import CascadeCertificate, VelocityFeedback
+from ..model.parameters import U_MAX
+from ..studies.attraction import RegionCheck
 from ..studies.closed_loop import ClosedLoopRun, ClosedLoopStudy, pose_error
 from .tables import markdown_table
 
@@ -36,6 +38,7 @@ def closed_loop_report(
     feedback: dict[str, VelocityFeedback] | None = None,
     estimates: dict[tuple[str, str, str], CascadeEstimate] | None = None,
     wholes: dict[str, CascadeCertificate] | None = None,
+    regions: dict[str, RegionCheck] | None = None,
 ) -> str:
     """The closed-loop report (Markdown).
 
@@ -54,6 +57,8 @@ def closed_loop_report(
         ``(study name, controller, timing)`` to the certificate's estimate along that run.
     wholes : dict of str to CascadeCertificate, optional
         Per design, the certificate of the pose-and-velocity error at any heading.
+    regions : dict of str to RegionCheck, optional
+        Per reference, the decay design's certified region and its check from the boundary.
 
     Returns
     -------
@@ -109,6 +114,8 @@ def closed_loop_report(
     ]
     if feedback and estimates:
         lines += _cascade_section(studies, feedback, estimates, wholes or {})
+    if regions:
+        lines += _region_section(regions)
     lines += [
         "",
         "What this shows, in the numbers above: in open loop the average model's input leaves "
@@ -286,6 +293,7 @@ def closed_loop_summary(
     feedback: dict[str, VelocityFeedback] | None = None,
     estimates: dict[tuple[str, str, str], CascadeEstimate] | None = None,
     wholes: dict[str, CascadeCertificate] | None = None,
+    regions: dict[str, RegionCheck] | None = None,
 ) -> dict[str, Any]:
     """The ``closed_loop`` section of ``summary.json``.
 
@@ -299,12 +307,15 @@ def closed_loop_summary(
         ``(study name, controller, timing)`` to :class:`CascadeEstimate`.
     wholes : dict of str to CascadeCertificate, optional
         Per design, the pose-and-velocity certificate.
+    regions : dict of str to RegionCheck, optional
+        Per reference, the cascade law's certified region and its check.
 
     Returns
     -------
     dict
         Per reference: duration, sample time, voltage limit and each run's measures (with
-        the certificate's estimate for the cascade runs); ``"lmi_feedback"`` with the gains.
+        the certificate's estimate for the cascade runs); ``"lmi_feedback"`` with the gains;
+        ``"regions"`` with the certified regions.
     """
     estimates = estimates or {}
     out: dict[str, Any] = {
@@ -326,6 +337,10 @@ def closed_loop_summary(
         }
         for st in studies
     }
+    if regions:
+        out["regions"] = {
+            k: {**chk.region.summary(), "check": chk.summary()} for k, chk in regions.items()
+        }
     if feedback:
         out["lmi_feedback"] = {k: f.summary() for k, f in feedback.items()}
         for k, whole in (wholes or {}).items():
@@ -335,3 +350,64 @@ def closed_loop_summary(
                 "verified": whole.verified,
             }
     return out
+
+
+def _region_section(regions: dict[str, RegionCheck]) -> list[str]:
+    """The cascade law's certified region per circle, and the runs from its boundary."""
+    rows = []
+    for name, chk in regions.items():
+        r = chk.region
+        ex, ey, ew = r.velocity_extents
+        rows.append(
+            [
+                name,
+                "**yes**" if r.verified else "**NO**",
+                f"{1e3 * r.position_radius:.3g} mm, {r.heading_radius:.3g} rad",
+                f"{r.velocity_radius:.3g} ({ex:.3g}, {ey:.3g} m/s, {ew:.3g} rad/s)",
+                f"{r.perturbation:.3g} < {r.decay_rate * r.velocity_radius:.3g}",
+                f"{r.voltage:.3g} V",
+                f"{max(chk.final[k] for k in ('velocity', 'position', 'heading')):.3g}",
+                f"{chk.worst['voltage'] * U_MAX:.3g} V",
+                "yes" if chk.holds else "**NO**",
+            ]
+        )
+    first = next(iter(regions.values()))
+    return [
+        "",
+        "## A region of attraction of the cascade law",
+        "",
+        "The continuous cascade law with the decay design's gain and the average model's "
+        "feedforward, on the switched robot: a set of initial pose errors (`‖e_p‖ ≤ r_p`,"
+        " `|e_θ| ≤ r_θ`) and velocity errors (`eᵀPe ≤ r_e²`, `e = V_c − V`) that the "
+        "errors provably never leave. With the plant's radii, whatever they do, `ė = (A_L"
+        " − B_L K) e + w` with `w = −(f_L − f_avg)(V_c, u_ff)`: the mismatch at the "
+        "commanded velocity and feedforward, which the feedback voltage does not enter. "
+        "The closed loop contracts for every radius (Finsler LMIs, rate λ); on the set "
+        "`sup ‖w‖_P < λ r_e`, the velocities stay in the feedback's box, and `|u_ff| + |K"
+        f" e| ≤ {U_MAX:g} V` (no saturation), each bounded along the circle's arcs at the "
+        "vertices of boxes that hold the set (docs/model.md §15, Theorem 5). `r_e ≤ 1` "
+        "keeps the feedback within the design's voltage bound; the pose radii are then as"
+        " large as the conditions allow. It covers every initial wheel angle, every "
+        "switching and sliding, under the continuous reset; the sampled law's hold is not"
+        " covered.",
+        "",
+        f"Checked by simulation: {first.starts} runs per case from points of the boundary "
+        f"(each over {first.t_final:g} s, random wheel angles), the largest of the normalised "
+        "errors `‖e‖_P/r_e`, `‖e_p‖/r_p`, `|e_θ|/r_θ` at every integrator step: 1 at the start, "
+        "never above it (*stayed inside*), and at the end of the runs.",
+        "",
+        *markdown_table(
+            [
+                "reference",
+                "certified",
+                "initial pose error",
+                "velocity radius r_e (extents)",
+                "sup ‖w‖_P < λ r_e",
+                "voltage bound",
+                f"largest normalised error at {first.t_final:g} s",
+                "largest voltage in the runs",
+                "stayed inside",
+            ],
+            rows,
+        ),
+    ]

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING
 from .._lazy import attach
 
 _EXPORTS = {
+    "RegionCheck": ".attraction",
+    "region_check": ".attraction",
     "ErrorBoundStudy": ".error_bound",
     "error_bound_study": ".error_bound",
     "CertificateStudy": ".certificates",
@@ -60,6 +62,8 @@ __all__ = sorted(_EXPORTS)
 __getattr__, __dir__ = attach(__name__, _EXPORTS)
 
 if TYPE_CHECKING:
+    from .attraction import RegionCheck as RegionCheck
+    from .attraction import region_check as region_check
     from .certificates import CertificateStudy as CertificateStudy
     from .certificates import certificate_study as certificate_study
     from .closed_loop import ClosedLoopRun as ClosedLoopRun

@@ -217,4 +217,13 @@ def _reference_bound(robot: RobotParameters, study: OpenLoopStudy) -> ReferenceE
     if not np.allclose(det.states[3:6, 0], ref.body_velocity(0.0), rtol=0.0, atol=1e-12):
         return None
     radii = "continuum" if det.sliding_model == "equivalent" else "modes"
-    return reference_error_bound(robot, ref, radii=radii)
+    return _cached_reference_bound(robot, ref, radii)
+
+
+@functools.lru_cache(maxsize=8)
+def _cached_reference_bound(
+    robot: RobotParameters, reference: CircleReference, radii: str
+) -> ReferenceErrorBound:
+    """:func:`reference_error_bound` once per process for each robot and circle (it does not
+    depend on the runs, and the result is immutable)."""
+    return reference_error_bound(robot, reference, radii=radii)

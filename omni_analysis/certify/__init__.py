@@ -4,7 +4,8 @@
 ``omni-analysis lmi`` checks;
 :mod:`.contraction` certifies the nonlinear velocity dynamics on a velocity box;
 :mod:`.bound` bounds the detailed-versus-average error that follows from it on a box, and
-:mod:`.reference_bound` along one circle's inverse-dynamics input;
+:mod:`.reference_bound` along one circle's inverse-dynamics input (both through the metric SDP
+of :mod:`.components`);
 :mod:`.attraction` proves a region of attraction of the cascade law along a circle;
 :mod:`.cascade` evaluates the cascade law's certificate along a closed-loop run (an
 estimate from the run's steps).

@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import itertools
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -46,6 +47,8 @@ _S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
 _E3 = np.array([0.0, 0.0, 1.0])
 #: the largest factor on the pose radii searched beyond their smallest invariant values
 MAX_POSE_FACTOR = 64.0
+#: radii per wheel of the search (the region found is then bounded again on ``grid``)
+SEARCH_GRID = 3
 
 PROVES = (
     "invariance of the set for the continuous cascade law with the average model's "
@@ -232,7 +235,9 @@ def _rate_of(robot: RobotParameters, feedback: VelocityFeedback) -> float:
     return _RATES[key]
 
 
-def _times(a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]):  # type: ignore[no-untyped-def]
+def _times(
+    a: tuple[np.ndarray, np.ndarray], b: tuple[np.ndarray, np.ndarray]
+) -> tuple[np.ndarray, np.ndarray]:
     """Interval product."""
     c = np.stack([a[0] * b[0], a[0] * b[1], a[1] * b[0], a[1] * b[1]])
     return c.min(axis=0), c.max(axis=0)
@@ -347,7 +352,8 @@ def cascade_region(
     intervals : int
         Arcs of the circle's phase.
     grid : int
-        Radii per wheel of the sampling (a coarser grid: a larger proven remainder).
+        Radii per wheel of the reported bounds (the search uses :data:`SEARCH_GRID`, whose
+        larger remainder accepts only regions the finer grid accepts too).
     tol : float
         Relative tolerance of the radii.
 
@@ -367,14 +373,15 @@ def cascade_region(
     s_th = math.sqrt(float(Pinv[2, 2])) / kp
     u_max = feedback.box.u_max
 
-    def check(r_e: float, factor: float) -> _Conditions:
+    def check(r_e: float, factor: float, on_grid: int) -> _Conditions:
         return _conditions(
             robot, feedback, reference, r_e, factor * s_xy * r_e, factor * s_th * r_e, kp,
-            intervals, grid,
+            intervals, on_grid,
         )  # fmt: skip
 
     def ok(r_e: float, factor: float = 1.0) -> bool:
-        return rate > 0 and check(r_e, factor).hold(rate, r_e, u_max)
+        # the search on the coarsest grid (a larger remainder: what it accepts is proven)
+        return rate > 0 and check(r_e, factor, SEARCH_GRID).hold(rate, r_e, u_max)
 
     r_e = _largest_velocity_radius(ok, tol)
     if r_e == 0.0:
@@ -388,7 +395,7 @@ def cascade_region(
         factor = MAX_POSE_FACTOR
     else:
         factor, _ = bisect_largest(lambda f: ok(r_e, f), 1.0, MAX_POSE_FACTOR, tol)
-    final = check(r_e, factor)
+    final = check(r_e, factor, grid)  # the reported bound on the finer grid
     return CascadeRegion(
         reference, float(kp), feedback.P, feedback.K, rate, r_e, factor * s_xy * r_e,
         factor * s_th * r_e, final.perturbation, final.voltage, final.perturbation / rate,
@@ -396,7 +403,7 @@ def cascade_region(
     )  # fmt: skip
 
 
-def _largest_velocity_radius(ok, tol: float) -> float:  # type: ignore[no-untyped-def]
+def _largest_velocity_radius(ok: Callable[[float], bool], tol: float) -> float:
     """The largest ``r_e`` in ``(0, 1]`` that ``ok`` accepts: 1 if it does, else from the
     largest accepted point of a scan, by bisection toward the next rejected one; 0 if none.
 

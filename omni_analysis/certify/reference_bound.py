@@ -34,7 +34,7 @@ from ..model.dynamics import velocity_derivatives
 from ..model.parameters import RobotParameters
 from ..model.references import CircleReference, inverse_dynamics_input
 from ..model.velocity_box import VelocityBox, vertex_jacobians
-from .bound import ComponentBound, _extreme, best_component, pose_bounds
+from .components import ComponentBound, best_component, extreme_samples, pose_bounds
 from .continuum import MAX_CONTINUUM_WHEELS, continuum_constraints
 from .contraction import contraction_certificate
 
@@ -254,9 +254,9 @@ def _perturbation_samples(
     kept, f_max = [], np.zeros(len(V))
     for L in itertools.product(axis, repeat=N):
         f = velocity_derivatives(robot, np.broadcast_to(np.array(L), (len(V), N)), V, U)
-        kept.append(_extreme(f - f_avg))
+        kept.append(extreme_samples(f - f_avg))
         f_max = np.maximum(f_max, np.linalg.norm(f, axis=1))
-    g = _extreme(np.vstack(kept))
+    g = extreme_samples(np.vstack(kept))
     if radii == "modes":
         return g, 0.0
     return g, _interpolation_remainder(robot, V, U, f_max, float(axis[1] - axis[0]))

@@ -30,6 +30,9 @@ __all__ = ["CertificateStudy", "certificate_study"]
 # more on v_bar than on w_bar)
 MAP_V_FACTORS = (0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0)
 MAP_W_FACTORS = (0.25, 1.0, 4.0)
+#: arcs of the circle's phase for the bound along each case's input (a little looser than
+#: the default 128 arcs, and cheaper)
+REFERENCE_ARCS = 64
 
 
 @dataclass(frozen=True)
@@ -226,4 +229,4 @@ def _cached_reference_bound(
 ) -> ReferenceErrorBound:
     """:func:`reference_error_bound` once per process for each robot and circle (it does not
     depend on the runs, and the result is immutable)."""
-    return reference_error_bound(robot, reference, radii=radii)
+    return reference_error_bound(robot, reference, radii=radii, intervals=REFERENCE_ARCS)

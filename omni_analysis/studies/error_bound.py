@@ -14,7 +14,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .._repr import short_repr
-from ..certify.bound import TARGETS, ErrorBound, error_bound
+from ..certify.bound import ErrorBound, error_bound
+from ..certify.components import TARGETS
 from ..certify.contraction import contraction_certificate
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox

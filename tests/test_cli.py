@@ -16,7 +16,6 @@ from omni_analysis.reporting import (
 )
 
 
-@pytest.mark.xdist_group("paper_report")  # one report per run, not per worker
 def test_report_end_to_end(paper_report):
     out, stdout, stderr = paper_report
     text = (out / "model.md").read_text()
@@ -133,7 +132,6 @@ def test_validate_summary_rejects_missing_keys():
         validate_summary([])
 
 
-@pytest.mark.xdist_group("paper_report")  # one report per run, not per worker
 def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_report, tmp_path):
     """A second run into an earlier report folder: the toolbox's unchanged files are
     replaced, the case-2 files and the skipped design report it no longer writes are
@@ -192,7 +190,6 @@ def test_bad_skip_fails_before_anything_is_written(tmp_path, capsys):
     assert list(tmp_path.iterdir()) == []
 
 
-@pytest.mark.xdist_group("paper_report")  # one report per run, not per worker
 def test_validate_summary_knows_what_was_skipped(paper_report):
     data = json.loads((paper_report[0] / "summary.json").read_text())
     assert data["skipped"] == []

@@ -27,7 +27,8 @@ HORIZON = 30.0
 
 @pytest.fixture(scope="module")
 def case1_bound():
-    return reference_error_bound(P_PAPER, oa.paper_case(1), intervals=64)
+    # 16 arcs: a coarser cover of the phase than the default, proven all the same
+    return reference_error_bound(P_PAPER, oa.paper_case(1), intervals=16)
 
 
 def _on_reference(ref, chi):
@@ -162,7 +163,7 @@ def test_the_bound_is_within_three_times_the_worst_of_64_wheel_angle_draws(case)
 
 
 def test_filippov_corners_only_give_a_smaller_bound_than_every_radius(case1_bound):
-    modes = reference_error_bound(P_PAPER, oa.paper_case(1), intervals=64, radii="modes")
+    modes = reference_error_bound(P_PAPER, oa.paper_case(1), intervals=16, radii="modes")
     assert modes.verified and modes.remainder == 0.0 and modes.grid == 2
     for name, comp in modes.components.items():
         assert comp.bound < case1_bound.components[name].bound

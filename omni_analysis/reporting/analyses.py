@@ -33,7 +33,7 @@ from ..model.references import CircleReference, Reference
 from ..simulation.driver import simulate
 from ..simulation.results import SimulationResult
 from ..studies.attraction import RegionCheck, region_check
-from ..studies.certificates import certificate_study
+from ..studies.certificates import certificate_study, reference_bounds
 from ..studies.closed_loop import (
     cascade_name,
     closed_loop_study,
@@ -204,7 +204,8 @@ def analyse(
     traces = {k: perturbation_study(s, bound) for k, s in studies.items()}
     if "certificates" in sections:  # the longest piece first, so that it starts at once
         say("LMI certificates of the nonlinear velocity dynamics on a box")
-        pending["certificates"] = jobs.submit(certificate_study, robot, studies)
+        pending["certificates"] = jobs.submit(certificate_study, robot, studies, along_inputs=False)
+        pending["reference_bounds"] = jobs.submit(reference_bounds, robot, studies)
     if "design" in sections:
         draws, size = design_size
         say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
@@ -251,7 +252,10 @@ def _collected(pending: dict[str, Pending], cases: tuple[int, ...]) -> dict[str,
     if "stability" in pending:
         out["stability"] = pending["stability"].result()
     if "certificates" in pending:
-        out["certificates"] = pending["certificates"].result()
+        out["certificates"] = replace(
+            pending["certificates"].result(),
+            reference_bounds=pending["reference_bounds"].result(),
+        )
     if "design_maps" in pending:
         out["wheel_angle_studies"] = [pending[f"wheel_angles_{c}"].result() for c in cases]
         out["design_maps"] = pending["design_maps"].result()

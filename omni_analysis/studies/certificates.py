@@ -24,7 +24,7 @@ from ..model.velocity_box import VelocityBox, envelope_box, steady_translation
 from .error_bound import ErrorBoundStudy, error_bound_study
 from .open_loop import OpenLoopStudy
 
-__all__ = ["CertificateStudy", "certificate_study"]
+__all__ = ["CertificateStudy", "certificate_study", "reference_bounds"]
 
 # box sizes of the rate map, as multiples of the default box's bounds (the rate depends far
 # more on v_bar than on w_bar)
@@ -176,6 +176,7 @@ def certificate_study(
     studies: Mapping[str, OpenLoopStudy],
     *,
     u_max: float = U_MAX,
+    along_inputs: bool = True,
 ) -> CertificateStudy:
     """Run every polytopic certificate for a robot and its open-loop studies.
 
@@ -190,6 +191,9 @@ def certificate_study(
         Runs (detailed and average, same input) whose error the bound is compared with.
     u_max : float
         Voltage limit of the default box [V].
+    along_inputs : bool
+        Also the bounds along each study's own input (:func:`reference_bounds`; a report
+        computes them as a job of their own and adds them).
 
     Returns
     -------
@@ -203,12 +207,32 @@ def certificate_study(
         k: error_bound_study(robot, s.detailed, s.average, steps=s.detailed_steps())
         for k, s in studies.items()
     }
-    along = {k: _reference_bound(robot, s) for k, s in studies.items()}
     return CertificateStudy(
         box, modes, average, largest_modes, largest_average, rate_map, checks, invariant,
         envelope_box(robot, float(u_max)), steady_translation(robot, float(u_max)),
-        {k: b for k, b in along.items() if b is not None},
+        reference_bounds(robot, studies) if along_inputs else {},
     )  # fmt: skip
+
+
+def reference_bounds(
+    robot: RobotParameters, studies: Mapping[str, OpenLoopStudy]
+) -> dict[str, ReferenceErrorBound]:
+    """The bound along each study's own input, where it applies (:func:`_reference_bound`).
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    studies : mapping of str to OpenLoopStudy
+        The open-loop studies.
+
+    Returns
+    -------
+    dict of str to ReferenceErrorBound
+        By key of ``studies``, those that apply.
+    """
+    along = {k: _reference_bound(robot, s) for k, s in studies.items()}
+    return {k: b for k, b in along.items() if b is not None}
 
 
 def _reference_bound(robot: RobotParameters, study: OpenLoopStudy) -> ReferenceErrorBound | None:

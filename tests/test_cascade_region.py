@@ -9,11 +9,7 @@ import numpy as np
 import pytest
 
 import omni_analysis as oa
-from omni_analysis.certify.attraction import (
-    _conditions,
-    cascade_region,
-    closed_loop_continuum_rate,
-)
+from omni_analysis.certify.attraction import _conditions, cascade_region
 from omni_analysis.control import synthesize_velocity_feedback
 from omni_analysis.control.tracking import CascadeLaw
 from omni_analysis.model.dynamics import velocity_derivatives
@@ -36,8 +32,9 @@ def regions(feedback):
     }
 
 
-def test_the_closed_loop_contracts_at_random_radii_and_velocities(feedback):
-    rate = closed_loop_continuum_rate(P_PAPER, feedback)
+def test_the_closed_loop_contracts_at_random_radii_and_velocities(feedback, regions):
+    rate = regions[1].decay_rate  # closed_loop_continuum_rate of the feedback
+    assert rate == regions[2].decay_rate  # one feedback, one rate
     assert 0.9 * feedback.decay_rate < rate <= feedback.decay_rate
     P, K, box = feedback.P, feedback.K, feedback.box
     rng = np.random.default_rng(0)
@@ -76,12 +73,9 @@ def test_the_mismatch_and_the_voltage_are_within_their_bounds_inside_the_region(
         worst_w = worst_u = 0.0
         for _ in range(400):
             t, q, e = _random_point(region, rng)
-            # the law computes V_c from the pose and needs the plant's V = V_c - e: iterate
-            V = region.reference.body_velocity(t)
-            for _ in range(50):
-                Vc, Vc_dot, u_ff = law.command(t, np.concatenate([q, V]), np.zeros(3))
-                V = Vc - e
-            Vc, Vc_dot, u_ff = law.command(t, np.concatenate([q, V]), np.zeros(3))
+            # V_c depends on the pose only; V_c' and u_ff on the plant's V = V_c - e too
+            Vc, _, _ = law.command(t, np.concatenate([q, np.zeros(3)]), np.zeros(3))
+            Vc, Vc_dot, u_ff = law.command(t, np.concatenate([q, Vc - e]), np.zeros(3))
             L = rng.uniform(P_PAPER.D_in, P_PAPER.D_out, (1, 3))
             w = Vc_dot - velocity_derivatives(P_PAPER, L, Vc[None], u_ff[None])[0]
             worst_w = max(worst_w, math.sqrt(w @ region.P @ w))

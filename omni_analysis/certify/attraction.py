@@ -35,16 +35,15 @@ import numpy as np
 from .._repr import short_repr
 from ..control.synthesis import VelocityFeedback
 from ..lmi.conic import Affine, LMIProgram
-from ..lmi.finsler import check_finsler, common_scale, radius_gram, radius_vertices
+from ..lmi.finsler import check_finsler, common_scale, radius_vertices
 from ..lmi.search import bisect_largest
 from ..model.parameters import RobotParameters
 from ..model.references import CircleReference
+from .continuum import _constraint, _theta
 from .reference_bound import _arc_ranges, _check, _perturbation_samples
 
 __all__ = ["CascadeRegion", "cascade_region", "closed_loop_continuum_rate"]
 
-_S = np.array([[0.0, -1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
-_E3 = np.array([0.0, 0.0, 1.0])
 #: the largest factor on the pose radii searched beyond their smallest invariant values
 MAX_POSE_FACTOR = 64.0
 #: radii per wheel of the search (the region found is then bounded again on ``grid``)
@@ -191,30 +190,24 @@ def closed_loop_continuum_rate(
     P, K = feedback.P, feedback.K
     constraints = []
     for l_, sigma in radius_vertices(robot):
-        JtJ, M = radius_gram(robot, l_, sigma)
         J = np.column_stack([robot.directions, l_])
         for V in feedback.box.vertices():
-            C = robot.p1 * JtJ + robot.m * V[2] * _S + robot.m * np.outer(_S @ V, _E3)
-            constraints.append(np.concatenate([C + robot.p2 * J.T @ K, M], axis=1))
+            C = _constraint(robot, l_, sigma, V)  # [C, M2] of the open loop (Lemma 4)
+            C[:, :3] += robot.p2 * J.T @ K
+            constraints.append(C)
     constraints = common_scale(constraints)
     margin = 1e-7 * float(np.linalg.norm(P, 2))
-
-    def theta(rate: float) -> np.ndarray:
-        T = np.zeros((6, 6))
-        T[:3, :3], T[:3, 3:], T[3:, :3] = 2.0 * rate * P, P, P
-        return T
 
     def accept(rate: float) -> bool:
         prog = LMIProgram()
         G = prog.matrix(6, 3)
+        theta = Affine.constant(_theta(P, rate))
         for C in constraints:
             GC = G @ C
-            prog.psd(
-                -(Affine.constant(theta(rate)) + GC + GC.T) - Affine.constant(margin * np.eye(6))
-            )
+            prog.psd(-(theta + GC + GC.T) - Affine.constant(margin * np.eye(6)))
         prog.minimize(Affine.constant(0.0, (1, 1)))
         sol = prog.solve()
-        return sol.x is not None and check_finsler(theta(rate), G.value(sol.x), constraints)[0]
+        return sol.x is not None and check_finsler(_theta(P, rate), G.value(sol.x), constraints)[0]
 
     if not accept(0.0):
         return -math.inf

@@ -115,6 +115,12 @@ def pose_bounds(
     return heading, position
 
 
+def _spread(P: np.ndarray, name: str) -> float:
+    """``max |component|`` over ``e^T P e <= 1``: ``sqrt(lambda_max(E^T P^-1 E))``."""
+    E = np.eye(3)[:, list(TARGETS[name])]
+    return math.sqrt(float(np.linalg.eigvalsh(E.T @ np.linalg.inv(P) @ E)[-1]))
+
+
 def extreme_samples(samples: np.ndarray) -> np.ndarray:
     """The samples that are vertices of their convex hull (the maximum of any convex
     function over the samples is attained at one of them).
@@ -190,9 +196,7 @@ def _component(
         return None
     g_P = math.sqrt(float(np.einsum("ij,jk,ik->i", g, Pv, g).max()))
     g_P += math.sqrt(float(np.linalg.eigvalsh(Pv)[-1])) * rem
-    Pinv = np.linalg.inv(Pv)
-    spread = math.sqrt(float(np.linalg.eigvalsh(E.T @ Pinv @ E)[-1]))
-    return g_P * spread / lam, Pv
+    return g_P * _spread(Pv, name) / lam, Pv
 
 
 def best_component(
@@ -248,6 +252,4 @@ def best_component(
     if found is None:
         return ComponentBound(name, math.inf, best, np.eye(3), math.inf, False), len(cache)
     bound, P = found
-    E = np.eye(3)[:, list(TARGETS[name])]
-    spread = math.sqrt(float(np.linalg.eigvalsh(E.T @ np.linalg.inv(P) @ E)[-1]))
-    return ComponentBound(name, bound, best, P, bound * best / spread, True), len(cache)
+    return ComponentBound(name, bound, best, P, bound * best / _spread(P, name), True), len(cache)

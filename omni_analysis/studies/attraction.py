@@ -9,7 +9,7 @@ import numpy as np
 
 from .._repr import short_repr
 from ..certify.attraction import CascadeRegion
-from ..control.tracking import cascade_tracking
+from ..control.tracking import CascadeLaw, cascade_tracking
 from ..model.parameters import U_MAX, RobotParameters
 from ..simulation.driver import simulate
 from ..simulation.results import SimulationResult
@@ -93,10 +93,9 @@ def region_errors(region: CascadeRegion, res: SimulationResult) -> np.ndarray:
     ref, t, X = region.reference, res.time, res.states
     eq = ref.pose(t) - X[:3]
     eq[2] = np.remainder(eq[2] + math.pi, 2.0 * math.pi) - math.pi
-    world = ref.pose_rate(t) + region.kp * eq
-    c, s = np.cos(X[2]), np.sin(X[2])
-    Vc = np.array([c * world[0] + s * world[1], -s * world[0] + c * world[1], world[2]])
-    e = Vc - X[3:6]
+    law = CascadeLaw(res.params, ref, "average", region.K, region.kp)
+    unused = np.zeros((X.shape[0] - 6, t.size))  # radii: the average-model law ignores them
+    e = law.commands(t, X[:6], unused)[0].T - X[3:6]  # the law's own V_c, minus V
     return np.array(
         [
             np.sqrt(np.einsum("it,ij,jt->t", e, region.P, e)) / region.velocity_radius,

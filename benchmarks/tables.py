@@ -324,6 +324,33 @@ def identification() -> str:
     )
 
 
+def animation() -> str:
+    """The animation of Case 2: ``oa.animate`` against matplotlib's ``FuncAnimation``."""
+    data = _load("animation")
+    rows = data["rows"]
+    ours = rows[0]
+    table = markdown_table(
+        ["writer", "median time [s]", "file [MB]", "frames", "time against oa.animate"],
+        [
+            [
+                r["method"],
+                _s(r["time"]),
+                f"{r['bytes'] / 1e6:.2f}",
+                r["frames"],
+                _ratio(r["time"], ours["time"]),
+            ]
+            for r in rows
+        ],
+    )
+    return _lines(
+        table,
+        f"Case {data['case']}, {data['t_final']:g} s at {data['fps']:g} frames per second, "
+        f"{data['width']} px wide, the simulations done before the timing. `oa.animate` writes "
+        f"the GIF in {_s(ours['time'])} s and {ours['bytes'] / 1e6:.2f} MB (targets: under "
+        "10 s and 3 MB).",
+    )
+
+
 TABLES: dict[str, Callable[[], str]] = {
     "simulation": simulation,
     "compiled_core": compiled_core,
@@ -336,6 +363,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "user_controllers": user_controllers,
     "report_jobs": report_jobs,
     "identification": identification,
+    "animation": animation,
 }
 
 if __name__ == "__main__":

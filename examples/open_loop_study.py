@@ -9,13 +9,7 @@ import sys
 from pathlib import Path
 
 import omni_analysis as oa
-from omni_analysis.plotting.open_loop import (
-    plot_contact_radius,
-    plot_inputs,
-    plot_path,
-    plot_pose,
-    plot_velocity,
-)
+from omni_analysis.plotting import save_figure
 from omni_analysis.reporting.paper_statements import check_paper_statements
 from omni_analysis.studies.open_loop import open_loop_study
 
@@ -25,14 +19,14 @@ params = oa.RobotParameters.paper()
 
 studies = {case: open_loop_study(params, case, wheel_angles=(0.0, 0.0, 0.0)) for case in (1, 2)}
 for case, study in studies.items():
-    for name, plot in [
-        ("fig6_pose", plot_pose),
-        ("fig7_path", plot_path),
-        ("fig8_velocity", plot_velocity),
-        ("fig9_voltages", plot_inputs),
-        ("fig10_contact_radius", plot_contact_radius),
+    for name, kind in [
+        ("fig6_pose", "pose"),
+        ("fig7_path", "path"),
+        ("fig8_velocity", "velocity"),
+        ("fig9_voltages", "inputs"),
+        ("fig10_contact_radius", "contact_radius"),
     ]:
-        plot(study).savefig(out / f"case{case}_{name}.png", dpi=110)
+        save_figure(study.plot(kind), out / f"case{case}_{name}.png")  # 150 dpi
     print(
         f"{study.name}: switches per wheel {study.switch_counts}, "
         f"{len(study.detailed.sliding)} sliding episodes, max |detailed - average| "

@@ -26,6 +26,8 @@ Public surface (see each object's docstring):
   :func:`concatenate`, :class:`SimulationResult`,
   :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
   :class:`ZenoError`, :func:`held_input` (logged voltages, held between samples)
+- figures: every result's ``.plot()``, :func:`animate` (the switching robot as a GIF or MP4),
+  :class:`Animation`
 - identification: :func:`read_log`, :class:`RobotLog`, :func:`identify`,
   :class:`IdentificationResult`, :func:`validate`, :class:`ValidationResult`,
   :func:`excitation`, :class:`Excitation`, :func:`simulated_log`
@@ -101,6 +103,8 @@ _EXPORTS: dict[str, str] = {
     "TrackingGains": ".control.tracking",
     "computed_torque": ".control.tracking",
     "tracking_gains": ".control.tracking",
+    "Animation": ".plotting.animation",
+    "animate": ".plotting.animation",
     "average_system": ".model.systems",
     "input_names": ".model.systems",
     "mode_system": ".model.systems",
@@ -110,6 +114,7 @@ _EXPORTS: dict[str, str] = {
 }
 
 __all__ = [
+    "Animation",
     "Budgets",
     "CircleReference",
     "ContactMode",
@@ -133,6 +138,7 @@ __all__ = [
     "TrackingGains",
     "ValidationResult",
     "ZenoError",
+    "animate",
     "average_dwell_time",
     "average_matrices",
     "average_system",
@@ -221,6 +227,8 @@ if TYPE_CHECKING:  # the static view of the same names
     from .model.systems import output_names as output_names
     from .model.systems import state_names as state_names
     from .model.systems import switched_system as switched_system
+    from .plotting.animation import Animation as Animation
+    from .plotting.animation import animate as animate
     from .simulation.driver import simulate as simulate
     from .simulation.errors import SimulationError as SimulationError
     from .simulation.errors import ZenoError as ZenoError

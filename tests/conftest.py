@@ -32,15 +32,42 @@ def certify_once(monkeypatch, paper_certificates):
     return calls
 
 
+#: ``legend_overlaps`` of every figure the session's paper report drew, by its drawing call
+REPORT_FIGURE_CHECKS: list[tuple[str, list[str]]] = []
+
+
 @pytest.fixture(scope="session")
 def paper_report(tmp_path_factory):
-    """``omni-analysis report`` on the paper's robot, run once: (folder, stdout, stderr)."""
+    """``omni-analysis report`` on the paper's robot, run once: (folder, stdout, stderr).
+
+    Its figures are drawn in this process (``--jobs 1``) and each is checked for legends over
+    its data on the way (:data:`REPORT_FIGURE_CHECKS`); the files are the same for any
+    ``--jobs`` (tests/test_reporting_jobs.py)."""
+    import omni_analysis.reporting.build as build
     from omni_analysis.cli import main
+
+    from .figure_checks import legend_overlaps
+
+    drawn = build.render_figure
+
+    def checked(formats, draw, *args, **kwargs):
+        def draw_and_check(*a, **k):
+            fig = draw(*a, **k)
+            what = f"{getattr(draw, '__name__', draw)}({type(a[0]).__name__}, {a[1:]!r})"
+            REPORT_FIGURE_CHECKS.append((what, legend_overlaps(fig)))
+            return fig
+
+        return drawn(formats, draw_and_check, *args, **kwargs)
 
     out = tmp_path_factory.mktemp("paper_report") / "rep"
     stdout, stderr = io.StringIO(), io.StringIO()
-    with contextlib.redirect_stdout(stdout), contextlib.redirect_stderr(stderr):
-        code = main(["report", "--out", str(out)])
+    with (
+        pytest.MonkeyPatch.context() as patch,
+        contextlib.redirect_stdout(stdout),
+        contextlib.redirect_stderr(stderr),
+    ):
+        patch.setattr(build, "render_figure", checked)
+        code = main(["report", "--out", str(out), "--jobs", "1"])
     assert code == 0, stderr.getvalue()
     return out, stdout.getvalue(), stderr.getvalue()
 

@@ -62,6 +62,10 @@ def test_report_end_to_end(paper_report):
         assert png.stat().st_size > 10_000
     # open loop and switching 17, closed loop 3 x 2, design studies 5, certificates 2
     assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 5 + 2
+    for key in ("1", "2"):  # an animation per case, linked from the open-loop report
+        gif = out / "figures" / f"case{key}_animation.gif"
+        assert gif.read_bytes()[:6] == b"GIF89a" and 100_000 < gif.stat().st_size < 3_000_000
+        assert f"(figures/case{key}_animation.gif)" in (out / "open_loop.md").read_text()
     ol = (out / "open_loop.md").read_text()
     for key in ("1", "2"):
         for name in ("pose", "path", "velocity", "voltages", "contact_radius"):
@@ -135,12 +139,12 @@ def test_validate_summary_rejects_missing_keys():
 def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_report, tmp_path):
     """A second run into an earlier report folder: the toolbox's unchanged files are
     replaced, the case-2 files and the skipped design report it no longer writes are
-    removed, a user's file stays."""
+    removed, a user's file stays; its figures come as SVG (linked) and PNG."""
     out = tmp_path / "rep"
     shutil.copytree(paper_report[0], out)
     (out / "notes.txt").write_text("mine")
     args = ["report", "--out", str(out), "--cases", "1", "--wheel-angles", "0.1", "0.2", "0.3"]
-    assert main([*args, "--skip", "design", "--quiet"]) == 0
+    assert main([*args, "--skip", "design", "--quiet", "--format", "svg,png"]) == 0
     data = json.loads((out / "summary.json").read_text())
     assert set(data["cases"]) == {"1"} and data["paper_statements"] == []
     assert data["cases"]["1"]["switching"]  # a fresh case-1 run
@@ -153,8 +157,13 @@ def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_r
     assert (out / "closed_loop.md").exists() and (out / "certificates.md").exists()
     assert (out / "notes.txt").read_text() == "mine"
     manifest = json.loads((out / MANIFEST).read_text())["files"]
-    assert sorted(manifest) == sorted(report_files((1,), skip=("design",)))
+    assert sorted(manifest) == sorted(report_files((1,), ("design",), ("svg", "png")))
     assert not list(out.glob(".omni-report-*"))
+    svgs = sorted(p.stem for p in (out / "figures").glob("*.svg"))
+    assert svgs == sorted(p.stem for p in (out / "figures").glob("*.png")) and len(svgs) == 15
+    assert (out / "figures" / "case1_pose.svg").read_text().lstrip().startswith("<?xml")
+    ol = (out / "open_loop.md").read_text()
+    assert "(figures/case1_pose.svg)" in ol and "(figures/case1_pose.png)" not in ol
 
 
 def test_cli_voltage_limit_default_is_the_packages():
@@ -177,6 +186,24 @@ def test_skip_names_the_optional_sections():
     for bad in (["bogus"], ["design", "design"], "design"):
         with pytest.raises(ValueError, match="skip must"):
             report_files((1,), skip=bad)
+
+
+def test_figure_formats_are_named(tmp_path, capsys):
+    assert report_files((1,), formats=("png", "svg")).count("figures/case1_pose.svg") == 1
+    assert "figures/case1_animation.gif" in report_files((1,), formats=("svg",))
+    for bad in (["pdf"], ["png", "png"], []):
+        with pytest.raises(ValueError, match="formats must be distinct names among png, svg"):
+            report_files((1,), formats=bad)
+    out = tmp_path / "rep"
+    with pytest.raises(SystemExit) as exc:
+        main(["report", "--out", str(out), "--format", "png,pdf"])
+    assert exc.value.code == 2
+    assert "expected distinct formats among png,svg; got 'png,pdf'" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+    from omni_analysis.cli import FIGURE_FORMATS as CLI_FORMATS
+    from omni_analysis.reporting.sections import FIGURE_FORMATS
+
+    assert CLI_FORMATS == FIGURE_FORMATS  # the CLI's copy of the names
 
 
 def test_bad_skip_fails_before_anything_is_written(tmp_path, capsys):
@@ -237,3 +264,16 @@ def test_an_interrupted_sweep_says_whether_anything_was_saved(tmp_path):
     assert _partial(args).startswith("no task had finished: nothing was written")
     (tmp_path / "r.csv").write_text("task_id\n")
     assert _partial(args).startswith("finished tasks saved")
+
+
+def test_no_report_figure_has_a_legend_over_its_data(paper_report):
+    from .conftest import REPORT_FIGURE_CHECKS
+
+    assert len(REPORT_FIGURE_CHECKS) == 17 + 6 + 5 + 2  # every figure of the report
+    assert [(what, found) for what, found in REPORT_FIGURE_CHECKS if found] == []
+
+
+def test_report_captions_say_what_to_see(paper_report):
+    text = (paper_report[0] / "open_loop.md").read_text()
+    for title in ("Fig. 6: pose against time", "animation: the robot seen from above"):
+        assert text.count(f"*{title}.*") == 2  # once per case, under its figure

@@ -4,11 +4,9 @@ import numpy as np
 import pytest
 
 from omni_analysis import LineReference, RobotParameters
-from omni_analysis.plotting.closed_loop import (
-    plot_closed_loop_error,
-    plot_closed_loop_radii,
-)
 from omni_analysis.studies.closed_loop import CONTROLLERS, closed_loop_study, offset_convergence
+
+from .figure_checks import legend_overlaps
 
 P = RobotParameters.paper()
 
@@ -43,11 +41,15 @@ def test_offset_convergence_and_figures(short_study):
     for name in CONTROLLERS[1:]:
         (_, e0, _), (_, e1, _) = rows[name]
         assert e0 == pytest.approx(0.05) and e1 < 0.002
-    for plot in (plot_closed_loop_error, plot_closed_loop_radii):
-        fig = plot(short_study)
+    for kind in ("error", "radii"):
+        fig = short_study.plot(kind)
         for ax in fig.get_axes():
-            assert "[" in ax.get_ylabel()
+            assert "[" in ax.get_ylabel() or "mm" in ax.get_ylabel()
         assert fig.get_axes()[-1].get_xlabel() == "time t [s]"
+        assert legend_overlaps(fig) == []
+    lanes = short_study.plot("radii").get_axes()[0]
+    ticks = [t.get_text() for t in lanes.get_yticklabels()]
+    assert ticks == ["wheel 1", "wheel 2", "wheel 3"]  # one lane per wheel, never overlapping
 
 
 def test_bad_offset():

@@ -20,6 +20,7 @@ LAYERS = {
     "_lazy": 0,
     "_files": 0,
     "_repr": 0,
+    "_plotting": 0,
     "model": 1,
     "simulation": 2,
     "lmi": 2,

@@ -7,16 +7,11 @@ import pytest
 from matplotlib.figure import Figure
 
 from omni_analysis import LineReference, RobotParameters, paper_case
-from omni_analysis.plotting.open_loop import (
-    plot_contact_radius,
-    plot_inputs,
-    plot_path,
-    plot_pose,
-    plot_velocity,
-)
 from omni_analysis.reporting.paper_statements import check_paper_statements
 from omni_analysis.simulation.results import sample
 from omni_analysis.studies.open_loop import open_loop_study
+
+from .figure_checks import legend_overlaps
 
 P = RobotParameters.paper()
 
@@ -86,19 +81,18 @@ def test_steady_translation_does_not_rotate():
     assert sum(st.switch_counts) > 0
 
 
-@pytest.mark.parametrize(
-    "plot", [plot_pose, plot_path, plot_velocity, plot_inputs, plot_contact_radius]
-)
-def test_figures_are_labelled(plot, studies, tmp_path):
-    fig = plot(studies[1])
+@pytest.mark.parametrize("kind", ["pose", "path", "velocity", "inputs", "contact_radius"])
+def test_figures_are_labelled(kind, studies, tmp_path):
+    fig = studies[1].plot(kind)
     assert isinstance(fig, Figure)
     axes = fig.get_axes()
     assert axes
     for ax in axes:
         assert ax.get_ylabel()
-        assert "[" in ax.get_ylabel()
+        assert "[" in ax.get_ylabel() or "mm" in ax.get_ylabel()
     assert "[" in axes[-1].get_xlabel()
-    assert any(ax.get_legend() is not None for ax in axes)
+    assert fig.legends or any(ax.get_legend() is not None for ax in axes)
+    assert legend_overlaps(fig) == []
     assert fig.get_suptitle() or axes[0].get_title()
     f = tmp_path / "f.png"
     fig.savefig(f)
@@ -108,9 +102,11 @@ def test_figures_are_labelled(plot, studies, tmp_path):
 def test_figures_take_axes(studies):
     outer = Figure()
     axes = outer.subplots(3, 1)
-    assert plot_pose(studies[0], ax=axes) is outer
-    with pytest.raises(ValueError, match="this figure needs 3 axes; got 1"):
-        plot_velocity(studies[0], ax=[axes[0]])
+    assert studies[0].plot("pose", ax=axes) is outer
+    with pytest.raises(ValueError, match="ax: this figure needs 3 matplotlib Axes; got 1"):
+        studies[0].plot("velocity", ax=[axes[0]])
+    with pytest.raises(ValueError, match=r"kind: a OpenLoopStudy draws \['contact_radius'"):
+        studies[0].plot("bode")
 
 
 def test_bad_study_arguments():

@@ -4,7 +4,6 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, contact_modes, moving_frame_matrices, rotation
-from omni_analysis.plotting.perturbation import plot_perturbation
 from omni_analysis.studies.perturbation import perturbation_bound, perturbation_study
 
 P = RobotParameters.paper()
@@ -65,7 +64,7 @@ def test_bound_arguments_and_plot(study2):
     b = perturbation_bound(P)
     assert b.radii.shape == (125, 3)
     assert np.all(np.diff(b.velocity_gain(np.linspace(0, 10, 11))) >= 0)
-    fig = plot_perturbation(perturbation_study(study2, b))
+    fig = perturbation_study(study2, b).plot()
     axes = fig.get_axes()
     assert len(axes) == 2 and all(a.get_ylabel() for a in axes)
     assert "[s]" in axes[-1].get_xlabel()

@@ -4,11 +4,6 @@ import numpy as np
 import pytest
 
 from omni_analysis import RobotParameters, paper_case
-from omni_analysis.plotting.switching import (
-    plot_dwell_histogram,
-    plot_mode_sequence,
-    plot_switches_per_turn,
-)
 from omni_analysis.studies.open_loop import open_loop_study
 from omni_analysis.studies.switching import (
     predicted_switch_counts,
@@ -16,6 +11,8 @@ from omni_analysis.studies.switching import (
     switches_per_turn_study,
     switching_study,
 )
+
+from .figure_checks import legend_overlaps
 
 P = RobotParameters.paper()
 
@@ -43,9 +40,10 @@ def test_simulated_counts_match_the_prediction(case, paper_studies):
     assert set(sa.modes_visited) >= set(range(1, 9))
     stats = sa.dwell_statistics()
     assert stats["min"] <= stats["median"] <= stats["max"]
-    for fig in (plot_mode_sequence(sa, t_max=5.0), plot_dwell_histogram(sa)):
+    for fig in (sa.plot("modes", t_max=5.0), sa.plot("dwell")):
         ax = fig.get_axes()[0]
-        assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel() and ax.get_legend()
+        assert "[" in ax.get_xlabel() and "[" in ax.get_ylabel()
+        assert legend_overlaps(fig) == []
 
 
 def test_switches_per_turn_scales_the_rate():
@@ -54,8 +52,8 @@ def test_switches_per_turn_scales_the_rate():
     np.testing.assert_allclose(totals[1] / totals[0], 2.0, rtol=0.05)
     np.testing.assert_allclose(totals[2] / totals[1], 2.0, rtol=0.05)
     np.testing.assert_allclose(st.predicted_counts[1], 2 * st.predicted_counts[0])
-    fig = plot_switches_per_turn(st)
-    assert fig.get_axes()[0].get_legend() is not None
+    fig = st.plot()
+    assert len(fig.legends) == 1 and legend_overlaps(fig) == []
 
 
 def test_rate_map_scaling():

@@ -23,6 +23,11 @@ by the bound from a run's own ``g(t)``, :func:`omni_analysis.studies.error_bound
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 import itertools
 import math
 from dataclasses import dataclass
@@ -337,6 +342,30 @@ class ErrorBound:
     n_solves : int
         LMI solves.
     """
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "bounds":
+
+            - ``"bounds"``: the certified bound per component (option ``measured``: a
+              run's errors beside)
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -12,6 +12,11 @@ whose wheels switch at different moments: there the modes differ, and the bound 
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -299,6 +304,30 @@ class ContractionMap:
     n_solves : int
         LMI solves.
     """
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "map":
+
+            - ``"map"``: the certified rate over the box sizes (option ``box``: a
+              VelocityBox to mark)
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

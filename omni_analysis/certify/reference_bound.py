@@ -22,6 +22,11 @@ V_ref(0)``, under ``reset="continuous"`` and the average model's inverse-dynamic
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 import itertools
 import math
 from dataclasses import dataclass
@@ -87,6 +92,30 @@ class ReferenceErrorBound:
     n_solves : int
         LMI solves.
     """
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "bounds":
+
+            - ``"bounds"``: the certified bound per component (option ``measured``: a
+              run's errors beside)
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

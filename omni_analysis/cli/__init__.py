@@ -137,6 +137,20 @@ def _section_list(text: str) -> list[str]:
     return names
 
 
+#: ``--format``'s names; the same as ``reporting.FIGURE_FORMATS`` (tested)
+FIGURE_FORMATS = ("png", "svg")
+
+
+def _format_list(text: str) -> list[str]:
+    """``--format``'s value: distinct figure formats, comma-separated (the first is linked)."""
+    names = [n.strip().lower() for n in text.split(",") if n.strip()]
+    if not names or set(names) - set(FIGURE_FORMATS) or len(set(names)) != len(names):
+        raise argparse.ArgumentTypeError(
+            f"expected distinct formats among {','.join(FIGURE_FORMATS)}; got {text!r}"
+        )
+    return names
+
+
 def _version() -> str:
     try:
         from importlib.metadata import version
@@ -225,6 +239,15 @@ def _report_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
         help="optional reports to leave out, comma-separated, among "
         + ", ".join(REPORT_SECTIONS)
         + " (the model, open-loop, switching and perturbation reports are always written)",
+    )
+    rep.add_argument(
+        "--format",
+        type=_format_list,
+        default=["png"],
+        metavar="FORMATS",
+        dest="formats",
+        help="figure formats, comma-separated, among png (150 dpi) and svg; the reports "
+        "link the first (default: png)",
     )
 
 
@@ -548,7 +571,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
         # refuse an unsafe or unwritable output before anything is computed (staging once
         # and cleaning up again), then load the simulator core
         folder = report_folder(args.out, force=args.force)
-        folder.check(report_files(args.cases, args.skip))
+        folder.check(report_files(args.cases, args.skip, args.formats))
         with folder:
             pass
         _warm_up(params, say)
@@ -562,6 +585,7 @@ def _report(args: argparse.Namespace, params: Any) -> int:
             design="full" if args.design_full else "report",
             skip=args.skip,
             jobs=args.jobs,
+            formats=args.formats,
         )
     except UnsafeOutputError as exc:
         _error(str(exc))

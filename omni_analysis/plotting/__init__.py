@@ -1,59 +1,170 @@
-"""What people see: one module of figures per study.
+"""What people see: every result draws itself (``res.plot()``, ``study.plot("pose")``).
 
-Every function takes ``ax=`` (one axes, or a sequence for multi-panel figures) or makes its
-own :class:`matplotlib.figure.Figure`, and returns the figure; the library never calls
-``plt.show()`` and needs no display.
+Each module registers the figures of one layer's results; :func:`plot` picks one by the
+result's type and a kind, and draws it under one style (a colour-blind-safe palette with line
+styles, legends off the data, units on every axis). Every figure takes ``ax=`` (one axes, or
+a sequence for multi-panel figures) or makes its own :class:`matplotlib.figure.Figure`, and
+returns the figure; the library never calls ``plt.show()`` and needs no display.
+:func:`save_figure` writes 150 dpi PNG or SVG; :func:`animate` writes the switching robot as
+a GIF or an MP4.
 """
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
+import importlib
+from collections.abc import Sequence
+from typing import Any
 
-from .._lazy import attach
+import matplotlib
+from matplotlib.figure import Figure
 
-_EXPORTS = {
-    "plot_contraction_map": ".certificates",
-    "plot_error_bounds": ".certificates",
-    "plot_closed_loop_error": ".closed_loop",
-    "plot_closed_loop_radii": ".closed_loop",
-    "plot_design_map": ".design",
-    "plot_radius_choice": ".design",
-    "plot_wheel_angle_distribution": ".design",
-    "plot_identification_fit": ".identification",
-    "plot_identification_intervals": ".identification",
-    "plot_residuals": ".identification",
-    "plot_contact_radius": ".open_loop",
-    "plot_inputs": ".open_loop",
-    "plot_path": ".open_loop",
-    "plot_pose": ".open_loop",
-    "plot_velocity": ".open_loop",
-    "plot_perturbation": ".perturbation",
-    "plot_dwell_histogram": ".switching",
-    "plot_mode_sequence": ".switching",
-    "plot_switches_per_turn": ".switching",
-}
+from . import _registry
+from ._style import RC, adopt, figure_bytes, legend_below, save_figure
 
-__all__ = sorted(_EXPORTS)
+__all__ = [
+    "Animation",
+    "animate",
+    "figure_bytes",
+    "gif_bytes",
+    "plot",
+    "plot_kinds",
+    "save_figure",
+    "stacked",
+]
 
-__getattr__, __dir__ = attach(__name__, _EXPORTS)
+#: the modules that register figures, imported on the first :func:`plot`
+_DRAWING_MODULES = (
+    "simulation",
+    "open_loop",
+    "switching",
+    "perturbation",
+    "closed_loop",
+    "design",
+    "certificates",
+    "identification",
+)
 
-if TYPE_CHECKING:
-    from .certificates import plot_contraction_map as plot_contraction_map
-    from .certificates import plot_error_bounds as plot_error_bounds
-    from .closed_loop import plot_closed_loop_error as plot_closed_loop_error
-    from .closed_loop import plot_closed_loop_radii as plot_closed_loop_radii
-    from .design import plot_design_map as plot_design_map
-    from .design import plot_radius_choice as plot_radius_choice
-    from .design import plot_wheel_angle_distribution as plot_wheel_angle_distribution
-    from .identification import plot_identification_fit as plot_identification_fit
-    from .identification import plot_identification_intervals as plot_identification_intervals
-    from .identification import plot_residuals as plot_residuals
-    from .open_loop import plot_contact_radius as plot_contact_radius
-    from .open_loop import plot_inputs as plot_inputs
-    from .open_loop import plot_path as plot_path
-    from .open_loop import plot_pose as plot_pose
-    from .open_loop import plot_velocity as plot_velocity
-    from .perturbation import plot_perturbation as plot_perturbation
-    from .switching import plot_dwell_histogram as plot_dwell_histogram
-    from .switching import plot_mode_sequence as plot_mode_sequence
-    from .switching import plot_switches_per_turn as plot_switches_per_turn
+
+def _load() -> None:
+    for name in _DRAWING_MODULES:
+        importlib.import_module(f"{__name__}.{name}")
+
+
+def plot(obj: Any, kind: str | None = None, **options: Any) -> Figure:
+    """Draw a result of the toolbox: the figure of kind ``kind`` (default its first).
+
+    What every result's ``.plot()`` calls (``res.plot()`` is ``plot(res)``).
+
+    Parameters
+    ----------
+    obj : object
+        A simulation, study or certificate result (:func:`plot_kinds` lists its figures).
+    kind : str, optional
+        Which figure.
+    **options
+        The figure's options: ``ax=`` and those the result's ``.plot`` lists.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+
+    Examples
+    --------
+    >>> from omni_analysis import plotting
+    >>> res = simulate(RobotParameters.paper(), paper_case(1), 2.0)
+    >>> fig = plotting.plot(res, signals=["omega", "radii"])
+    >>> [a.get_ylabel() for a in fig.axes][0]
+    'ω [rad/s]'
+    """
+    _load()
+    return _registry.plot(obj, kind, **options)
+
+
+def plot_kinds(obj: Any) -> tuple[str, ...]:
+    """The kinds of figure ``obj.plot(kind)`` draws, the default first.
+
+    Parameters
+    ----------
+    obj : object
+        A result of the toolbox.
+
+    Returns
+    -------
+    tuple of str
+        The kinds.
+
+    Examples
+    --------
+    >>> from omni_analysis.plotting import plot_kinds
+    >>> plot_kinds(simulate(RobotParameters.paper(), paper_case(1), 0.5))
+    ('signals', 'path')
+    """
+    _load()
+    return _registry.plot_kinds(obj)
+
+
+def stacked(
+    objs: Sequence[Any],
+    kind: str | None = None,
+    *,
+    title: str = "",
+    titles: Sequence[str] | None = None,
+    **options: Any,
+) -> Figure:
+    """One panel per result, stacked: the one-panel figure ``kind`` of each (cases compared).
+
+    Parameters
+    ----------
+    objs : sequence
+        Results of one type whose figure ``kind`` has one panel.
+    kind : str, optional
+        Which figure (default their first kind).
+    title : str
+        The figure's title.
+    titles : sequence of str, optional
+        Each panel's title (default the figure's own).
+    **options
+        The figure's options.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure, one panel per result.
+    """
+    objs = list(objs)
+    if not objs:
+        raise ValueError("objs: give at least one result")
+    with matplotlib.rc_context(RC):  # the axes take the style's cycle when made
+        return _stacked(objs, kind, title, titles, options)
+
+
+def _stacked(
+    objs: list[Any],
+    kind: str | None,
+    title: str,
+    titles: Sequence[str] | None,
+    options: dict[str, Any],
+) -> Figure:
+    fig = Figure(figsize=(7.5, 2.6 * len(objs) + 0.9), layout="constrained")
+    axes = list(fig.subplots(len(objs), 1, squeeze=False)[:, 0])
+    if titles is not None and len(titles) != len(objs):
+        raise ValueError(f"titles: give one per result ({len(objs)}); got {len(titles)}")
+    for k, (a, obj) in enumerate(zip(axes, objs, strict=True)):
+        plot(obj, kind, ax=a, **options)
+        if titles is not None:
+            a.set_title(titles[k], loc="left")
+        if a.get_legend() is not None:
+            a.get_legend().remove()  # one legend for the figure, below the panels
+    legend_below(adopt(fig), axes)
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+def __getattr__(name: str) -> Any:
+    if name in ("Animation", "animate", "gif_bytes"):  # Pillow loads on first use
+        from . import animation
+
+        return getattr(animation, name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -1,7 +1,6 @@
-"""Figures of the polytopic certificates: the contraction-rate map and bound against error.
-
-Each function makes its own :class:`matplotlib.figure.Figure` (no display needed) and returns
-it; axes carry units, legends sit outside the data.
+"""Figures of the certificates: ``rate_map.plot(box=...)`` of a :class:`ContractionMap`,
+``check.plot()`` of an :class:`ErrorBoundStudy` (bound against measured error) and
+``bound.plot(measured=...)`` of an :class:`ErrorBound` or a :class:`ReferenceErrorBound`.
 """
 
 from __future__ import annotations
@@ -9,14 +8,24 @@ from __future__ import annotations
 from collections.abc import Mapping
 
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..certify.bound import ErrorBound
 from ..certify.contraction import ContractionMap
+from ..certify.reference_bound import ReferenceErrorBound
 from ..model.velocity_box import VelocityBox
 from ..studies.error_bound import ErrorBoundStudy
+from ._registry import draws
+from ._style import axes_for, legend_below
 from ._style import plain_log_labels as _plain_log_labels
 
-__all__ = ["plot_contraction_map", "plot_error_bounds"]
+__all__ = [
+    "bound_bars",
+    "certified_bound_figure",
+    "contraction_map_figure",
+    "error_bound_figure",
+]
 
 
 def _edges(v: np.ndarray) -> np.ndarray:
@@ -26,83 +35,155 @@ def _edges(v: np.ndarray) -> np.ndarray:
     return np.exp(np.concatenate([[2 * lv[0] - mid[0]], mid, [2 * lv[-1] - mid[-1]]]))
 
 
-def plot_contraction_map(rate_map: ContractionMap, box: VelocityBox) -> Figure:
+@draws(ContractionMap, "map")
+def contraction_map_figure(
+    rate_map: ContractionMap, *, ax: Axes | None = None, box: VelocityBox | None = None
+) -> Figure:
     """Every mode's certified contraction rate against the box's ``v_bar`` and ``w_bar``.
 
     Parameters
     ----------
     rate_map : ContractionMap
         The map (geometric grids).
-    box : VelocityBox
-        The default box, marked on the map.
+    ax : Axes, optional
+        Where to draw.
+    box : VelocityBox, optional
+        A box to mark on the map (the default box: what the voltage limit allows).
 
     Returns
     -------
     matplotlib.figure.Figure
         Heat map in 1/s; boxes without a certificate are left blank (grey).
     """
-    fig = Figure(figsize=(6.4, 3.8), layout="constrained")
-    ax = fig.subplots()
-    ax.set_facecolor("0.85")
-    mesh = ax.pcolormesh(
+    fig, (a,) = axes_for(ax, 1, "", (6.4, 3.9))
+    a.set_facecolor("0.85")
+    mesh = a.pcolormesh(
         _edges(rate_map.v_bars),
         _edges(rate_map.w_bars),
         np.ma.masked_invalid(rate_map.decay_rate),
         cmap="viridis",
     )
-    ax.set_xscale("log")
-    ax.set_yscale("log")
-    _plain_log_labels(ax.xaxis)
-    _plain_log_labels(ax.yaxis)
-    fig.colorbar(mesh, ax=ax, label="certified contraction rate, every mode [1/s]")
-    ax.plot([box.v_bar], [box.w_bar], marker="o", mfc="none", mec="white", ms=10)
-    ax.annotate(
-        "what 24 V allows",
-        (box.v_bar, box.w_bar),
-        xytext=(8, 8),
-        textcoords="offset points",
-        color="white",
-        fontsize=8,
-    )
-    ax.set_xlabel("box half-width of v_x and v_y, v_bar [m/s]")
-    ax.set_ylabel("box half-width of ω, ω_bar [rad/s]")
-    ax.set_title("one metric P for every mode at every vertex (grey: none certified)", fontsize=9)
+    a.set_xscale("log")
+    a.set_yscale("log")
+    _plain_log_labels(a.xaxis)
+    _plain_log_labels(a.yaxis)
+    a.grid(False)
+    fig.colorbar(mesh, ax=a, label="certified contraction rate, every mode [1/s]")
+    if box is not None:
+        a.plot([box.v_bar], [box.w_bar], marker="o", mfc="none", mec="white", ms=10, ls="none")
+        a.annotate(
+            f"what {box.u_max:g} V allows",
+            (box.v_bar, box.w_bar),
+            xytext=(8, 8),
+            textcoords="offset points",
+            color="white",
+            fontsize=8,
+        )
+    a.set_xlabel("box half-width of v_x and v_y, v_bar [m/s]")
+    a.set_ylabel("box half-width of ω, ω_bar [rad/s]")
+    a.set_title("Contraction: one metric P for every mode at every vertex (grey: none)")
     return fig
 
 
-def plot_error_bounds(checks: Mapping[str, ErrorBoundStudy], names: Mapping[str, str]) -> Figure:
-    """Certified bound (box worst case and a posteriori) against the measured error.
+_COMPONENTS = (("speed", "planar speed [m/s]"), ("omega", "ω [rad/s]"))
+
+
+def bound_bars(
+    a: Axes, series: list[tuple[str, list[float]]], *, ylabel: str = "largest velocity error"
+) -> None:
+    """Bars per velocity component (planar speed, ω), one colour per series, log scale.
 
     Parameters
     ----------
-    checks : mapping of str to ErrorBoundStudy
-        One per case.
-    names : mapping of str to str
-        Case labels.
+    a : Axes
+        Where to draw.
+    series : list of (label, values)
+        Each series' value per component (speed [m/s], omega [rad/s]).
+    ylabel : str
+        The y label.
+
+    Returns
+    -------
+    None
+    """
+    x = np.arange(len(_COMPONENTS))
+    width = 0.8 / max(len(series), 1)
+    for k, (label, vals) in enumerate(series):
+        a.bar(x + (k - (len(series) - 1) / 2) * width, vals, width, label=label)
+    a.set_yscale("log")
+    _plain_log_labels(a.yaxis)
+    a.set_xticks(x, [lab for _, lab in _COMPONENTS])
+    a.set_ylabel(ylabel)
+    a.grid(False, axis="x")
+
+
+@draws(ErrorBoundStudy, "bounds")
+def error_bound_figure(check: ErrorBoundStudy, *, ax: Axes | None = None, name: str = "") -> Figure:
+    """Certified bound on the box, the run's estimate and the measured error, per component.
+
+    Parameters
+    ----------
+    check : ErrorBoundStudy
+        One pair of runs.
+    ax : Axes, optional
+        Where to draw.
+    name : str
+        The case's label.
 
     Returns
     -------
     matplotlib.figure.Figure
-        One panel per case, bars per component on a log scale.
+        The figure drawn on.
     """
-    comps = [("speed", "planar speed [m/s]"), ("omega", "ω [rad/s]")]
-    fig = Figure(figsize=(7.0, 2.4 * len(checks) + 0.4), layout="constrained")
-    axes = fig.subplots(len(checks), 1, squeeze=False)[:, 0]
-    width = 0.26
-    for row, (ax, (key, chk)) in enumerate(zip(axes, checks.items(), strict=True)):
-        x = np.arange(len(comps))
-        series = [
-            ("certified on the box", [chk.bound.components[c].bound for c, _ in comps]),
-            ("estimated from the run's g(t)", [chk.run_estimate[c] for c, _ in comps]),
-            ("measured", [chk.measured[c] for c, _ in comps]),
-        ]
-        for k, (label, vals) in enumerate(series):
-            ax.bar(x + (k - 1) * width, vals, width, label=label)
-        ax.set_yscale("log")
-        _plain_log_labels(ax.yaxis)
-        ax.set_xticks(x, [lab for _, lab in comps])
-        ax.set_ylabel("largest velocity error")
-        ax.set_title(f"{names.get(key, key)}: detailed − average model", fontsize=9)
-        if row == 0:
-            ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize=8, frameon=False)
+    title = f"{name or 'the runs'}: detailed − average model"
+    fig, (a,) = axes_for(ax, 1, "Certified bound against the measured error", (7.0, 3.4))
+    bound_bars(
+        a,
+        [
+            ("certified on the box", [check.bound.components[c].bound for c, _ in _COMPONENTS]),
+            ("estimated from the run's g(t)", [check.run_estimate[c] for c, _ in _COMPONENTS]),
+            ("measured", [check.measured[c] for c, _ in _COMPONENTS]),
+        ],
+    )
+    a.set_title(title, loc="left")
+    legend_below(fig, [a], ncols=3)
+    return fig
+
+
+@draws(ErrorBound, "bounds")
+@draws(ReferenceErrorBound, "bounds")
+def certified_bound_figure(
+    bound: ErrorBound | ReferenceErrorBound,
+    *,
+    ax: Axes | None = None,
+    measured: Mapping[str, float] | None = None,
+) -> Figure:
+    """The certified bound of the velocity error per component, and a measured error beside.
+
+    Parameters
+    ----------
+    bound : ErrorBound or ReferenceErrorBound
+        The certificate.
+    ax : Axes, optional
+        Where to draw.
+    measured : mapping, optional
+        ``{"speed": ..., "omega": ...}``: a run's largest errors [m/s, rad/s] to compare.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    where = (
+        "along the circle's input"
+        if isinstance(bound, ReferenceErrorBound)
+        else f"on the box |v| ≤ {bound.box.v_bar:g} m/s, |ω| ≤ {bound.box.w_bar:g} rad/s"
+    )
+    title = f"Certified bound of the detailed − average velocity error, {where}"
+    fig, (a,) = axes_for(ax, 1, title, (7.0, 3.4))
+    series = [(f"certified ({bound.radii})", [bound.components[c].bound for c, _ in _COMPONENTS])]
+    if measured is not None:
+        series.append(("measured", [float(measured[c]) for c, _ in _COMPONENTS]))
+    bound_bars(a, series)
+    legend_below(fig, [a], ncols=2)
     return fig

@@ -1,4 +1,5 @@
-"""Figures of an identification: the fit against the log, its residuals, its intervals."""
+"""Figures of an identification: ``result.plot("fit" | "residuals" | "intervals")``, the fit
+against the log, its residuals and its intervals."""
 
 from __future__ import annotations
 
@@ -10,10 +11,12 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..studies.identification import WIDE, IdentificationResult
+from ._registry import draws
 from ._style import axes_for as _axes
+from ._style import legend_right
 from ._style import plain_log_labels as _plain_log_labels
 
-__all__ = ["plot_identification_fit", "plot_identification_intervals", "plot_residuals"]
+__all__ = ["fit_figure", "intervals_figure", "residuals_figure"]
 
 
 def _panels(result: IdentificationResult, ax: Any, title: str, heights: tuple[float, float]):  # type: ignore[no-untyped-def]
@@ -26,9 +29,8 @@ def _panels(result: IdentificationResult, ax: Any, title: str, heights: tuple[fl
     return result.log, pose, fig, axes
 
 
-def plot_identification_fit(
-    result: IdentificationResult, ax: Sequence[Axes] | None = None
-) -> Figure:
+@draws(IdentificationResult, "fit")
+def fit_figure(result: IdentificationResult, *, ax: Sequence[Axes] | None = None) -> Figure:
     """Measured and fitted encoder angles (and the motion-capture path) against time.
 
     Parameters
@@ -65,7 +67,7 @@ def plot_identification_fit(
         )
     axes[0].set_xlabel("time since the log's start [s]")
     axes[0].set_ylabel("encoder angle [rad]")
-    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    legend_right(axes[0])
     axes[0].grid(alpha=0.3)
     if pose:
         model = log.pose + result.residuals["pose"]
@@ -74,12 +76,13 @@ def plot_identification_fit(
         axes[1].set_xlabel("x [m]")
         axes[1].set_ylabel("y [m]")
         axes[1].set_aspect("equal", adjustable="datalim")
-        axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+        legend_right(axes[1])
         axes[1].grid(alpha=0.3)
     return fig
 
 
-def plot_residuals(result: IdentificationResult, ax: Sequence[Axes] | None = None) -> Figure:
+@draws(IdentificationResult, "residuals")
+def residuals_figure(result: IdentificationResult, *, ax: Sequence[Axes] | None = None) -> Figure:
     """Model minus log against time: each encoder [mrad] and, when logged, the pose.
 
     Parameters
@@ -103,21 +106,22 @@ def plot_residuals(result: IdentificationResult, ax: Sequence[Axes] | None = Non
         axes[0].plot(t, result.residuals["encoders"][i] * 1e3, lw=0.6, label=f"wheel {i + 1}")
     axes[0].axhspan(-q * 1e3, q * 1e3, color="0.85", zorder=0, label="± one encoder count")
     axes[0].set_ylabel("encoder residual [mrad]")
-    axes[0].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+    legend_right(axes[0])
     if pose:
         r = result.residuals["pose"]
         axes[1].plot(t, r[0] * 1e3, lw=0.6, label="x [mm]")
         axes[1].plot(t, r[1] * 1e3, lw=0.6, label="y [mm]")
         axes[1].plot(t, r[2] * 1e3, lw=0.6, label="heading [mrad]")
         axes[1].set_ylabel("pose residual [mm, mrad]")
-        axes[1].legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), fontsize="small")
+        legend_right(axes[1])
     axes[-1].set_xlabel("time since the log's start [s]")
     for a in axes:
         a.grid(alpha=0.3)
     return fig
 
 
-def plot_identification_intervals(result: IdentificationResult, ax: Axes | None = None) -> Figure:
+@draws(IdentificationResult, "intervals")
+def intervals_figure(result: IdentificationResult, *, ax: Axes | None = None) -> Figure:
     """How sure the fit is of each value: the 95 % interval's half-width relative to it.
 
     Parameters
@@ -144,9 +148,9 @@ def plot_identification_intervals(result: IdentificationResult, ax: Axes | None 
     top = max([WIDE * 100, *finite]) * 3
     for k, w in enumerate(widths):
         if np.isfinite(w) and w > 0:
-            a.barh(y[k], w, color="C0" if w <= WIDE * 100 else "C3", height=0.6)
+            a.barh(y[k], w, color="#0072B2" if w <= WIDE * 100 else "#D55E00", height=0.6)
         else:
-            a.barh(y[k], top, color="C3", height=0.6, alpha=0.3)
+            a.barh(y[k], top, color="#D55E00", height=0.6, alpha=0.3)
             a.annotate(
                 "not determined",
                 (top, y[k]),
@@ -155,14 +159,14 @@ def plot_identification_intervals(result: IdentificationResult, ax: Axes | None 
                 ha="right",
                 va="center",
             )
-    a.axvline(WIDE * 100, color="C3", lw=1, ls="--")
+    a.axvline(WIDE * 100, color="#D55E00", lw=1, ls="--")
     a.annotate(
         f"±{WIDE:.0%}: not identifiable beyond",
         (WIDE * 100, y[0] + 0.5),
         xytext=(4, 0),
         textcoords="offset points",
         fontsize="small",
-        color="C3",
+        color="#D55E00",
         va="bottom",
     )
     a.set_xscale("log")

@@ -1,4 +1,4 @@
-"""Figures of the perturbation g(t) of eq. (12) and its worst-case bound."""
+"""Figure of the perturbation g(t) of eq. (12) and its worst-case bound: ``trace.plot()``."""
 
 from __future__ import annotations
 
@@ -8,13 +8,16 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..studies.perturbation import PerturbationStudy
+from ._registry import draws
 from ._style import axes_for as _axes
+from ._style import legend_below, legend_right
 
-__all__ = ["plot_perturbation"]
+__all__ = ["perturbation_figure"]
 
 
-def plot_perturbation(
-    trace: PerturbationStudy, ax: Sequence[Axes] | None = None, *, title: str = ""
+@draws(PerturbationStudy, "perturbation")
+def perturbation_figure(
+    trace: PerturbationStudy, *, ax: Sequence[Axes] | None = None, title: str = ""
 ) -> Figure:
     """``||g(t)||`` with the worst-case bound, and ``g`` per component.
 
@@ -34,23 +37,23 @@ def plot_perturbation(
     """
     fig, axes = _axes(ax, 2, title or "Perturbation g(t) of eq. (12)", (9, 6))
     t = trace.time
-    axes[0].plot(t, trace.norm, color="C0", lw=0.8, label="‖g(t)‖ (detailed − average)")
+    axes[0].plot(
+        t, trace.norm, color="#0072B2", ls="-", lw=0.8, label="‖g(t)‖ (detailed − average)"
+    )
     axes[0].plot(
         t,
         trace.bound,
-        color="C3",
+        color="#D55E00",
         lw=1.2,
         ls="--",
         label="worst-case bound over modes and sliding radii",
     )
-    axes[0].set_ylabel("‖g‖ [mixed: m/s², rad/s²]")
-    axes[0].legend(loc="upper right", fontsize="small")
+    axes[0].set_ylabel("‖g‖ [m/s², rad/s²]")
     labels = ["g_x [m/s²]", "g_y [m/s²]", "g_θ [rad/s²]"]
     for k in range(3):
         axes[1].plot(t, trace.g[k], lw=0.8, label=labels[k])
-    axes[1].set_ylabel("g components")
+    axes[1].set_ylabel("g per component\n[m/s², rad/s²]")
     axes[1].set_xlabel("time t [s]")
-    axes[1].legend(loc="upper right", fontsize="small", ncols=3)
-    for a in axes:
-        a.grid(alpha=0.3)
+    legend_right(axes[1])
+    legend_below(fig, axes[:1], ncols=2)
     return fig

@@ -1,4 +1,5 @@
-"""Figures of the switching analysis: the mode sequence, dwell times, switches per turn."""
+"""Figures of the switching analysis: ``analysis.plot("modes" | "dwell")`` of a
+:class:`SwitchingStudy` and ``study.plot()`` of a :class:`SwitchesPerTurnStudy`."""
 
 from __future__ import annotations
 
@@ -7,13 +8,16 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..studies.switching import SwitchesPerTurnStudy, SwitchingStudy
+from ._registry import draws
 from ._style import axes_for as _axes
+from ._style import legend_below
 
-__all__ = ["plot_dwell_histogram", "plot_mode_sequence", "plot_switches_per_turn"]
+__all__ = ["dwell_histogram", "mode_sequence", "switching_frequency"]
 
 
-def plot_mode_sequence(
-    analysis: SwitchingStudy, ax: Axes | None = None, *, t_max: float | None = None
+@draws(SwitchingStudy, "modes")
+def mode_sequence(
+    analysis: SwitchingStudy, *, ax: Axes | None = None, t_max: float | None = None
 ) -> Figure:
     """The active Table I mode against time (0 while a wheel slides).
 
@@ -31,23 +35,23 @@ def plot_mode_sequence(
     matplotlib.figure.Figure
         The figure drawn on.
     """
-    fig, (a,) = _axes(ax, 1, f"Active subsystem, {analysis.name}", (9, 3.2))
+    title = f"Active subsystem (Table I mode) against time, {analysis.name}"
+    fig, (a,) = _axes(ax, 1, title, (9, 3.4))
     t, m = [], []
     for start, end, mode in analysis.mode_sequence:
         if t_max is not None and start > t_max:
             break
         t += [start, end]
         m += [mode, mode]
-    a.plot(t, m, color="C0", lw=1.0, label="mode (0: a wheel sliding)")
+    a.plot(t, m, color="#0072B2", ls="-", lw=1.0)
     a.set_yticks(range(0, max(analysis.modes_visited) + 1))
     a.set_xlabel("time t [s]")
-    a.set_ylabel("Table I mode [-]")
-    a.grid(alpha=0.3)
-    a.legend(loc="upper right", fontsize="small")
+    a.set_ylabel("Table I mode [-]\n(0: a wheel slides)")
     return fig
 
 
-def plot_dwell_histogram(analysis: SwitchingStudy, ax: Axes | None = None) -> Figure:
+@draws(SwitchingStudy, "dwell")
+def dwell_histogram(analysis: SwitchingStudy, *, ax: Axes | None = None) -> Figure:
     """Histogram of the dwell times between subsystem changes.
 
     Parameters
@@ -64,16 +68,17 @@ def plot_dwell_histogram(analysis: SwitchingStudy, ax: Axes | None = None) -> Fi
     """
     fig, (a,) = _axes(ax, 1, f"Dwell times between subsystem changes, {analysis.name}", (7, 4))
     d = analysis.dwell_times * 1e3
-    a.hist(d, bins=40, color="C0", alpha=0.8, label=f"{d.size} intervals")
-    a.axvline(float(np.median(d)), color="C3", ls="--", label=f"median {np.median(d):.0f} ms")
-    a.set_xlabel("dwell time [ms]")
-    a.set_ylabel("count [-]")
-    a.grid(alpha=0.3)
-    a.legend(loc="upper right")
+    a.hist(d, bins=40, color="#0072B2", alpha=0.8, label=f"{d.size} intervals")
+    median = float(np.median(d))
+    a.axvline(median, color="#D55E00", ls="--", label=f"median {median:.0f} ms")
+    a.set_xlabel("dwell time between subsystem changes [ms]")
+    a.set_ylabel("intervals [-]")
+    legend_below(fig, [a], ncols=2)
     return fig
 
 
-def plot_switches_per_turn(study: SwitchesPerTurnStudy, ax: Axes | None = None) -> Figure:
+@draws(SwitchesPerTurnStudy, "frequency")
+def switching_frequency(study: SwitchesPerTurnStudy, *, ax: Axes | None = None) -> Figure:
     """Remark 1: subsystem switching frequency against switches per wheel turn.
 
     Parameters
@@ -88,23 +93,24 @@ def plot_switches_per_turn(study: SwitchesPerTurnStudy, ax: Axes | None = None) 
     matplotlib.figure.Figure
         The figure drawn on.
     """
-    fig, (a,) = _axes(ax, 1, "Switch-wheel mechanisms: switching frequency", (7, 4))
+    fig, (a,) = _axes(ax, 1, "Switch-wheel mechanisms: switching frequency", (7, 4.4))
     k = np.array(study.switches_per_turn)
-    a.plot(k, study.subsystem_frequency, "o-", label="simulated: subsystem changes (all events)")
+    a.plot(
+        k, study.subsystem_frequency, marker="o", label="simulated: subsystem changes (all events)"
+    )
     a.plot(
         k,
         study.switch_counts.sum(axis=1) / study.t_final,
-        "^-",
+        marker="^",
         label="simulated: contact switches, all wheels",
     )
     a.plot(
         k,
         study.predicted_counts.sum(axis=1) / study.t_final,
-        "s--",
+        marker="s",
         label="predicted: Σ k |φ̇_i| / 2π along the reference",
     )
     a.set_xlabel("switches per wheel turn [-]")
     a.set_ylabel("switching frequency [Hz]")
-    a.grid(alpha=0.3)
-    a.legend(loc="upper left")
+    legend_below(fig, [a], ncols=1)
     return fig

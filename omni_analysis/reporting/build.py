@@ -12,28 +12,28 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..model.parameters import RobotParameters, check_wheel_limit
-from ..plotting.certificates import plot_contraction_map, plot_error_bounds
-from ..plotting.closed_loop import plot_closed_loop_error, plot_closed_loop_radii
-from ..plotting.design import plot_design_map, plot_radius_choice, plot_wheel_angle_distribution
-from ..plotting.perturbation import plot_perturbation
-from ..plotting.switching import plot_dwell_histogram, plot_mode_sequence, plot_switches_per_turn
+from ..plotting import gif_bytes, plot, stacked
 from . import analyses
 from .analyses import DESIGN_SIZES, Analyses
 from .certificates_md import certificates_report
 from .closed_loop_md import closed_loop_report, closed_loop_summary
 from .design_md import design_report, design_summary
-from .jobs import Jobs, Pending, check_jobs, render_png
+from .jobs import Jobs, Pending, check_jobs, render_figure
 from .model_md import model_report
 from .open_loop_md import FIGURES, open_loop_report
 from .perturbation_md import perturbation_report
 from .safe_output import ReportFolder
 from .sections import (
     DESIGN_FIGURES,
+    FIGURE_FORMATS,
     OPTIONAL_SECTIONS,
+    animation_file,
     case_figure,
+    check_formats,
     closed_loop_figure,
     closed_loop_slugs,
     design_figure,
+    figure_variants,
     report_files,
     written_sections,
 )
@@ -41,7 +41,10 @@ from .stability_md import stability_report
 from .summary import _strip_timings, strict_json, validate_summary
 from .switching_md import switching_report
 
-__all__ = ["report_folder", "write_reports"]
+__all__ = ["ANIMATION_WIDTH", "report_folder", "write_reports"]
+
+#: Width of the report's animations [px] (30 s at 10 frames per second, a GIF under 1 MB).
+ANIMATION_WIDTH = 320
 
 
 def report_folder(out: str | os.PathLike[str], *, force: bool = False) -> ReportFolder:
@@ -59,7 +62,7 @@ def report_folder(out: str | os.PathLike[str], *, force: bool = False) -> Report
     ReportFolder
         Its manifest trusted only for the report's own file names.
     """
-    return ReportFolder(out, force=force, known=report_files((1, 2)))
+    return ReportFolder(out, force=force, known=report_files((1, 2), formats=FIGURE_FORMATS))
 
 
 #: the most wheels :func:`write_reports` (``omni-analysis report``) takes: 6 wheels took 65 s and
@@ -101,6 +104,7 @@ def write_reports(
     design: str = "report",
     skip: Sequence[str] = (),
     jobs: int | None = 1,
+    formats: Sequence[str] = ("png",),
 ) -> list[Path]:
     """Write every report for ``params`` into the folder ``out``; return the files written.
 
@@ -136,6 +140,8 @@ def write_reports(
     jobs : int or None
         Processes that compute the independent analyses and draw the figures (None: every
         available core); the files are byte-identical for any number.
+    formats : sequence of str
+        Figure formats among ``"png"`` (150 dpi) and ``"svg"``; the reports link the first.
 
     Returns
     -------
@@ -164,9 +170,10 @@ def write_reports(
     if design not in DESIGN_SIZES:
         raise ValueError(f"design must be one of {sorted(DESIGN_SIZES)}; got {design!r}")
     n_jobs = check_jobs(jobs)
+    formats = check_formats(formats)
     sections = written_sections(skip)
     folder = report_folder(out, force=force)
-    planned = report_files(cases, skip)
+    planned = report_files(cases, skip, formats)
     folder.check(planned)
     say = progress or (lambda msg: None)
     with folder, Jobs(n_jobs) as pool:  # staging exists from here on: an unwritable folder
@@ -174,48 +181,65 @@ def write_reports(
         size = DESIGN_SIZES[design]
         results = analyses.analyse(robot, cases, wheel_angles, say, size, sections, pool)
         say(f"writing {folder.out}/")
-        _render(folder, robot, results, pool)
+        _render(folder, robot, results, pool, formats)
         assert sorted(folder.staged) == sorted(planned), f"report_files() is stale: {folder.staged}"
         return folder.commit()
 
 
-def _render(folder: ReportFolder, robot: RobotParameters, r: Analyses, jobs: Jobs) -> None:
+def _render(
+    folder: ReportFolder,
+    robot: RobotParameters,
+    r: Analyses,
+    jobs: Jobs,
+    formats: tuple[str, ...],
+) -> None:
     """Stage every file of the reports into ``folder`` (the figures drawn by ``jobs``)."""
     studies, switching, traces = r.studies, r.switching, r.perturbations
     sections = r.sections
     drawn: dict[str, Pending] = {}
 
-    def figure(rel: str, plot: Callable[..., Figure], *args: Any, **kwargs: Any) -> str:
-        drawn[rel] = jobs.submit(render_png, plot, *args, **kwargs)  # queued after the analyses
-        return rel
+    def figure(rel: str, draw: Callable[..., Figure], *args: Any, **kwargs: Any) -> str:
+        """Queue the figure (after the analyses); the path the reports link."""
+        drawn[rel] = jobs.submit(render_figure, formats, draw, *args, **kwargs)
+        return figure_variants(rel, formats)[0]
 
     text, model = model_report(robot)
     folder.write_text("model.md", text)
     ol_figs: dict[str, dict[str, str]] = {}
     sw_figs: dict[str, dict[str, str]] = {}
     pt_figs: dict[str, str] = {}
+    movies: dict[str, Pending] = {}
     for key, study in studies.items():
         ol_figs[key] = {
-            title: figure(case_figure(key, name), plot, study)
-            for name, (title, plot) in FIGURES.items()
+            title: figure(case_figure(key, name), plot, study, kind, **options)
+            for name, (title, kind, options) in FIGURES.items()
         }
+        movies[animation_file(key)] = jobs.submit(
+            gif_bytes,
+            study.detailed,
+            reference=study.reference,
+            average=study.average,
+            width=ANIMATION_WIDTH,
+            title=f"The switching robot seen from above, {study.name}",
+        )
+        ol_figs[key]["animation: the robot seen from above"] = animation_file(key)
         sw_figs[key] = {
             "active subsystem, first 10 s": figure(
-                case_figure(key, "modes"), plot_mode_sequence, switching[key], t_max=10.0
+                case_figure(key, "modes"), plot, switching[key], "modes", t_max=10.0
             ),
             "dwell-time histogram": figure(
-                case_figure(key, "dwell"), plot_dwell_histogram, switching[key]
+                case_figure(key, "dwell"), plot, switching[key], "dwell"
             ),
         }
         pt_figs[key] = figure(
             case_figure(key, "perturbation"),
-            plot_perturbation,
+            plot,
             traces[key],
-            title=f"g(t), {study.name}",
+            title=f"Perturbation g(t) of eq. (12), {study.name}",
         )
     sw_figs["spt"] = {
         "switching frequency against switches per turn": figure(
-            "figures/switches_per_turn.png", plot_switches_per_turn, r.switches_per_turn
+            "figures/switches_per_turn.png", plot, r.switches_per_turn
         )
     }
     checks = r.checks
@@ -242,21 +266,36 @@ def _render(folder: ReportFolder, robot: RobotParameters, r: Analyses, jobs: Job
         _render_design(folder, figure, r)
     folder.write_text("README.md", _index(robot, r))
     folder.write_text("summary.json", _summary_json(robot, model, r))
-    for rel, png in drawn.items():  # in the order drawn: the same for any number of jobs
-        data = png.result()
-        folder.stage(rel, lambda path, data=data: path.write_bytes(data))
+    for rel, files in drawn.items():  # in the order drawn: the same for any number of jobs
+        data = files.result()
+        for fmt, name in zip(formats, figure_variants(rel, formats), strict=True):
+            folder.stage(name, lambda path, b=data[fmt]: path.write_bytes(b))
+    for rel, movie in movies.items():
+        gif = movie.result()
+        folder.stage(rel, lambda path, b=gif: path.write_bytes(b))
 
 
 def _render_design(folder: ReportFolder, figure: Callable[..., str], r: Analyses) -> None:
     """``design.md`` and its five figures."""
+    studies = r.wheel_angle_studies
     dg_figs = {
         "distribution": figure(
-            design_figure("distribution"), plot_wheel_angle_distribution, r.wheel_angle_studies
+            design_figure("distribution"),
+            stacked,
+            studies,
+            "distribution",
+            title="How representative is the paper's φ(0) = 0?",
         ),
-        "radius": figure(design_figure("radius"), plot_radius_choice, r.wheel_angle_studies),
+        "radius": figure(
+            design_figure("radius"),
+            stacked,
+            studies,
+            "radius",
+            title="Which constant radius predicts the switching robot best?",
+        ),
     }
     for tag, dmap in zip(DESIGN_FIGURES[2:], r.design_maps, strict=True):
-        dg_figs[dmap.title] = figure(design_figure(tag), plot_design_map, dmap)
+        dg_figs[dmap.title] = figure(design_figure(tag), plot, dmap)
     folder.write_text("design.md", design_report(r.wheel_angle_studies, r.design_maps, dg_figs))
 
 
@@ -264,10 +303,15 @@ def _render_certificates(folder: ReportFolder, figure: Callable[..., str], r: An
     """``certificates.md`` and its two figures."""
     certs, names = r.certificates, {k: s.name for k, s in r.studies.items()}
     ct_figs = {
-        "map": figure(
-            "figures/contraction_map.png", plot_contraction_map, certs.rate_map, certs.box
+        "map": figure("figures/contraction_map.png", plot, certs.rate_map, box=certs.box),
+        "bounds": figure(
+            "figures/error_bounds.png",
+            stacked,
+            list(certs.checks.values()),
+            "bounds",
+            title="Certified bound against the measured error, detailed − average model",
+            titles=[names.get(k, k) for k in certs.checks],
         ),
-        "bounds": figure("figures/error_bounds.png", plot_error_bounds, certs.checks, names),
     }
     grid_rates = []
     if r.stability is not None:
@@ -291,10 +335,10 @@ def _render_closed_loop(folder: ReportFolder, figure: Callable[..., str], r: Ana
     for slug, st in zip(closed_loop_slugs(r.cases), r.closed_loop, strict=True):
         cl_figs[st.name] = {
             "tracking error of each controller (sampled)": figure(
-                closed_loop_figure(slug, "error"), plot_closed_loop_error, st
+                closed_loop_figure(slug, "error"), plot, st, "error"
             ),
             "contact radii under each (first 10 s)": figure(
-                closed_loop_figure(slug, "radii"), plot_closed_loop_radii, st
+                closed_loop_figure(slug, "radii"), plot, st, "radii"
             ),
         }
     folder.write_text(

@@ -7,22 +7,19 @@ import math
 import os
 from pathlib import Path
 
-from ..plotting.identification import (
-    plot_identification_fit,
-    plot_identification_intervals,
-    plot_residuals,
-)
+from ..plotting import plot
 from ..studies.identification import CORRELATED, WIDE, IdentificationResult
 from ..studies.validation import ValidationResult
-from .jobs import render_png
+from .jobs import render_figure
 from .safe_output import MANIFEST, ReportFolder, UnsafeOutputError
 
 __all__ = ["IDENTIFICATION_FILES", "identification_markdown", "write_identification_report"]
 
+#: each figure's file and kind of ``IdentificationResult.plot``
 _FIGURES = {
-    "identification_fit.png": plot_identification_fit,
-    "identification_residuals.png": plot_residuals,
-    "identification_intervals.png": plot_identification_intervals,
+    "identification_fit.png": "fit",
+    "identification_residuals.png": "residuals",
+    "identification_intervals.png": "intervals",
 }
 #: Every file the identification report writes.
 IDENTIFICATION_FILES = ("identification.md", *_FIGURES)
@@ -88,8 +85,8 @@ def write_identification_report(
     folder = identification_folder(out, force=force)
     folder.check(IDENTIFICATION_FILES)
     with folder:
-        for name, plot in _FIGURES.items():
-            png = render_png(plot, result)
+        for name, kind in _FIGURES.items():
+            png = render_figure(["png"], plot, result, kind)["png"]
             folder.stage(name, lambda path, png=png: path.write_bytes(png))
         folder.write_text("identification.md", identification_markdown(result, validation, guess))
         return folder.commit()

@@ -16,16 +16,17 @@ that dies fails its piece (``BrokenProcessPool``) instead of leaving it waiting;
 
 from __future__ import annotations
 
-import io
 import multiprocessing
 import os
 import signal
 import sys
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from types import TracebackType
 from typing import Any
 
-__all__ = ["Jobs", "Pending", "available_cores", "check_jobs", "render_png"]
+from ..plotting import figure_bytes
+
+__all__ = ["Jobs", "Pending", "available_cores", "check_jobs", "render_figure"]
 
 #: Seconds between two looks at a pending result (a signal to the caller acts in between).
 POLL_S = 0.2
@@ -185,25 +186,24 @@ class Jobs:
         return Pending(future=self._pool.submit(fn, *args, **kwargs))
 
 
-def render_png(plot: Callable[..., Any], *args: Any, **kwargs: Any) -> bytes:
-    """The PNG bytes of the figure ``plot(*args, **kwargs)`` draws (110 dpi, no timestamp).
+def render_figure(
+    formats: Sequence[str], draw: Callable[..., Any], *args: Any, **kwargs: Any
+) -> dict[str, bytes]:
+    """The files of the figure ``draw(*args, **kwargs)`` in each format (no timestamp).
 
     Parameters
     ----------
-    plot : callable
-        A plotting function returning a ``matplotlib.figure.Figure``.
+    formats : sequence of str
+        Among ``"png"`` (150 dpi) and ``"svg"``.
+    draw : callable
+        Returns a ``matplotlib.figure.Figure`` (``omni_analysis.plotting.plot``, say).
     *args, **kwargs
         Its arguments.
 
     Returns
     -------
-    bytes
-        The PNG file.
+    dict of str to bytes
+        Each format's file.
     """
-    import matplotlib.pyplot as plt
-
-    fig = plot(*args, **kwargs)
-    buffer = io.BytesIO()
-    fig.savefig(buffer, format="png", dpi=110, metadata={"Software": None})
-    plt.close(fig)
-    return buffer.getvalue()
+    fig = draw(*args, **kwargs)
+    return {fmt: figure_bytes(fig, fmt) for fmt in formats}

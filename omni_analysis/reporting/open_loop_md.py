@@ -5,19 +5,12 @@ from __future__ import annotations
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from ..plotting.open_loop import (
-    plot_contact_radius,
-    plot_inputs,
-    plot_path,
-    plot_pose,
-    plot_velocity,
-)
 from ..studies.open_loop import OpenLoopStudy
 from ._format import format_vector as _vec
 from .paper_statements import StatementCheck
 from .tables import markdown_table, quantity_table
 
-__all__ = ["FIGURES", "open_loop_report"]
+__all__ = ["CAPTIONS", "FIGURES", "open_loop_report"]
 
 
 def open_loop_report(
@@ -113,20 +106,28 @@ def open_loop_report(
         *_statements_table(checks),
     ]
     for key, study in studies.items():
-        figs = figures[key]
-        lines += ["", f"## Figures, {study.name}", ""]
-        for title, rel in figs.items():
-            lines += [f"![{title}]({rel})", ""]
+        lines += _figure_section(study.name, figures[key])
     return "\n".join(lines)
 
 
-#: Title and plotting function of each figure, by the tag of :data:`OPEN_LOOP_FIGURES`.
-FIGURES = {
-    "pose": ("Fig. 6: pose against time", plot_pose),
-    "path": ("Fig. 7: path in the plane", plot_path),
-    "velocity": ("Fig. 8: velocities", plot_velocity),
-    "voltages": ("Fig. 9: motor voltages", plot_inputs),
-    "contact_radius": ("Fig. 10: contact radii", plot_contact_radius),
+def _figure_section(name: str, figures: dict[str, str]) -> list[str]:
+    """A case's figures, each with its caption (what to see in it)."""
+    lines = ["", f"## Figures, {name}", ""]
+    for title, rel in figures.items():
+        lines += [f"![{title}]({rel})", ""]
+        if title in CAPTIONS:
+            lines += [f"*{title}.* {CAPTIONS[title]}", ""]
+    return lines
+
+
+#: Title, kind of :meth:`OpenLoopStudy.plot` and its options, of each figure, by the tag of
+#: :data:`OPEN_LOOP_FIGURES`.
+FIGURES: dict[str, tuple[str, str, dict[str, float]]] = {
+    "pose": ("Fig. 6: pose against time", "pose", {}),
+    "path": ("Fig. 7: path in the plane", "path", {}),
+    "velocity": ("Fig. 8: velocities", "velocity", {}),
+    "voltages": ("Fig. 9: motor voltages", "inputs", {}),
+    "contact_radius": ("Fig. 10: contact radii", "contact_radius", {}),
 }
 
 
@@ -136,3 +137,25 @@ def _statements_table(checks: Sequence[StatementCheck]) -> list[str]:
         [[c.statement, c.measured, f"**{c.verdict}**"] for c in checks],
         "lll",
     )
+
+
+#: What a reader should see in each figure, by its title.
+CAPTIONS = {
+    "Fig. 6: pose against time": "The detailed model (solid blue) against the average model "
+    "(dashed orange), which follows the reference (dotted grey): how far apart they end up is "
+    "the average model's error. The ticks along each panel's top are contact switches; shaded "
+    "bands, a wheel sliding.",
+    "Fig. 7: path in the plane": "The average model stays on the reference; the detailed "
+    "model's path leaves it as its heading error accumulates.",
+    "Fig. 8: velocities": "The detailed model's velocity ripples about the average model's at "
+    "every contact switch; the average model runs through the ripple's middle.",
+    "Fig. 9: motor voltages": "The paper's open-loop input, the average model's inverse "
+    "dynamics along the reference, applied to both models.",
+    "Fig. 10: contact radii": "Each wheel's contact radius in its own lane, low on D_in and "
+    "high on D_out (the average model's constant radius dashed); a shaded band is a slide on "
+    "a switching angle, at the equivalent radius L*.",
+    "animation: the robot seen from above": "Each wheel is drawn at its contact point, "
+    "coloured by its radius (blue: D_in, orange: D_out, vermillion: sliding at L*); the dials "
+    "below show each shaft turning over its contact sectors; the orange ghost is the average "
+    "model under the same input.",
+}

@@ -14,14 +14,18 @@ from .summary import OPTIONAL_KEYS
 
 __all__ = [
     "DESIGN_FIGURES",
+    "FIGURE_FORMATS",
     "OPEN_LOOP_FIGURES",
     "OPTIONAL_SECTIONS",
     "SECTIONS",
     "Section",
+    "animation_file",
     "case_figure",
+    "check_formats",
     "closed_loop_figure",
     "closed_loop_slugs",
     "design_figure",
+    "figure_variants",
     "report_files",
     "written_sections",
 ]
@@ -125,7 +129,8 @@ class Section:
 
 
 def _open_loop(cases: Sequence[int]) -> list[str]:
-    return [case_figure(c, t) for c in cases for t in OPEN_LOOP_FIGURES] + ["open_loop.md"]
+    figures = [case_figure(c, t) for c in cases for t in OPEN_LOOP_FIGURES]
+    return [*figures, *(animation_file(c) for c in cases), "open_loop.md"]
 
 
 def _switching(cases: Sequence[int]) -> list[str]:
@@ -191,7 +196,71 @@ def written_sections(skip: Sequence[str]) -> frozenset[str]:
     return frozenset(OPTIONAL_SECTIONS) - frozenset(skip)
 
 
-def report_files(cases: Sequence[int], skip: Sequence[str] = ()) -> list[str]:
+#: The figure formats a report writes (``formats=``, ``--format``); the first is linked.
+FIGURE_FORMATS = ("png", "svg")
+
+
+def check_formats(formats: Sequence[str]) -> tuple[str, ...]:
+    """Distinct figure formats among :data:`FIGURE_FORMATS`, as a tuple.
+
+    Parameters
+    ----------
+    formats : sequence of str
+        The formats asked for.
+
+    Returns
+    -------
+    tuple of str
+        The same, checked.
+    """
+    if isinstance(formats, str):
+        formats = [f.strip() for f in formats.split(",")]
+    formats = tuple(formats)
+    if not formats or len(set(formats)) != len(formats) or set(formats) - set(FIGURE_FORMATS):
+        raise ValueError(
+            f"formats must be distinct names among {', '.join(FIGURE_FORMATS)}; got {list(formats)}"
+        )
+    return formats
+
+
+def figure_variants(rel: str, formats: Sequence[str]) -> list[str]:
+    """The files of one figure, ``figures/x.png`` as each format.
+
+    Parameters
+    ----------
+    rel : str
+        The figure's path with the ``.png`` suffix.
+    formats : sequence of str
+        The formats written.
+
+    Returns
+    -------
+    list of str
+        One path per format.
+    """
+    stem = rel.removesuffix(".png")
+    return [f"{stem}.{fmt}" for fmt in formats]
+
+
+def animation_file(case: int | str) -> str:
+    """``figures/case{case}_animation.gif``: the switching robot of one case.
+
+    Parameters
+    ----------
+    case : int or str
+        The paper's case.
+
+    Returns
+    -------
+    str
+        The path relative to the report folder.
+    """
+    return f"figures/case{case}_animation.gif"
+
+
+def report_files(
+    cases: Sequence[int], skip: Sequence[str] = (), formats: Sequence[str] = ("png",)
+) -> list[str]:
     """The files :func:`~omni_analysis.reporting.write_reports` writes, relative to the folder.
 
     Parameters
@@ -200,6 +269,8 @@ def report_files(cases: Sequence[int], skip: Sequence[str] = ()) -> list[str]:
         The paper's cases to run.
     skip : sequence of str
         Optional sections left out (names from :data:`OPTIONAL_SECTIONS`).
+    formats : sequence of str
+        Figure formats among :data:`FIGURE_FORMATS`.
 
     Returns
     -------
@@ -213,4 +284,6 @@ def report_files(cases: Sequence[int], skip: Sequence[str] = ()) -> list[str]:
     (True, False)
     """
     keep = written_sections(skip)
-    return [f for s in SECTIONS if not s.optional or s.name in keep for f in s.files(cases)]
+    formats = check_formats(formats)
+    files = [f for s in SECTIONS if not s.optional or s.name in keep for f in s.files(cases)]
+    return [v for f in files for v in (figure_variants(f, formats) if f.endswith(".png") else [f])]

@@ -12,6 +12,8 @@ import numpy as np
 
 if TYPE_CHECKING:
     import control
+    import pandas
+    from matplotlib.figure import Figure
 
 from ..model.dynamics import filippov_velocity_derivative, velocity_derivatives
 from ..model.parameters import RobotParameters
@@ -437,10 +439,17 @@ class SimulationResult:
         """
         return concatenate([self, *others])
 
-    def to_time_response(self) -> control.TimeResponseData:
+    def to_time_response(self, signals: Sequence[str] | None = None) -> control.TimeResponseData:
         """The response as a :class:`control.TimeResponseData` with named signals.
 
-        Outputs are the states followed by the contact radii ``L1..LN``, as for the systems.
+        Outputs are the states followed by the contact radii ``L1..LN``, as for the systems,
+        or the chosen ``signals`` alone (so ``.plot()`` of python-control draws just those).
+
+        Parameters
+        ----------
+        signals : sequence of str, optional
+            Output names to keep, among :func:`~omni_analysis.model.systems.output_names`
+            (``"x"``, ``"omega"``, ``"phi1"``, ``"L2"``, ...); default all of them.
 
         Returns
         -------
@@ -452,20 +461,160 @@ class SimulationResult:
         >>> resp = simulate(RobotParameters.paper(), paper_case(1), 1.0).to_time_response()
         >>> resp.output_labels[-1]
         'L3'
+        >>> res = simulate(RobotParameters.paper(), paper_case(1), 1.0)
+        >>> res.to_time_response(["x", "L1"]).outputs.shape[0]
+        2
         """
         N = self.params.n_wheels
         import control
 
+        names = output_names(N)
+        outputs = np.vstack([self.states, self.contact_radius])
+        if signals is not None:
+            if isinstance(signals, str):
+                signals = [signals]
+            unknown = [s for s in signals if s not in names]
+            if unknown or not signals:
+                raise ValueError(f"signals: expected names among {names}; got {list(signals)!r}")
+            outputs = outputs[[names.index(s) for s in signals]]
+            names = list(signals)
         return control.TimeResponseData(
             self.time,
-            np.vstack([self.states, self.contact_radius]),
+            outputs,
             self.states,
             self.inputs,
-            output_labels=output_names(N),
+            output_labels=names,
             state_labels=state_names(N),
             input_labels=input_names(N),
             sysname=self.model,
             title=f"omni_analysis.simulate ({self.model})",
+        )
+
+    def to_pandas(self, table: str = "signals") -> pandas.DataFrame:
+        """The result as a :class:`pandas.DataFrame`: the signals, the events or the slides.
+
+        Parameters
+        ----------
+        table : {"signals", "events", "sliding"}
+            ``"signals"``: one row per output time, columns ``time`` [s], the states (SI),
+            the voltages ``u1..uN`` [V], the contact radii ``L1..LN`` [m], ``mode`` and a
+            flag ``sliding1..slidingN`` per wheel (the right limit at a slide's start).
+            ``"events"``: one row per event with the fields of :class:`Event`.
+            ``"sliding"``: one row per :class:`SlidingInterval` (``wheel, start, end,
+            angle, duration``).
+
+        Returns
+        -------
+        pandas.DataFrame
+            The table.
+
+        Examples
+        --------
+        >>> res = simulate(RobotParameters.paper(), paper_case(1), 1.0)
+        >>> frame = res.to_pandas()
+        >>> list(frame.columns[:4]), len(frame) == res.time.size
+        (['time', 'x', 'y', 'theta'], True)
+        >>> res.to_pandas("events").kind.iloc[0]
+        'switch'
+        """
+        import pandas
+
+        if table == "events":
+            columns = list(Event.__dataclass_fields__)
+            rows = [[getattr(e, c) for c in columns] for e in self.events]
+            return pandas.DataFrame(rows, columns=columns)
+        if table == "sliding":
+            rows = [(s.wheel, s.start, s.end, s.angle, s.duration) for s in self.sliding]
+            return pandas.DataFrame(rows, columns=["wheel", "start", "end", "angle", "duration"])
+        if table != "signals":
+            raise ValueError(f"table must be 'signals', 'events' or 'sliding'; got {table!r}")
+        N = self.params.n_wheels
+        data: dict[str, Any] = {"time": self.time}
+        data |= dict(zip(self.state_labels, self.states, strict=True))
+        data |= {f"u{i + 1}": self.inputs[i] for i in range(N)}
+        data |= {f"L{i + 1}": self.contact_radius[i] for i in range(N)}
+        data["mode"] = self.mode.astype(int)
+        flags = self.sliding_flags()
+        data |= {f"sliding{i + 1}": flags[i] for i in range(N)}
+        return pandas.DataFrame(data)
+
+    def sliding_flags(self) -> np.ndarray:
+        """Whether each wheel slides, at each output time (the right limit at a slide's start
+        and the left limit at its end, as the contact radius shows it).
+
+        Returns
+        -------
+        ndarray of bool, shape (N, M)
+            True while wheel ``i + 1`` slides.
+        """
+        mask = np.zeros(self.contact_radius.shape, dtype=bool)
+        for s in self.sliding:
+            first = int(np.searchsorted(self.time, s.start, side="right")) - 1
+            last = int(np.searchsorted(self.time, s.end, side="left"))
+            mask[s.wheel - 1, max(first, 0) : last + 1] = True
+        return mask
+
+    def plot(
+        self,
+        signals: Sequence[str] | str | None = None,
+        *,
+        ax: Any = None,
+        events: bool = True,
+        sliding: bool = True,
+        reference: Any = None,
+        average: SimulationResult | None = None,
+        t_max: float | None = None,
+    ) -> Figure:
+        """Draw the chosen signals against time, one panel each (python-control style).
+
+        Parameters
+        ----------
+        signals : sequence of str, optional
+            Signal names (``"x"``, ``"omega"``, ``"phi2"``, ``"u1"``, ``"L3"``, ``"mode"``)
+            or groups: ``"pose"``, ``"velocity"``, ``"angles"``, ``"inputs"`` (all voltages
+            on one panel) and ``"radii"`` (each wheel's contact radius in its own lane).
+            Default ``["pose", "velocity", "inputs", "radii"]``. ``"path"`` alone draws the
+            path in the plane instead.
+        ax : Axes or sequence of Axes, optional
+            Where to draw (one per panel); default a new figure.
+        events : bool
+            Mark the contact switches (a tick per switch along each panel's top).
+        sliding : bool
+            Shade the intervals where a wheel slides.
+        reference : Reference, optional
+            Overlay the reference's pose and moving-frame velocity.
+        average : SimulationResult, optional
+            Overlay another run (the average model's, say), dashed.
+        t_max : float, optional
+            Last time to show [s].
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+
+        Examples
+        --------
+        >>> p, ref = RobotParameters.paper(), paper_case(1)
+        >>> res = simulate(p, ref, 2.0)
+        >>> fig = res.plot(["pose", "radii"], reference=ref)
+        >>> len(fig.axes)
+        4
+        """
+        from .._plotting import plot
+
+        if signals == "path" or signals == ["path"]:
+            return plot(self, "path", ax=ax, reference=reference, average=average)
+        return plot(
+            self,
+            "signals",
+            signals=signals,
+            ax=ax,
+            events=events,
+            sliding=sliding,
+            reference=reference,
+            average=average,
+            t_max=t_max,
         )
 
     def summary(self) -> dict[str, Any]:

@@ -13,6 +13,11 @@ saturated and the time spent sliding.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -143,6 +148,32 @@ class ClosedLoopStudy:
     runs : tuple of ClosedLoopRun
         Open loop, then each controller continuous and sampled.
     """
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "error":
+
+            - ``"error"``: each controller's position and heading error (option
+              ``timing``: ``"sampled"`` or ``"continuous"``)
+            - ``"radii"``: the contact radii under each controller (options ``timing``,
+              ``t_max`` [s])
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -11,6 +11,11 @@ by side (docs/guide/identification.md).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 import math
 import os
 import warnings
@@ -112,6 +117,31 @@ class IdentificationResult:
     log : RobotLog
         The log fitted.
     """
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "fit":
+
+            - ``"fit"``: the fitted model against the log
+            - ``"residuals"``: model minus log against time
+            - ``"intervals"``: each value's 95 % interval, relative to it
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
 
     robot: RobotParameters
     fit: tuple[str, ...]

@@ -10,6 +10,11 @@ paper's Remark 1).
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
 from collections.abc import Sequence
 from dataclasses import dataclass
 
@@ -157,6 +162,30 @@ class SwitchingStudy:
         Duration of each sliding episode [s].
     """
 
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "modes":
+
+            - ``"modes"``: the active Table I mode against time (option ``t_max`` [s])
+            - ``"dwell"``: the histogram of dwell times
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
+
     __repr__ = short_repr
 
     name: str
@@ -264,6 +293,29 @@ class SwitchesPerTurnStudy:
     t_final : float
         Length of each run [s].
     """
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure, default "frequency":
+
+            - ``"frequency"``: the switching frequency against switches per wheel turn
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options, named above.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        from .._plotting import plot
+
+        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -11,7 +11,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-__all__ = ["plot"]
+__all__ = ["Plottable", "plot"]
 
 BACKEND = "omni_analysis.plotting"
 
@@ -34,3 +34,34 @@ def plot(obj: Any, kind: str | None, **options: Any) -> Any:
         The figure drawn on.
     """
     return importlib.import_module(BACKEND).plot(obj, kind, **options)
+
+
+class Plottable:
+    """What a result needs to draw itself: ``result.plot(kind)``.
+
+    The kinds of figure a result draws are listed by
+    :func:`omni_analysis.plotting.plot_kinds` (the default first) and in its class's
+    docstring; docs/guide/figures.md tabulates them.
+    """
+
+    __slots__ = ()
+
+    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Any:
+        """Draw the result (see :func:`omni_analysis.plotting.plot`).
+
+        Parameters
+        ----------
+        kind : str, optional
+            Which figure (:func:`omni_analysis.plotting.plot_kinds` lists them); default the
+            result's first.
+        ax : Axes or sequence of Axes, optional
+            Where to draw; default a new figure.
+        **options
+            The figure's options (its drawing function's keyword arguments).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+            The figure drawn on (never shown).
+        """
+        return plot(self, kind, ax=ax, **options)

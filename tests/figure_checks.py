@@ -61,3 +61,16 @@ def legend_overlaps(fig):
             if hit:
                 found.append(f"legend {[t.get_text() for t in leg.get_texts()][:2]} over axes {k}")
     return found
+
+
+def readable(fig):
+    """What a reader would stumble on: an axes without a y label, a figure without an x label
+    or a title, a legend over the data (empty list: nothing)."""
+    problems = list(legend_overlaps(fig))
+    axes = [a for a in fig.axes if a.get_label() != "<colorbar>"]
+    problems += [f"axes {k} has no y label" for k, a in enumerate(axes) if not a.get_ylabel()]
+    if not any(a.get_xlabel() for a in axes) and not any(a.get_xticklabels() for a in axes):
+        problems.append("no x label")
+    if not (fig.get_suptitle() or any(a.get_title() or a.get_title(loc="left") for a in axes)):
+        problems.append("no title")
+    return problems

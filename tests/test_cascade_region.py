@@ -16,6 +16,8 @@ from omni_analysis.model.dynamics import velocity_derivatives
 from omni_analysis.model.velocity_box import jacobian
 from omni_analysis.studies.attraction import region_check
 
+from .figure_checks import readable
+
 P_PAPER = oa.RobotParameters.paper()
 
 
@@ -115,6 +117,10 @@ def test_runs_from_the_boundary_stay_inside(regions):
         assert chk.holds and chk.saturated == 0.0
         assert chk.worst["velocity"] >= 1.0 - 1e-9  # the starts are on the boundary
         assert max(chk.final.values()) < 0.5  # and the errors have shrunk
+        fig = chk.plot()
+        assert readable(fig) == []
+        heights = [b.get_height() for b in fig.axes[0].patches[: len(chk.worst)]]
+        assert heights == list(chk.worst.values())
 
 
 def test_the_summary_is_strict_json(regions):

@@ -27,6 +27,8 @@ from omni_analysis.model.velocity_box import VelocityBox, jacobian, vertex_jacob
 from omni_analysis.studies.error_bound import error_bound_study
 from omni_analysis.studies.open_loop import open_loop_study
 
+from .figure_checks import readable
+
 P_PAPER = oa.RobotParameters.paper()
 
 
@@ -137,6 +139,7 @@ def test_largest_box_is_certified_and_its_double_is_not():
 
 def test_contraction_map_falls_with_the_box():
     m = contraction_map(P_PAPER, [0.5, 4.0, 8.0], [1.0, 20.0], which="modes")
+    assert readable(m.plot(box=default_box(P_PAPER))) == []
     assert m.decay_rate.shape == (2, 3)
     finite = m.decay_rate[np.isfinite(m.decay_rate)]
     assert finite.size >= 3
@@ -223,6 +226,13 @@ def test_certified_bound_holds_on_the_paper_cases(case_checks):
             assert chk.measured[k] <= chk.run_estimate[k] <= chk.bound.components[k].bound
             assert chk.ratio(k) >= 1.0
         assert chk.measured_heading <= chk.run_estimate["heading"] <= chk.heading_bound
+        assert readable(chk.plot(name=study.name)) == []
+        fig = chk.bound.plot(measured=chk.measured)
+        assert readable(fig) == []
+        heights = [b.get_height() for b in fig.axes[0].patches]  # certified, then measured
+        assert heights == [chk.bound.components[c].bound for c in ("speed", "omega")] + [
+            chk.measured[c] for c in ("speed", "omega")
+        ]
 
 
 def test_bound_refuses_what_it_does_not_cover(certs):

@@ -277,3 +277,11 @@ def test_report_captions_say_what_to_see(paper_report):
     text = (paper_report[0] / "open_loop.md").read_text()
     for title in ("Fig. 6: pose against time", "animation: the robot seen from above"):
         assert text.count(f"*{title}.*") == 2  # once per case, under its figure
+    images = 0
+    for md in paper_report[0].glob("*.md"):  # every figure: its caption right under it
+        lines = [line for line in md.read_text().splitlines() if line.strip()]
+        for k, line in enumerate(lines):
+            if line.startswith("!["):
+                images += 1
+                assert lines[k + 1].startswith("*") and len(lines[k + 1]) > 40, (md.name, line)
+    assert images == 17 + 6 + 5 + 2 + 2  # the figures and the two animations

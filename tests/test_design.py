@@ -11,6 +11,8 @@ from omni_analysis.reporting.design_md import design_report, design_summary
 from omni_analysis.simulation.results import sample
 from omni_analysis.studies.design import design_map, paper_design_maps, wheel_angle_study
 
+from .figure_checks import readable
+
 P = RobotParameters.paper()
 
 
@@ -84,6 +86,9 @@ def test_maps_and_report_render_and_are_strict_json(study):
         | {m.title: f"{i}.png" for i, m in enumerate(maps)},
     )
     assert "# Design studies" in text
+    for fig in (study.plot("distribution"), study.plot("radius"), maps[0].plot()):
+        assert readable(fig) == []
+    assert maps[0].plot().axes[0].get_xlabel() == maps[0].x_name
     assert "φ(0) = 0 is" in text
     summary = strict_json(design_summary([study], maps))
     assert summary["wheel_angles"]["case 1"]["draws"] == 6

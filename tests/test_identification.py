@@ -19,6 +19,8 @@ from omni_analysis.model.dynamics import wheel_jacobian
 from omni_analysis.studies.experiment import excitation_voltages
 from omni_analysis.studies.identification import IdentificationWarning
 
+from .figure_checks import readable
+
 PAPER = oa.RobotParameters.paper()
 FIT = ("m", "Iv", "b0", "D_in", "D_out")
 FAST = 10.0  # [s] of the fast tests' logs
@@ -130,6 +132,12 @@ def test_validate_predicts_a_held_out_log_with_the_fitted_parameters(pose_fit):
     assert good.rms["detailed"]["x"] < 0.2 * guess.rms["detailed"]["x"]
     assert good.rms["average"]["x"] > good.rms["detailed"]["x"]  # the ripple it averages out
     assert offset_error(good.encoder_offsets, [1.0, 0.2, 0.4], 2 * PAPER.sector_width).max() < 0.01
+    for kind in ("errors", "path"):
+        assert readable(good.plot(kind)) == []
+    bars = good.plot("errors").axes[1].patches  # pose panel: x, y, theta per model and stat
+    assert bars[0].get_height() == pytest.approx(good.rms["detailed"]["x"] * 1e3)
+    for kind in ("fit", "residuals", "intervals"):
+        assert readable(res.plot(kind)) == []
 
 
 def test_excitation_expects_the_standard_errors_a_fit_then_gets(pose_fit):
@@ -137,6 +145,8 @@ def test_excitation_expects_the_standard_errors_a_fit_then_gets(pose_fit):
     assert np.abs(plan.voltages).max() == pytest.approx(12.0)
     assert plan.times.size == 100 * FAST and plan.log.pose is not None
     got = pose_fit[3].standard_errors
+    fig = plan.plot()
+    assert readable(fig) == [] and len(fig.axes[0].get_lines()) == PAPER.n_wheels
     for name in FIT:  # the same experiment on a robot up to 20 % different: same order
         assert 0.3 < got[name] / plan.expected_standard_errors[name] < 3.0, name
 

@@ -21,6 +21,8 @@ from omni_analysis.model.references import inverse_dynamics_input
 from omni_analysis.model.velocity_box import jacobian
 from omni_analysis.simulation.results import sample
 
+from .figure_checks import readable
+
 P_PAPER = oa.RobotParameters.paper()
 HORIZON = 30.0
 
@@ -167,6 +169,15 @@ def test_filippov_corners_only_give_a_smaller_bound_than_every_radius(case1_boun
     assert modes.verified and modes.remainder == 0.0 and modes.grid == 2
     for name, comp in modes.components.items():
         assert comp.bound < case1_bound.components[name].bound
+
+
+def test_the_bound_plots_per_component(case1_bound):
+    fig = case1_bound.plot(measured={"speed": 0.01, "omega": 0.1})
+    assert readable(fig) == [] and "along the circle's input" in fig.get_suptitle()
+    assert [b.get_height() for b in fig.axes[0].patches][:2] == [
+        case1_bound.components["speed"].bound,
+        case1_bound.components["omega"].bound,
+    ]
 
 
 def test_the_summary_is_strict_json(case1_bound):

@@ -23,17 +23,13 @@ by the bound from a run's own ``g(t)``, :func:`omni_analysis.studies.error_bound
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.velocity_box import VelocityBox, vertex_jacobians
@@ -321,8 +317,10 @@ def box_perturbation_bound(
 
 
 @dataclass(frozen=True)
-class ErrorBound:
+class ErrorBound(Plottable):
     """Certified bound of the velocity (and pose) error, detailed minus average model.
+
+    Figure: ``.plot()`` draws ``"bounds"``.
 
     Valid while both runs' velocities stay in the box and their common input within
     ``u_max``, from the same initial velocity, under ``reset="continuous"`` (docs/model.md
@@ -342,30 +340,6 @@ class ErrorBound:
     n_solves : int
         LMI solves.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "bounds":
-
-            - ``"bounds"``: the certified bound per component (option ``measured``: a
-              run's errors beside)
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

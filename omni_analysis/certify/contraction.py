@@ -12,17 +12,13 @@ whose wheels switch at different moments: there the modes differ, and the bound 
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..lmi.certificate import verify_certificate
 from ..lmi.common import common_lyapunov, max_common_decay_rate
@@ -288,8 +284,10 @@ def largest_certified_box(
 
 
 @dataclass(frozen=True)
-class ContractionMap:
+class ContractionMap(Plottable):
     """Certified contraction rate against the box's ``v_bar`` and ``w_bar``.
+
+    Figure: ``.plot()`` draws ``"map"``.
 
     Attributes
     ----------
@@ -304,30 +302,6 @@ class ContractionMap:
     n_solves : int
         LMI solves.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "map":
-
-            - ``"map"``: the certified rate over the box sizes (option ``box``: a
-              VelocityBox to mark)
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -22,17 +22,13 @@ V_ref(0)``, under ``reset="continuous"`` and the average model's inverse-dynamic
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import itertools
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..lmi.finsler import radius_gram, radius_vertices
 from ..model.dynamics import velocity_derivatives
@@ -62,8 +58,10 @@ PROVES = (
 
 
 @dataclass(frozen=True)
-class ReferenceErrorBound:
+class ReferenceErrorBound(Plottable):
     """Certified detailed-vs-average velocity bound along one circle's input.
+
+    Figure: ``.plot()`` draws ``"bounds"``.
 
     Attributes
     ----------
@@ -92,30 +90,6 @@ class ReferenceErrorBound:
     n_solves : int
         LMI solves.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "bounds":
-
-            - ``"bounds"``: the certified bound per component (option ``measured``: a
-              run's errors beside)
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -131,6 +131,14 @@ def stacked(
     -------
     matplotlib.figure.Figure
         The figure, one panel per result.
+
+    Examples
+    --------
+    >>> from omni_analysis import plotting
+    >>> runs = [simulate(RobotParameters.paper(), paper_case(c), 1.0) for c in (1, 2)]
+    >>> fig = plotting.stacked(runs, signals=["omega"], titles=["case 1", "case 2"])
+    >>> len(fig.axes), len(fig.legends)
+    (2, 1)
     """
     objs = list(objs)
     if not objs:

@@ -228,6 +228,13 @@ def figure_bytes(fig: Figure, fmt: str = "png") -> bytes:
     -------
     bytes
         The file's contents (the same bytes for the same figure in every run).
+
+    Examples
+    --------
+    >>> from omni_analysis.plotting import figure_bytes
+    >>> fig = simulate(RobotParameters.paper(), paper_case(1), 1.0).plot(["x"])
+    >>> figure_bytes(fig, "png")[:4], figure_bytes(fig, "svg")[:5]
+    (b'\x89PNG', b'<?xml')
     """
     import matplotlib
 
@@ -255,6 +262,14 @@ def save_figure(fig: Figure, path: Any, fmt: str | None = None) -> None:
     Returns
     -------
     None
+
+    Examples
+    --------
+    >>> import tempfile, pathlib
+    >>> from omni_analysis.plotting import save_figure
+    >>> fig = simulate(RobotParameters.paper(), paper_case(1), 1.0).plot("path")
+    >>> with tempfile.TemporaryDirectory() as tmp:
+    ...     save_figure(fig, pathlib.Path(tmp) / "path.svg")
     """
     from pathlib import Path
 

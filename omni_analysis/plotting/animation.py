@@ -429,6 +429,13 @@ def ffmpeg_program() -> str | None:
     -------
     str or None
         Its path, or None when there is none.
+
+    Examples
+    --------
+    >>> from omni_analysis.plotting.animation import ffmpeg_program
+    >>> program = ffmpeg_program()  # a path, or None: then only GIFs
+    >>> program is None or "ffmpeg" in program
+    True
     """
     import matplotlib
 

@@ -1,6 +1,7 @@
 """Figures of the certificates: ``rate_map.plot(box=...)`` of a :class:`ContractionMap`,
 ``check.plot()`` of an :class:`ErrorBoundStudy` (bound against measured error) and
-``bound.plot(measured=...)`` of an :class:`ErrorBound` or a :class:`ReferenceErrorBound`.
+``bound.plot(measured=...)`` of an :class:`ErrorBound` or a :class:`ReferenceErrorBound`, and
+``check.plot()`` of a :class:`RegionCheck` (how much of the certified region its runs used).
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from ..certify.bound import ErrorBound
 from ..certify.contraction import ContractionMap
 from ..certify.reference_bound import ReferenceErrorBound
 from ..model.velocity_box import VelocityBox
+from ..studies.attraction import RegionCheck
 from ..studies.error_bound import ErrorBoundStudy
 from ._registry import draws
 from ._style import axes_for, legend_below
@@ -25,6 +27,7 @@ __all__ = [
     "certified_bound_figure",
     "contraction_map_figure",
     "error_bound_figure",
+    "region_usage_figure",
 ]
 
 
@@ -186,4 +189,35 @@ def certified_bound_figure(
         series.append(("measured", [float(measured[c]) for c, _ in _COMPONENTS]))
     bound_bars(a, series)
     legend_below(fig, [a], ncols=2)
+    return fig
+
+
+@draws(RegionCheck, "usage")
+def region_usage_figure(check: RegionCheck, *, ax: Axes | None = None) -> Figure:
+    """How much of the certified region the runs from its boundary used: each quantity's
+    largest value over the runs, relative to its certified radius (1: the boundary).
+
+    Parameters
+    ----------
+    check : RegionCheck
+        The runs.
+    ax : Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    title = f"{check.starts} runs from the certified region's boundary, {check.t_final:g} s each"
+    fig, (a,) = axes_for(ax, 1, title, (7.0, 3.4))
+    names = list(check.worst)
+    x = np.arange(len(names))
+    a.bar(x - 0.2, [check.worst[n] for n in names], 0.4, label="largest over the runs")
+    a.bar(x + 0.2, [check.final[n] for n in names], 0.4, label="at the end of the runs")
+    a.axhline(1.0, color="k", ls=":", lw=1.2, label="the certified radius")
+    a.set_xticks(x, names)
+    a.set_ylabel("value / certified radius [-]")
+    a.grid(False, axis="x")
+    legend_below(fig, [a], ncols=3)
     return fig

@@ -1,5 +1,6 @@
-"""Figures of an identification: ``result.plot("fit" | "residuals" | "intervals")``, the fit
-against the log, its residuals and its intervals."""
+"""Figures of an identification: ``result.plot("fit" | "residuals" | "intervals")`` (the fit
+against the log, its residuals, its intervals), ``check.plot("errors" | "path")`` of a
+held-out :class:`ValidationResult` and ``plan.plot()`` of an :class:`Excitation`."""
 
 from __future__ import annotations
 
@@ -10,13 +11,22 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from ..studies.experiment import Excitation
 from ..studies.identification import WIDE, IdentificationResult
+from ..studies.validation import ValidationResult
 from ._registry import draws
+from ._style import COLORS, legend_below, legend_right
 from ._style import axes_for as _axes
-from ._style import legend_right
 from ._style import plain_log_labels as _plain_log_labels
 
-__all__ = ["fit_figure", "intervals_figure", "residuals_figure"]
+__all__ = [
+    "excitation_figure",
+    "fit_figure",
+    "intervals_figure",
+    "residuals_figure",
+    "validation_errors_figure",
+    "validation_path_figure",
+]
 
 
 def _panels(result: IdentificationResult, ax: Any, title: str, heights: tuple[float, float]):  # type: ignore[no-untyped-def]
@@ -174,6 +184,111 @@ def intervals_figure(result: IdentificationResult, *, ax: Axes | None = None) ->
     a.set_xlim(min([*finite, 1.0]) / 3, top)
     a.set_ylim(-0.6, len(names) - 0.1)
     a.set_yticks(y, names)
+    a.set_ylabel("fitted field")
     a.set_xlabel("95 % interval half-width, relative to the value [%]")
     a.grid(alpha=0.3, axis="x")
+    return fig
+
+
+@draws(ValidationResult, "errors")
+def validation_errors_figure(
+    check: ValidationResult, *, ax: Sequence[Axes] | None = None
+) -> Figure:
+    """How well each model predicts the held-out log: RMS and largest error per signal.
+
+    Parameters
+    ----------
+    check : ValidationResult
+        The check.
+    ax : sequence of Axes, optional
+        Where to draw: two (encoders, pose) with motion capture, else one.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    pose = check.log.pose is not None
+    title = f"Prediction of a log the fit did not see ({check.calibration:g} s calibration)"
+    fig, axes = _axes(ax, 2 if pose else 1, title, (8, 5.6 if pose else 3.4))
+    groups = [[f"phi{i + 1}" for i in range(check.log.n_wheels)]]
+    units = [("encoder error [mrad]", 1e3)]
+    if pose:
+        groups.append(["x", "y", "theta"])
+        units.append(("pose error [mm, mrad]", 1e3))
+    for a, names, (label, scale) in zip(axes, groups, units, strict=True):
+        x = np.arange(len(names))
+        for k, (model, stat) in enumerate(
+            (("detailed", "rms"), ("detailed", "max"), ("average", "rms"), ("average", "max"))
+        ):
+            values = getattr(check, stat)[model]
+            a.bar(
+                x + (k - 1.5) * 0.2,
+                [values[n] * scale for n in names],
+                0.2,
+                label=f"{model} model, {'RMS' if stat == 'rms' else 'largest'}",
+                color=COLORS[k],
+            )
+        a.set_xticks(x, names)
+        a.set_yscale("log")
+        _plain_log_labels(a.yaxis)
+        a.set_ylabel(label)
+        a.grid(False, axis="x")
+    legend_below(fig, axes, ncols=2)
+    return fig
+
+
+@draws(ValidationResult, "path")
+def validation_path_figure(check: ValidationResult, *, ax: Axes | None = None) -> Figure:
+    """The motion-capture path against both models' predictions.
+
+    Parameters
+    ----------
+    check : ValidationResult
+        The check (its log must have motion capture).
+    ax : Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    if check.log.pose is None:
+        raise ValueError("the log has no motion capture: there is no path to compare")
+    fig, (a,) = _axes(ax, 1, "Held-out log: measured path and predictions", (6.4, 6.4))
+    a.plot(check.log.pose[0], check.log.pose[1], ".", ms=2, color="0.5", label="motion capture")
+    for model, style in (("detailed", {}), ("average", {"ls": "--"})):
+        X = check.predicted[model]
+        a.plot(X[0], X[1], lw=1.0, label=f"{model} model", **style)
+    a.set_xlabel("x [m]")
+    a.set_ylabel("y [m]")
+    a.set_aspect("equal", adjustable="datalim")
+    legend_below(fig, [a], ncols=3)
+    return fig
+
+
+@draws(Excitation, "voltages")
+def excitation_figure(plan: Excitation, *, ax: Axes | None = None) -> Figure:
+    """The voltages an identification experiment plays, each held to the next sample.
+
+    Parameters
+    ----------
+    plan : Excitation
+        The experiment.
+    ax : Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The figure drawn on.
+    """
+    title = f"Identification experiment for {', '.join(plan.fit)}: voltages to play"
+    fig, (a,) = _axes(ax, 1, title, (8, 3.6))
+    for i, u in enumerate(plan.voltages):
+        a.step(plan.times, u, where="post", lw=1.0, label=f"u{i + 1}")
+    a.set_xlabel("time t [s]")
+    a.set_ylabel("motor voltage [V]")
+    legend_right(a)
     return fig

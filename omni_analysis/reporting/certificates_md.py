@@ -173,7 +173,14 @@ def _bound_section(
             "",
         ]
     checks = [c for c in rc.checks.values() if c.box_bound_applies]
-    lines += [f"![certified bounds against the measured error]({figures['bounds']})", ""]
+    lines += [
+        f"![certified bounds against the measured error]({figures['bounds']})",
+        "",
+        "*Per case and velocity component (log scale): the bound certified on the box, the "
+        "same inequality evaluated with the run's own g(t) (an estimate), and the error "
+        "measured between the two runs; a bar above its right neighbour is the margin.*",
+        "",
+    ]
     if checks:
 
         def span(values: list[float], digits: str = ".1f") -> str:
@@ -305,6 +312,10 @@ def _contraction_section(
         "Both enter the bound below as a perturbation instead.",
         "",
         f"![certified contraction rate against the box]({figures['map']})",
+        "",
+        "*The rate one metric certifies for every mode at every vertex of a box, against the "
+        "box's size; grey boxes have no certificate. The circle is the box the voltage limit "
+        "allows.*",
         "",
         "The largest box with a certified rate for every mode is about "
         f"{s_m:.3g} times the default one. For the average model alone the search stopped "

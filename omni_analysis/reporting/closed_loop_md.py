@@ -96,7 +96,7 @@ def closed_loop_report(
             )
         lines.append("")
         for title, rel in figures.get(st.name, {}).items():
-            lines += [f"![{title}]({rel})", ""]
+            lines += [f"![{title}]({rel})", "", f"*{_caption(title)}*", ""]
     lines += [
         "## Starting 5 cm off",
         "",
@@ -411,3 +411,16 @@ def _region_section(regions: dict[str, RegionCheck]) -> list[str]:
             rows,
         ),
     ]
+
+
+def _caption(title: str) -> str:
+    """What to see in a closed-loop figure."""
+    if title.startswith("tracking error"):
+        return (
+            "Position and heading error of each controller (log scale) against the open "
+            "loop's: the lower the line, the better the controller rejects the switching."
+        )
+    return (
+        "Each wheel's contact radius in its own lane under each controller: where the "
+        "patterns differ, the controller has changed when the wheels switch."
+    )

@@ -78,7 +78,7 @@ def _at(name: str, value: float) -> str:
     """``"speed along the circle [m/s]"``, 0.42 -> ``"speed along the circle 0.42 m/s"``."""
     if name.endswith("]") and " [" in name:
         label, unit = name[:-1].rsplit(" [", 1)
-        return f"{label} {value:.3g} {unit}"
+        return f"{label} {value:.3g}" if unit == "-" else f"{label} {value:.3g} {unit}"
     return f"{name} {value:.3g}"
 
 
@@ -86,6 +86,7 @@ def _map_lines(dmap: DesignMap, fig: str) -> list[str]:
     err = dmap.error
     finite = err[np.isfinite(err)]
     lines = [f"### {dmap.title[0].upper()}{dmap.title[1:]}", "", f"![{dmap.title}]({fig})", ""]
+    lines += ["*Each cell is one run from φ(0) = 0; brighter is a larger error.*", ""]
     if finite.size:
         j, i = np.unravel_index(np.nanargmax(err), err.shape)
         lo_j, lo_i = np.unravel_index(np.nanargmin(err), err.shape)
@@ -137,6 +138,9 @@ def design_report(
         "",
         f"![distribution over the wheel angles]({figures['distribution']})",
         "",
+        "*The average model's error over random initial wheel angles, per case; the "
+        "vermillion line is the paper's φ(0) = 0, the dotted one the 95th percentile.*",
+        "",
     ]
     for st in studies:
         rank = st.paper["position_error_rank"]
@@ -161,6 +165,10 @@ def design_report(
         *_radius_rows(studies),
         "",
         f"![error against the constant radius]({figures['radius']})",
+        "",
+        "*The error of a model with one constant radius, against that radius: the median, "
+        "95th percentile and worst over the draws; the dotted line is the paper's average "
+        "radius.*",
         "",
         "## Design maps (φ(0) = 0)",
         "",

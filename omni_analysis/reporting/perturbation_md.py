@@ -87,5 +87,10 @@ def perturbation_report(
     lines += ["", "## The paper's observations, measured", ""]
     lines += [f"- **{c.verdict}** — {c.statement}: {c.measured}" for c in checks]
     for key, rel in figures.items():
-        lines += ["", f"## Figure, {studies[key].name}", "", f"![g(t), {key}]({rel})"]
+        lines += ["", f"## Figure, {studies[key].name}", "", f"![g(t), {key}]({rel})", ""]
+        lines.append(
+            "*Top: the size of g(t), what the switching adds to the average model, under "
+            "its worst-case bound (dashed). Bottom: g per component (translation in m/s², "
+            "rotation in rad/s²).*"
+        )
     return "\n".join(lines)

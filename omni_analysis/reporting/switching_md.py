@@ -70,10 +70,12 @@ def switching_report(
         lines += _switches_per_turn_section(spt)
     for key, a in analyses.items():
         lines += ["", f"## Figures, {a.name}", ""]
-        lines += [f"![{t}]({rel})\n" for t, rel in figures[key].items()]
+        for t, rel in figures[key].items():
+            lines += [f"![{t}]({rel})\n", f"*{_CAPTIONS.get(t.split(',')[0], '')}*\n"]
     if "spt" in figures:
         lines += ["", "## Figure, switches per turn", ""]
-        lines += [f"![{t}]({rel})\n" for t, rel in figures["spt"].items()]
+        for t, rel in figures["spt"].items():
+            lines += [f"![{t}]({rel})\n", f"*{_CAPTIONS[t]}*\n"]
     return "\n".join(lines)
 
 
@@ -194,3 +196,15 @@ def _modes_sentence(analyses: dict[str, SwitchingStudy], n_modes: int) -> str:
         else "not every mode appears, as the paper notes can happen"
     )
     return f"Table I modes visited: {', '.join(parts)} — {tail}."
+
+
+#: What to see in each figure, by its title (before any comma).
+_CAPTIONS = {
+    "active subsystem": "The Table I mode the robot is in, over the first 10 s: it changes at "
+    "every contact switch of any wheel (0 while a wheel slides).",
+    "dwell-time histogram": "How long the robot stays in one mode between changes; the dashed "
+    "line is the median.",
+    "switching frequency against switches per turn": "Mode changes and contact switches per "
+    "second for wheels with more switches per turn, against the prediction from the wheel "
+    "speeds along the reference: the rate grows in proportion.",
+}

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..certify.attraction import CascadeRegion
 from ..control.tracking import CascadeLaw, cascade_tracking
@@ -21,8 +22,10 @@ MEASURES = ("velocity", "position", "heading", "voltage")
 
 
 @dataclass(frozen=True)
-class RegionCheck:
+class RegionCheck(Plottable):
     """Runs of the continuous cascade law from the boundary of its certified region.
+
+    Figure: ``.plot()`` draws ``"usage"``.
 
     Attributes
     ----------

@@ -13,11 +13,6 @@ saturated and the time spent sliding.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -25,6 +20,7 @@ from typing import Any
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..control.tracking import cascade_tracking, computed_torque
 from ..model.parameters import U_MAX, RobotParameters
@@ -128,8 +124,10 @@ class ClosedLoopRun:
 
 
 @dataclass(frozen=True, eq=False)
-class ClosedLoopStudy:
+class ClosedLoopStudy(Plottable):
     """The runs of one reference.
+
+    Figures: ``.plot(kind)`` with kind ``"error"``, ``"radii"`` (the first is the default).
 
     Attributes
     ----------
@@ -148,32 +146,6 @@ class ClosedLoopStudy:
     runs : tuple of ClosedLoopRun
         Open loop, then each controller continuous and sampled.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "error":
-
-            - ``"error"``: each controller's position and heading error (option
-              ``timing``: ``"sampled"`` or ``"continuous"``)
-            - ``"radii"``: the contact radii under each controller (options ``timing``,
-              ``t_max`` [s])
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -18,11 +18,6 @@ dynamics), on a 10 ms grid.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -30,6 +25,7 @@ from typing import Any
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.references import CircleReference, inverse_dynamics_input, paper_case
@@ -63,8 +59,10 @@ def _percentile_rank(values: np.ndarray, x: float) -> float:
 
 
 @dataclass(frozen=True)
-class WheelAngleStudy:
+class WheelAngleStudy(Plottable):
     """Monte-Carlo over the initial wheel angles of one reference.
+
+    Figures: ``.plot(kind)`` with kind ``"distribution"``, ``"radius"`` (the first is the default).
 
     Attributes
     ----------
@@ -89,30 +87,6 @@ class WheelAngleStudy:
     heading_error : ndarray, shape (n,)
         Per draw: the average model's largest heading error [rad].
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "distribution":
-
-            - ``"distribution"``: the histogram of the average model's error over the draws
-            - ``"radius"``: the error against the constant radius of the compared model
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 
@@ -297,8 +271,10 @@ def wheel_angle_study(
 
 
 @dataclass(frozen=True)
-class DesignMap:
+class DesignMap(Plottable):
     """The average model's error on a grid of two variables (``phi(0) = 0``).
+
+    Figure: ``.plot()`` draws ``"map"``.
 
     Attributes
     ----------
@@ -315,29 +291,6 @@ class DesignMap:
     failures : int
         Cells whose simulation failed (a budget or a Zeno pile-up).
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "map":
-
-            - ``"map"``: the heat map of the error over the two variables
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 
@@ -456,7 +409,7 @@ def paper_design_maps(robot: RobotParameters, size: int = 6) -> tuple[DesignMap,
             "D_in/D_out at the same mean radius, against speed",
             "speed along the circle [m/s]",
             speeds,
-            "D_in / D_out",
+            "D_in / D_out [-]",
             ratios,
             lambda v, r: (_with_ratio(robot, r), circle(v, base.beta)),
         ),
@@ -470,9 +423,9 @@ def paper_design_maps(robot: RobotParameters, size: int = 6) -> tuple[DesignMap,
         ),
         design_map(
             "switches per shaft turn against D_in/D_out",
-            "D_in / D_out",
+            "D_in / D_out [-]",
             ratios,
-            "switches per shaft turn",
+            "switches per shaft turn [-]",
             spts.astype(float),
             lambda r, s: (
                 _with_ratio(robot, r).replace(switches_per_turn=int(s)),

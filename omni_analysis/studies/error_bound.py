@@ -8,16 +8,12 @@ on an output grid.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import math
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..certify.bound import ErrorBound, error_bound
 from ..certify.components import TARGETS
@@ -39,8 +35,10 @@ FITTED_BOX = (
 
 
 @dataclass(frozen=True)
-class ErrorBoundStudy:
+class ErrorBoundStudy(Plottable):
     """Certified bound and measured error of one pair of runs (detailed, average).
+
+    Figure: ``.plot()`` draws ``"bounds"``.
 
     Attributes
     ----------
@@ -71,30 +69,6 @@ class ErrorBoundStudy:
         The two runs' stated simulation error (``SimulationResult.stated_accuracy``) of
         each measured error: :attr:`holds` compares ``measured <= bound + allowance``.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "bounds":
-
-            - ``"bounds"``: the certified bound, the run's estimate and the measured
-              error per component (option ``name``)
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -20,6 +20,7 @@ from pathlib import Path
 import numpy as np
 
 from .._files import write_atomic
+from .._plotting import Plottable
 from ..model.dynamics import wheel_jacobian
 from ..model.parameters import U_MAX, RobotParameters
 from .robot_log import RobotLog
@@ -105,8 +106,10 @@ def excitation_voltages(
 
 
 @dataclass(frozen=True)
-class Excitation:
+class Excitation(Plottable):
     """An identification experiment: the voltages to play and what a fit of its log would give.
+
+    Figure: ``.plot()`` draws ``"voltages"``.
 
     Attributes
     ----------

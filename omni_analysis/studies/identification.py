@@ -11,11 +11,6 @@ by side (docs/guide/identification.md).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import math
 import os
 import warnings
@@ -26,6 +21,7 @@ from typing import Any
 import numpy as np
 
 from .._files import write_atomic
+from .._plotting import Plottable
 from ..model.parameters import RobotParameters
 from ._fit import (
     FITTABLE,
@@ -64,8 +60,11 @@ class IdentificationWarning(UserWarning):
 
 
 @dataclass(frozen=True)
-class IdentificationResult:
+class IdentificationResult(Plottable):
     """What :func:`identify` found, and how sure it is.
+
+    Figures: ``.plot(kind)`` with kind ``"fit"``, ``"residuals"``, ``"intervals"`` (the first is the
+    default).
 
     Attributes
     ----------
@@ -117,31 +116,6 @@ class IdentificationResult:
     log : RobotLog
         The log fitted.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "fit":
-
-            - ``"fit"``: the fitted model against the log
-            - ``"residuals"``: model minus log against time
-            - ``"intervals"``: each value's 95 % interval, relative to it
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     robot: RobotParameters
     fit: tuple[str, ...]

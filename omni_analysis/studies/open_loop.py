@@ -8,16 +8,12 @@ difference between the models, the velocity ripple, the switching and the slidin
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 from collections.abc import Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.references import (
@@ -37,8 +33,11 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class OpenLoopStudy:
+class OpenLoopStudy(Plottable):
     """Detailed versus average model under the same open-loop input.
+
+    Figures: ``.plot(kind)`` with kind ``"pose"``, ``"path"``, ``"velocity"``, ``"inputs"``,
+    ``"contact_radius"`` (the first is the default).
 
     Attributes
     ----------
@@ -62,33 +61,6 @@ class OpenLoopStudy:
     mode_occupancy : dict
         Fraction of time in each Table I mode (key 0: some wheel sliding).
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "pose":
-
-            - ``"pose"``: Fig. 6: x, y, θ of both models and the reference
-            - ``"path"``: Fig. 7: the path in the plane
-            - ``"velocity"``: Fig. 8: the moving-frame velocities
-            - ``"inputs"``: Fig. 9: the motor voltages
-            - ``"contact_radius"``: Fig. 10: each wheel's contact radius (option ``t_max`` [s])
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -19,16 +19,12 @@ are mixed (m/s^2 and rad/s^2): the report gives each component as well as the no
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 import itertools
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.dynamics import moving_frame_matrices, velocity_derivatives
 from ..model.parameters import RobotParameters
@@ -44,8 +40,10 @@ __all__ = [
 
 
 @dataclass(frozen=True)
-class PerturbationStudy:
+class PerturbationStudy(Plottable):
     """``g(t)`` of eq. (12) along a detailed simulation.
+
+    Figure: ``.plot()`` draws ``"perturbation"``.
 
     Attributes
     ----------
@@ -59,30 +57,6 @@ class PerturbationStudy:
         The worst-case bound of :func:`perturbation_bound` at each time's ``|V|``, ``omega``
         and ``|u|``.
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "perturbation":
-
-            - ``"perturbation"``: ‖g(t)‖ with its worst-case bound, and g per component
-              (option ``title``)
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -10,16 +10,12 @@ paper's Remark 1).
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
-if TYPE_CHECKING:
-    from matplotlib.figure import Figure
-
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.parameters import RobotParameters
 from ..model.references import Reference
@@ -135,8 +131,10 @@ def predicted_switch_counts(
 
 
 @dataclass(frozen=True)
-class SwitchingStudy:
+class SwitchingStudy(Plottable):
     """Switching statistics of one open-loop case.
+
+    Figures: ``.plot(kind)`` with kind ``"modes"``, ``"dwell"`` (the first is the default).
 
     Attributes
     ----------
@@ -161,30 +159,6 @@ class SwitchingStudy:
     sliding_durations : ndarray
         Duration of each sliding episode [s].
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "modes":
-
-            - ``"modes"``: the active Table I mode against time (option ``t_max`` [s])
-            - ``"dwell"``: the histogram of dwell times
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 
@@ -271,8 +245,10 @@ def switching_study(study: OpenLoopStudy) -> SwitchingStudy:
 
 
 @dataclass(frozen=True)
-class SwitchesPerTurnStudy:
+class SwitchesPerTurnStudy(Plottable):
     """The open-loop case repeated for contact laws with other numbers of switches per turn.
+
+    Figure: ``.plot()`` draws ``"frequency"``.
 
     Attributes
     ----------
@@ -293,29 +269,6 @@ class SwitchesPerTurnStudy:
     t_final : float
         Length of each run [s].
     """
-
-    def plot(self, kind: str | None = None, *, ax: Any = None, **options: Any) -> Figure:
-        """Draw the result (see :func:`omni_analysis.plotting.plot`).
-
-        Parameters
-        ----------
-        kind : str, optional
-            Which figure, default "frequency":
-
-            - ``"frequency"``: the switching frequency against switches per wheel turn
-        ax : Axes or sequence of Axes, optional
-            Where to draw; default a new figure.
-        **options
-            The figure's options, named above.
-
-        Returns
-        -------
-        matplotlib.figure.Figure
-            The figure drawn on (never shown).
-        """
-        from .._plotting import plot
-
-        return plot(self, kind, ax=ax, **options)
 
     __repr__ = short_repr
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .._plotting import Plottable
 from ..model.parameters import RobotParameters
 from ._fit import FitProblem, encoder_quantum, fit_initial_conditions
 from .identification import pose_sigma
@@ -23,8 +24,10 @@ __all__ = ["ValidationResult", "validate"]
 
 
 @dataclass(frozen=True)
-class ValidationResult:
+class ValidationResult(Plottable):
     """How well parameters predict a log they were not fitted to.
+
+    Figures: ``.plot(kind)`` with kind ``"errors"``, ``"path"`` (the first is the default).
 
     Attributes
     ----------

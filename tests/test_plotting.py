@@ -209,3 +209,14 @@ def test_results_below_the_plotting_layer_name_it_only_through_one_module():
         if p.relative_to(root).parts[0] in below and '"omni_analysis.plotting"' in p.read_text()
     )
     assert naming == ["_plotting.py"]
+
+
+def test_a_closed_loop_run_plots_its_applied_voltages():
+    """The README's closed loop: a sampled controller, the voltages it applied on one panel."""
+    law = oa.computed_torque(P, REF, model="switching", dt=0.01)
+    x0 = REF.initial_state((0, 0, 0)) + np.r_[0.05, np.zeros(8)]
+    closed = oa.simulate(P, None, 2.0, initial_state=x0, controller=law, saturation=24.0)
+    fig = closed.plot(["pose", "inputs"], reference=REF)
+    assert legend_overlaps(fig) == [] and len(fig.axes) == 4
+    volts = [line.get_ydata() for line in fig.axes[3].get_lines() if line.get_label()[0] == "u"]
+    np.testing.assert_array_equal(volts, closed.inputs)

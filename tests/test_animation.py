@@ -76,6 +76,18 @@ def test_a_30_second_run_stays_small(tmp_path):
     assert movie.frames == 301 and movie.nbytes < 3_000_000
 
 
+@pytest.mark.slow
+@pytest.mark.parametrize("fps", [10.0, 30.0])
+def test_the_largest_animation_allowed_stays_under_3_mb(tmp_path, fps):
+    ref = oa.paper_case(2)
+    res = oa.simulate(P, ref, 30.0)
+    avg = oa.simulate(P, ref, 30.0, model="average")
+    frames = int(30 * fps) + 1
+    most = min(animation.MAX_SIZE, animation.MAX_FRAME_WIDTHS // frames)  # 1000 or 444 px
+    big = oa.animate(res, tmp_path / "big.gif", reference=ref, average=avg, fps=fps, width=most)
+    assert big.frames == frames and big.size[0] == most and big.nbytes < 3_000_000
+
+
 def test_mp4_through_ffmpeg(run, tmp_path):
     program = animation.ffmpeg_program()
     if program is None:
@@ -104,6 +116,7 @@ def test_mp4_without_ffmpeg_is_refused(run, tmp_path, monkeypatch):
         ({"width": 50}, "width must be a whole number of pixels from 120 to 1000"),
         ({"width": 300.5}, "width must be a whole number of pixels"),
         ({"speed": 0.01}, "the animation would have 14001 frames, more than 1800: raise speed"),
+        ({"fps": 30.0, "width": 1000}, "would have 421 frames 1000 px wide: frames times width"),
         ({"reference": "circle"}, "reference must be a Reference"),
         ({"average": REF}, "average must be a SimulationResult"),
     ],

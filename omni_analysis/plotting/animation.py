@@ -36,6 +36,7 @@ from ._style import RADIUS_COLORS
 __all__ = [
     "MAX_FPS",
     "MAX_FRAMES",
+    "MAX_FRAME_WIDTHS",
     "MAX_SIZE",
     "Animation",
     "FrameRenderer",
@@ -48,6 +49,10 @@ __all__ = [
 MAX_FPS = 30.0
 MAX_SIZE = 1000
 MAX_FRAMES = 1800
+#: Most frames times width [px]: what keeps a GIF under 3 MB. A 30 s run fits at 10 frames
+#: per second up to 1,000 px wide, or at 30 up to 444 px; measured at that budget, the paper's
+#: 30 s cases took 2.1 to 2.4 MB.
+MAX_FRAME_WIDTHS = 400_000
 
 _BLUE, _ORANGE, _GREY = "#0072B2", "#E69F00", "#999999"
 #: the palette index of "unchanged since the previous frame" (transparent)
@@ -391,7 +396,7 @@ class FrameRenderer:
 
 
 def _frame_times(
-    result: SimulationResult, speed: float, fps: float, t_max: float | None
+    result: SimulationResult, speed: float, fps: float, t_max: float | None, width: int
 ) -> np.ndarray:
     end = result.t_final if t_max is None else min(float(t_max), result.t_final)
     n = int(np.floor((end - result.t0) / speed * fps + 1e-9)) + 1
@@ -399,6 +404,13 @@ def _frame_times(
         raise ValueError(
             f"the animation would have {n} frames, more than {MAX_FRAMES}: raise speed "
             f"(now {speed:g}), lower fps (now {fps:g}) or pass t_max"
+        )
+    if n * width > MAX_FRAME_WIDTHS:
+        raise ValueError(
+            f"the animation would have {n} frames {width} px wide: frames times width must "
+            f"stay within {MAX_FRAME_WIDTHS} (a file under 3 MB; 30 s fit at 10 fps up to "
+            f"1000 px, at 30 fps up to 444 px): lower fps (now {fps:g}) or width, raise "
+            f"speed (now {speed:g}) or pass t_max"
         )
     return result.t0 + np.arange(n) * speed / fps
 
@@ -534,7 +546,8 @@ def animate(
     fps : float
         Frames per second, at most :data:`MAX_FPS` (at most :data:`MAX_FRAMES` frames).
     width : int
-        Frame width [px], 120 to :data:`MAX_SIZE`; the height is 1.3 times it.
+        Frame width [px], 120 to :data:`MAX_SIZE`; the height is 1.3 times it. Frames
+        times width is at most :data:`MAX_FRAME_WIDTHS`, which keeps a file under 3 MB.
     t_max : float, optional
         Last simulated time to show [s].
     title : str
@@ -569,7 +582,7 @@ def animate(
             "rcParams['animation.ffmpeg_path'], or the imageio-ffmpeg package: "
             "pip install 'omni_analysis[video]'); install one or write a .gif"
         )
-    times = _frame_times(result, float(speed), float(fps), t_max)
+    times = _frame_times(result, float(speed), float(fps), t_max, width)
     renderer = FrameRenderer(result, times, width, reference, average, title)
     if program is None:
         write_atomic(target, lambda tmp: _write_gif(renderer, float(fps), tmp))
@@ -613,7 +626,7 @@ def gif_bytes(
     import io
 
     _check(result, speed, fps, width, reference, average)
-    times = _frame_times(result, float(speed), float(fps), t_max)
+    times = _frame_times(result, float(speed), float(fps), t_max, width)
     renderer = FrameRenderer(result, times, width, reference, average, title)
     buffer = io.BytesIO()
     _write_gif(renderer, float(fps), buffer)  # type: ignore[arg-type]

@@ -351,6 +351,34 @@ def animation() -> str:
     )
 
 
+def stepper() -> str:
+    """The robot stepped at communication points: ``Stepper`` against chained ``simulate``."""
+    data = _load("stepper")
+    rows = data["rows"]
+    chained = next(r for r in rows if r["method"].startswith("simulate chained"))
+    ours = rows[0]
+    table = markdown_table(
+        ["method", "median time [s]", "steps", "largest state difference", "speed-up"],
+        [
+            [
+                r["method"],
+                _s(r["time"]),
+                r["steps"],
+                _e(r["max_state_difference"]),
+                _ratio(chained["time"], r["time"]),
+            ]
+            for r in rows
+        ],
+    )
+    return _lines(
+        table,
+        f"Case {data['case']}, {data['t_final']:g} s at {data['dt'] * 1e3:g} ms steps, the "
+        f"voltages held over each step. The stepper is "
+        f"**{_ratio(chained['time'], ours['time'])}** faster than chaining `simulate` per "
+        "step; the state difference is against the one `simulate` run.",
+    )
+
+
 TABLES: dict[str, Callable[[], str]] = {
     "simulation": simulation,
     "compiled_core": compiled_core,
@@ -364,6 +392,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "report_jobs": report_jobs,
     "identification": identification,
     "animation": animation,
+    "stepper": stepper,
 }
 
 if __name__ == "__main__":

@@ -23,7 +23,8 @@ Public surface (see each object's docstring):
 - tracking controllers: :func:`computed_torque` (average-model or switching-aware),
   :func:`tracking_gains`, :class:`TrackingGains`
 - simulation: :func:`simulate` (event-accurate, with sliding, controllers in the loop),
-  :func:`concatenate`, :class:`SimulationResult`,
+  :class:`Stepper` (the same robot advanced one communication step at a time),
+  :class:`StepOutput`, :func:`concatenate`, :class:`SimulationResult`,
   :class:`Event`, :class:`EventKind`, :class:`SlidingInterval`, :class:`SimulationError`,
   :class:`ZenoError`, :func:`held_input` (logged voltages, held between samples)
 - figures: every result's ``.plot()``, :func:`animate` (the switching robot as a GIF or MP4),
@@ -81,6 +82,8 @@ _EXPORTS: dict[str, str] = {
     "inverse_dynamics_input": ".model.references",
     "paper_case": ".model.references",
     "Budgets": ".simulation",
+    "StepOutput": ".simulation",
+    "Stepper": ".simulation",
     "SimulationError": ".simulation",
     "Tolerances": ".simulation",
     "ZenoError": ".simulation",
@@ -134,6 +137,8 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SlidingInterval",
+    "StepOutput",
+    "Stepper",
     "Tolerances",
     "TrackingGains",
     "ValidationResult",
@@ -240,6 +245,8 @@ if TYPE_CHECKING:  # the static view of the same names
     from .simulation.results import SimulationResult as SimulationResult
     from .simulation.results import SlidingInterval as SlidingInterval
     from .simulation.results import concatenate as concatenate
+    from .simulation.stepper import StepOutput as StepOutput
+    from .simulation.stepper import Stepper as Stepper
     from .studies.experiment import Excitation as Excitation
     from .studies.experiment import excitation as excitation
     from .studies.identification import IdentificationResult as IdentificationResult

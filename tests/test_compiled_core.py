@@ -242,8 +242,9 @@ def test_core_cache_key_covers_every_kernel_source():
 
     here = Path(_compiled.__file__).parent
     # bridge and controllers pack arrays; user_functions makes the cfuncs passed to the core
-    # as values (the core's type names their signature, not their file)
-    python_side = {"__init__", "bridge", "controllers", "user_functions"}
+    # as values (the core's type names their signature, not their file); resumable drives
+    # the loop from Python
+    python_side = {"__init__", "bridge", "controllers", "resumable", "user_functions"}
     kernels = {p.stem for p in here.glob("*.py")} - python_side
     assert set(_compiled._SOURCES) == kernels
     # the step-size controller's constants live in the shared _dop853.py, also hashed

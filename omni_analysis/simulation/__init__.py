@@ -31,12 +31,14 @@ at its start, and a slide starts only with ``D_in <= L* <= D_out``.
 A Zeno guard raises :class:`ZenoError` when many events pile up in a tiny time window, and a
 step budget raises :class:`SimulationError`, so a simulation never hangs.
 
-The package: :func:`simulate` (``driver``), the result objects (``results``), the input
-signals (``inputs``) and the errors; the integrator, its right-hand sides and its discrete
-state are private modules. The integrator exists twice: interpreted (``_integrator``,
-``_plant``, ``_hybrid``, ``_dop853``: the reference, runs everything) and compiled with numba
-(``_compiled``: open loop with built-in inputs, the same events and states within round-off);
-``simulate(core=...)`` chooses, by default the compiled one where it applies.
+The package: :func:`simulate` (``driver``), :class:`Stepper` (``stepper``: the same run
+advanced one communication step at a time, for a co-simulation master), the result objects
+(``results``), the input signals (``inputs``) and the errors; the integrator, its right-hand
+sides and its discrete state are private modules. The integrator exists twice: interpreted
+(``_integrator``, ``_plant``, ``_hybrid``, ``_dop853``: the reference, runs everything) and
+compiled with numba (``_compiled``: open loop with built-in inputs, the same events and states
+within round-off); ``simulate(core=...)`` chooses, by default the compiled one where it
+applies.
 """
 
 from .driver import compiled_core_is_cached as compiled_core_is_cached
@@ -52,6 +54,8 @@ from .results import EventKind as EventKind
 from .results import SimulationResult as SimulationResult
 from .results import SlidingInterval as SlidingInterval
 from .results import concatenate as concatenate
+from .stepper import StepOutput as StepOutput
+from .stepper import Stepper as Stepper
 
 __all__ = [
     "Budgets",
@@ -61,6 +65,8 @@ __all__ = [
     "SimulationError",
     "SimulationResult",
     "SlidingInterval",
+    "StepOutput",
+    "Stepper",
     "Tolerances",
     "ZenoError",
     "compiled_core_is_cached",

@@ -364,7 +364,7 @@ def stepper() -> str:
                 r["method"],
                 _s(r["time"]),
                 r["steps"],
-                _e(r["max_state_difference"]),
+                _e(r["max_state_difference"]) if r["max_state_difference"] is not None else "–",
                 _ratio(chained["time"], r["time"]),
             ]
             for r in rows
@@ -375,7 +375,13 @@ def stepper() -> str:
         f"Case {data['case']}, {data['t_final']:g} s at {data['dt'] * 1e3:g} ms steps, the "
         f"voltages held over each step. The stepper is "
         f"**{_ratio(chained['time'], ours['time'])}** faster than chaining `simulate` per "
-        "step; the state difference is against the one `simulate` run.",
+        "step; the state difference is against the one `simulate` run (the FMU's states are "
+        "compared in tests/test_fmu.py). "
+        + (
+            f"`export_fmu` built the FMU in {_s(data['fmu_build_s'])} s."
+            if "fmu_build_s" in data
+            else ""
+        ),
     )
 
 

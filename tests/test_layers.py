@@ -30,6 +30,7 @@ LAYERS = {
     "plotting": 6,
     "reporting": 7,
     "sweep": 7,
+    "fmu": 7,
     "cli": 8,
     "__init__": 9,
     "__main__": 9,

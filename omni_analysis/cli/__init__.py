@@ -189,6 +189,9 @@ def _parser() -> argparse.ArgumentParser:
     from .identify import add_arguments as _identify_arguments
 
     _identify_arguments(sub, common, _EPILOG)
+    from .fmu import add_arguments as _fmu_arguments
+
+    _fmu_arguments(sub, common, _EPILOG)
     return parser
 
 
@@ -422,6 +425,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         from .identify import run as identify
 
         return identify(args, params, _error)
+    if args.command == "fmu":
+        from .fmu import run as fmu
+
+        return fmu(args, params, _error)
     run = {"report": _report, "lmi": _lmi, "sweep": _sweep}[args.command]
     return run(args, params)
 

@@ -1,0 +1,115 @@
+"""``omni-analysis fmu``: the robot as an FMI 2.0 co-simulation FMU.
+
+Exit codes: 0 written; 2 a bad argument or parameter file, a missing pythonfmu, or an output
+that is a user's file (nothing written); 3 an I/O failure (nothing left half-written).
+"""
+
+from __future__ import annotations
+
+import argparse
+import zipfile
+from pathlib import Path
+from typing import Any
+
+__all__ = ["add_arguments", "run"]
+
+EXAMPLES = """examples:
+  omni-analysis fmu --out robot.fmu
+  omni-analysis fmu --params robot.toml --saturation 24 --out robot.fmu
+      (then, in Python: fmpy.simulate_fmu("robot.fmu", ...); in Simulink or OpenModelica,
+       import robot.fmu as an FMI 2.0 co-simulation block; docs/guide/fmu.md)
+"""
+
+
+def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> None:
+    """The ``fmu`` sub-command's arguments.
+
+    Parameters
+    ----------
+    sub : argparse subparsers
+        Where to add it.
+    common : argparse.ArgumentParser
+        The shared options (``--params``, ``--quiet``, ``--force``).
+    epilog : str
+        The exit codes' text.
+
+    Returns
+    -------
+    None
+    """
+    fmu = sub.add_parser(
+        "fmu",
+        parents=[common],
+        help="write the robot as an FMI 2.0 co-simulation FMU (Simulink, OpenModelica, FMPy)",
+        description="Write an FMI 2.0 co-simulation FMU of the detailed switched robot: inputs "
+        "u1..uN [V] held over each step, outputs the state, radii, mode and sliding flags.",
+        epilog=EXAMPLES + "\n" + epilog,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+    )
+    fmu.add_argument("--out", required=True, help="the FMU file to write (.fmu)")
+    fmu.add_argument("--saturation", type=float, default=None, help="voltage limit [V]")
+    fmu.add_argument("--reset", choices=("continuous", "impact"), default="continuous")
+    fmu.add_argument("--sliding", choices=("equivalent", "filippov"), default="equivalent")
+    fmu.add_argument(
+        "--initial-state",
+        type=float,
+        nargs="+",
+        default=None,
+        metavar="X",
+        help="x y theta vx vy omega phi1..phiN at the start (default: rest at the origin)",
+    )
+
+
+def _ours(path: Path) -> bool:
+    """Whether ``path`` is an FMU this command wrote (its description names omni_analysis)."""
+    try:
+        with zipfile.ZipFile(path) as zf:
+            return b"omni_analysis" in zf.read("modelDescription.xml")
+    except (OSError, KeyError, zipfile.BadZipFile):
+        return False
+
+
+def run(args: argparse.Namespace, params: Any, error: Any) -> int:
+    """Run ``omni-analysis fmu``; returns the exit code.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The parsed arguments.
+    params : RobotParameters
+        The robot (``--params``).
+    error : callable
+        Prints an error line.
+
+    Returns
+    -------
+    int
+        The exit code (module docstring).
+    """
+    from ..fmu import export_fmu
+
+    target = Path(args.out)
+    if target.exists() and (target.is_dir() or not (_ours(target) or args.force)):
+        error(
+            f"{target} exists and is not an FMU omni-analysis wrote; pass --force to replace "
+            "it, or choose another --out"
+        )
+        return 2
+    try:
+        export_fmu(
+            params,
+            target,
+            initial_state=args.initial_state,
+            reset=args.reset,
+            sliding=args.sliding,
+            saturation=args.saturation,
+        )
+    except (ValueError, ImportError) as exc:
+        error(str(exc))
+        return 2
+    except OSError as exc:
+        error(f"I/O failure writing {target}: {exc}")
+        return 3
+    if not args.quiet:
+        print(f"wrote {target}")
+    return 0

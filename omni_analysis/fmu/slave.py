@@ -1,0 +1,289 @@
+"""The FMU's model: an FMI 2.0 co-simulation slave (pythonfmu) around :class:`Stepper`.
+
+A generated script subclasses :class:`RobotSlave` with the robot's values as the parameters'
+start values (:func:`omni_analysis.fmu.export_fmu` writes it); the importer's Python imports
+this module, so it needs ``omni_analysis`` installed. Each ``doStep`` advances the exact
+switched robot over the communication step with the inputs held (events and slides located
+inside the step); a bad call is refused with a logged message naming the variable.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, ClassVar
+from xml.etree.ElementTree import Element, SubElement
+
+import numpy as np
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
+from pythonfmu.enums import Fmi2Initial, Fmi2Status
+from pythonfmu.variables import Boolean
+
+from .. import __version__
+from ..model.contact import contact_radius, mode_index
+from ..model.parameters import SCALAR_FIELDS, RobotParameters
+from ..simulation.options import Tolerances
+from ..simulation.stepper import Stepper
+
+__all__ = ["PARAMETER_UNITS", "RobotSlave"]
+
+#: The unit of each scalar field of :class:`RobotParameters` (docs/model.md §1).
+PARAMETER_UNITS = {
+    "m": "kg",
+    "Iv": "kg.m2",
+    "R": "m",
+    "D_in": "m",
+    "D_out": "m",
+    "I0": "kg.m2",
+    "kt": "N.m/A",
+    "kb": "V.s/rad",
+    "n": "1",
+    "b0": "N.m.s/rad",
+    "Ra": "Ohm",
+}
+_STATE_UNITS = {"x": "m", "y": "m", "theta": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s"}
+
+
+class UnitReal(Real):
+    """A Real variable with its unit (pythonfmu's has none)."""
+
+    def __init__(self, name: str, unit: str, **kwargs: Any) -> None:
+        super().__init__(name, **kwargs)
+        self.unit = unit
+
+    def to_xml(self) -> Element:
+        node = super().to_xml()
+        node.find("Real").set("unit", self.unit)  # type: ignore[union-attr]
+        return node
+
+
+class RobotSlave(Fmi2Slave):
+    """The detailed switched robot as an FMI 2.0 co-simulation slave.
+
+    Subclassed by the generated script with :attr:`ROBOT` (``RobotParameters.to_dict()``)
+    and :attr:`OPTIONS` (``reset``, ``sliding``, ``saturation``, tolerances, initial state).
+    """
+
+    ROBOT: ClassVar[dict[str, Any]] = RobotParameters.paper().to_dict()
+    OPTIONS: ClassVar[dict[str, Any]] = {}
+    author = "omni_analysis"
+    version = __version__
+    description = (
+        f"omni_analysis {__version__}: the switched dynamic model of an omnidirectional robot "
+        "whose wheels switch contact radius (docs/model.md of omni_analysis); needs a Python "
+        "with omni_analysis installed"
+    )
+
+    def __init__(self, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        robot = RobotParameters.from_dict(self.ROBOT)
+        opts = self.OPTIONS
+        N = self.N = robot.n_wheels
+        self._stepper: Stepper | None = None
+        self._initialised = False
+        self._bad_input: str | None = None
+        self._register_parameters(robot, opts)
+        for i in range(N):
+            setattr(self, f"u{i + 1}", 0.0)
+            self.register_variable(
+                UnitReal(f"u{i + 1}", "V", causality=Fmi2Causality.input, setter=self._input(i))
+            )
+        x0 = opts.get("initial_state") or [0.0] * (6 + N)
+        names = [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(N))]
+        for name, value in zip(names, x0, strict=True):
+            setattr(self, name, float(value))
+            unit = _STATE_UNITS.get(name, "rad")
+            self.register_variable(UnitReal(name, unit, **_output()))
+        radii = contact_radius(robot, np.asarray(x0[6:], dtype=float))
+        for i in range(N):
+            setattr(self, f"L{i + 1}", float(radii[i]))
+            self.register_variable(UnitReal(f"L{i + 1}", "m", **_output()))
+        self.mode = int(mode_index(radii == robot.D_out))
+        self.register_variable(Integer("mode", **_output(discrete=True)))
+        for i in range(N):
+            setattr(self, f"sliding{i + 1}", False)
+            self.register_variable(Boolean(f"sliding{i + 1}", **_output(discrete=True)))
+            setattr(self, f"switches{i + 1}", 0)
+            self.register_variable(Integer(f"switches{i + 1}", **_output(discrete=True)))
+        self.slides = 0
+        self.register_variable(Integer("slides", **_output(discrete=True)))
+
+    # ------------------------------------------------------------------ variables
+    def _register_parameters(self, robot: RobotParameters, opts: dict[str, Any]) -> None:
+        for name in SCALAR_FIELDS:
+            setattr(self, name, float(getattr(robot, name)))
+            self.register_variable(
+                UnitReal(name, PARAMETER_UNITS[name], **_parameter(self._parameter(name)))
+            )
+        for i, angle in enumerate(robot.psi):
+            setattr(self, f"psi{i + 1}", float(angle))
+            self.register_variable(
+                UnitReal(f"psi{i + 1}", "rad", **_parameter(self._parameter(f"psi{i + 1}")))
+            )
+        self.switches_per_turn = int(robot.switches_per_turn)
+        self.register_variable(
+            Integer("switches_per_turn", **_parameter(self._parameter("switches_per_turn")))
+        )
+        names = [
+            *(f"{s}_0" for s in _STATE_UNITS),
+            *(f"phi{i + 1}_0" for i in range(robot.n_wheels)),
+        ]
+        x0 = opts.get("initial_state") or [0.0] * (6 + robot.n_wheels)
+        units = [*_STATE_UNITS.values(), *["rad"] * robot.n_wheels]
+        for name, value, unit in zip(names, x0, units, strict=True):
+            setattr(self, name, float(value))
+            self.register_variable(UnitReal(name, unit, **_parameter(self._parameter(name))))
+        self.saturation = float(opts.get("saturation") or 0.0)
+        self.register_variable(
+            UnitReal("saturation", "V", **_parameter(self._parameter("saturation")))
+        )
+        self.reset_impact = bool(opts.get("reset") == "impact")
+        self.register_variable(
+            Boolean("reset_impact", **_parameter(self._parameter("reset_impact")))
+        )
+        self.sliding_filippov = bool(opts.get("sliding") == "filippov")
+        self.register_variable(
+            Boolean("sliding_filippov", **_parameter(self._parameter("sliding_filippov")))
+        )
+        tol = Tolerances(**opts.get("tolerances", {}))
+        for name in ("rtol", "atol", "max_step"):
+            value = float(getattr(tol, name))
+            setattr(self, name, 0.0 if name == "max_step" and math.isinf(value) else value)
+            unit = "s" if name == "max_step" else "1"  # max_step 0: no limit
+            self.register_variable(UnitReal(name, unit, **_parameter(self._parameter(name))))
+
+    def _parameter(self, name: str) -> Any:
+        def set_value(value: Any) -> None:
+            if self._initialised:
+                self.log(
+                    f"parameter {name} cannot change after initialisation (it is fixed); "
+                    "the value is kept",
+                    Fmi2Status.error,
+                )
+                return
+            setattr(self, name, value)
+
+        return set_value
+
+    def _input(self, i: int) -> Any:
+        def set_value(value: float) -> None:
+            if not math.isfinite(value):
+                self.log(
+                    f"input u{i + 1} = {value!r} is not a finite voltage [V]", Fmi2Status.error
+                )
+                self._bad_input = f"u{i + 1}"
+                return
+            setattr(self, f"u{i + 1}", float(value))
+
+        return set_value
+
+    def to_xml(self, model_options: dict[str, str] = dict()) -> Element:  # noqa: B006 - pythonfmu's signature
+        root = super().to_xml(model_options)
+        units = Element("UnitDefinitions")
+        for unit in sorted({v.unit for v in self.vars.values() if isinstance(v, UnitReal)}):
+            SubElement(units, "Unit", attrib={"name": unit})
+        children = list(root)
+        at = next(k for k, c in enumerate(children) if c.tag == "CoSimulation") + 1
+        root.insert(at, units)
+        return root
+
+    # ------------------------------------------------------------------ FMI calls
+    def exit_initialization_mode(self) -> None:
+        self._initialised = True
+        self._bad_input = None
+        try:
+            self._stepper = self._new_stepper()
+        except Exception as exc:  # logged; every step is then refused
+            self._stepper = None
+            self._setup_error = str(exc)
+            self.log(f"the robot's parameters are not valid: {exc}", Fmi2Status.error)
+            return
+        self._publish_initial(self._stepper)
+
+    def _new_stepper(self) -> Stepper:
+        fields = {name: getattr(self, name) for name in SCALAR_FIELDS}
+        psi = tuple(getattr(self, f"psi{i + 1}") for i in range(self.N))
+        robot = RobotParameters(**fields, psi=psi, switches_per_turn=int(self.switches_per_turn))
+        x0 = [getattr(self, f"{s}_0") for s in _STATE_UNITS] + [
+            getattr(self, f"phi{i + 1}_0") for i in range(self.N)
+        ]
+        return Stepper(
+            robot,
+            initial_state=x0,
+            reset="impact" if self.reset_impact else "continuous",
+            sliding="filippov" if self.sliding_filippov else "equivalent",
+            saturation=self.saturation if self.saturation > 0 else None,
+            tolerances=Tolerances(
+                rtol=self.rtol, atol=self.atol, max_step=self.max_step or math.inf
+            ),
+        )
+
+    def do_step(self, current_time: float, step_size: float) -> bool:
+        if not self._initialised:
+            self.log("doStep before the FMU was initialised", Fmi2Status.error)
+            return False
+        if self._stepper is None:
+            self.log(
+                f"doStep refused: {getattr(self, '_setup_error', 'no robot')}", Fmi2Status.error
+            )
+            return False
+        if not (math.isfinite(step_size) and step_size > 0):
+            self.log(
+                f"communicationStepSize = {step_size!r} must be a positive finite time [s]",
+                Fmi2Status.error,
+            )
+            return False
+        if self._bad_input is not None:
+            self.log(f"doStep refused: input {self._bad_input} is not finite", Fmi2Status.error)
+            self._bad_input = None
+            return False
+        u = [getattr(self, f"u{i + 1}") for i in range(self.N)]
+        try:
+            out = self._stepper.advance(current_time + step_size, u)
+        except Exception as exc:
+            self.log(f"the step from t = {current_time!r} s failed: {exc}", Fmi2Status.error)
+            return False
+        self._publish(out)
+        return True
+
+    def _publish_initial(self, stepper: Stepper) -> None:
+        """The outputs at the start time: the initial state, its sectors' radii and mode."""
+        state = stepper.state
+        names = [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(self.N))]
+        for name, value in zip(names, state.tolist(), strict=True):
+            setattr(self, name, value)
+        robot = stepper.robot
+        radii = contact_radius(robot, state[6:])
+        for i in range(self.N):
+            setattr(self, f"L{i + 1}", float(radii[i]))
+            setattr(self, f"sliding{i + 1}", False)
+            setattr(self, f"switches{i + 1}", 0)
+        self.slides = 0
+        self.mode = int(mode_index(radii == robot.D_out))
+
+    def _publish(self, out: Any) -> None:
+        names = [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(self.N))]
+        for name, value in zip(names, out.state.tolist(), strict=True):
+            setattr(self, name, value)
+        assert self._stepper is not None
+        counts = self._stepper.switch_counts if out.events else None
+        for i in range(self.N):
+            setattr(self, f"L{i + 1}", float(out.radii[i]))
+            setattr(self, f"sliding{i + 1}", bool(out.sliding[i]))
+            if counts is not None:
+                setattr(self, f"switches{i + 1}", counts[i])
+        if out.events:
+            self.slides = len(self._stepper.sliding)
+        self.mode = out.mode
+
+
+def _output(discrete: bool = False) -> dict[str, Any]:
+    out = {"causality": Fmi2Causality.output, "initial": Fmi2Initial.exact}
+    return out | ({"variability": Fmi2Variability.discrete} if discrete else {})
+
+
+def _parameter(setter: Any) -> dict[str, Any]:
+    return {
+        "causality": Fmi2Causality.parameter,
+        "variability": Fmi2Variability.fixed,
+        "setter": setter,
+    }

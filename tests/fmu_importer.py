@@ -23,20 +23,6 @@ from omni_analysis.simulation.results import sample
 P, REF = oa.RobotParameters.paper(), oa.paper_case(1)
 X0 = REF.initial_state((0.0, 0.0, 0.0))
 STATES = ["x", "y", "theta", "vx", "vy", "omega", "phi1", "phi2", "phi3"]
-path = sys.argv[1]
-md = read_model_description(path)
-unzipped = fmpy.extract(path)
-refs = {v.name: v.valueReference for v in md.modelVariables}
-# the FMU runs in this process's own Python: load the simulator core here first, so that
-# its imports happen in the importer's thread state and not inside an FMI call
-oa.Stepper(P).advance(0.01, [0.0, 0.0, 0.0])
-FMU = FMU2Slave(
-    guid=md.guid,
-    unzipDirectory=unzipped,
-    modelIdentifier=md.coSimulation.modelIdentifier,
-    instanceName="robot",
-)
-FMU.instantiate(loggingOn=True)
 USED = []
 
 
@@ -146,17 +132,32 @@ def bad_use():
     return found
 
 
-result = {
-    "validation": validate_fmu(path),
-    "open_loop_10ms": open_loop(0.01, 30.0),
-    "open_loop_1ms": open_loop(0.001, 3.0),
-    "closed_loop": closed_loop(),
-    "bad_use": bad_use(),
-}
-FMU.terminate()
-FMU.freeInstance()
-print("RESULT " + json.dumps(result), flush=True)
-# A pythonfmu FMU freed inside a Python importer leaves objects of its embedded calls that
-# this interpreter's own shutdown then collects in the wrong thread state (a crash at exit,
-# after everything above ran and was reported). Leave without that shutdown.
-os._exit(0)
+if __name__ == "__main__":
+    path = sys.argv[1]
+    md = read_model_description(path)
+    unzipped = fmpy.extract(path)
+    refs = {v.name: v.valueReference for v in md.modelVariables}
+    # the FMU runs in this process's own Python: load the simulator core here first, so that
+    # its imports happen in the importer's thread state and not inside an FMI call
+    oa.Stepper(P).advance(0.01, [0.0, 0.0, 0.0])
+    FMU = FMU2Slave(
+        guid=md.guid,
+        unzipDirectory=unzipped,
+        modelIdentifier=md.coSimulation.modelIdentifier,
+        instanceName="robot",
+    )
+    FMU.instantiate(loggingOn=True)
+    result = {
+        "validation": validate_fmu(path),
+        "open_loop_10ms": open_loop(0.01, 30.0),
+        "open_loop_1ms": open_loop(0.001, 3.0),
+        "closed_loop": closed_loop(),
+        "bad_use": bad_use(),
+    }
+    FMU.terminate()
+    FMU.freeInstance()
+    print("RESULT " + json.dumps(result), flush=True)
+    # A pythonfmu FMU freed inside a Python importer leaves objects of its embedded calls
+    # that this interpreter's own shutdown then collects in the wrong thread state (a crash
+    # at exit, after everything above ran and was reported). Leave without that shutdown.
+    os._exit(0)

@@ -21,6 +21,7 @@ LAYERS = {
     "_files": 0,
     "_repr": 0,
     "_plotting": 0,
+    "_version": 0,
     "model": 1,
     "simulation": 2,
     "lmi": 2,

@@ -20,7 +20,7 @@ __all__ = ["MODEL_IDENTIFIER", "export_fmu"]
 #: The FMU's model identifier (its binary's and the generated class's name).
 MODEL_IDENTIFIER = "OmniRobot"
 
-_SCRIPT = '''"""omni_analysis FMU of a switch-wheeled robot (by omni_analysis.export_fmu)."""
+_SCRIPT = '''"""omni_analysis FMU of a switch-wheeled robot (by omni_analysis.fmu.export_fmu)."""
 
 import json
 

@@ -18,7 +18,7 @@ from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Integer, Real
 from pythonfmu.enums import Fmi2Initial, Fmi2Status
 from pythonfmu.variables import Boolean
 
-from .. import __version__
+from .._version import __version__
 from ..model.contact import contact_radius, mode_index
 from ..model.parameters import SCALAR_FIELDS, RobotParameters
 from ..simulation.options import Tolerances
@@ -61,6 +61,11 @@ class RobotSlave(Fmi2Slave):
 
     Subclassed by the generated script with :attr:`ROBOT` (``RobotParameters.to_dict()``)
     and :attr:`OPTIONS` (``reset``, ``sliding``, ``saturation``, tolerances, initial state).
+
+    Parameters
+    ----------
+    **kwargs
+        What pythonfmu passes (``instance_name``, ``resources``, ``visible``).
     """
 
     ROBOT: ClassVar[dict[str, Any]] = RobotParameters.paper().to_dict()
@@ -177,6 +182,18 @@ class RobotSlave(Fmi2Slave):
         return set_value
 
     def to_xml(self, model_options: dict[str, str] = dict()) -> Element:  # noqa: B006 - pythonfmu's signature
+        """The model description, with the variables' units declared.
+
+        Parameters
+        ----------
+        model_options : dict
+            pythonfmu's model options.
+
+        Returns
+        -------
+        xml.etree.ElementTree.Element
+            The ``fmiModelDescription`` element.
+        """
         root = super().to_xml(model_options)
         units = Element("UnitDefinitions")
         for unit in sorted({v.unit for v in self.vars.values() if isinstance(v, UnitReal)}):
@@ -188,6 +205,13 @@ class RobotSlave(Fmi2Slave):
 
     # ------------------------------------------------------------------ FMI calls
     def exit_initialization_mode(self) -> None:
+        """Build the stepper from the parameters as set (an invalid robot is logged, and
+        every step then refused).
+
+        Returns
+        -------
+        None
+        """
         self._initialised = True
         self._bad_input = None
         try:
@@ -218,6 +242,20 @@ class RobotSlave(Fmi2Slave):
         )
 
     def do_step(self, current_time: float, step_size: float) -> bool:
+        """Advance the robot over one communication step with the inputs held.
+
+        Parameters
+        ----------
+        current_time : float
+            The step's start [s].
+        step_size : float
+            Its length [s], positive.
+
+        Returns
+        -------
+        bool
+            False (the step refused, a message logged) for a bad call or a failed step.
+        """
         if not self._initialised:
             self.log("doStep before the FMU was initialised", Fmi2Status.error)
             return False

@@ -63,6 +63,7 @@ LAYERS = [
     ("omni_analysis.plotting", "Figures"),
     ("omni_analysis.reporting", "Reports"),
     ("omni_analysis.sweep", "Sweeps"),
+    ("omni_analysis.fmu", "The robot as an FMU"),
 ]
 
 

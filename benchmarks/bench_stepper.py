@@ -6,10 +6,10 @@ Case 1's inverse-dynamics voltages sampled every 10 ms and held over each step, 
 master had to do before the stepper); and one ``simulate`` of the whole run with
 ``held_input`` (the reference: the stepper's states equal its states at every communication
 point, the largest difference is stored); and FMPy's ``simulate_fmu`` running the FMU that
-``export_fmu`` builds (timed too), with the voltages as its input table, each repeat in a
-fresh process (one pythonfmu FMU per Python process) that loads the core before the timed
-call. Each is timed ``--repeats`` times, alternating (median); the first compiled run is done
-before the timing.
+``omni-analysis fmu`` builds (timed too, in a fresh process), with the voltages as its input
+table, each repeat in a fresh process (one pythonfmu FMU per Python process) that loads the
+core before the timed call. Each is timed ``--repeats`` times, alternating (median); the
+first compiled run is done before the timing.
 
 Usage::
 
@@ -33,7 +33,6 @@ ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
 
 import omni_analysis as oa  # noqa: E402
-from omni_analysis.fmu import export_fmu  # noqa: E402
 from omni_analysis.simulation.results import sample  # noqa: E402
 
 RESULTS = ROOT / "benchmarks" / "results" / "stepper.json"
@@ -110,8 +109,13 @@ def main() -> None:
             states[name] = fn()
             spent[name].append(time.perf_counter() - t0)
     with tempfile.TemporaryDirectory() as tmp:
-        t0 = time.perf_counter()
-        fmu = export_fmu(p, Path(tmp) / "robot.fmu")
+        fmu = Path(tmp) / "robot.fmu"
+        t0 = time.perf_counter()  # the command in a fresh process, imports included
+        subprocess.run(
+            [sys.executable, "-m", "omni_analysis", "fmu", "--out", str(fmu), "-q"],
+            check=True,
+            timeout=600,
+        )
         build = time.perf_counter() - t0
         fmpy_times = []
         for _ in range(args.repeats):

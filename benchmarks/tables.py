@@ -378,7 +378,8 @@ def stepper() -> str:
         "step; the state difference is against the one `simulate` run (the FMU's states are "
         "compared in tests/test_fmu.py). "
         + (
-            f"`export_fmu` built the FMU in {_s(data['fmu_build_s'])} s."
+            f"`omni-analysis fmu` built the FMU in {_s(data['fmu_build_s'])} s (a fresh "
+            "process, imports included)."
             if "fmu_build_s" in data
             else ""
         ),

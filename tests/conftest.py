@@ -32,7 +32,7 @@ def certify_once(monkeypatch, paper_certificates):
     return calls
 
 
-#: ``legend_overlaps`` of every figure the session's paper report drew, by its drawing call
+#: ``legend_overlaps`` of every figure the session's paper report drew: (its title, what overlaps)
 REPORT_FIGURE_CHECKS: list[tuple[str, list[str]]] = []
 
 
@@ -40,35 +40,38 @@ REPORT_FIGURE_CHECKS: list[tuple[str, list[str]]] = []
 def paper_report(tmp_path_factory):
     """``omni-analysis report`` on the paper's robot, run once: (folder, stdout, stderr).
 
-    Its figures are drawn in this process (``--jobs 1``) and each is checked for legends over
-    its data on the way (:data:`REPORT_FIGURE_CHECKS`); the files are the same for any
-    ``--jobs`` (tests/test_reporting_jobs.py)."""
-    import omni_analysis.reporting.build as build
+    Each figure is checked for legends over its data as it is saved, in whichever process
+    draws it (the report's workers are forked after the check is in place, and write what
+    they find to a file): :data:`REPORT_FIGURE_CHECKS`."""
+    import json
+
+    import omni_analysis.reporting.jobs as jobs
     from omni_analysis.cli import main
 
     from .figure_checks import legend_overlaps
 
-    drawn = build.render_figure
+    base = tmp_path_factory.mktemp("paper_report")
+    found = base / "figure_checks.jsonl"
+    save = jobs.figure_bytes
 
-    def checked(formats, draw, *args, **kwargs):
-        def draw_and_check(*a, **k):
-            fig = draw(*a, **k)
-            what = f"{getattr(draw, '__name__', draw)}({type(a[0]).__name__}, {a[1:]!r})"
-            REPORT_FIGURE_CHECKS.append((what, legend_overlaps(fig)))
-            return fig
+    def checked(fig, fmt="png"):
+        title = fig.get_suptitle() or " / ".join(a.get_title() for a in fig.axes)
+        with found.open("a", encoding="utf-8") as f:  # one short line: appends stay whole
+            f.write(json.dumps([title, legend_overlaps(fig)]) + "\n")
+        return save(fig, fmt)
 
-        return drawn(formats, draw_and_check, *args, **kwargs)
-
-    out = tmp_path_factory.mktemp("paper_report") / "rep"
+    out = base / "rep"
     stdout, stderr = io.StringIO(), io.StringIO()
     with (
         pytest.MonkeyPatch.context() as patch,
         contextlib.redirect_stdout(stdout),
         contextlib.redirect_stderr(stderr),
     ):
-        patch.setattr(build, "render_figure", checked)
-        code = main(["report", "--out", str(out), "--jobs", "1"])
+        patch.setattr(jobs, "figure_bytes", checked)
+        code = main(["report", "--out", str(out)])
     assert code == 0, stderr.getvalue()
+    lines = found.read_text(encoding="utf-8").splitlines()
+    REPORT_FIGURE_CHECKS[:] = [tuple(json.loads(line)) for line in lines]
     return out, stdout.getvalue(), stderr.getvalue()
 
 

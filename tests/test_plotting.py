@@ -48,7 +48,8 @@ def test_signals_choose_the_panels(runs):
     np.testing.assert_array_equal(
         fig.axes[1].get_lines()[0].get_ydata(), res.contact_radius[1] * 1e3
     )
-    assert not fig.legends or "contact switch (any wheel)" not in fig.legends[0].get_texts()
+    names = {t.get_text() for leg in fig.legends for t in leg.get_texts()}
+    assert "contact switch (any wheel)" not in names and "a wheel sliding" not in names
 
 
 def test_events_and_slides_are_marked(runs):

@@ -92,24 +92,17 @@ class RobotSlave(Fmi2Slave):
             self.register_variable(
                 UnitReal(f"u{i + 1}", "V", causality=Fmi2Causality.input, setter=self._input(i))
             )
-        x0 = opts.get("initial_state") or [0.0] * (6 + N)
-        names = [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(N))]
-        for name, value in zip(names, x0, strict=True):
-            setattr(self, name, float(value))
+        x0 = np.asarray(opts.get("initial_state") or [0.0] * (6 + N), dtype=float)
+        self._show_start(robot, x0)  # the outputs' start values
+        for name in self._state_names():
             unit = _STATE_UNITS.get(name, "rad")
             self.register_variable(UnitReal(name, unit, **_output()))
-        radii = contact_radius(robot, np.asarray(x0[6:], dtype=float))
         for i in range(N):
-            setattr(self, f"L{i + 1}", float(radii[i]))
             self.register_variable(UnitReal(f"L{i + 1}", "m", **_output()))
-        self.mode = int(mode_index(radii == robot.D_out))
         self.register_variable(Integer("mode", **_output(discrete=True)))
         for i in range(N):
-            setattr(self, f"sliding{i + 1}", False)
             self.register_variable(Boolean(f"sliding{i + 1}", **_output(discrete=True)))
-            setattr(self, f"switches{i + 1}", 0)
             self.register_variable(Integer(f"switches{i + 1}", **_output(discrete=True)))
-        self.slides = 0
         self.register_variable(Integer("slides", **_output(discrete=True)))
 
     # ------------------------------------------------------------------ variables
@@ -221,7 +214,7 @@ class RobotSlave(Fmi2Slave):
             self._setup_error = str(exc)
             self.log(f"the robot's parameters are not valid: {exc}", Fmi2Status.error)
             return
-        self._publish_initial(self._stepper)
+        self._show_start(self._stepper.robot, self._stepper.state)
 
     def _new_stepper(self) -> Stepper:
         fields = {name: getattr(self, name) for name in SCALAR_FIELDS}
@@ -283,35 +276,39 @@ class RobotSlave(Fmi2Slave):
         self._publish(out)
         return True
 
-    def _publish_initial(self, stepper: Stepper) -> None:
-        """The outputs at the start time: the initial state, its sectors' radii and mode."""
-        state = stepper.state
-        names = [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(self.N))]
-        for name, value in zip(names, state.tolist(), strict=True):
+    def _state_names(self) -> list[str]:
+        return [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(self.N))]
+
+    def _show(
+        self,
+        state: Any,
+        radii: Any,
+        mode: int,
+        sliding: Any,
+        switches: Any,
+        slides: int,
+    ) -> None:
+        """Set every output."""
+        for name, value in zip(self._state_names(), np.asarray(state).tolist(), strict=True):
             setattr(self, name, value)
-        robot = stepper.robot
-        radii = contact_radius(robot, state[6:])
         for i in range(self.N):
             setattr(self, f"L{i + 1}", float(radii[i]))
-            setattr(self, f"sliding{i + 1}", False)
-            setattr(self, f"switches{i + 1}", 0)
-        self.slides = 0
-        self.mode = int(mode_index(radii == robot.D_out))
+            setattr(self, f"sliding{i + 1}", bool(sliding[i]))
+            setattr(self, f"switches{i + 1}", int(switches[i]))
+        self.mode, self.slides = int(mode), int(slides)
+
+    def _show_start(self, robot: RobotParameters, state: np.ndarray) -> None:
+        """The outputs at the start: the state, its sectors' radii and mode, no events."""
+        radii = contact_radius(robot, state[6:])
+        mode = int(mode_index(radii == robot.D_out))
+        self._show(state, radii, mode, [False] * self.N, [0] * self.N, 0)
 
     def _publish(self, out: Any) -> None:
-        names = [*_STATE_UNITS, *(f"phi{i + 1}" for i in range(self.N))]
-        for name, value in zip(names, out.state.tolist(), strict=True):
-            setattr(self, name, value)
-        assert self._stepper is not None
-        counts = self._stepper.switch_counts if out.events else None
-        for i in range(self.N):
-            setattr(self, f"L{i + 1}", float(out.radii[i]))
-            setattr(self, f"sliding{i + 1}", bool(out.sliding[i]))
-            if counts is not None:
-                setattr(self, f"switches{i + 1}", counts[i])
-        if out.events:
-            self.slides = len(self._stepper.sliding)
-        self.mode = out.mode
+        stepper = self._stepper
+        assert stepper is not None
+        self._show(
+            out.state, out.radii, out.mode, out.sliding, stepper.switch_counts, stepper.slides
+        )
 
 
 def _output(discrete: bool = False) -> dict[str, Any]:

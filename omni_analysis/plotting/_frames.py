@@ -72,6 +72,7 @@ class FrameRenderer:
         k = np.clip(k, 0, result.time.size - 1)
         self.radius = result.contact_radius[:, k]
         self.sliding = result.sliding_flags()[:, k]
+        self.mode = result.mode[k]  # at the same right limits as the radii
         self.colors = [_hex(RADIUS_COLORS[n]) for n in ("D_in", "D_out", "sliding")]
         self._background(width, reference)
 
@@ -244,14 +245,7 @@ class FrameRenderer:
         self._body(d, self.pose[:3, k], scale, (90, 90, 90), fill=(255, 255, 255))
         self._wheels(d, k, scale)
         self._dials(d, k)
-        mode = int(
-            self.result.mode[
-                min(
-                    np.searchsorted(self.result.time, self.times[k], side="right") - 1,
-                    self.result.mode.size - 1,
-                )
-            ]
-        )
+        mode = int(self.mode[k])
         label = f"t = {self.times[k]:5.2f} s   " + (f"mode {mode}" if mode else "a wheel slides")
         d.text((6, int(0.035 * self.size[1])), label, fill=(0, 0, 0), font=self.font)
         return img

@@ -123,6 +123,22 @@ def _check(result: Any, speed: Any, fps: Any, width: Any, reference: Any, averag
         raise ValueError(f"average must be a SimulationResult; got {type(average).__name__}")
 
 
+def _renderer(
+    result: Any,
+    speed: Any,
+    fps: Any,
+    width: Any,
+    t_max: float | None,
+    reference: Any,
+    average: Any,
+    title: str,
+) -> FrameRenderer:
+    """The frames of a checked request (what :func:`animate` and :func:`gif_bytes` share)."""
+    _check(result, speed, fps, width, reference, average)
+    times = _frame_times(result, float(speed), float(fps), t_max, width)
+    return FrameRenderer(result, times, width, reference, average, title)
+
+
 def ffmpeg_program() -> str | None:
     """The ffmpeg program for an MP4: matplotlib's (``rcParams["animation.ffmpeg_path"]``),
     else the one the ``imageio-ffmpeg`` package ships (``pip install omni_analysis[video]``).
@@ -258,7 +274,6 @@ def animate(
     >>> movie.writer, movie.frames
     ('pillow', 21)
     """
-    _check(result, speed, fps, width, reference, average)
     target = Path(path)
     suffix = target.suffix.lower()
     if suffix not in (".gif", ".mp4"):
@@ -272,8 +287,7 @@ def animate(
             "rcParams['animation.ffmpeg_path'], or the imageio-ffmpeg package: "
             "pip install 'omni_analysis[video]'); install one or write a .gif"
         )
-    times = _frame_times(result, float(speed), float(fps), t_max, width)
-    renderer = FrameRenderer(result, times, width, reference, average, title)
+    renderer = _renderer(result, speed, fps, width, t_max, reference, average, title)
     if program is None:
         write_atomic(target, lambda tmp: _write_gif(renderer, float(fps), tmp))
     else:
@@ -281,7 +295,7 @@ def animate(
     return Animation(
         path=target,
         writer="pillow" if program is None else "ffmpeg",
-        frames=len(times),
+        frames=len(renderer.times),
         fps=float(fps),
         speed=float(speed),
         size=renderer.size,
@@ -315,9 +329,7 @@ def gif_bytes(
     """
     import io
 
-    _check(result, speed, fps, width, reference, average)
-    times = _frame_times(result, float(speed), float(fps), t_max, width)
-    renderer = FrameRenderer(result, times, width, reference, average, title)
+    renderer = _renderer(result, speed, fps, width, t_max, reference, average, title)
     buffer = io.BytesIO()
     _write_gif(renderer, float(fps), buffer)  # type: ignore[arg-type]
     return buffer.getvalue()

@@ -71,6 +71,14 @@ def _panels(res: SimulationResult, signals: Sequence[str]) -> list[_Panel]:
     return panels
 
 
+def _check_overlays(reference: object, average: object) -> None:
+    """The runs drawn over a result: a Reference and a SimulationResult, or None."""
+    if average is not None and not isinstance(average, SimulationResult):
+        raise ValueError(f"average must be a SimulationResult; got {type(average).__name__}")
+    if reference is not None and not isinstance(reference, Reference):
+        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
+
+
 def _label(name: str) -> str:
     return f"{_SYMBOLS.get(name, name)} [{_UNITS[name]}]"
 
@@ -208,10 +216,7 @@ def signals_figure(
     panels = _panels(res, DEFAULT_SIGNALS if signals is None else list(signals))
     if not panels:
         raise ValueError("signals: name at least one signal")
-    if average is not None and not isinstance(average, SimulationResult):
-        raise ValueError(f"average must be a SimulationResult; got {type(average).__name__}")
-    if reference is not None and not isinstance(reference, Reference):
-        raise ValueError(f"reference must be a Reference; got {type(reference).__name__}")
+    _check_overlays(reference, average)
     height = sum(1.9 if p.lanes else 1.35 for p in panels) + 1.2
     end = res.t_final if t_max is None else min(float(t_max), res.t_final)
     title = title or f"Simulation of the {_name(res)}, {res.t0:g}–{end:g} s"
@@ -290,6 +295,7 @@ def path_figure(
     matplotlib.figure.Figure
         The figure drawn on.
     """
+    _check_overlays(reference, average)
     fig, (a,) = axes_for(ax, 1, title or f"Path in the plane, {_name(res)}", (6.0, 6.4))
     if reference is not None:
         pose = reference.pose(np.linspace(res.t0, res.t_final, 721))

@@ -170,6 +170,56 @@ def _event_columns(events: Sequence[Event]) -> np.ndarray:
     return np.array(cols, dtype=float).reshape(-1, 4)
 
 
+def switch_counts(events: Sequence[Event], n_wheels: int) -> tuple[int, ...]:
+    """Number of ``"switch"`` events of each wheel, from either representation of events.
+
+    Parameters
+    ----------
+    events : sequence of Event or EventTable
+        The events.
+    n_wheels : int
+        Number of wheels N.
+
+    Returns
+    -------
+    tuple of int
+        One count per wheel.
+    """
+    cols = _event_columns(events)
+    wheels = cols[cols[:, 2] == 0, 1].astype(int) - 1
+    return tuple(int(c) for c in np.bincount(wheels, minlength=n_wheels))
+
+
+def sliding_intervals(events: Sequence[Event], t_final: float) -> tuple[SlidingInterval, ...]:
+    """The sliding intervals the events delimit, in order of their start.
+
+    Parameters
+    ----------
+    events : sequence of Event or EventTable
+        The events, in time order.
+    t_final : float
+        The end of a slide still going at the last event [s].
+
+    Returns
+    -------
+    tuple of SlidingInterval
+        The intervals.
+    """
+    cols = _event_columns(events)
+    picked = cols[cols[:, 2] != 0].tolist()  # the slide rows alone
+    open_: dict[int, tuple[float, float]] = {}
+    out: list[SlidingInterval] = []
+    for t, w, k, angle in picked:
+        wheel, kind = int(w), KIND_CODES[int(k)]
+        if kind == EventKind.SLIDE_START.value:
+            open_[wheel] = (t, angle)
+        elif kind == EventKind.SLIDE_END.value and wheel in open_:
+            start, at = open_.pop(wheel)
+            out.append(SlidingInterval(wheel, start, t, at))
+    out += [SlidingInterval(w, t, t_final, a) for w, (t, a) in open_.items()]
+    return tuple(sorted(out, key=lambda s: (s.start, s.wheel)))
+
+
 @dataclass(frozen=True, eq=False, repr=False)
 class SimulationResult:
     """The response of one simulation (see :func:`omni_analysis.simulate`).
@@ -348,26 +398,12 @@ class SimulationResult:
     @property
     def switch_counts(self) -> tuple[int, ...]:
         """Number of ``"switch"`` events of each wheel."""
-        cols = _event_columns(self.events)
-        wheels = cols[cols[:, 2] == 0, 1].astype(int) - 1
-        return tuple(int(c) for c in np.bincount(wheels, minlength=self.params.n_wheels))
+        return switch_counts(self.events, self.params.n_wheels)
 
     @property
     def sliding(self) -> tuple[SlidingInterval, ...]:
         """Sliding intervals, in order of their start."""
-        cols = _event_columns(self.events)
-        picked = cols[cols[:, 2] != 0].tolist()  # the slide rows alone
-        slides = [(int(w), KIND_CODES[int(k)], t, a) for t, w, k, a in picked]
-        open_: dict[int, tuple[float, float]] = {}
-        out: list[SlidingInterval] = []
-        for wheel, kind, t, angle in slides:
-            if kind == EventKind.SLIDE_START.value:
-                open_[wheel] = (t, angle)
-            elif kind == EventKind.SLIDE_END.value and wheel in open_:
-                start, at = open_.pop(wheel)
-                out.append(SlidingInterval(wheel, start, t, at))
-        out += [SlidingInterval(w, t, self.t_final, a) for w, (t, a) in open_.items()]
-        return tuple(sorted(out, key=lambda s: (s.start, s.wheel)))
+        return sliding_intervals(self.events, self.t_final)
 
     @property
     def mode_change_times(self) -> np.ndarray:

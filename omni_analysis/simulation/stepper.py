@@ -22,7 +22,15 @@ from .driver import _initial_state, _resolve_model, _settings
 from .inputs import as_input_signal
 from .loop import FeedbackLaw
 from .options import Budgets, Tolerances
-from .results import Event, EventTable, SimulationResult, SlidingInterval
+from .results import (
+    KIND_CODES,
+    Event,
+    EventKind,
+    EventTable,
+    SlidingInterval,
+    sliding_intervals,
+    switch_counts,
+)
 
 __all__ = ["STEP_BUDGETS", "StepOutput", "Stepper"]
 
@@ -30,6 +38,9 @@ __all__ = ["STEP_BUDGETS", "StepOutput", "Stepper"]
 #: integrator steps and a few events, and the stepper's buffers are sized by its budgets
 #: (these take 6 MB; ``simulate``'s budgets for a whole run would take 216 MB).
 STEP_BUDGETS = Budgets(max_steps=20_000, max_events=10_000)
+
+
+_SLIDE_START = KIND_CODES.index(EventKind.SLIDE_START.value)
 
 
 def _held_by_the_caller(t: float, x: np.ndarray) -> np.ndarray:  # pragma: no cover - never run
@@ -100,7 +111,7 @@ class Stepper:
     >>> robot = Stepper(p, initial_state=ref.initial_state((0, 0, 0)))
     >>> for k in range(100):  # 1 s in 10 ms steps, each voltage held over its step
     ...     out = robot.advance(0.01 * (k + 1), u(0.01 * k))
-    >>> round(out.time, 6), out.state.shape, robot.switch_counts == robot.switch_counts
+    >>> round(out.time, 6), out.state.shape, sum(robot.switch_counts) > 0
     (1.0, (9,), True)
     """
 
@@ -137,6 +148,8 @@ class Stepper:
         self.robot, self.reset, self.sliding_model = robot, reset, sliding
         self._run = ResumableRun(plant, spec, signal, x0, settings, law, ctl)
         self._events: list[np.ndarray] = []
+        self._switches = np.zeros(robot.n_wheels, dtype=np.int64)
+        self._slides = 0
         self._state = x0.copy()
         self._t0 = float(t0)
 
@@ -181,8 +194,11 @@ class Stepper:
         row, events = self._run.advance(t_next, volts)
         n = 6 + N
         self._state = row[1 : 1 + n].copy()
-        if len(events):
-            self._events.append(events.rows)
+        if len(events):  # the counts kept as they come: an FMU reads them every step
+            rows = events.rows
+            self._events.append(rows)
+            self._switches += switch_counts(events, N)
+            self._slides += int(np.count_nonzero(rows[:, 2] == _SLIDE_START))
         return StepOutput(
             time=t_next,
             state=self._state,
@@ -199,30 +215,17 @@ class Stepper:
         rows = np.vstack(self._events) if self._events else np.zeros((0, 8))
         return EventTable(rows)
 
-    def _record(self) -> SimulationResult:
-        """A result holding just the events (for their counts and slides)."""
-        N = self.robot.n_wheels
-        return SimulationResult(
-            time=np.array([self._t0, self.time]),
-            states=np.zeros((6 + N, 2)),
-            inputs=np.zeros((N, 2)),
-            contact_radius=np.zeros((N, 2)),
-            mode=np.zeros(2, dtype=int),
-            events=self.events,
-            params=self.robot,
-            model="detailed",
-            reset=self.reset,
-            t_final=self.time,
-            t0=self._t0,
-            sliding_model=self.sliding_model,
-        )
-
     @property
     def switch_counts(self) -> tuple[int, ...]:
         """Contact switches of each wheel so far."""
-        return self._record().switch_counts
+        return tuple(int(c) for c in self._switches)
+
+    @property
+    def slides(self) -> int:
+        """Slides begun so far."""
+        return self._slides
 
     @property
     def sliding(self) -> tuple[SlidingInterval, ...]:
         """Sliding intervals so far (one still going ends at :attr:`time`)."""
-        return self._record().sliding
+        return sliding_intervals(self.events, self.time)

@@ -86,7 +86,6 @@ class ResumableRun:
         self.stop_break = np.array([SAMPLE_INSTANT, 0], dtype=np.int64)
         self.st = new_loop_state(x0, N)
         self.t = settings.t0
-        self.events_total = 0
         self.failed: str | None = None
         # the loop as a generator: resuming it passes no arguments (the arrays above are
         # its own, changed in place between steps)
@@ -153,7 +152,6 @@ class ResumableRun:
         if row[0] != t_next:  # pragma: no cover - the loop steps onto each stop exactly
             raise AssertionError(f"the loop paused at {row[0]!r} s, not at {t_next!r} s")
         self.t = t_next
-        self.events_total += new
         return row, events
 
     @property

@@ -114,21 +114,47 @@ def status_of(call):
     return 0
 
 
+def fresh(fmu, start=0.0, initialise=True, **values):
+    """The instance reset (FMI's way out of its error state), set up and initialised."""
+    fmu.reset()
+    fmu.setupExperiment(startTime=start)
+    fmu.enterInitializationMode()
+    for name, value in values.items():
+        fmu.setReal([refs[name]], [value])
+    if initialise:
+        fmu.exitInitializationMode()
+    return fmu
+
+
 def bad_use():
+    """Each bad call on an instance otherwise in good order; its FMI status, and what follows."""
     fmu = instance("bad")
     found = {}
     fmu.setupExperiment(startTime=0.0)
     found["step_before_initialisation"] = status_of(lambda: fmu.doStep(0.0, 0.01))
-    fmu.enterInitializationMode()
-    fmu.exitInitializationMode()
-    found["negative_step"] = status_of(lambda: fmu.doStep(0.0, -0.01))
-    found["nan_step"] = status_of(lambda: fmu.doStep(0.0, float("nan")))
-    found["parameter_after_initialisation"] = status_of(lambda: fmu.setReal([refs["m"]], [-1.0]))
-    found["mass_kept"] = fmu.getReal([refs["m"]])[0]
-    found["nan_input"] = status_of(lambda: fmu.setReal([refs["u2"]], [float("nan")]))
-    found["step_after_nan_input"] = status_of(lambda: fmu.doStep(0.0, 0.01))
-    fmu.setReal([refs["u2"]], [1.0])
-    found["good_step_after"] = status_of(lambda: fmu.doStep(0.0, 0.01))
+    found["call_in_error_state"] = status_of(fmu.enterInitializationMode)
+    found["negative_step"] = status_of(lambda: fresh(fmu).doStep(0.0, -0.01))
+    found["nan_step"] = status_of(lambda: fresh(fmu).doStep(0.0, float("nan")))
+    found["zero_step"] = status_of(lambda: fresh(fmu).doStep(0.0, 0.0))
+    fresh(fmu, start=2.0).doStep(2.0, 0.01)
+    found["step_not_where_the_last_ended"] = status_of(lambda: fmu.doStep(2.5, 0.01))
+    found["parameter_after_initialisation"] = status_of(
+        lambda: fresh(fmu).setReal([refs["m"]], [40.0])
+    )
+    found["mass_kept"] = fmu.getReal([refs["m"]])[0]  # readable in the error state
+    found["parameter_out_of_range"] = status_of(
+        lambda: fresh(fmu, initialise=False).setReal([refs["Ra"]], [-1.0])
+    )
+    found["invalid_robot"] = status_of(
+        lambda: fresh(fmu, initialise=False, D_in=1.0).exitInitializationMode()
+    )
+    found["nan_input"] = status_of(lambda: fresh(fmu).setReal([refs["u2"]], [float("nan")]))
+    found["output_set"] = status_of(lambda: fresh(fmu).setReal([refs["x"]], [1.0]))
+    found["unknown_reference"] = status_of(lambda: fresh(fmu).setReal([9999], [1.0]))
+    fresh(fmu, start=1.0).setReal([refs["u2"]], [1.0])
+    found["good_step_after_reset"] = status_of(lambda: fmu.doStep(1.0, 0.01))
+    found["omega_after_good_step"] = fmu.getReal([refs["omega"]])[0]
+    found["time_reached"] = status_of(lambda: fmu.doStep(1.01, 0.01))
     return found
 
 

@@ -1,7 +1,11 @@
 """The command line: reports written atomically, bad parameter files fail cleanly."""
 
 import json
+import re
+import runpy
 import shutil
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -285,3 +289,26 @@ def test_report_captions_say_what_to_see(paper_report):
                 images += 1
                 assert lines[k + 1].startswith("*") and len(lines[k + 1]) > 40, (md.name, line)
     assert images == 17 + 6 + 5 + 2 + 2  # the figures and the two animations
+
+
+def test_the_certified_tracking_example_prints_the_reports_cascade_estimate(
+    paper_report, monkeypatch, capsys
+):
+    """The example's cascade run is the report's: it prints the number the report's
+    summary.json holds (both computed on this machine: the LMI solver's last digits differ
+    between processors, so the committed reports are not the reference)."""
+    examples = Path(__file__).resolve().parent.parent / "examples"
+    monkeypatch.setattr(sys, "argv", ["certified_tracking.py"])
+    runpy.run_path(str(examples / "certified_tracking.py"), run_name="__main__")
+    out = capsys.readouterr().out
+    assert "verified True" in out and "(holds: True)" in out and "(covers: True)" in out
+    summary = json.loads((paper_report[0] / "summary.json").read_text())
+    run = next(
+        r
+        for r in summary["closed_loop"]["case 2"]["runs"]
+        if r["controller"] == "LMI cascade (decay), average feedforward"
+        and r["timing"] == "sampled"
+    )
+    printed = re.search(r"estimated ([0-9.]+) mm from the run", out)
+    assert printed is not None
+    assert printed.group(1) == f"{1e3 * run['estimate']['position_estimate']:.2f}"

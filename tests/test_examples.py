@@ -1,7 +1,5 @@
 """The examples run as written."""
 
-import json
-import re
 import runpy
 import sys
 from pathlib import Path
@@ -54,24 +52,6 @@ def test_wheel_angle_sweep_example_runs_and_resumes(tmp_path, monkeypatch, capsy
     assert first.count("largest position error median") == 3
     runpy.run_path(str(EXAMPLES / "wheel_angle_sweep.py"), run_name="__main__")
     assert "120 reused" in capsys.readouterr().out
-
-
-def test_certified_tracking_example(monkeypatch, capsys):
-    monkeypatch.setattr(sys, "argv", ["certified_tracking.py"])
-    runpy.run_path(str(EXAMPLES / "certified_tracking.py"), run_name="__main__")
-    out = capsys.readouterr().out
-    assert "verified True" in out and "(holds: True)" in out and "(covers: True)" in out
-    # the example's cascade run is the report's: it prints the number summary.json holds
-    summary = json.loads((EXAMPLES.parent / "reports" / "summary.json").read_text())
-    run = next(
-        r
-        for r in summary["closed_loop"]["case 2"]["runs"]
-        if r["controller"] == "LMI cascade (decay), average feedforward"
-        and r["timing"] == "sampled"
-    )
-    printed = re.search(r"estimated ([0-9.]+) mm from the run", out)
-    assert printed is not None
-    assert printed.group(1) == f"{1e3 * run['estimate']['position_estimate']:.2f}"
 
 
 def test_robot_file_is_the_papers_robot_with_every_field_and_unit():

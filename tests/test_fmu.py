@@ -1,6 +1,7 @@
 """The robot as an FMI 2.0 co-simulation FMU, run by a real importer (FMPy)."""
 
 import json
+import re
 import subprocess
 import sys
 import zipfile
@@ -15,7 +16,9 @@ from omni_analysis.cli import main
 pytest.importorskip("pythonfmu")
 pytest.importorskip("fmpy")
 
-from omni_analysis.fmu import export_fmu
+from omni_analysis.fmu import export_fmu, guard
+from omni_analysis.fmu.guard import variable_table
+from omni_analysis.fmu.slave import RobotSlave
 
 HERE = Path(__file__).resolve().parent
 
@@ -76,21 +79,43 @@ def test_a_master_feeding_back_through_the_inputs_is_simulate_with_the_sampled_l
     assert found["switches"] == found["expected_switches"]
 
 
-def test_bad_use_is_refused_with_a_message_naming_the_variable(importer):
-    """Refused (FMI status discard, 2: pythonfmu has no other way to refuse a step short of
-    fatal) with a logged message; a parameter set after initialisation is kept at its value
-    with an error logged; the instance goes on once given good values."""
+def test_bad_use_is_an_fmi_error_with_a_message_naming_the_variable(importer):
+    """fmi2Error (3) from the FMU's checking binary, before Python is reached; the instance
+    is then in FMI's error state until fmi2Reset, and runs again after it."""
     found, log = importer
     bad = found["bad_use"]
-    for call in ("step_before_initialisation", "negative_step", "nan_step", "step_after_nan_input"):
-        assert bad[call] == 2, call
-    assert bad["mass_kept"] == 33.0 and bad["good_step_after"] == 0
+    refused = [
+        "step_before_initialisation",
+        "call_in_error_state",
+        "negative_step",
+        "nan_step",
+        "zero_step",
+        "step_not_where_the_last_ended",
+        "parameter_after_initialisation",
+        "parameter_out_of_range",
+        "invalid_robot",
+        "nan_input",
+        "output_set",
+        "unknown_reference",
+    ]
+    assert {call: bad[call] for call in refused} == dict.fromkeys(refused, 3)
+    assert bad["mass_kept"] == 33.0
+    assert bad["good_step_after_reset"] == 0 and bad["time_reached"] == 0
+    assert bad["omega_after_good_step"] != 0.0  # u2 = 1 V moved the robot
     for message in (
         "doStep before the FMU was initialised",
+        "fmi2EnterInitializationMode refused: the instance is in FMI's error state",
         "communicationStepSize = -0.01 must be a positive finite time [s]",
-        "communicationStepSize = nan must be a positive finite time",
-        "parameter m cannot change after initialisation",
+        "communicationStepSize = nan must be a positive finite time [s]",
+        "communicationStepSize = 0 must be a positive finite time [s]",
+        "currentCommunicationPoint = 2.5 s must be where the last step ended (2.01 s)",
+        "parameter m cannot change after initialisation (it is fixed)",
+        "parameter Ra = -1 must be positive [Ohm]",
+        "parameter D_in must be smaller than D_out",
+        "fmi2ExitInitializationMode: the robot's parameters are not valid",
         "input u2 = nan is not a finite voltage [V]",
+        "fmi2SetReal: x is an output of the FMU; it cannot be set",
+        "fmi2SetReal: no Real variable has value reference 9999",
     ):
         assert message in log, message
 
@@ -125,3 +150,76 @@ def test_bad_options_are_refused_before_building(tmp_path, kwargs, message):
     with pytest.raises(ValueError, match=message):
         export_fmu(oa.RobotParameters.paper(), tmp_path / "r.fmu", **kwargs)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_checking_binary_knows_every_variable_with_its_rule(robot_fmu):
+    with zipfile.ZipFile(robot_fmu) as zf:
+        names = zf.namelist()
+        description = zf.read("modelDescription.xml")
+    assert {"binaries/linux64/OmniRobot.so", "binaries/linux64/OmniRobot_pythonfmu.so"} <= set(
+        names
+    )
+    table = variable_table(description).splitlines()
+    rows = {line.split('"')[1]: line for line in table if line.startswith("    {")}
+    root = ElementTree.fromstring(description)
+    assert set(rows) == {v.get("name") for v in root.iter("ScalarVariable")}
+    assert "FIXED, POSITIVE" in rows["m"] and "FIXED, NONNEGATIVE" in rows["saturation"]
+    assert "INTEGER, FIXED, EVEN_AT_LEAST_2" in rows["switches_per_turn"]
+    assert "INPUT, FINITE" in rows["u1"] and '"V"' in rows["u1"]
+    assert "REAL, OUTPUT" in rows["x"] and "BOOLEAN, LOCAL" in rows["parameters_valid"]
+    assert "REAL, FIXED, FINITE" in rows["psi1"]  # an angle: any finite value
+
+
+def test_without_the_guard_the_fmu_holds_pythonfmus_binary_alone(tmp_path):
+    fmu = export_fmu(oa.RobotParameters.paper(), tmp_path / "r.fmu", guard=False)
+    with zipfile.ZipFile(fmu) as zf:
+        binaries = [n for n in zf.namelist() if n.startswith("binaries/linux64/")]
+    assert binaries == ["binaries/linux64/OmniRobot.so"]
+
+
+@pytest.mark.parametrize(
+    ("cc", "message"),
+    [
+        (None, "needs a C compiler (set CC, or install gcc or clang); or pass guard=False"),
+        ("/bin/false", "the C compiler '/bin/false' failed to build the FMU's binary"),
+        ("/no/such/cc", "the C compiler '/no/such/cc' could not build the FMU's binary"),
+    ],
+)
+def test_no_working_compiler_is_a_clear_error_and_nothing_is_written(
+    tmp_path, monkeypatch, capsys, cc, message
+):
+    monkeypatch.setenv("CC", cc or "")
+    if cc is None:
+        monkeypatch.setattr(guard.shutil, "which", lambda name: None)
+    with pytest.raises(RuntimeError, match=re.escape(message)):
+        export_fmu(oa.RobotParameters.paper(), tmp_path / "r.fmu")
+    assert main(["fmu", "--out", str(tmp_path / "r.fmu")]) == 2
+    assert message in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+    assert main(["fmu", "--out", str(tmp_path / "r.fmu"), "--no-guard", "-q"]) == 0
+
+
+def test_the_model_refuses_bad_use_itself_where_no_checking_binary_runs():
+    """Without the guard (pythonfmu's binary alone) the slave refuses: do_step returns False
+    (fmi2Discard) with the message logged, and parameters_valid says why initialisation
+    failed."""
+    refused = RobotSlave(instance_name="robot")
+    assert refused.do_step(0.0, 0.01) is False
+    refused.saturation = -1.0
+    refused.exit_initialization_mode()
+    assert refused.parameters_valid is False and refused.do_step(0.0, 0.01) is False
+    slave = RobotSlave(instance_name="robot")
+    slave.setup_experiment(2.0, None, None)
+    slave.exit_initialization_mode()
+    assert slave.parameters_valid is True
+    assert slave.do_step(2.0, 0.01) is True and slave.do_step(3.0, 0.01) is False
+    assert slave.do_step(2.01, -0.01) is False
+    assert slave._stepper.time == 2.01  # the refused steps moved nothing
+    messages = " | ".join(str(m) for m in [*refused.log_queue, *slave.log_queue])
+    for text in (
+        "doStep before the FMU was initialised",
+        "parameter saturation = -1.0 must be zero or positive",
+        "currentCommunicationPoint = 3.0 s must be where the last step ended (2.01 s)",
+        "communicationStepSize = -0.01 must be a positive finite time [s]",
+    ):
+        assert text in messages, text

@@ -155,8 +155,8 @@ def contraction_certificate(
     --------
     >>> from omni_analysis.certify import contraction_certificate
     >>> cert = contraction_certificate(RobotParameters.paper())  # every mode, the default box
-    >>> cert.verified, round(cert.decay_rate, 1)
-    (True, 11.7)
+    >>> cert.verified, f"{cert.decay_rate:.0f}"  # about 11.6-11.7 1/s, by the processor
+    (True, '12')
     """
     box = default_box(robot) if box is None else box
     if _which(which) == "continuum":

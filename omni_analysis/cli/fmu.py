@@ -1,6 +1,7 @@
 """``omni-analysis fmu``: the robot as an FMI 2.0 co-simulation FMU.
 
-Exit codes: 0 written; 2 a bad argument or parameter file, a missing pythonfmu, or an output
+Exit codes: 0 written; 2 a bad argument or parameter file, a missing pythonfmu, no C
+compiler for the FMU's checking binary (``--no-guard`` ships pythonfmu's alone), or an output
 that is a user's file (nothing written); 3 an I/O failure (nothing left half-written).
 """
 
@@ -58,6 +59,12 @@ def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> Non
         metavar="X",
         help="x y theta vx vy omega phi1..phiN at the start (default: rest at the origin)",
     )
+    fmu.add_argument(
+        "--no-guard",
+        action="store_true",
+        help="no checking binary (needs no C compiler; bad use then gets fmi2Discard or "
+        "fmi2Fatal instead of fmi2Error)",
+    )
 
 
 def _ours(path: Path) -> bool:
@@ -103,8 +110,9 @@ def run(args: argparse.Namespace, params: Any, error: Any) -> int:
             reset=args.reset,
             sliding=args.sliding,
             saturation=args.saturation,
+            guard=not args.no_guard,
         )
-    except (ValueError, ImportError) as exc:
+    except (ValueError, ImportError, RuntimeError) as exc:
         error(str(exc))
         return 2
     except OSError as exc:

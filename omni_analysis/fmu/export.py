@@ -42,6 +42,7 @@ def export_fmu(
     sliding: str = "equivalent",
     saturation: float | None = None,
     tolerances: Tolerances = Tolerances(),  # noqa: B008 - a frozen value, safe to share
+    guard: bool = True,
 ) -> Path:
     """Write an FMI 2.0 co-simulation FMU of the detailed switched robot.
 
@@ -54,6 +55,13 @@ def export_fmu(
     ``reset_impact``, ``sliding_filippov``, ``rtol``, ``atol``, ``max_step``. The importer
     needs a Python with ``omni_analysis`` installed (as every pythonfmu FMU needs one with
     its model's packages).
+
+    With ``guard`` (the default) the FMU's binary for this platform is a small C layer,
+    compiled here, that refuses bad use with ``fmi2Error`` and a logged message naming the
+    variable before the call reaches Python: a call out of the FMI state machine's order, a
+    step size or communication point that is not a positive finite time where the last step
+    ended, a value not finite or out of its range, a fixed parameter set after
+    initialisation, a robot the model refuses at ``fmi2ExitInitializationMode``.
 
     Parameters
     ----------
@@ -69,6 +77,10 @@ def export_fmu(
         Voltage limit per motor [V].
     tolerances : Tolerances
         The integrator's tolerances.
+    guard : bool
+        Build the checking binary (needs a C compiler: ``$CC``, ``cc``, ``gcc`` or
+        ``clang``; 64-bit Linux or macOS). False ships pythonfmu's binary alone, which
+        answers bad use with ``fmi2Discard`` (a refused step) or ``fmi2Fatal``.
 
     Returns
     -------
@@ -86,6 +98,10 @@ def export_fmu(
         from pythonfmu import FmuBuilder
     except ImportError as exc:  # pragma: no cover - an optional dependency
         raise ImportError("export_fmu needs pythonfmu: pip install 'omni_analysis[fmu]'") from exc
+    from .guard import install_guard
+
+    if not isinstance(guard, bool):
+        raise ValueError(f"guard must be True or False; got {guard!r}")
     options = _options(robot, initial_state, reset, sliding, saturation, tolerances)
     target = Path(path)
     if target.suffix.lower() != ".fmu":
@@ -104,6 +120,10 @@ def export_fmu(
         )
         built = Path(FmuBuilder.build_FMU(script, dest=Path(tmp) / "out"))
         data = built.read_bytes()
+        if guard:
+            work = Path(tmp) / "guard"
+            work.mkdir()
+            data = install_guard(data, work, MODEL_IDENTIFIER)
     write_atomic(target, lambda tmp_path: tmp_path.write_bytes(data))
     return target
 

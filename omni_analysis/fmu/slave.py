@@ -24,7 +24,7 @@ from ..model.parameters import SCALAR_FIELDS, RobotParameters
 from ..simulation.options import Tolerances
 from ..simulation.stepper import Stepper
 
-__all__ = ["PARAMETER_UNITS", "RobotSlave"]
+__all__ = ["PARAMETER_RULES", "PARAMETER_UNITS", "RobotSlave"]
 
 #: The unit of each scalar field of :class:`RobotParameters` (docs/model.md §1).
 PARAMETER_UNITS = {
@@ -39,6 +39,23 @@ PARAMETER_UNITS = {
     "n": "1",
     "b0": "N.m.s/rad",
     "Ra": "Ohm",
+}
+#: What each checked parameter must be (the FMU's front binary refuses other values with
+#: fmi2Error; the model refuses them at initialisation): ``"positive"``, ``"nonnegative"``
+#: (0 meaning none for ``saturation`` and ``max_step``) or ``"even_at_least_2"``; every other
+#: Real parameter and input must be finite.
+PARAMETER_RULES = {
+    **dict.fromkeys(PARAMETER_UNITS, "positive"),
+    "rtol": "positive",
+    "atol": "positive",
+    "max_step": "nonnegative",
+    "saturation": "nonnegative",
+    "switches_per_turn": "even_at_least_2",
+}
+_RULE_TEXT = {
+    "positive": "positive",
+    "nonnegative": "zero or positive",
+    "even_at_least_2": "an even integer >= 2",
 }
 _STATE_UNITS = {"x": "m", "y": "m", "theta": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s"}
 
@@ -86,6 +103,8 @@ class RobotSlave(Fmi2Slave):
         self._stepper: Stepper | None = None
         self._initialised = False
         self._bad_input: str | None = None
+        self._start_time = 0.0
+        self.parameters_valid = True
         self._register_parameters(robot, opts)
         for i in range(N):
             setattr(self, f"u{i + 1}", 0.0)
@@ -104,6 +123,14 @@ class RobotSlave(Fmi2Slave):
             self.register_variable(Boolean(f"sliding{i + 1}", **_output(discrete=True)))
             self.register_variable(Integer(f"switches{i + 1}", **_output(discrete=True)))
         self.register_variable(Integer("slides", **_output(discrete=True)))
+        self.register_variable(
+            Boolean(
+                "parameters_valid",
+                causality=Fmi2Causality.local,
+                variability=Fmi2Variability.discrete,
+                description="false when the parameters set were refused at initialisation",
+            )
+        )
 
     # ------------------------------------------------------------------ variables
     def _register_parameters(self, robot: RobotParameters, opts: dict[str, Any]) -> None:
@@ -197,6 +224,24 @@ class RobotSlave(Fmi2Slave):
         return root
 
     # ------------------------------------------------------------------ FMI calls
+    def setup_experiment(
+        self, start_time: float, stop_time: float | None, tolerance: float | None
+    ) -> None:
+        """Keep the start time: the robot's clock starts there.
+
+        Parameters
+        ----------
+        start_time : float
+            The experiment's start [s].
+        stop_time, tolerance : float or None
+            Not used (the tolerances are the ``rtol``/``atol`` parameters).
+
+        Returns
+        -------
+        None
+        """
+        self._start_time = float(start_time)
+
     def exit_initialization_mode(self) -> None:
         """Build the stepper from the parameters as set (an invalid robot is logged, and
         every step then refused).
@@ -208,13 +253,28 @@ class RobotSlave(Fmi2Slave):
         self._initialised = True
         self._bad_input = None
         try:
+            self._check_rules()
             self._stepper = self._new_stepper()
         except Exception as exc:  # logged; every step is then refused
             self._stepper = None
             self._setup_error = str(exc)
+            self.parameters_valid = False
             self.log(f"the robot's parameters are not valid: {exc}", Fmi2Status.error)
             return
+        self.parameters_valid = True
         self._show_start(self._stepper.robot, self._stepper.state)
+
+    def _check_rules(self) -> None:
+        """Each parameter as :data:`PARAMETER_RULES` asks (RobotParameters checks the rest)."""
+        for name, rule in PARAMETER_RULES.items():
+            value = getattr(self, name)
+            ok = {
+                "positive": value > 0,
+                "nonnegative": value >= 0,
+                "even_at_least_2": value >= 2 and value % 2 == 0,
+            }[rule]
+            if not ok:
+                raise ValueError(f"parameter {name} = {value!r} must be {_RULE_TEXT[rule]}")
 
     def _new_stepper(self) -> Stepper:
         fields = {name: getattr(self, name) for name in SCALAR_FIELDS}
@@ -226,6 +286,7 @@ class RobotSlave(Fmi2Slave):
         return Stepper(
             robot,
             initial_state=x0,
+            t0=self._start_time,
             reset="impact" if self.reset_impact else "continuous",
             sliding="filippov" if self.sliding_filippov else "equivalent",
             saturation=self.saturation if self.saturation > 0 else None,
@@ -260,6 +321,14 @@ class RobotSlave(Fmi2Slave):
         if not (math.isfinite(step_size) and step_size > 0):
             self.log(
                 f"communicationStepSize = {step_size!r} must be a positive finite time [s]",
+                Fmi2Status.error,
+            )
+            return False
+        end = self._stepper.time
+        if not (math.isfinite(current_time) and abs(current_time - end) <= 1e-9 * max(1, abs(end))):
+            self.log(
+                f"currentCommunicationPoint = {current_time!r} s must be where the last step "
+                f"ended ({end!r} s): the FMU cannot go back or skip time",
                 Fmi2Status.error,
             )
             return False

@@ -10,6 +10,13 @@ from omni_analysis.reporting import strict_json
 from omni_analysis.reporting.design_md import design_report, design_summary
 from omni_analysis.simulation.results import sample
 from omni_analysis.studies.design import design_map, paper_design_maps, wheel_angle_study
+from omni_analysis.studies.design_radius import (
+    RADIUS_TOLERANCE,
+    constant_trajectory,
+    kinematic_radius,
+    minimise,
+    position_error,
+)
 
 from .figure_checks import readable
 
@@ -36,16 +43,86 @@ def test_each_draw_is_an_independent_detailed_against_average_run(study):
     assert study.paper["position_error"] == pytest.approx(0.0358, abs=5e-4)  # the report's
 
 
-def test_best_and_robust_radii_come_from_the_error_table(study):
+def _scan(objective, lo, hi, step=2e-5):
+    radii = np.arange(lo, hi + step / 2, step)
+    values = np.array([objective(L) for L in radii])
+    return radii[int(np.argmin(values))], float(values.min())
+
+
+def test_the_best_radius_of_a_run_is_the_minimum_a_fine_scan_finds(study):
+    """Brent's result against a brute-force scan at 0.02 mm around it: within 0.1 mm (the
+    tolerance), and no scanned radius does better by more than the error's slope allows."""
+    grid = np.linspace(0.0, 30.0, 3001)
+    u = inverse_dynamics_input(P, paper_case(1))
+    det = sample(simulate(P, u, 30.0, timepts=grid), grid)[:2]
+    choice = study.paper_choice
+    assert P.D_in < choice.radius < P.D_out and choice.radius != P.L_average
+
+    def error(L):
+        return position_error(det, constant_trajectory(P, u, grid, L))
+
+    assert choice.error == pytest.approx(error(choice.radius), rel=1e-12)
+    radius, value = _scan(error, choice.radius - 5e-4, choice.radius + 5e-4)
+    assert abs(radius - choice.radius) <= RADIUS_TOLERANCE
+    assert choice.error <= value * (1 + 1e-3)
+    assert choice.error < choice.average_error  # it buys error against the paper's radius
+    assert choice.average_error == pytest.approx(study.paper["position_error"], rel=1e-9)
+
+
+def test_the_robust_radius_minimises_the_statistic_over_the_draws(study):
+    grid = np.linspace(0.0, 30.0, 3001)
+    u = inverse_dynamics_input(P, paper_case(1))
+    paths = [
+        sample(simulate(P, u, 30.0, wheel_angles=phi, timepts=grid), grid)[:2]
+        for phi in study.wheel_angles
+    ]
+    for stat, fn in (("max", np.max), ("p95", lambda e: np.percentile(e, 95))):
+        radius, value = study.robust_radius(stat)
+
+        def objective(L, fn=fn):
+            path = constant_trajectory(P, u, grid, L)
+            return float(fn([position_error(x, path) for x in paths]))
+
+        assert value == pytest.approx(objective(radius), rel=1e-12)
+        scanned, best = _scan(objective, radius - 4e-4, radius + 4e-4, step=4e-5)
+        assert abs(scanned - radius) <= RADIUS_TOLERANCE + 4e-5
+        assert value <= best * (1 + 1e-3)
+        assert value <= study.robust[stat].average_error + 1e-12
     best = study.best_radius
     assert np.all((best >= P.D_in) & (best <= P.D_out))
-    k = np.argmin(study.error_by_radius, axis=1)
-    np.testing.assert_array_equal(best, study.radii[k])
-    _, worst = study.robust_radius("max")
-    assert worst == pytest.approx(study.error_by_radius.max(axis=0).min())
-    assert worst <= study.position_error.max() + 1e-12  # never worse than the average radius
+    assert np.all(study.best_errors <= study.error_by_radius.min(axis=1) + 1e-12)
     with pytest.raises(ValueError, match="statistic"):
         study.robust_radius("mean")
+
+
+def test_the_kinematic_radius_is_the_least_squares_fit_of_the_wheel_speeds():
+    """Against an independent fit: wheel speeds by finite differences of the shaft angles,
+    ``R phi' - cos(psi) vx - sin(psi) vy = L omega`` solved for one L by lstsq."""
+    grid = np.linspace(0.0, 30.0, 30001)
+    u = inverse_dynamics_input(P, paper_case(2))
+    res = simulate(P, u, 30.0, timepts=grid)
+    x = sample(res, grid)
+    rates = np.gradient(x[6:], grid, axis=1)
+    lhs = P.R * rates - np.cos(P.psi)[:, None] * x[3] - np.sin(P.psi)[:, None] * x[4]
+    omega = np.broadcast_to(x[5], lhs.shape)
+    fitted = np.linalg.lstsq(omega.reshape(-1, 1), lhs.reshape(-1), rcond=None)[0][0]
+    assert kinematic_radius(res, grid) == pytest.approx(fitted, abs=2e-4)
+    assert abs(kinematic_radius(res, grid) - P.L_average) > 1e-3  # not the average by another name
+
+
+def test_minimise_keeps_the_grid_point_when_the_bracket_holds_nothing_lower():
+    radii = np.linspace(0.0, 1.0, 11)
+    calls = []
+
+    def v_shape(L):
+        calls.append(L)
+        return abs(L - 0.5)
+
+    radius, value, n = minimise(v_shape, radii, np.array([v_shape(L) for L in radii]))
+    assert radius == pytest.approx(0.5, abs=RADIUS_TOLERANCE) and value <= 1e-4
+    assert n == len(calls) - len(radii)  # the evaluations it reports are the ones it made
+    radius, _, _ = minimise(lambda L: (L - 0.73) ** 2, radii, (radii - 0.73) ** 2)
+    assert radius == pytest.approx(0.73, abs=RADIUS_TOLERANCE)
 
 
 def test_the_study_refuses_absurd_sizes():

@@ -16,13 +16,17 @@ def _mm(x: float) -> str:
     return f"{1e3 * x:.1f}"
 
 
+def _ci(values: list[float]) -> str:
+    return f"[{_mm(values[0])}–{_mm(values[1])}]"
+
+
 def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
     header = [
         "case",
         "draws",
-        "error median [mm]",
-        "95th pct [mm]",
-        "worst [mm]",
+        "error median [mm] [95 % CI]",
+        "95th pct [mm] [95 % CI]",
+        "worst [mm] (exceeds pct)",
         "at φ(0) = 0 [mm] (percentile)",
         "sliding median / 95th pct / φ(0)=0 [s]",
         "switches median (range)",
@@ -35,9 +39,9 @@ def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
             [
                 st.name,
                 s["draws"],
-                _mm(e["median"]),
-                _mm(e["p95"]),
-                _mm(e["max"]),
+                f"{_mm(e['median'])} {_ci(e['median_ci95'])}",
+                f"{_mm(e['p95'])} {_ci(e['p95_ci95'])}",
+                f"{_mm(e['max'])} (p{e['max_exceeds_percentile']:.1f})",
                 f"{_mm(p0['position_error'])} ({p0['position_error_rank']:.0f})",
                 f"{sl['median']:.2f} / {sl['p95']:.2f} / {p0['sliding_time']:.2f}",
                 f"{sw['median']:.0f} ({sw['min']:.0f}–{sw['max']:.0f})",
@@ -49,29 +53,93 @@ def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
 def _radius_rows(studies: list[WheelAngleStudy]) -> list[str]:
     header = [
         "case",
-        "best L per draw [mm]: median (range)",
-        "its error reduction, median",
-        "robust L for the 95th pct [mm]",
-        "95th pct: L_a → robust [mm]",
-        "robust L for the worst [mm]",
-        "worst: L_a → robust [mm]",
+        "run or statistic",
+        "best L [mm]",
+        "error at L_a → best L [mm]",
+        "gain",
+        "kinematic L [mm]",
+        "error at kinematic L [mm]",
     ]
     rows = []
     for st in studies:
         s = st.summary()
-        b, p, w = s["best_radius"], s["robust_radius_p95"], s["robust_radius_max"]
-        rows.append(
+        zero, p, w = s["paper_phi0_radius"], s["robust_radius_p95"], s["robust_radius_max"]
+        b = s["best_radius"]
+        rows += [
             [
                 st.name,
-                f"{_mm(b['median'])} ({_mm(b['min'])}–{_mm(b['max'])})",
-                f"{100 * b['error_reduction_median']:.0f} %",
+                "φ(0) = 0: largest error (RMS)",
+                f"{_mm(zero['radius'])}",
+                f"{_mm(zero['average_error'])} → {_mm(zero['error'])} "
+                f"({_mm(zero['average_rms_error'])} → {_mm(zero['rms_error'])})",
+                f"{100 * zero['gain']:.0f} %",
+                _mm(zero["kinematic_radius"]),
+                _mm(zero["kinematic_error"]),
+            ],
+            [
+                "",
+                "each draw: median best L [95 % CI] (range)",
+                f"{_mm(b['median'])} {_ci(b['median_ci95'])} ({_mm(b['min'])}–{_mm(b['max'])})",
+                "",
+                f"{100 * b['error_reduction_median']:.0f} % (median)",
+                "",
+                "",
+            ],
+            [
+                "",
+                "95th pct over the draws [95 % CI]",
                 _mm(p["radius"]),
-                f"{_mm(p['average_error'])} → {_mm(p['error'])}",
+                f"{_mm(p['average_error'])} {_ci(p['average_error_ci95'])} → "
+                f"{_mm(p['error'])} {_ci(p['error_ci95'])}",
+                f"{100 * p['gain']:.0f} %",
+                _mm(p["kinematic_radius"]),
+                _mm(p["kinematic_error"]),
+            ],
+            [
+                "",
+                "worst over the draws",
                 _mm(w["radius"]),
                 f"{_mm(w['average_error'])} → {_mm(w['error'])}",
-            ]
+                f"{100 * w['gain']:.0f} %",
+                _mm(w["kinematic_radius"]),
+                _mm(w["kinematic_error"]),
+            ],
+        ]
+    return markdown_table(header, rows, "llrlrrr")
+
+
+def _radius_verdicts(studies: list[WheelAngleStudy]) -> list[str]:
+    lines = []
+    for st in studies:
+        p = st.robust["p95"]
+        if p.error_ci95 is not None and p.average_error_ci95 is not None:
+            resolved = p.error_ci95[1] < p.average_error_ci95[0]
+            lines.append(
+                f"- {st.name}: the robust radius {_mm(p.radius)} mm lowers the 95th percentile "
+                f"from {_mm(p.average_error)} to {_mm(p.error)} mm; "
+                + (
+                    "the two intervals do not overlap: the gain is resolved."
+                    if resolved
+                    else "the two intervals overlap: with these draws the gain is not "
+                    "resolved from the Monte-Carlo noise."
+                )
+            )
+    for st in studies:
+        z = st.paper_choice
+        agree = abs(z.kinematic_radius - z.radius) <= 1e-3
+        lines.append(
+            f"- {st.name}: the best radius for φ(0) = 0 is {_mm(z.radius)} mm "
+            f"({_mm(z.radius - st.average_radius)} mm from L_a), the kinematic one "
+            f"{_mm(z.kinematic_radius)} mm: the dynamic and the kinematic choice "
+            + (
+                "agree (within 1 mm)."
+                if agree
+                else f"disagree by {_mm(abs(z.kinematic_radius - z.radius))} mm, and the "
+                f"kinematic radius gives {_mm(z.kinematic_error)} mm of error against "
+                f"{_mm(z.average_error)} mm at L_a."
+            )
         )
-    return markdown_table(header, rows, "llrrlrl")
+    return lines
 
 
 def _at(name: str, value: float) -> str:
@@ -143,6 +211,16 @@ def design_report(
         "",
     ]
     for st in studies:
+        e = st.summary()["position_error"]
+        lines.append(
+            f"- {st.name}: the 95th percentile's interval is ±"
+            f"{50 * (e['p95_ci95'][1] - e['p95_ci95'][0]) / e['p95']:.0f} % of it with "
+            f"{e['draws']} draws; about {e['draws_for_5pct_p95']} draws would make it ±5 % "
+            "(an estimate: the half-width shrinks as 1/√n). The worst of the draws only bounds "
+            f"the true worst from below: with 95 % confidence it exceeds the "
+            f"{e['max_exceeds_percentile']:.1f}th percentile."
+        )
+    for st in studies:
         rank = st.paper["position_error_rank"]
         verdict = (
             "a favourable draw" if rank < 25 else "an unfavourable draw" if rank > 75 else "typical"
@@ -156,13 +234,19 @@ def design_report(
         "",
         "## The best constant radius",
         "",
-        "For each draw, the constant radius L (the average model's form, "
-        '`simulate(model="constant:L")`) with the smallest error, on '
-        f"{len(studies[0].radii) if studies else 0} radii from D_in to D_out; and the one L "
-        "that minimises the 95th percentile or the worst error over all draws, with the "
-        "paper's average radius L_a = (D_in+D_out)/2 beside it:",
+        "The constant radius L (the average model's form, "
+        '`simulate(model="constant:L")`) with the smallest error, found by Brent\'s method '
+        "to 0.1 mm inside the bracket of "
+        f"{len(studies[0].radii) if studies else 0} radii from D_in to D_out: for the paper's "
+        "run (φ(0) = 0), for each draw, and the one L that minimises the 95th percentile or "
+        "the worst error over all draws; with the paper's average radius L_a = (D_in+D_out)/2 "
+        "and the kinematic choice (the constant radius that best matches the wheel speeds: "
+        "the ω²-weighted mean of the radii the wheels had; for the draws their mean) beside "
+        "it. The gain is the share of L_a's error the best L removes:",
         "",
         *_radius_rows(studies),
+        "",
+        *_radius_verdicts(studies),
         "",
         f"![error against the constant radius]({figures['radius']})",
         "",

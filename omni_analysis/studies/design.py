@@ -5,8 +5,10 @@
   contact law gives the distributions of the average model's error, the sliding time and the
   switch counts, and where ``phi(0) = 0`` falls among them. The same runs give, for every
   constant radius ``L`` between ``D_in`` and ``D_out``, the error of the model with that
-  radius (``simulate(model="constant:L")``): the best ``L`` of each draw, and the robust ``L``
-  that minimises the 95th percentile or the worst case over the draws.
+  radius (``simulate(model="constant:L")``): the best ``L`` of each draw and of the paper's
+  ``phi(0) = 0``, and the robust ``L`` that minimises the 95th percentile or the worst case
+  over the draws, each found by a bounded 1-D optimisation (:mod:`.design_radius`) to 0.1 mm,
+  with the kinematic choice (the constant radius that best matches the wheel speeds) beside.
 - :func:`design_map`: the average model's error on a grid of two design or motion variables
   (``D_in/D_out`` at a fixed mean radius, speed, rotation rate, switches per turn), at
   ``phi(0) = 0``.
@@ -32,6 +34,15 @@ from ..model.references import CircleReference, inverse_dynamics_input, paper_ca
 from ..simulation.driver import simulate
 from ..simulation.errors import SimulationError
 from ..simulation.results import sample
+from .design_radius import (
+    RadiusChoice,
+    constant_trajectory,
+    kinematic_radius,
+    minimise,
+    position_error,
+    rms_position_error,
+)
+from .statistics import draws_for_precision, quantile_estimate, worst_estimate
 
 __all__ = [
     "DesignMap",
@@ -50,8 +61,7 @@ def _grid(t_final: float) -> np.ndarray:
     return np.linspace(0.0, t_final, round(t_final / 0.01) + 1)
 
 
-def _position_error(a: np.ndarray, b: np.ndarray) -> float:
-    return float(np.hypot(a[0] - b[0], a[1] - b[1]).max())
+_position_error = position_error
 
 
 def _percentile_rank(values: np.ndarray, x: float) -> float:
@@ -86,6 +96,15 @@ class WheelAngleStudy(Plottable):
         [rad/s] and planar speed error [m/s] (:data:`VELOCITY_ERRORS`).
     heading_error : ndarray, shape (n,)
         Per draw: the average model's largest heading error [rad].
+    best_radii, best_errors : ndarray, shape (n,)
+        The best constant radius of each draw [m], to 0.1 mm (:func:`.design_radius.minimise`),
+        and the largest position error of the model with it [m].
+    robust : dict
+        ``{"p95": RadiusChoice, "max": RadiusChoice}``: the radius minimising that statistic
+        of the error over the draws, to 0.1 mm.
+    paper_choice : RadiusChoice
+        The best radius of the paper's run (``phi(0) = 0``) and the kinematic radius of that
+        run, with their errors (largest and RMS) against the average's.
     """
 
     __repr__ = short_repr
@@ -101,6 +120,10 @@ class WheelAngleStudy(Plottable):
     average_radius: float
     velocity_error: np.ndarray
     heading_error: np.ndarray
+    best_radii: np.ndarray
+    best_errors: np.ndarray
+    robust: dict[str, RadiusChoice]
+    paper_choice: RadiusChoice
 
     def worst_velocity_error(self) -> dict[str, float]:
         """The largest velocity error over the draws, per component of
@@ -116,8 +139,8 @@ class WheelAngleStudy(Plottable):
 
     @property
     def best_radius(self) -> np.ndarray:
-        """The best constant radius of each draw [m] (on the ``radii`` grid)."""
-        return np.asarray(self.radii[np.argmin(self.error_by_radius, axis=1)])
+        """The best constant radius of each draw [m], to 0.1 mm."""
+        return self.best_radii
 
     def robust_radius(self, statistic: str = "p95") -> tuple[float, float]:
         """The radius minimising the 95th percentile (``"p95"``) or the worst (``"max"``).
@@ -130,11 +153,12 @@ class WheelAngleStudy(Plottable):
         Returns
         -------
         tuple of float
-            ``(L, value of the statistic at L)`` [m, m].
+            ``(L, value of the statistic at L)`` [m, m], ``L`` to 0.1 mm.
         """
-        stat = _statistic(self.error_by_radius, statistic)
-        k = int(np.argmin(stat))
-        return float(self.radii[k]), float(stat[k])
+        if statistic not in self.robust:
+            raise ValueError(f"statistic must be 'p95' or 'max'; got {statistic!r}")
+        choice = self.robust[statistic]
+        return choice.radius, choice.error
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready numbers.
@@ -147,30 +171,58 @@ class WheelAngleStudy(Plottable):
         """
         out: dict[str, Any] = {"name": self.name, "draws": len(self.position_error)}
         for key in ("position_error", "sliding_time", "switches"):
-            v = np.asarray(getattr(self, key), dtype=float)
-            out[key] = {
-                "median": float(np.median(v)),
-                "p95": float(np.percentile(v, 95)),
-                "max": float(v.max()),
-                "min": float(v.min()),
-            }
+            out[key] = distribution_summary(getattr(self, key))
         out["paper_phi0"] = dict(self.paper)
         best = self.best_radius
-        own = self.error_by_radius.min(axis=1)
+        own = self.best_errors
+        median_best = quantile_estimate(best, 50)
         out["best_radius"] = {
-            "median": float(np.median(best)),
+            "median": median_best.value,
+            "median_ci95": [median_best.low, median_best.high],
             "min": float(best.min()),
             "max": float(best.max()),
             "error_reduction_median": float(np.median(1.0 - own / self.position_error)),
         }
         for stat in ("p95", "max"):
-            L, value = self.robust_radius(stat)
-            avg = float(_statistic(self.position_error[:, None], stat)[0])
-            out[f"robust_radius_{stat}"] = {"radius": L, "error": value, "average_error": avg}
+            choice = self.robust[stat]
+            out[f"robust_radius_{stat}"] = choice.summary()
+        out["paper_phi0_radius"] = self.paper_choice.summary()
         out["average_radius"] = self.average_radius
         out["worst_velocity_error"] = self.worst_velocity_error()
         out["worst_heading_error"] = float(self.heading_error.max())
         return out
+
+
+def distribution_summary(samples: Any) -> dict[str, Any]:
+    """Median and 95th percentile with their bootstrap 95 % intervals, the worst and the
+    percentile it exceeds with 95 % confidence, the draws, and the draws a ±5 % 95th
+    percentile would take (an estimate).
+
+    Parameters
+    ----------
+    samples : array_like
+        The draws.
+
+    Returns
+    -------
+    dict
+        ``median``, ``median_ci95``, ``p95``, ``p95_ci95``, ``max``,
+        ``max_exceeds_percentile``, ``min``, ``draws``, ``draws_for_5pct_p95``.
+    """
+    v = np.asarray(samples, dtype=float)
+    median, p95 = quantile_estimate(v, 50), quantile_estimate(v, 95)
+    worst, level = worst_estimate(v)
+    return {
+        "median": median.value,
+        "median_ci95": [median.low, median.high],
+        "p95": p95.value,
+        "p95_ci95": [p95.low, p95.high],
+        "max": worst.value,
+        "max_exceeds_percentile": level,
+        "min": float(v.min()),
+        "draws": int(v.size),
+        "draws_for_5pct_p95": draws_for_precision(p95, 0.05),
+    }
 
 
 def _statistic(errors: np.ndarray, statistic: str) -> np.ndarray:
@@ -225,35 +277,33 @@ def wheel_angle_study(
     u = inverse_dynamics_input(robot, ref)
     avg = sample(simulate(robot, u, T_FINAL, model="average", timepts=grid), grid)[:6]
     radii = np.linspace(robot.D_in, robot.D_out, n_radii)
-    const = [
-        sample(simulate(robot, u, T_FINAL, model=f"constant:{float(L)!r}", timepts=grid), grid)[:2]
-        for L in radii
-    ]
+    const = [constant_trajectory(robot, u, grid, float(L)) for L in radii]
     rng = np.random.default_rng(seed)
     phis = rng.uniform(0.0, 2.0 * robot.sector_width, (draws, robot.n_wheels))
-
-    def measure(phi: np.ndarray) -> tuple[float, float, int, np.ndarray, np.ndarray]:
-        det = simulate(robot, u, T_FINAL, wheel_angles=phi, timepts=grid)
-        x = sample(det, grid)[:6]
-        by_radius = np.array([_position_error(x[:2], c) for c in const])
-        sliding = float(sum(s.duration for s in det.sliding))
-        e = np.abs(x - avg)
-        motion = np.array([*e[2:6].max(axis=1), float(np.hypot(e[3], e[4]).max())])
-        return _position_error(x[:2], avg), sliding, sum(det.switch_counts), by_radius, motion
-
-    rows = [measure(phi) for phi in phis]
-    err = np.array([r[0] for r in rows])
-    sld = np.array([r[1] for r in rows])
-    sw = np.array([r[2] for r in rows])
-    motion = np.array([r[4] for r in rows])
-    e0, s0, n0, _, _ = measure(np.zeros(robot.n_wheels))
+    rows = [_measure(robot, u, grid, phi, avg) for phi in phis]
+    paths = np.array([r["path"] for r in rows])
+    err = np.array([r["error"] for r in rows])
+    sld = np.array([r["sliding"] for r in rows])
+    sw = np.array([r["switches"] for r in rows])
+    motion = np.array([r["motion"] for r in rows])
+    by_radius = np.array([[position_error(x, c) for c in const] for x in paths])
+    track = _Tracks(robot, u, grid)
+    best = [
+        minimise(lambda L, x=x: position_error(x, track(L)), radii, by_radius[k])
+        for k, x in enumerate(paths)
+    ]
+    robust = {
+        stat: _robust_choice(stat, paths, by_radius, radii, track, err, rows)
+        for stat in ("p95", "max")
+    }
+    zero = _measure(robot, u, grid, np.zeros(robot.n_wheels), avg)
     paper = {
-        "position_error": e0,
-        "sliding_time": s0,
-        "switches": float(n0),
-        "position_error_rank": _percentile_rank(err, e0),
-        "sliding_time_rank": _percentile_rank(sld, s0),
-        "switches_rank": _percentile_rank(sw, n0),
+        "position_error": zero["error"],
+        "sliding_time": zero["sliding"],
+        "switches": float(zero["switches"]),
+        "position_error_rank": _percentile_rank(err, zero["error"]),
+        "sliding_time_rank": _percentile_rank(sld, zero["sliding"]),
+        "switches_rank": _percentile_rank(sw, zero["switches"]),
     }
     return WheelAngleStudy(
         ref.name,
@@ -263,10 +313,110 @@ def wheel_angle_study(
         sw,
         paper,
         radii,
-        np.array([r[3] for r in rows]),
+        by_radius,
         robot.L_average,
         motion[:, 1:],
         motion[:, 0],
+        np.array([b[0] for b in best]),
+        np.array([b[1] for b in best]),
+        robust,
+        _run_choice(zero, avg, radii, const, track),
+    )
+
+
+class _Tracks:
+    """The constant-radius model's paths, each radius run once."""
+
+    def __init__(self, robot: RobotParameters, u: Any, grid: np.ndarray) -> None:
+        self.robot, self.u, self.grid = robot, u, grid
+        self.runs: dict[float, np.ndarray] = {}
+
+    def __call__(self, radius: float) -> np.ndarray:
+        key = float(radius)
+        if key not in self.runs:
+            if len(self.runs) >= 256:  # the memory of 256 paths of 30 s: about 12 MB
+                self.runs.clear()
+            self.runs[key] = constant_trajectory(self.robot, self.u, self.grid, key)
+        return self.runs[key]
+
+
+def _measure(
+    robot: RobotParameters, u: Any, grid: np.ndarray, phi: np.ndarray, avg: np.ndarray
+) -> dict[str, Any]:
+    """One draw: the detailed run's path, the average's errors, sliding, switches."""
+    det = simulate(robot, u, T_FINAL, wheel_angles=phi, timepts=grid)
+    x = sample(det, grid)[:6]
+    e = np.abs(x - avg)
+    return {
+        "path": x[:2],
+        "error": position_error(x[:2], avg),
+        "rms_average": rms_position_error(x[:2], avg),
+        "sliding": float(sum(s.duration for s in det.sliding)),
+        "switches": sum(det.switch_counts),
+        "motion": np.array([*e[2:6].max(axis=1), float(np.hypot(e[3], e[4]).max())]),
+        "kinematic_radius": kinematic_radius(det, grid),
+    }
+
+
+def _robust_choice(
+    stat: str,
+    paths: np.ndarray,
+    by_radius: np.ndarray,
+    radii: np.ndarray,
+    track: _Tracks,
+    err: np.ndarray,
+    rows: list[dict[str, Any]],
+) -> RadiusChoice:
+    """The radius minimising the statistic of the draws' errors, to 0.1 mm."""
+
+    def errors(L: float) -> np.ndarray:
+        return np.array([position_error(x, track(L)) for x in paths])
+
+    def objective(L: float) -> float:
+        return float(_statistic(errors(L)[:, None], stat)[0])
+
+    radius, value, evaluations = minimise(objective, radii, _statistic(by_radius, stat))
+    kinematic = float(np.mean([r["kinematic_radius"] for r in rows]))
+    intervals: tuple[Any, Any] = (None, None)
+    if stat == "p95":
+        at, avg = quantile_estimate(errors(radius), 95), quantile_estimate(err, 95)
+        intervals = ((at.low, at.high), (avg.low, avg.high))
+    return RadiusChoice(
+        f"{stat} over the draws",
+        radius,
+        value,
+        float(_statistic(err[:, None], stat)[0]),
+        None,
+        None,
+        kinematic,
+        objective(kinematic),
+        evaluations,
+        *intervals,
+    )
+
+
+def _run_choice(
+    run: dict[str, Any],
+    avg: np.ndarray,
+    radii: np.ndarray,
+    const: list[np.ndarray],
+    track: _Tracks,
+) -> RadiusChoice:
+    """The best radius of one run (its largest error), its RMS error, the kinematic radius."""
+    path = run["path"]
+    on_grid = np.array([position_error(path, c) for c in const])
+    radius, value, evaluations = minimise(lambda L: position_error(path, track(L)), radii, on_grid)
+    kinematic = run["kinematic_radius"]
+    return RadiusChoice(
+        "largest error of the run",
+        radius,
+        value,
+        run["error"],
+        rms_position_error(path, track(radius)),
+        run["rms_average"],
+        kinematic,
+        position_error(path, track(kinematic)),
+        evaluations,
     )
 
 

@@ -61,9 +61,6 @@ def _grid(t_final: float) -> np.ndarray:
     return np.linspace(0.0, t_final, round(t_final / 0.01) + 1)
 
 
-_position_error = position_error
-
-
 def _percentile_rank(values: np.ndarray, x: float) -> float:
     return float(np.mean(values <= x) * 100.0)
 
@@ -513,7 +510,7 @@ def design_map(
             except SimulationError:
                 failures += 1
                 continue
-            err[j, i] = _position_error(sample(det, grid)[:2], sample(avg, grid)[:2])
+            err[j, i] = position_error(sample(det, grid)[:2], sample(avg, grid)[:2])
             rate[j, i] = sum(det.switch_counts) / T_FINAL
     return DesignMap(title, x_name, y_name, np.asarray(x), np.asarray(y), err, rate, failures)
 

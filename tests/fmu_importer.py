@@ -149,6 +149,10 @@ def bad_use():
         lambda: fresh(fmu, initialise=False, D_in=1.0).exitInitializationMode()
     )
     found["nan_input"] = status_of(lambda: fresh(fmu).setReal([refs["u2"]], [float("nan")]))
+    found["partly_bad_set"] = status_of(
+        lambda: fresh(fmu).setReal([refs["u1"], refs["u2"]], [2.0, float("nan")])
+    )
+    found["u1_after_partly_bad_set"] = fmu.getReal([refs["u1"]])[0]  # the good value not set
     found["output_set"] = status_of(lambda: fresh(fmu).setReal([refs["x"]], [1.0]))
     found["unknown_reference"] = status_of(lambda: fresh(fmu).setReal([9999], [1.0]))
     fresh(fmu, start=1.0).setReal([refs["u2"]], [1.0])

@@ -95,11 +95,13 @@ def test_bad_use_is_an_fmi_error_with_a_message_naming_the_variable(importer):
         "parameter_out_of_range",
         "invalid_robot",
         "nan_input",
+        "partly_bad_set",
         "output_set",
         "unknown_reference",
     ]
     assert {call: bad[call] for call in refused} == dict.fromkeys(refused, 3)
     assert bad["mass_kept"] == 33.0
+    assert bad["u1_after_partly_bad_set"] == 0.0  # a refused call sets none of its values
     assert bad["good_step_after_reset"] == 0 and bad["time_reached"] == 0
     assert bad["omega_after_good_step"] != 0.0  # u2 = 1 V moved the robot
     for message in (

@@ -52,10 +52,11 @@ PARAMETER_RULES = {
     "saturation": "nonnegative",
     "switches_per_turn": "even_at_least_2",
 }
-_RULE_TEXT = {
-    "positive": "positive",
-    "nonnegative": "zero or positive",
-    "even_at_least_2": "an even integer >= 2",
+#: Each rule's check and its words in a message.
+_RULE_CHECKS: dict[str, tuple[Any, str]] = {
+    "positive": (lambda v: v > 0, "positive"),
+    "nonnegative": (lambda v: v >= 0, "zero or positive"),
+    "even_at_least_2": (lambda v: v >= 2 and v % 2 == 0, "an even integer >= 2"),
 }
 _STATE_UNITS = {"x": "m", "y": "m", "theta": "rad", "vx": "m/s", "vy": "m/s", "omega": "rad/s"}
 
@@ -268,13 +269,9 @@ class RobotSlave(Fmi2Slave):
         """Each parameter as :data:`PARAMETER_RULES` asks (RobotParameters checks the rest)."""
         for name, rule in PARAMETER_RULES.items():
             value = getattr(self, name)
-            ok = {
-                "positive": value > 0,
-                "nonnegative": value >= 0,
-                "even_at_least_2": value >= 2 and value % 2 == 0,
-            }[rule]
-            if not ok:
-                raise ValueError(f"parameter {name} = {value!r} must be {_RULE_TEXT[rule]}")
+            check, words = _RULE_CHECKS[rule]
+            if not check(value):
+                raise ValueError(f"parameter {name} = {value!r} must be {words}")
 
     def _new_stepper(self) -> Stepper:
         fields = {name: getattr(self, name) for name in SCALAR_FIELDS}

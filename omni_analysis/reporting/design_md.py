@@ -20,7 +20,7 @@ def _ci(values: list[float]) -> str:
     return f"[{_mm(values[0])}–{_mm(values[1])}]"
 
 
-def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
+def _wheel_angle_rows(summaries: list[dict[str, Any]]) -> list[str]:
     header = [
         "case",
         "draws",
@@ -32,12 +32,11 @@ def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
         "switches median (range)",
     ]
     rows = []
-    for st in studies:
-        s = st.summary()
+    for s in summaries:
         e, sl, sw, p0 = s["position_error"], s["sliding_time"], s["switches"], s["paper_phi0"]
         rows.append(
             [
-                st.name,
+                s["name"],
                 s["draws"],
                 f"{_mm(e['median'])} {_ci(e['median_ci95'])}",
                 f"{_mm(e['p95'])} {_ci(e['p95_ci95'])}",
@@ -50,7 +49,7 @@ def _wheel_angle_rows(studies: list[WheelAngleStudy]) -> list[str]:
     return markdown_table(header, rows, "lrrrrrll")
 
 
-def _radius_rows(studies: list[WheelAngleStudy]) -> list[str]:
+def _radius_rows(summaries: list[dict[str, Any]]) -> list[str]:
     header = [
         "case",
         "run or statistic",
@@ -61,13 +60,12 @@ def _radius_rows(studies: list[WheelAngleStudy]) -> list[str]:
         "error at kinematic L [mm]",
     ]
     rows = []
-    for st in studies:
-        s = st.summary()
+    for s in summaries:
         zero, p, w = s["paper_phi0_radius"], s["robust_radius_p95"], s["robust_radius_max"]
         b = s["best_radius"]
         rows += [
             [
-                st.name,
+                s["name"],
                 "φ(0) = 0: largest error (RMS)",
                 f"{_mm(zero['radius'])}",
                 f"{_mm(zero['average_error'])} → {_mm(zero['error'])} "
@@ -187,7 +185,8 @@ def design_report(
     str
         Markdown.
     """
-    draws = studies[0].summary()["draws"] if studies else 0
+    summaries = [st.summary() for st in studies]  # each bootstraps its intervals: once
+    draws = summaries[0]["draws"] if summaries else 0
     lines = [
         "# Design studies",
         "",
@@ -202,7 +201,7 @@ def design_report(
         f"{draws} draws per case of φ(0), uniform on one period of the contact law "
         "(the percentile of φ(0) = 0 among them in brackets):",
         "",
-        *_wheel_angle_rows(studies),
+        *_wheel_angle_rows(summaries),
         "",
         f"![distribution over the wheel angles]({figures['distribution']})",
         "",
@@ -210,10 +209,10 @@ def design_report(
         "vermillion line is the paper's φ(0) = 0, the dotted one the 95th percentile.*",
         "",
     ]
-    for st in studies:
-        e = st.summary()["position_error"]
+    for s in summaries:
+        e = s["position_error"]
         lines.append(
-            f"- {st.name}: the 95th percentile's interval is ±"
+            f"- {s['name']}: the 95th percentile's interval is ±"
             f"{50 * (e['p95_ci95'][1] - e['p95_ci95'][0]) / e['p95']:.0f} % of it with "
             f"{e['draws']} draws; about {e['draws_for_5pct_p95']} draws would make it ±5 % "
             "(an estimate: the half-width shrinks as 1/√n). The worst of the draws only bounds "
@@ -244,7 +243,7 @@ def design_report(
         "the ω²-weighted mean of the radii the wheels had; for the draws their mean) beside "
         "it. The gain is the share of L_a's error the best L removes:",
         "",
-        *_radius_rows(studies),
+        *_radius_rows(summaries),
         "",
         *_radius_verdicts(studies),
         "",

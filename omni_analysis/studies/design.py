@@ -274,7 +274,8 @@ def wheel_angle_study(
     u = inverse_dynamics_input(robot, ref)
     avg = sample(simulate(robot, u, T_FINAL, model="average", timepts=grid), grid)[:6]
     radii = np.linspace(robot.D_in, robot.D_out, n_radii)
-    const = [constant_trajectory(robot, u, grid, float(L)) for L in radii]
+    track = _Tracks(robot, u, grid)
+    const = [track(float(L)) for L in radii]
     rng = np.random.default_rng(seed)
     phis = rng.uniform(0.0, 2.0 * robot.sector_width, (draws, robot.n_wheels))
     rows = [_measure(robot, u, grid, phi, avg) for phi in phis]
@@ -284,7 +285,6 @@ def wheel_angle_study(
     sw = np.array([r["switches"] for r in rows])
     motion = np.array([r["motion"] for r in rows])
     by_radius = np.array([[position_error(x, c) for c in const] for x in paths])
-    track = _Tracks(robot, u, grid)
     best = [
         minimise(lambda L, x=x: position_error(x, track(L)), radii, by_radius[k])
         for k, x in enumerate(paths)
@@ -303,21 +303,21 @@ def wheel_angle_study(
         "switches_rank": _percentile_rank(sw, zero["switches"]),
     }
     return WheelAngleStudy(
-        ref.name,
-        phis,
-        err,
-        sld,
-        sw,
-        paper,
-        radii,
-        by_radius,
-        robot.L_average,
-        motion[:, 1:],
-        motion[:, 0],
-        np.array([b[0] for b in best]),
-        np.array([b[1] for b in best]),
-        robust,
-        _run_choice(zero, avg, radii, const, track),
+        name=ref.name,
+        wheel_angles=phis,
+        position_error=err,
+        sliding_time=sld,
+        switches=sw,
+        paper=paper,
+        radii=radii,
+        error_by_radius=by_radius,
+        average_radius=robot.L_average,
+        velocity_error=motion[:, 1:],
+        heading_error=motion[:, 0],
+        best_radii=np.array([b[0] for b in best]),
+        best_errors=np.array([b[1] for b in best]),
+        robust=robust,
+        paper_choice=_run_choice(zero, avg, radii, const, track),
     )
 
 
@@ -370,7 +370,7 @@ def _robust_choice(
         return np.array([position_error(x, track(L)) for x in paths])
 
     def objective(L: float) -> float:
-        return float(_statistic(errors(L)[:, None], stat)[0])
+        return float(_statistic(errors(L), stat))
 
     radius, value, evaluations = minimise(objective, radii, _statistic(by_radius, stat))
     kinematic = float(np.mean([r["kinematic_radius"] for r in rows]))
@@ -382,7 +382,7 @@ def _robust_choice(
         f"{stat} over the draws",
         radius,
         value,
-        float(_statistic(err[:, None], stat)[0]),
+        float(_statistic(err, stat)),
         None,
         None,
         kinematic,

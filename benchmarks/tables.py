@@ -297,6 +297,44 @@ def report_jobs() -> str:
     )
 
 
+def design() -> str:
+    """What the design section costs the report, against the report's target."""
+    data = _load("design")
+    rows = data["rows"]
+    whole, rest = rows["report"]["median_s"], rows["report --skip design"]["median_s"]
+    table = markdown_table(
+        ["command", "median wall [s]", "best [s]", "median CPU [s]"],
+        [
+            [
+                f"`omni-analysis report {name[len('report') :].strip()}`".replace(" `", "`"),
+                _s(r["median_s"]),
+                _s(r["best_s"]),
+                _s(r["median_cpu_s"]),
+            ]
+            for name, r in rows.items()
+        ],
+    )
+    studies = markdown_table(
+        ["study (the report's size)", "wall [s]", "runs"],
+        [
+            [name, _s(r["wall_s"]), f"{r['runs']:.0f}" if "runs" in r else "–"]
+            for name, r in data["studies"].items()
+        ],
+    )
+    verdict = "within" if whole <= data["target_s"] else "OVER"
+    return _lines(
+        table,
+        f"Medians of {data['repeats']} alternating fresh processes, `--jobs {data['jobs']}`. "
+        f"The design section costs {whole - rest:.1f} s of the report's {whole:.1f} s: "
+        f"{verdict} the report's target of {data['target_s']:.0f} s "
+        f"({whole / data['target_s']:.0%} of it).",
+        studies,
+        f"Each study alone in one process on a local pool of {data['jobs']} workers (the maps "
+        "and the Sobol' indices; the wheel-angle study runs serially, one per case in the "
+        "report).",
+    )
+
+
 def identification() -> str:
     """Fitting a 20 s log on one core, and the truth recovered."""
     data = _load("identification")
@@ -397,6 +435,7 @@ TABLES: dict[str, Callable[[], str]] = {
     "first_contact": first_contact,
     "user_controllers": user_controllers,
     "report_jobs": report_jobs,
+    "design": design,
     "identification": identification,
     "animation": animation,
     "stepper": stepper,

@@ -36,15 +36,23 @@ def certify_once(monkeypatch, paper_certificates):
 REPORT_FIGURE_CHECKS: list[tuple[str, list[str]]] = []
 
 
+#: the design section's size in :func:`paper_report`: 16 wheel-angle draws per case, 3 x 3 maps
+#: of 6 draws, Sobol' indices at N = 16 (the report's default takes about 50 s of CPU more)
+FIXTURE_DESIGN_SIZE = (16, 3, 6, 16, 16)
+
+
 @pytest.fixture(scope="session")
 def paper_report(tmp_path_factory):
     """``omni-analysis report`` on the paper's robot, run once: (folder, stdout, stderr).
 
+    The design studies run at :data:`FIXTURE_DESIGN_SIZE` (their code, the report's; their
+    numbers at the report's size are checked in the committed reports and by the slow tests).
     Each figure is checked for legends over its data as it is saved, in whichever process
     draws it (the report's workers are forked after the check is in place, and write what
     they find to a file): :data:`REPORT_FIGURE_CHECKS`."""
     import json
 
+    import omni_analysis.reporting.analyses as analyses
     import omni_analysis.reporting.jobs as jobs
     from omni_analysis.cli import main
 
@@ -68,6 +76,7 @@ def paper_report(tmp_path_factory):
         contextlib.redirect_stderr(stderr),
     ):
         patch.setattr(jobs, "figure_bytes", checked)
+        patch.setitem(analyses.DESIGN_SIZES, "report", analyses.DesignSize(*FIXTURE_DESIGN_SIZE))
         code = main(["report", "--out", str(out)])
     assert code == 0, stderr.getvalue()
     lines = found.read_text(encoding="utf-8").splitlines()

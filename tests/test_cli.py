@@ -18,6 +18,10 @@ from omni_analysis.reporting import (
     validate_summary,
     write_reports,
 )
+from omni_analysis.reporting.analyses import DesignSize
+from omni_analysis.reporting.sections import DESIGN_FIGURES
+
+from .conftest import FIXTURE_DESIGN_SIZE
 
 
 def test_report_end_to_end(paper_report):
@@ -64,8 +68,8 @@ def test_report_end_to_end(paper_report):
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == sorted(report_files((1, 2)))
     for png in (out / "figures").glob("*.png"):
         assert png.stat().st_size > 10_000
-    # open loop and switching 17, closed loop 3 x 2, design studies 5, certificates 2
-    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 5 + 2
+    # open loop and switching 17, closed loop 3 x 2, design studies 6, certificates 2
+    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 6 + 2
     for key in ("1", "2"):  # an animation per case, linked from the open-loop report
         gif = out / "figures" / f"case{key}_animation.gif"
         assert gif.read_bytes()[:6] == b"GIF89a" and 100_000 < gif.stat().st_size < 3_000_000
@@ -107,13 +111,18 @@ def test_report_end_to_end(paper_report):
     design = data["design"]
     assert set(design["wheel_angles"]) == {"case 1", "case 2"}
     for st in design["wheel_angles"].values():
-        assert st["draws"] == 64
+        assert st["draws"] == FIXTURE_DESIGN_SIZE[0]
         e = st["position_error"]
         assert e["min"] <= e["median"] <= e["p95"] <= e["max"]
         assert st["robust_radius_p95"]["error"] <= st["robust_radius_p95"]["average_error"]
-    assert [len(m["position_error"]) for m in design["maps"]] == [6, 6, 6]
+    size = DesignSize(*FIXTURE_DESIGN_SIZE)  # a small size; the code is the report's
+    assert [len(m["median"]["value"]) for m in design["maps"]] == [size.map_size] * 3
+    assert all(m["draws"] == size.map_draws for m in design["maps"])
+    sens = design["sensitivity"]
+    assert size.sobol_samples <= sens["base_samples"] <= size.sobol_max
+    assert sens["runs"] == sens["base_samples"] * (len(sens["log_error"]["groups"]) + 2)
     dg = (out / "design.md").read_text()
-    for tag in ("distribution", "radius", "map_ratio_speed", "map_rotation_speed", "map_spt"):
+    for tag in DESIGN_FIGURES:
         assert f"figures/design_{tag}.png" in dg
     assert "wrote" in stdout
     assert "LMI certificates of linear models ..." in stderr  # progress on the terminal
@@ -273,7 +282,7 @@ def test_an_interrupted_sweep_says_whether_anything_was_saved(tmp_path):
 def test_no_report_figure_has_a_legend_over_its_data(paper_report):
     from .conftest import REPORT_FIGURE_CHECKS
 
-    assert len(REPORT_FIGURE_CHECKS) == 17 + 6 + 5 + 2  # every figure of the report
+    assert len(REPORT_FIGURE_CHECKS) == 17 + 6 + 6 + 2  # every figure of the report
     assert [(what, found) for what, found in REPORT_FIGURE_CHECKS if found] == []
 
 
@@ -288,7 +297,7 @@ def test_report_captions_say_what_to_see(paper_report):
             if line.startswith("!["):
                 images += 1
                 assert lines[k + 1].startswith("*") and len(lines[k + 1]) > 40, (md.name, line)
-    assert images == 17 + 6 + 5 + 2 + 2  # the figures and the two animations
+    assert images == 17 + 6 + 6 + 2 + 2  # the figures and the two animations
 
 
 def test_the_certified_tracking_example_prints_the_reports_cascade_estimate(

@@ -345,3 +345,20 @@ def test_the_python_api_announces_a_compile(monkeypatch):
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         simulate(P, paper_case(1), 0.1)  # once per process
+
+
+def test_read_only_arrays_run_the_same_compiled_core_without_compiling_it_again():
+    # numba types a read-only array apart from a writeable one: a read-only time grid or
+    # voltage table must not cost another minute of compilation (nor another cache entry)
+    from omni_analysis.simulation._compiled.loop import run
+
+    robot = RobotParameters.paper()
+    grid = np.linspace(0.0, 2.0, 21)
+    table = np.tile(np.array([[3.0], [-2.0], [1.0]]), (1, grid.size))
+    first = simulate(robot, table, 2.0, timepts=grid, core="compiled")
+    compiled = len(run.signatures)
+    frozen_grid, frozen_table = grid.copy(), table.copy()
+    frozen_grid.flags.writeable = frozen_table.flags.writeable = False
+    again = simulate(robot, frozen_table, 2.0, timepts=frozen_grid, core="compiled")
+    assert len(run.signatures) == compiled
+    assert np.array_equal(again.states, first.states)

@@ -1,4 +1,4 @@
-"""Design studies: Monte-Carlo over the wheel angles, the best constant radius, design maps."""
+"""Design studies: Monte-Carlo over the wheel angles, the best constant radius, the report."""
 
 from __future__ import annotations
 
@@ -9,7 +9,8 @@ from omni_analysis import RobotParameters, inverse_dynamics_input, paper_case, s
 from omni_analysis.reporting import strict_json
 from omni_analysis.reporting.design_md import design_report, design_summary
 from omni_analysis.simulation.results import sample
-from omni_analysis.studies.design import design_map, paper_design_maps, wheel_angle_study
+from omni_analysis.studies.design import wheel_angle_study
+from omni_analysis.studies.design_maps import paper_design_maps
 from omni_analysis.studies.design_radius import (
     RADIUS_TOLERANCE,
     constant_trajectory,
@@ -17,6 +18,7 @@ from omni_analysis.studies.design_radius import (
     minimise,
     position_error,
 )
+from omni_analysis.studies.sensitivity import sensitivity_study
 
 from .figure_checks import readable
 
@@ -136,36 +138,20 @@ def test_the_study_refuses_absurd_sizes():
         paper_design_maps(P, 100)
 
 
-def test_a_map_cell_is_the_open_loop_error_of_its_design():
-    dmap = design_map(
-        "ratio",
-        "speed [m/s]",
-        np.array([0.2]),
-        "D_in / D_out",
-        np.array([2 / 3]),
-        lambda v, r: (P, paper_case(1)),
-    )
-    grid = np.linspace(0.0, 30.0, 3001)
-    u = inverse_dynamics_input(P, paper_case(1))
-    det = sample(simulate(P, u, 30.0, timepts=grid), grid)
-    avg = sample(simulate(P, u, 30.0, model="average", timepts=grid), grid)
-    assert dmap.error[0, 0] == pytest.approx(np.hypot(*(det[:2] - avg[:2])).max(), rel=1e-12)
-    assert dmap.failures == 0 and dmap.switches_per_s[0, 0] > 5
-
-
 def test_maps_and_report_render_and_are_strict_json(study):
-    maps = paper_design_maps(P, 2)
-    assert [m.error.shape for m in maps] == [(2, 2), (2, 2), (2, 2)]
+    maps = paper_design_maps(P, 2, draws=2)
+    sens = sensitivity_study(P, base_samples=8, max_samples=8)
+    assert [m.median.value.shape for m in maps] == [(2, 2), (2, 2), (2, 2)]
+    figures = {"distribution": "d.png", "radius": "r.png", "sensitivity": "s.png"}
     text = design_report(
-        [study],
-        maps,
-        {"distribution": "d.png", "radius": "r.png"}
-        | {m.title: f"{i}.png" for i, m in enumerate(maps)},
+        P, [study], maps, sens, figures | {m.title: f"{i}.png" for i, m in enumerate(maps)}
     )
-    assert "# Design studies" in text
-    for fig in (study.plot("distribution"), study.plot("radius"), maps[0].plot()):
+    assert text.startswith("# Design studies") and "## The answers" in text
+    for fig in (study.plot("distribution"), study.plot("radius"), maps[0].plot(), sens.plot()):
         assert readable(fig) == []
     assert maps[0].plot().axes[0].get_xlabel() == maps[0].x_name
-    assert "φ(0) = 0 is" in text
-    summary = strict_json(design_summary([study], maps))
+    assert "φ(0) = 0 is" in text and "s.png" in text
+    summary = strict_json(design_summary(P, [study], maps, sens))
     assert summary["wheel_angles"]["case 1"]["draws"] == 6
+    assert summary["sensitivity"]["runs"] == 72
+    assert set(summary["effects"]) == {"D_in/D_out", "switches per turn"}

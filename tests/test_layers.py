@@ -22,6 +22,7 @@ LAYERS = {
     "_repr": 0,
     "_plotting": 0,
     "_version": 0,
+    "_parallel": 0,
     "model": 1,
     "simulation": 2,
     "lmi": 2,

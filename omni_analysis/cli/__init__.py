@@ -223,8 +223,9 @@ def _report_arguments(sub: Any, common: argparse.ArgumentParser) -> None:
     rep.add_argument(
         "--design-full",
         action="store_true",
-        help="design studies at full size: 1000 wheel-angle draws per case, 12 x 12 maps "
-        "(default 64 draws and 6 x 6 maps, a few seconds)",
+        help="design studies at full size: 1000 wheel-angle draws per case, 12 x 12 maps of "
+        "100 draws per cell, Sobol' indices from N = 1024 (default: 64 draws, 5 x 5 maps of "
+        "24 draws, N from 128, within the report's minute on 2 cores)",
     )
     rep.add_argument(
         "--jobs",

@@ -1,19 +1,29 @@
 """Figures of the design studies: ``study.plot("distribution" | "radius")`` of a
 :class:`WheelAngleStudy` (one panel per case; :func:`omni_analysis.plotting.stacked` puts
-cases one above the other) and ``dmap.plot()`` of a :class:`DesignMap`.
+cases one above the other), ``dmap.plot()`` of a :class:`DesignMap` and ``study.plot()`` of a
+:class:`SensitivityStudy`.
 """
 
 from __future__ import annotations
+
+from collections.abc import Sequence
 
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from ..studies.design import DesignMap, WheelAngleStudy
+from ..studies.design import WheelAngleStudy
+from ..studies.design_maps import WIDE_INTERVAL, DesignMap
+from ..studies.sensitivity import SensitivityStudy
 from ._registry import draws
-from ._style import axes_for, legend_below
+from ._style import axes_for, legend_below, new_figure
 
-__all__ = ["design_map_figure", "distribution_figure", "radius_choice_figure"]
+__all__ = [
+    "design_map_figure",
+    "distribution_figure",
+    "radius_choice_figure",
+    "sensitivity_figure",
+]
 
 
 @draws(WheelAngleStudy, "distribution")
@@ -83,28 +93,110 @@ def _edges(v: np.ndarray) -> np.ndarray:
 
 
 @draws(DesignMap, "map")
-def design_map_figure(dmap: DesignMap, *, ax: Axes | None = None) -> Figure:
-    """Heat map of the average model's largest position error over two design variables.
+def design_map_figure(dmap: DesignMap, *, ax: Axes | Sequence[Axes] | None = None) -> Figure:
+    """The median and the 95th percentile of the average model's error over the draws, side
+    by side on one colour scale; a dot marks a cell whose 95 % interval is wider than 25 % of
+    its value.
 
     Parameters
     ----------
     dmap : DesignMap
         The grid.
+    ax : Axes or sequence of two Axes, optional
+        Where to draw (the median's panel, the 95th percentile's).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        The two maps with one colour bar in mm; failed cells blank.
+    """
+    if ax is None:
+        fig = new_figure((10.0, 4.2))
+        panels = list(fig.subplots(1, 2, sharey=True))
+        fig.suptitle(
+            f"{dmap.title[0].upper()}{dmap.title[1:]} ({dmap.draws} draws of φ(0) per cell)"
+        )
+    else:
+        fig, panels = axes_for(ax, 2, "", (10.0, 4.2))
+    values = [dmap.median.value * 1e3, dmap.p95.value * 1e3]
+    finite = np.concatenate([v[np.isfinite(v)] for v in values])
+    vmax = float(finite.max()) if finite.size else 1.0
+    for a, est, v in zip(panels, (dmap.median, dmap.p95), values, strict=True):
+        mesh = a.pcolormesh(
+            _edges(dmap.x),
+            _edges(dmap.y),
+            np.ma.masked_invalid(v),
+            cmap="viridis",
+            vmin=0,
+            vmax=vmax,
+        )
+        j, i = np.nonzero(est.wide())
+        a.plot(
+            dmap.x[i],
+            dmap.y[j],
+            "o",
+            ms=3.5,
+            mfc="white",
+            mec="k",
+            mew=0.6,
+            ls="none",
+            label=f"95 % interval wider than {WIDE_INTERVAL:.0%} of the value",
+        )
+        a.set_xlabel(dmap.x_name)
+        a.set_title(
+            "median over the draws" if est.statistic == "median" else "95th percentile", loc="left"
+        )
+        a.grid(False)
+    for a in panels:
+        a.set_ylabel(dmap.y_name)
+    fig.colorbar(mesh, ax=panels, label="largest position error,\ndetailed − average [mm]")
+    legend_below(fig, panels[:1], ncols=1)
+    return fig
+
+
+@draws(SensitivityStudy, "indices")
+def sensitivity_figure(study: SensitivityStudy, *, ax: Axes | None = None) -> Figure:
+    """First-order and total Sobol' indices of ``log(error)`` per group, with their 95 %
+    intervals.
+
+    Parameters
+    ----------
+    study : SensitivityStudy
+        The study.
     ax : Axes, optional
         Where to draw.
 
     Returns
     -------
     matplotlib.figure.Figure
-        The map with a colour bar in mm; failed cells blank.
+        Horizontal bars, one pair per group, the largest total index on top.
     """
-    fig, (a,) = axes_for(ax, 1, "", (6.4, 4.4))
-    mesh = a.pcolormesh(
-        _edges(dmap.x), _edges(dmap.y), np.ma.masked_invalid(dmap.error * 1e3), cmap="viridis"
+    title = "What drives the average model's error? Sobol' indices of log(error)"
+    fig, (a,) = axes_for(ax, 1, title, (7.0, 3.8))
+    ix = study.log_error
+    order = np.argsort(ix.total)
+    pos = np.arange(len(order))
+    bars = (
+        (0.2, ix.total, ix.total_ci, "#0072B2", "total (with every interaction)"),
+        (-0.2, ix.first, ix.first_ci, "#E69F00", "first order (alone)"),
     )
-    fig.colorbar(mesh, ax=a, label="largest position error, detailed − average [mm]")
-    a.set_xlabel(dmap.x_name)
-    a.set_ylabel(dmap.y_name)
-    a.set_title(dmap.title)
-    a.grid(False)
+    for shift, value, half, color, label in bars:
+        a.barh(
+            pos + shift,
+            value[order],
+            0.38,
+            xerr=half[order],
+            color=color,
+            ecolor="k",
+            capsize=2,
+            label=label,
+        )
+    a.set_yticks(pos, [study.groups[k] for k in order])
+    a.set_ylabel("group of variables")
+    a.axvline(0.0, color="k", lw=0.8)
+    a.set_xlabel("share of the variance of log(error) [-]")
+    a.set_title(f"N = {study.base_samples}: {study.runs} runs; bars: 95 % intervals", loc="left")
+    a.grid(True, axis="x")
+    a.grid(False, axis="y")
+    legend_below(fig, [a], ncols=2)
     return fig

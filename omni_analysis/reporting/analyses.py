@@ -11,7 +11,7 @@ from __future__ import annotations
 import functools
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -40,19 +40,39 @@ from ..studies.closed_loop import (
     offset_convergence,
     study_references,
 )
-from ..studies.design import DesignMap, paper_design_maps, wheel_angle_study
+from ..studies.design import wheel_angle_study
+from ..studies.design_maps import DesignMap, paper_design_maps
 from ..studies.open_loop import OpenLoopStudy, open_loop_study
 from ..studies.perturbation import perturbation_bound, perturbation_study
+from ..studies.sensitivity import SensitivityStudy, sensitivity_study
 from ..studies.switching import switches_per_turn_study, switching_rate_map, switching_study
 from .jobs import Jobs, Pending
 from .paper_statements import StatementCheck, check_paper_statements
 from .sections import OPTIONAL_SECTIONS
 from .stability_json import stability_summary
 
-__all__ = ["DESIGN_SIZES", "Analyses", "analyse"]
+__all__ = ["DESIGN_SIZES", "Analyses", "DesignSize", "analyse"]
 
-#: Sizes of the design studies: draws of the wheel angles per case, points per map axis.
-DESIGN_SIZES = {"report": (64, 6), "full": (1000, 12)}
+
+class DesignSize(NamedTuple):
+    """The size of the design studies."""
+
+    #: initial wheel-angle draws per case of the wheel-angle study
+    wheel_angle_draws: int
+    #: cells per axis of each design map
+    map_size: int
+    #: initial wheel-angle draws per map cell (the same in every cell)
+    map_draws: int
+    #: Saltelli's N the sensitivity study starts from, and the largest it doubles to
+    sobol_samples: int
+    sobol_max: int
+
+
+#: The report's design studies (within the report's minute on 2 cores) and the large ones.
+DESIGN_SIZES = {
+    "report": DesignSize(64, 5, 24, 128, 256),
+    "full": DesignSize(1000, 12, 100, 1024, 8192),
+}
 
 
 def _closed_loop_references(cases: Sequence[int]) -> list[Reference]:
@@ -75,11 +95,6 @@ def _feedback(robot: RobotParameters) -> dict[str, VelocityFeedback]:
 def _region(robot: RobotParameters, reference: CircleReference) -> RegionCheck:
     """The decay design's certified region along a circle, checked from its boundary."""
     return region_check(robot, cascade_region(robot, reference, _feedback(robot)["decay"]))
-
-
-@functools.lru_cache(maxsize=4)
-def _design_maps(robot: RobotParameters, size: int) -> tuple[DesignMap, ...]:
-    return paper_design_maps(robot, size)
 
 
 @dataclass(frozen=True)
@@ -120,8 +135,8 @@ class Analyses:
         The linear-model certificates' summary.
     certificates : object, optional
         The certificates of the nonlinear velocity dynamics.
-    wheel_angle_studies, design_maps : optional
-        The design section's studies and maps.
+    wheel_angle_studies, design_maps, sensitivity : optional
+        The design section's studies, maps and Sobol' indices.
     pending : dict of Pending
         The optional parts still computing, by name.
     """
@@ -147,6 +162,7 @@ class Analyses:
     certificates: Any = None
     wheel_angle_studies: list[Any] | None = None
     design_maps: tuple[DesignMap, ...] | None = None
+    sensitivity: SensitivityStudy | None = None
     pending: dict[str, Pending] = field(default_factory=dict)
 
     def complete(self) -> Analyses:
@@ -167,7 +183,7 @@ def analyse(
     cases: tuple[int, ...],
     wheel_angles: Sequence[float] | None,
     say: Callable[[str], None],
-    design_size: tuple[int, int] = DESIGN_SIZES["report"],
+    design_size: DesignSize = DESIGN_SIZES["report"],
     sections: frozenset[str] = frozenset(OPTIONAL_SECTIONS),
     jobs: Jobs | None = None,
 ) -> Analyses:
@@ -183,8 +199,8 @@ def analyse(
         Initial wheel angles [rad].
     say : callable
         Progress messages.
-    design_size : tuple of int
-        Wheel-angle draws per case and points per design-map axis.
+    design_size : DesignSize
+        The size of the design studies.
     sections : frozenset of str
         The optional sections written.
     jobs : Jobs, optional
@@ -206,20 +222,14 @@ def analyse(
         say("LMI certificates of the nonlinear velocity dynamics on a box")
         pending["certificates"] = jobs.submit(certificate_study, robot, studies, along_inputs=False)
         pending["reference_bounds"] = jobs.submit(reference_bounds, robot, studies)
-    if "design" in sections:
-        draws, size = design_size
-        say(f"design studies: {draws} wheel-angle draws per case, {size} x {size} maps")
-        pending["design_maps"] = jobs.submit(_design_maps, robot, size)
-        for c in cases:
-            pending[f"wheel_angles_{c}"] = jobs.submit(
-                wheel_angle_study, robot, c, draws=draws, seed=c
-            )
     if "closed_loop" in sections:
         say("closed loop: LMI velocity feedback, the tracking controllers, their bounds")
         pending["closed_loop"] = jobs.submit(_closed_loop_analyses, robot, cases, wheel_angles)
     if "stability" in sections:
         say("LMI certificates of linear models")
         pending["stability"] = jobs.submit(_stability, robot)
+    if "design" in sections:  # after the long pieces: the many small runs fill the gaps
+        _submit_design(robot, cases, design_size, say, jobs, pending)
     checks: tuple[StatementCheck, ...] = ()
     if set(cases) == {1, 2}:
         say("checking the paper's statements")
@@ -247,6 +257,10 @@ def analyse(
 def _collected(pending: dict[str, Pending], cases: tuple[int, ...]) -> dict[str, Any]:
     """The optional sections' results, in the fields of :class:`Analyses`."""
     out: dict[str, Any] = {}
+    if "design_maps" in pending:  # first: their runs queue behind the pieces running
+        out["design_maps"] = pending["design_maps"].result()
+        out["sensitivity"] = pending["sensitivity"].result()
+        out["wheel_angle_studies"] = [pending[f"wheel_angles_{c}"].result() for c in cases]
     if "closed_loop" in pending:
         out.update(pending["closed_loop"].result())
     if "stability" in pending:
@@ -256,10 +270,34 @@ def _collected(pending: dict[str, Pending], cases: tuple[int, ...]) -> dict[str,
             pending["certificates"].result(),
             reference_bounds=pending["reference_bounds"].result(),
         )
-    if "design_maps" in pending:
-        out["wheel_angle_studies"] = [pending[f"wheel_angles_{c}"].result() for c in cases]
-        out["design_maps"] = pending["design_maps"].result()
     return out
+
+
+def _submit_design(
+    robot: RobotParameters,
+    cases: tuple[int, ...],
+    size: DesignSize,
+    say: Callable[[str], None],
+    jobs: Jobs,
+    pending: dict[str, Pending],
+) -> None:
+    """The design section's pieces: the wheel-angle studies, the maps and the Sobol' indices
+    (the last two spread their runs over the workers)."""
+    say(
+        f"design studies: {size.wheel_angle_draws} wheel-angle draws per case, "
+        f"{size.map_size} x {size.map_size} maps of {size.map_draws} draws per cell, "
+        f"Sobol' indices from N = {size.sobol_samples}"
+    )
+    for c in cases:
+        pending[f"wheel_angles_{c}"] = jobs.submit(
+            wheel_angle_study, robot, c, draws=size.wheel_angle_draws, seed=c
+        )
+    pending["design_maps"] = jobs.deferred(
+        paper_design_maps, robot, size.map_size, draws=size.map_draws
+    )
+    pending["sensitivity"] = jobs.deferred(
+        sensitivity_study, robot, base_samples=size.sobol_samples, max_samples=size.sobol_max
+    )
 
 
 def _stability(robot: RobotParameters) -> dict[str, Any]:

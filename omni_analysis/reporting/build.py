@@ -130,8 +130,10 @@ def write_reports(
     force : bool
         Replace files in ``out`` that the toolbox did not write.
     design : {"report", "full"}
-        Size of the design studies: 64 wheel-angle draws per case and 6 x 6 maps (the
-        default, a few seconds), or 1,000 draws and 12 x 12 maps.
+        Size of the design studies (:data:`~omni_analysis.reporting.analyses.DESIGN_SIZES`):
+        ``"report"`` (64 wheel-angle draws per case, 5 x 5 maps of 24 draws per cell,
+        Sobol' indices from N = 128) fits the report's minute on 2 cores; ``"full"`` (1,000
+        draws, 12 x 12 maps of 100 draws, N from 1,024) is the large version.
     skip : sequence of str
         Optional sections to leave out, among :data:`OPTIONAL_SECTIONS` (``"stability"``,
         ``"certificates"``, ``"closed_loop"``, ``"design"``): their analyses are not run and
@@ -263,7 +265,7 @@ def _render(
     if "closed_loop" in sections:
         _render_closed_loop(folder, figure, r)
     if "design" in sections:
-        _render_design(folder, figure, r)
+        _render_design(folder, robot, figure, r)
     folder.write_text("README.md", _index(robot, r))
     folder.write_text("summary.json", _summary_json(robot, model, r))
     for rel, files in drawn.items():  # in the order drawn: the same for any number of jobs
@@ -275,8 +277,10 @@ def _render(
         folder.stage(rel, lambda path, b=gif: path.write_bytes(b))
 
 
-def _render_design(folder: ReportFolder, figure: Callable[..., str], r: Analyses) -> None:
-    """``design.md`` and its five figures."""
+def _render_design(
+    folder: ReportFolder, robot: RobotParameters, figure: Callable[..., str], r: Analyses
+) -> None:
+    """``design.md`` and its six figures."""
     studies = r.wheel_angle_studies
     dg_figs = {
         "distribution": figure(
@@ -294,9 +298,13 @@ def _render_design(folder: ReportFolder, figure: Callable[..., str], r: Analyses
             title="Which constant radius predicts the switching robot best?",
         ),
     }
-    for tag, dmap in zip(DESIGN_FIGURES[2:], r.design_maps, strict=True):
+    for tag, dmap in zip(DESIGN_FIGURES[2:5], r.design_maps, strict=True):
         dg_figs[dmap.title] = figure(design_figure(tag), plot, dmap)
-    folder.write_text("design.md", design_report(r.wheel_angle_studies, r.design_maps, dg_figs))
+    dg_figs["sensitivity"] = figure(design_figure("sensitivity"), plot, r.sensitivity)
+    folder.write_text(
+        "design.md",
+        design_report(robot, r.wheel_angle_studies, r.design_maps, r.sensitivity, dg_figs),
+    )
 
 
 def _render_certificates(folder: ReportFolder, figure: Callable[..., str], r: Analyses) -> None:
@@ -393,7 +401,9 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: Analyses) ->
             r.cascade_regions,
         )
     if "design" in sections:
-        summary["design"] = design_summary(r.wheel_angle_studies, r.design_maps)
+        summary["design"] = design_summary(
+            robot, r.wheel_angle_studies, r.design_maps, r.sensitivity
+        )
     summary["minimum_dwell_time"] = {
         "bound": dwell.bound,
         "verified": dwell.verified,

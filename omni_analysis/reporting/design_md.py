@@ -1,4 +1,6 @@
-"""``design.md``: unknown wheel angles, the best constant radius, design maps."""
+"""``design.md``: what drives the average model's error and which design choice reduces it —
+the Sobol' indices, the maps of the design, unknown wheel angles, the best constant radius;
+every Monte-Carlo figure with its interval."""
 
 from __future__ import annotations
 
@@ -6,7 +8,12 @@ from typing import Any
 
 import numpy as np
 
-from ..studies.design import DesignMap, WheelAngleStudy
+from ..model.parameters import RobotParameters
+from ..model.references import paper_case
+from ..studies.design import WheelAngleStudy
+from ..studies.design_maps import DesignMap
+from ..studies.sensitivity import SensitivityStudy
+from .design_maps_md import design_effect, map_lines, sensitivity_lines
 from .tables import markdown_table
 
 __all__ = ["design_report", "design_summary"]
@@ -140,45 +147,112 @@ def _radius_verdicts(studies: list[WheelAngleStudy]) -> list[str]:
     return lines
 
 
+def _nearest(values: np.ndarray, x: float) -> int:
+    return int(np.argmin(np.abs(np.asarray(values) - x)))
+
+
+def _effects(robot: RobotParameters, maps: tuple[DesignMap, ...]) -> dict[str, dict[str, Any]]:
+    """The two design choices the maps measure: D_in/D_out at Case 1's speed, switches per
+    shaft turn at the robot's D_in/D_out."""
+    speed = paper_case(1).radius * paper_case(1).alpha
+    out = {}
+    for dmap in maps:
+        if dmap.y_name.startswith("D_in / D_out") and dmap.x_name.startswith("speed"):
+            out["D_in/D_out"] = design_effect(dmap, _nearest(dmap.x, speed))
+        if dmap.y_name.startswith("switches per shaft turn"):
+            column = _nearest(dmap.x, robot.D_in / robot.D_out)
+            out["switches per turn"] = design_effect(dmap, column)
+    return out
+
+
 def _at(name: str, value: float) -> str:
     """``"speed along the circle [m/s]"``, 0.42 -> ``"speed along the circle 0.42 m/s"``."""
-    if name.endswith("]") and " [" in name:
-        label, unit = name[:-1].rsplit(" [", 1)
-        return f"{label} {value:.3g}" if unit == "-" else f"{label} {value:.3g} {unit}"
-    return f"{name} {value:.3g}"
+    label, unit = name[:-1].rsplit(" [", 1) if name.endswith("]") else (name, "-")
+    return f"{label} {value:.3g}" if unit == "-" else f"{label} {value:.3g} {unit}"
 
 
-def _map_lines(dmap: DesignMap, fig: str) -> list[str]:
-    err = dmap.error
-    finite = err[np.isfinite(err)]
-    lines = [f"### {dmap.title[0].upper()}{dmap.title[1:]}", "", f"![{dmap.title}]({fig})", ""]
-    lines += ["*Each cell is one run from φ(0) = 0; brighter is a larger error.*", ""]
-    if finite.size:
-        j, i = np.unravel_index(np.nanargmax(err), err.shape)
-        lo_j, lo_i = np.unravel_index(np.nanargmin(err), err.shape)
+def _effect_line(name: str, e: dict[str, Any]) -> str:
+    m0, m1 = e["median_from"], e["median_to"]
+    verb = "lowers" if m1 < m0 else "raises"
+    sure = (
+        "the intervals are apart: resolved"
+        if e["resolved"]
+        else "the intervals overlap: not resolved with these draws"
+    )
+    return (
+        f"- **{name}** from {e['from']:.3g} to {e['to']:.3g} (at {_at(e['at_name'], e['at'])}) "
+        f"{verb} the median error from {_mm(m0)} {_ci(e['median_from_ci95'])} to {_mm(m1)} "
+        f"{_ci(e['median_to_ci95'])} mm ({max(m0, m1) / min(m0, m1):.1f}x; {sure})."
+    )
+
+
+def _answers(
+    robot: RobotParameters,
+    studies: list[WheelAngleStudy],
+    maps: tuple[DesignMap, ...],
+    sensitivity: SensitivityStudy,
+) -> list[str]:
+    """The report's answers first: what drives the error, what reduces it, by how much."""
+    ix = sensitivity.log_error
+    order = np.argsort(-ix.total)
+    drivers = ", ".join(
+        f"{sensitivity.groups[k]} {ix.total[k]:.2f} [{ix.total[k] - ix.total_ci[k]:.2f}, "
+        f"{ix.total[k] + ix.total_ci[k]:.2f}]"
+        for k in order
+    )
+    lead = (
+        f"led by {' and '.join(ix.leading)} (resolved)"
+        if ix.leading
+        else "no leading group resolved at this sample size"
+    )
+    lines = [
+        "## The answers",
+        "",
+        f"- **What drives the error** (total Sobol' indices of log(error), 95 % intervals; "
+        f"N = {sensitivity.base_samples}): {lead}. In order: {drivers}. The initial wheel "
+        "angles are the share chance takes.",
+    ]
+    effects = _effects(robot, maps)
+    if "D_in/D_out" in effects:
+        lines.append(_effect_line("D_in/D_out", effects["D_in/D_out"]))
+    if "switches per turn" in effects:
+        lines.append(_effect_line("Switches per shaft turn", effects["switches per turn"]))
+    for st in studies:
+        p = st.robust["p95"]
+        if p.error_ci95 is None or p.average_error_ci95 is None:
+            continue
+        resolved = p.error_ci95[1] < p.average_error_ci95[0]
         lines.append(
-            f"Largest error {_mm(float(err[j, i]))} mm ({_at(dmap.x_name, dmap.x[i])}, "
-            f"{_at(dmap.y_name, dmap.y[j])}); smallest {_mm(float(err[lo_j, lo_i]))} mm "
-            f"({_at(dmap.x_name, dmap.x[lo_i])}, {_at(dmap.y_name, dmap.y[lo_j])})."
+            f"- **A constant radius other than L_a** ({st.name}): {_mm(p.radius)} mm lowers the "
+            f"95th percentile from {_mm(p.average_error)} {_ci(p.average_error_ci95)} to "
+            f"{_mm(p.error)} {_ci(p.error_ci95)} mm ({100 * p.gain:.0f} %; "
+            + ("resolved)." if resolved else "the intervals overlap: not resolved).")
         )
-    if dmap.failures:
-        lines.append(f"{dmap.failures} grid point(s) did not finish (a budget or Zeno guard).")
     return [*lines, ""]
 
 
 def design_report(
-    studies: list[WheelAngleStudy], maps: tuple[DesignMap, ...], figures: dict[str, str]
+    robot: RobotParameters,
+    studies: list[WheelAngleStudy],
+    maps: tuple[DesignMap, ...],
+    sensitivity: SensitivityStudy,
+    figures: dict[str, str],
 ) -> str:
     """The design report (Markdown).
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot the studies ran on.
     studies : list of WheelAngleStudy
         The Monte-Carlo over the initial wheel angles, per case.
     maps : tuple of DesignMap
-        The design maps.
+        The maps of the design.
+    sensitivity : SensitivityStudy
+        The Sobol' indices.
     figures : dict
-        Relative paths: ``"distribution"``, ``"radius"``, and one per map title.
+        Relative paths: ``"distribution"``, ``"radius"``, ``"sensitivity"`` and one per map
+        title.
 
     Returns
     -------
@@ -186,16 +260,41 @@ def design_report(
         Markdown.
     """
     summaries = [st.summary() for st in studies]  # each bootstraps its intervals: once
-    draws = summaries[0]["draws"] if summaries else 0
     lines = [
         "# Design studies",
         "",
-        "What the paper leaves open: its results rest on one initial wheel position, φ(0) = 0, "
-        "and one design. Each number below compares the detailed (switched) model with a "
-        "constant-radius model, both driven by the paper's open-loop input (the average "
+        "The paper's closing question: how do the trajectory and the design influence the "
+        "average model's error? Each number below compares the detailed (switched) model with "
+        "a constant-radius model, both driven by the paper's open-loop input (the average "
         "model's inverse dynamics) for 30 s: the largest distance between their positions, on "
-        "a 10 ms grid.",
+        "a 10 ms grid. Every Monte-Carlo figure carries its 95 % interval (bootstrap "
+        "percentile) and its number of draws.",
         "",
+        *_answers(robot, studies, maps, sensitivity),
+        "## What drives the error",
+        "",
+        *sensitivity_lines(sensitivity, figures["sensitivity"]),
+        "## Maps of the design",
+        "",
+        "Circles of 1 m as in the paper's cases; the speed axis scales Case 1's speed "
+        "(0.209 m/s) from 0.25 to 2 times. Every cell is a Monte-Carlo over the initial wheel "
+        "angles with the same draws in every cell (common random numbers: the phases of the "
+        "contact law are shared, scaled by each cell's period), so neighbouring cells differ "
+        "by the design, not by the draws.",
+        "",
+    ]
+    for dmap in maps:
+        lines += map_lines(dmap, figures[dmap.title])
+    lines += _wheel_angle_section(studies, summaries, figures)
+    lines += _radius_section(studies, summaries, figures)
+    return "\n".join(lines).rstrip() + "\n"
+
+
+def _wheel_angle_section(
+    studies: list[WheelAngleStudy], summaries: list[dict[str, Any]], figures: dict[str, str]
+) -> list[str]:
+    draws = summaries[0]["draws"] if summaries else 0
+    lines = [
         "## Unknown initial wheel angles",
         "",
         f"{draws} draws per case of φ(0), uniform on one period of the contact law "
@@ -219,18 +318,24 @@ def design_report(
             f"the true worst from below: with 95 % confidence it exceeds the "
             f"{e['max_exceeds_percentile']:.1f}th percentile."
         )
-    for st in studies:
+    for st, s in zip(studies, summaries, strict=True):
         rank = st.paper["position_error_rank"]
         verdict = (
             "a favourable draw" if rank < 25 else "an unfavourable draw" if rank > 75 else "typical"
         )
+        e = s["position_error"]
         lines.append(
             f"- {st.name}: φ(0) = 0 is {verdict} — {rank:.0f} % of the draws have a smaller "
-            f"error; the median draw's error is {_mm(float(np.median(st.position_error)))} mm "
+            f"error; the median draw's error is {_mm(e['median'])} {_ci(e['median_ci95'])} mm "
             f"against {_mm(st.paper['position_error'])} mm at φ(0) = 0."
         )
-    lines += [
-        "",
+    return [*lines, ""]
+
+
+def _radius_section(
+    studies: list[WheelAngleStudy], summaries: list[dict[str, Any]], figures: dict[str, str]
+) -> list[str]:
+    return [
         "## The best constant radius",
         "",
         "The constant radius L (the average model's form, "
@@ -253,36 +358,37 @@ def design_report(
         "95th percentile and worst over the draws; the dotted line is the paper's average "
         "radius.*",
         "",
-        "## Design maps (φ(0) = 0)",
-        "",
-        "Circles of 1 m as in the paper's cases; the speed axis scales Case 1's speed "
-        "(0.209 m/s) from 0.25 to 2 times. Each point is one run from φ(0) = 0: the wheel-angle "
-        "study above shows how far one run can sit from the typical one, so read the maps for "
-        "their trends (D_in/D_out nearer 1: less error; faster rotation: more), not for "
-        "single cells.",
-        "",
     ]
-    for dmap in maps:
-        lines += _map_lines(dmap, figures[dmap.title])
-    return "\n".join(lines).rstrip() + "\n"
 
 
-def design_summary(studies: list[WheelAngleStudy], maps: tuple[DesignMap, ...]) -> dict[str, Any]:
+def design_summary(
+    robot: RobotParameters,
+    studies: list[WheelAngleStudy],
+    maps: tuple[DesignMap, ...],
+    sensitivity: SensitivityStudy,
+) -> dict[str, Any]:
     """The ``design`` section of ``summary.json``.
 
     Parameters
     ----------
+    robot : RobotParameters
+        The robot.
     studies : list of WheelAngleStudy
         Per case.
     maps : tuple of DesignMap
         The maps.
+    sensitivity : SensitivityStudy
+        The Sobol' indices.
 
     Returns
     -------
     dict
-        ``wheel_angles`` (per case) and ``maps``.
+        ``wheel_angles`` (per case), ``maps``, ``sensitivity`` and ``effects`` (the design
+        choices the maps measure).
     """
     return {
         "wheel_angles": {st.name: st.summary() for st in studies},
         "maps": [m.summary() for m in maps],
+        "sensitivity": sensitivity.summary(),
+        "effects": _effects(robot, maps),
     }

@@ -86,10 +86,12 @@ class Pending:
         The result of a piece that ran at once (``jobs == 1``).
     future : concurrent.futures.Future, optional
         The result to come of a piece on a worker.
+    call : callable, optional
+        A piece run here when its result is first asked for (:meth:`Jobs.deferred`).
     """
 
-    def __init__(self, value: Any = None, future: Any = None) -> None:
-        self._value, self._future = value, future
+    def __init__(self, value: Any = None, future: Any = None, call: Any = None) -> None:
+        self._value, self._future, self._call = value, future, call
 
     def result(self) -> Any:
         """The piece's result (its exception, raised here, if it failed).
@@ -99,6 +101,9 @@ class Pending:
         object
             What the function returned.
         """
+        if self._call is not None:
+            call, self._call = self._call, None
+            self._value = call()
         if self._future is None:
             return self._value
         waited = 0.0
@@ -133,6 +138,12 @@ class Jobs:
         self.jobs = check_jobs(jobs)
         self._pool: Any = None
         self._limits: Any = None
+
+    @property
+    def executor(self) -> Any:
+        """The pool of worker processes (a ``concurrent.futures.Executor``), or None when
+        ``jobs == 1``: for a piece that spreads its own work over it (:meth:`deferred`)."""
+        return self._pool
 
     def __enter__(self) -> Jobs:
         if self.jobs > 1:
@@ -184,6 +195,31 @@ class Jobs:
         if self._pool is None:
             return Pending(value=fn(*args, **kwargs))
         return Pending(future=self._pool.submit(fn, *args, **kwargs))
+
+    def deferred(self, fn: Callable[..., Any], *args: Any, **kwargs: Any) -> Pending:
+        """``fn(*args, executor=self.executor, **kwargs)``, run in this process when its
+        result is first asked for (at once, with ``executor=None``, when ``jobs == 1``).
+
+        For a piece made of many small runs that takes an executor (the design maps, the
+        sensitivity study): asked for after the other pieces are queued, it hands its runs to
+        the workers behind them, so that no worker waits while another has work.
+
+        Parameters
+        ----------
+        fn : callable
+            Takes ``executor=`` (a ``concurrent.futures.Executor`` or None).
+        *args, **kwargs
+            Its other arguments.
+
+        Returns
+        -------
+        Pending
+            Its result, when asked.
+        """
+        if self._pool is None:
+            return Pending(value=fn(*args, executor=None, **kwargs))
+        pool = self._pool
+        return Pending(call=lambda: fn(*args, executor=pool, **kwargs))
 
 
 def render_figure(

@@ -38,7 +38,14 @@ OPTIONAL_SECTIONS = OPTIONAL_KEYS
 #: File-name tags of the open-loop study's figures per case (the paper's Figs. 6-10).
 OPEN_LOOP_FIGURES = ("pose", "path", "velocity", "voltages", "contact_radius")
 #: File-name tags of the design report's figures.
-DESIGN_FIGURES = ("distribution", "radius", "map_ratio_speed", "map_rotation_speed", "map_spt")
+DESIGN_FIGURES = (
+    "distribution",
+    "radius",
+    "map_ratio_speed",
+    "map_rotation_speed",
+    "map_spt",
+    "sensitivity",
+)
 
 
 def case_figure(case: int | str, tag: str) -> str:

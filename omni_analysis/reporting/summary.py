@@ -31,7 +31,7 @@ SUMMARY_SCHEMA: dict[str, Any] = {
     "switches_per_turn": (dict, type(None)),
     "skipped": list,
     "closed_loop": dict,
-    "design": {"wheel_angles": dict, "maps": list},
+    "design": {"wheel_angles": dict, "maps": list, "sensitivity": dict, "effects": dict},
     "paper_statements": list,
     "certificates": {
         "box": dict,

@@ -25,10 +25,11 @@ _EXPORTS = {
     "offset_convergence": ".closed_loop",
     "pose_error": ".closed_loop",
     "study_references": ".closed_loop",
-    "DesignMap": ".design",
+    "DesignMap": ".design_maps",
+    "MapEstimate": ".design_maps",
     "WheelAngleStudy": ".design",
-    "design_map": ".design",
-    "paper_design_maps": ".design",
+    "design_map": ".design_maps",
+    "paper_design_maps": ".design_maps",
     "wheel_angle_study": ".design",
     "Excitation": ".experiment",
     "excitation": ".experiment",
@@ -48,6 +49,9 @@ _EXPORTS = {
     "PerturbationStudy": ".perturbation",
     "perturbation_bound": ".perturbation",
     "perturbation_study": ".perturbation",
+    "SensitivityStudy": ".sensitivity",
+    "design_space": ".sensitivity",
+    "sensitivity_study": ".sensitivity",
     "SwitchesPerTurnStudy": ".switching",
     "SwitchingStudy": ".switching",
     "predicted_switch_counts": ".switching",
@@ -73,11 +77,12 @@ if TYPE_CHECKING:
     from .closed_loop import offset_convergence as offset_convergence
     from .closed_loop import pose_error as pose_error
     from .closed_loop import study_references as study_references
-    from .design import DesignMap as DesignMap
     from .design import WheelAngleStudy as WheelAngleStudy
-    from .design import design_map as design_map
-    from .design import paper_design_maps as paper_design_maps
     from .design import wheel_angle_study as wheel_angle_study
+    from .design_maps import DesignMap as DesignMap
+    from .design_maps import MapEstimate as MapEstimate
+    from .design_maps import design_map as design_map
+    from .design_maps import paper_design_maps as paper_design_maps
     from .error_bound import ErrorBoundStudy as ErrorBoundStudy
     from .error_bound import error_bound_study as error_bound_study
     from .experiment import Excitation as Excitation
@@ -96,6 +101,9 @@ if TYPE_CHECKING:
     from .robot_log import RobotLog as RobotLog
     from .robot_log import read_log as read_log
     from .robot_log import simulated_log as simulated_log
+    from .sensitivity import SensitivityStudy as SensitivityStudy
+    from .sensitivity import design_space as design_space
+    from .sensitivity import sensitivity_study as sensitivity_study
     from .switching import SwitchesPerTurnStudy as SwitchesPerTurnStudy
     from .switching import SwitchingStudy as SwitchingStudy
     from .switching import predicted_switch_counts as predicted_switch_counts

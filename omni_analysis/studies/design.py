@@ -9,9 +9,9 @@
   ``phi(0) = 0``, and the robust ``L`` that minimises the 95th percentile or the worst case
   over the draws, each found by a bounded 1-D optimisation (:mod:`.design_radius`) to 0.1 mm,
   with the kinematic choice (the constant radius that best matches the wheel speeds) beside.
-- :func:`design_map`: the average model's error on a grid of two design or motion variables
-  (``D_in/D_out`` at a fixed mean radius, speed, rotation rate, switches per turn), at
-  ``phi(0) = 0``.
+
+The maps of the design (a Monte-Carlo over ``phi(0)`` in every cell) are in
+:mod:`.design_maps`, the global sensitivity in :mod:`.sensitivity`.
 
 The error is the largest distance between the detailed model's position and the compared
 model's over the run, both driven by the paper's open-loop input (the average model's inverse
@@ -20,8 +20,6 @@ dynamics), on a 10 ms grid.
 
 from __future__ import annotations
 
-import math
-from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -30,9 +28,8 @@ import numpy as np
 from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.parameters import RobotParameters
-from ..model.references import CircleReference, inverse_dynamics_input, paper_case
+from ..model.references import inverse_dynamics_input, paper_case
 from ..simulation.driver import simulate
-from ..simulation.errors import SimulationError
 from ..simulation.results import sample
 from .design_radius import (
     RadiusChoice,
@@ -44,13 +41,7 @@ from .design_radius import (
 )
 from .statistics import draws_for_precision, quantile_estimate, worst_estimate
 
-__all__ = [
-    "DesignMap",
-    "WheelAngleStudy",
-    "design_map",
-    "paper_design_maps",
-    "wheel_angle_study",
-]
+__all__ = ["WheelAngleStudy", "distribution_summary", "wheel_angle_study"]
 
 T_FINAL = 30.0
 #: the velocity errors each draw records, in this order
@@ -414,169 +405,4 @@ def _run_choice(
         kinematic,
         position_error(path, track(kinematic)),
         evaluations,
-    )
-
-
-@dataclass(frozen=True)
-class DesignMap(Plottable):
-    """The average model's error on a grid of two variables (``phi(0) = 0``).
-
-    Figure: ``.plot()`` draws ``"map"``.
-
-    Attributes
-    ----------
-    title : str
-        What the map shows.
-    x_name, y_name : str
-        The variables, with units, for the axes.
-    x, y : ndarray
-        Their values.
-    error : ndarray, shape (len(y), len(x))
-        Largest position error of the average model [m]; NaN where the run failed.
-    switches_per_s : ndarray, shape (len(y), len(x))
-        Contact switches per second of the detailed model.
-    failures : int
-        Cells whose simulation failed (a budget or a Zeno pile-up).
-    """
-
-    __repr__ = short_repr
-
-    title: str
-    x_name: str
-    y_name: str
-    x: np.ndarray
-    y: np.ndarray
-    error: np.ndarray
-    switches_per_s: np.ndarray
-    failures: int
-
-    def summary(self) -> dict[str, Any]:
-        """JSON-ready grid.
-
-        Returns
-        -------
-        dict
-            Axes, values, the error grid (None where failed) and the failures.
-        """
-        err = [[None if math.isnan(v) else float(v) for v in row] for row in self.error]
-        return {
-            "title": self.title,
-            "x": {"name": self.x_name, "values": self.x.tolist()},
-            "y": {"name": self.y_name, "values": self.y.tolist()},
-            "position_error": err,
-            "failures": self.failures,
-        }
-
-
-Cell = Callable[[float, float], tuple[RobotParameters, CircleReference]]
-
-
-def design_map(
-    title: str, x_name: str, x: np.ndarray, y_name: str, y: np.ndarray, cell: Cell
-) -> DesignMap:
-    """Evaluate the average model's error at every ``(x, y)``.
-
-    Parameters
-    ----------
-    title : str
-        The map's title.
-    x_name : str
-        Label of the horizontal axis.
-    x : ndarray
-        The horizontal axis' values.
-    y_name : str
-        Label of the vertical axis.
-    y : ndarray
-        The vertical axis' values.
-    cell : callable
-        ``cell(x, y) -> (params, reference)`` of one grid point.
-
-    Returns
-    -------
-    DesignMap
-        The grid of errors and switching rates.
-    """
-    grid = _grid(T_FINAL)
-    err = np.full((len(y), len(x)), np.nan)
-    rate = np.full((len(y), len(x)), np.nan)
-    failures = 0
-    for j, yv in enumerate(y):
-        for i, xv in enumerate(x):
-            params, ref = cell(float(xv), float(yv))
-            u = inverse_dynamics_input(params, ref)
-            try:
-                det = simulate(params, u, T_FINAL, timepts=grid)
-                avg = simulate(params, u, T_FINAL, model="average", timepts=grid)
-            except SimulationError:
-                failures += 1
-                continue
-            err[j, i] = position_error(sample(det, grid)[:2], sample(avg, grid)[:2])
-            rate[j, i] = sum(det.switch_counts) / T_FINAL
-    return DesignMap(title, x_name, y_name, np.asarray(x), np.asarray(y), err, rate, failures)
-
-
-def _with_ratio(robot: RobotParameters, ratio: float) -> RobotParameters:
-    """``D_in/D_out = ratio`` at the same mean radius."""
-    La = robot.L_average
-    return robot.replace(D_in=2.0 * La * ratio / (1.0 + ratio), D_out=2.0 * La / (1.0 + ratio))
-
-
-def paper_design_maps(robot: RobotParameters, size: int = 6) -> tuple[DesignMap, ...]:
-    """The three maps of the design report (``size`` x ``size`` points each).
-
-    - ``D_in/D_out`` (at the same mean radius) against the speed along Case 1's circle;
-    - the rotation rate against the speed (the paper's design);
-    - switches per shaft turn (Remark 1: other switch wheels) against ``D_in/D_out``.
-
-    Parameters
-    ----------
-    robot : RobotParameters
-        The robot.
-    size : int
-        Points per axis (2 to 24).
-
-    Returns
-    -------
-    tuple of DesignMap
-        The three maps.
-    """
-    if isinstance(size, bool) or not isinstance(size, int) or not 2 <= size <= 24:
-        raise ValueError(f"size must be an integer from 2 to 24; got {size!r}")
-    base = paper_case(1)
-    ratios = np.linspace(0.5, 0.95, size)
-    speeds = np.linspace(0.25, 2.0, size) * base.radius * base.alpha
-    betas = np.linspace(0.0, 2.0, size) * base.beta
-    spts = np.unique(np.round(np.linspace(2, 16, size)).astype(int) * 2)
-
-    def circle(speed: float, beta: float) -> CircleReference:
-        return CircleReference(base.radius, speed / base.radius, beta, name="circle")
-
-    return (
-        design_map(
-            "D_in/D_out at the same mean radius, against speed",
-            "speed along the circle [m/s]",
-            speeds,
-            "D_in / D_out [-]",
-            ratios,
-            lambda v, r: (_with_ratio(robot, r), circle(v, base.beta)),
-        ),
-        design_map(
-            "rotation rate against speed",
-            "speed along the circle [m/s]",
-            speeds,
-            "rotation rate beta [rad/s]",
-            betas,
-            lambda v, b: (robot, circle(v, b)),
-        ),
-        design_map(
-            "switches per shaft turn against D_in/D_out",
-            "D_in / D_out [-]",
-            ratios,
-            "switches per shaft turn [-]",
-            spts.astype(float),
-            lambda r, s: (
-                _with_ratio(robot, r).replace(switches_per_turn=int(s)),
-                circle(base.radius * base.alpha, base.beta),
-            ),
-        ),
     )

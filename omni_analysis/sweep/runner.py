@@ -1,5 +1,8 @@
 """Running a sweep: one task's simulations and summary, many tasks on an executor.
 
+The tasks run in chunks through :func:`omni_analysis._parallel.run_chunked` (the design
+studies' cells use the same machinery).
+
 :func:`run_task` is a module-level function of plain data (picklable), so any
 :class:`concurrent.futures.Executor` runs it: serial, a process pool, or a Dask cluster
 (``distributed.Client(...).get_executor()``).
@@ -13,14 +16,14 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable, Iterable, Mapping
-from concurrent.futures import Executor, ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
+from collections.abc import Iterable, Mapping
+from concurrent.futures import Executor
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from .._parallel import chunk_size, run_chunked
 from ..control.tracking import computed_torque
 from ..model.parameters import RobotParameters
 from ..model.references import inverse_dynamics_input
@@ -317,7 +320,15 @@ def _run(
             last[0] = time.perf_counter()
 
     try:
-        _execute(todo, base.to_dict(), executor, workers, finished)
+        run_chunked(
+            run_tasks,
+            todo,
+            (base.to_dict(),),
+            executor=executor,
+            workers=workers,
+            finished=lambda _task, row: finished(row),
+            lost=lambda task: finished(_died(task)),
+        )
     finally:
         if bar is not None:
             bar.close()
@@ -354,94 +365,6 @@ def run_tasks(tasks: list[dict[str, Any]], base: Mapping[str, Any]) -> list[dict
         Their rows, in order.
     """
     return [run_task(t, base) for t in tasks]
-
-
-def chunk_size(n_tasks: int) -> int:
-    """Tasks per submission: about 64 submissions, at most 20 tasks each.
-
-    One submission costs an executor a few milliseconds (a Dask cluster more), a task of the
-    paper's size about 25 ms: chunks keep that overhead small while leaving enough pieces to
-    balance the workers.
-
-    Parameters
-    ----------
-    n_tasks : int
-        Tasks to run.
-
-    Returns
-    -------
-    int
-        The chunk size (>= 1).
-    """
-    return max(1, min(20, n_tasks // 64))
-
-
-def _execute(
-    todo: list[dict[str, Any]],
-    base: dict[str, Any],
-    executor: Executor | None,
-    workers: int | None,
-    finished: Callable[[dict[str, Any]], None],
-) -> None:
-    if executor is None and (workers is None or int(workers) == 1):
-        for task in todo:
-            finished(run_task(task, base))
-        return
-    if executor is not None:  # the caller's: its lost tasks are failures, it is not restarted
-        for task in _submit_all(executor, todo, base, finished):
-            finished(_died(task))
-        return
-    # a local pool: a worker that dies (SIGKILL, the out-of-memory killer) breaks the pool and
-    # every task still in it; run those again in a new pool, and if that breaks too, one at a
-    # time, so that only the task that kills its worker is recorded as failed
-    left = todo
-    for _ in range(POOL_ROUNDS):
-        left = _in_new_pool(int(workers or 1), left, base, finished)
-        if not left:
-            return
-    for task in left:
-        if _in_new_pool(1, [task], base, finished):
-            finished(_died(task))
-
-
-#: pooled attempts at the tasks a dying worker took down, before they run one at a time
-POOL_ROUNDS = 2
-
-
-def _submit_all(
-    pool: Executor,
-    tasks: list[dict[str, Any]],
-    base: dict[str, Any],
-    finished: Callable[[dict[str, Any]], None],
-) -> list[dict[str, Any]]:
-    """Run ``tasks`` on ``pool`` in chunks; returns the tasks a broken process pool lost."""
-    size = chunk_size(len(tasks))
-    chunks = [tasks[k : k + size] for k in range(0, len(tasks), size)]
-    futures = {pool.submit(run_tasks, chunk, base): chunk for chunk in chunks}
-    lost: list[dict[str, Any]] = []
-    for fut in as_completed(futures):
-        try:
-            rows = fut.result()
-        except BrokenProcessPool:
-            lost += futures[fut]
-            continue
-        for row in rows:
-            finished(row)
-    return lost
-
-
-def _in_new_pool(
-    workers: int,
-    tasks: list[dict[str, Any]],
-    base: dict[str, Any],
-    finished: Callable[[dict[str, Any]], None],
-) -> list[dict[str, Any]]:
-    """:func:`_submit_all` on a new local pool, shut down after (queued work cancelled)."""
-    pool = ProcessPoolExecutor(max_workers=workers)
-    try:
-        return _submit_all(pool, tasks, base, finished)
-    finally:
-        pool.shutdown(cancel_futures=True)
 
 
 def _died(task: Mapping[str, Any]) -> dict[str, Any]:

@@ -223,7 +223,7 @@ def simulate_compiled(
     stop_break = np.array(
         [2 if s in samples else 1 if s in breaks else 0 for s in stops.tolist()], dtype=np.int64
     )
-    tp = np.zeros(0) if timepts is None else np.ascontiguousarray(timepts, dtype=float)
+    tp = np.zeros(0) if timepts is None else _writeable(np.ascontiguousarray(timepts, float))
     rec = np.empty((record_capacity(settings, timepts, len(samples)), 2 + n + 2 * N))
     kept_states = int(ctl[0][I_NC]) if ctl[0][0] == SAMPLED and ctl[0][4] in (LTI, USER) else 0
     smp = np.empty((len(samples) + 1, 1 + N + kept_states))
@@ -232,7 +232,8 @@ def simulate_compiled(
     cnt = np.zeros(7, dtype=np.int64)
     info = np.zeros(8)
     iset, fset = _settings_arrays(settings, plant.p)
-    ctx = (prm, dirs, disc, inp, ctl[:8])  # the functions ctl[8] travel apart (loop.run)
+    # the functions ctl[8] travel apart (loop.run); read-only arrays as writeable copies
+    ctx = _writeable((prm, dirs, disc, inp, ctl[:8]))
     y0 = np.concatenate([x0, law.x0]) if law.n_extra else x0
     if ctl[0][4] == USER and ctl[0][0] == CONTINUOUS:  # shape and dtype told as in Python
         checked_feedback(law.k, settings.t0, x0, law.n)  # type: ignore[arg-type]
@@ -259,6 +260,22 @@ def simulate_compiled(
         ctl,
         timepts is None,
     )
+
+
+def _writeable(value: Any) -> Any:
+    """``value`` (an array, or tuples of them) with every read-only array a writeable copy.
+
+    numba types a read-only array apart from a writeable one: without this, a read-only
+    ``timepts`` (a cached grid, a frozen result's times) or input table compiled the whole
+    core again, a minute, for each combination of flags met (four were seen in one test run).
+    The core never writes these arrays (it could not write a read-only one), so a copy is
+    the same to it.
+    """
+    if isinstance(value, np.ndarray):
+        return value if value.flags.writeable else value.copy()
+    if isinstance(value, tuple):
+        return tuple(_writeable(v) for v in value)
+    return value
 
 
 def _run_loop(args: tuple[Any, ...], law: FeedbackLaw, t0: float) -> int:

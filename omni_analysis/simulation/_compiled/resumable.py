@@ -27,6 +27,7 @@ from .bridge import (
     _error,
     _recompiling_once,
     _settings_arrays,
+    _writeable,
     input_arrays,
     robot_arrays,
 )
@@ -70,9 +71,9 @@ class ResumableRun:
         self.plant, self.settings, self.N, self.n = plant, settings, N, n
         self.disc = _discrete_state(prm, dirs, spec, N, n)
         inp = input_arrays(signal, N)
-        self.ctx = (prm, dirs, self.disc, inp, ctl[:8])
+        self.ctx = _writeable((prm, dirs, self.disc, inp, ctl[:8]))  # one type: see _writeable
         self.fns = ctl[8]
-        self.held = ctl[3]
+        self.held = self.ctx[4][3]  # the array the core reads the caller's voltage from
         # rows: one per accepted step, two per event, the restart's, the first
         self.rec = np.empty((settings.max_steps + 2 * (settings.max_events + 1) + 4, 2 + n + 2 * N))
         self.keep = settings.zeno_events  # the Zeno guard looks back this many events

@@ -30,7 +30,7 @@ def test_report_end_to_end(paper_report):
     assert "| `p0` | n² I0 / R² | 2.425 | kg |" in text
     assert text.count("\n| ") >= 8 + 11
     data = json.loads((out / "summary.json").read_text())
-    assert data["schema"] == "omni_analysis.summary/2"
+    assert data["schema"] == "omni_analysis.summary/3"
     assert len(data["model"]["modes"]) == 9
     assert set(data["cases"]) == {"1", "2"}
     for case in data["cases"].values():

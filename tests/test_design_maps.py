@@ -137,3 +137,22 @@ def test_maps_refuse_what_they_cannot_run():
         design_map(
             "m", "x", [1.0, 2.0], "y", [1.0], lambda v, r: (P if v < 1.5 else four, CIRCLE), draws=2
         )
+
+
+@pytest.mark.slow
+def test_a_dask_cluster_runs_the_maps_with_the_same_numbers(ratio_column):
+    import logging
+
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        on_dask = _ratio_column(executor=client.get_executor())
+    assert np.array_equal(on_dask.errors, ratio_column.errors)

@@ -95,3 +95,21 @@ def test_every_dotted_name_the_docs_cite_exists():
                     missing.add(f"{path.name}: {name}")
                 break
     assert not missing, sorted(missing)
+
+
+def test_the_design_guide_states_the_design_sizes_the_report_uses():
+    from omni_analysis.reporting.analyses import DESIGN_SIZES
+
+    text = (ROOT / "docs" / "guide" / "design.md").read_text(encoding="utf-8")
+    rows = {"report": "| the report (default) |", "full": "| `--design-full` |"}
+    for name, start in rows.items():
+        (line,) = [line for line in text.splitlines() if line.startswith(start)]
+        s = DESIGN_SIZES[name]
+        for fact in (
+            f"{s.wheel_angle_draws:,}",
+            f"{s.map_size} x {s.map_size}",
+            f"| {s.map_draws:,} |",
+            f"from {s.sobol_samples:,}",
+            f"{s.sobol_max:,}",
+        ):
+            assert fact in line, (name, fact)

@@ -34,6 +34,24 @@ def test_a_report_on_two_processes_writes_the_bytes_of_one(tmp_path):
             assert filecmp.cmp(tmp_path / "one" / rel, tmp_path / "two" / rel, shallow=False), rel
 
 
+def test_the_design_section_gives_the_same_numbers_on_two_processes_as_on_one():
+    # its maps and Sobol' indices spread their runs over the report's workers
+    import json
+
+    from omni_analysis.reporting.analyses import DesignSize, analyse
+    from omni_analysis.reporting.design_md import design_summary
+
+    p, size = RobotParameters.paper(), DesignSize(4, 2, 3, 8, 8)
+    found = []
+    for jobs in (1, 2):
+        with Jobs(jobs) as pool:
+            r = analyse(p, (1,), None, lambda m: None, size, frozenset({"design"}), pool)
+            r = r.complete()
+        summary = design_summary(p, r.wheel_angle_studies, r.design_maps, r.sensitivity)
+        found.append(json.dumps(summary, sort_keys=True))
+    assert found[0] == found[1]
+
+
 def test_pieces_run_in_worker_processes_and_bring_their_results_back():
     with Jobs(2) as jobs:
         pids = {jobs.submit(os.getpid).result() for _ in range(6)}

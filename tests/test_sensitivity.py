@@ -100,3 +100,13 @@ def test_the_reports_default_size_resolves_the_leading_indices():
     assert st.failures == 0
     # the wheel angles (chance) are not what drives the error over this design space
     assert "initial wheel angles" not in st.log_error.leading
+
+
+def test_the_intervals_are_the_same_on_every_run_of_a_seed(monkeypatch):
+    monkeypatch.setattr(sensitivity, "error_at", _additive)
+    first = sensitivity_study(P, base_samples=64, max_samples=64, seed=0)
+    again = sensitivity_study(P, base_samples=64, max_samples=64, seed=0)  # global RNG moved on
+    assert np.array_equal(first.log_error.total_ci, again.log_error.total_ci)
+    assert first.log_error.total_sum_ci == again.log_error.total_sum_ci
+    with pytest.raises(ValueError, match="seed"):
+        sensitivity_study(P, seed=-1)

@@ -367,7 +367,7 @@ def _summary_json(robot: RobotParameters, model: dict[str, Any], r: Analyses) ->
     """``summary.json``: strict JSON, validated against the schema."""
     traces, analyses, dwell = r.perturbations, r.switching, r.dwell
     summary: dict[str, Any] = {
-        "schema": "omni_analysis.summary/2",
+        "schema": "omni_analysis.summary/3",
         "parameters": robot.to_dict(),
         "model": model,
         "cases": {
@@ -454,7 +454,7 @@ def _index(robot: RobotParameters, r: Analyses) -> str:
             "error — " + ("all verified" if r.certificates.all_verified else "NOT all verified")
         )
     lines.append(
-        "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/2`, "
+        "- [summary.json](summary.json): the numbers (schema `omni_analysis.summary/3`, "
         "keys documented in `omni_analysis.reporting.SUMMARY_SCHEMA` and the project README)"
     )
     skipped = [s for s in OPTIONAL_SECTIONS if s not in sections]

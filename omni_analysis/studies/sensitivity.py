@@ -321,7 +321,7 @@ def _indices(problem: dict[str, Any], y: np.ndarray, output: str, seed: int) -> 
         num_resamples=RESAMPLES,
         conf_level=0.95,
         keep_resamples=True,
-        seed=seed,
+        seed=seed + 1,  # SALib resamples from NumPy's global generator when seed is 0 (falsy)
     )
     z = 1.959963984540054  # the two-sided 95 % normal quantile, as SALib's intervals
     total_sum_ci = float(z * np.std(s["ST_conf_all"].sum(axis=1), ddof=1))
@@ -381,6 +381,8 @@ def sensitivity_study(
             raise ValueError(f"{name} must be a power of 2 from 8 to 65536; got {v!r}")
     if max_samples < base_samples:
         raise ValueError(f"max_samples ({max_samples}) must not be below base_samples")
+    if isinstance(seed, bool) or not isinstance(seed, int) or seed < 0:
+        raise ValueError(f"seed must be a non-negative integer; got {seed!r}")
     from SALib.sample import sobol as saltelli
 
     space = design_space(robot)

@@ -1,6 +1,8 @@
 """Shared helpers for the tests: random valid parameters and designs, tolerances, the
 comparison of the compiled and the interpreted simulator cores."""
 
+import contextlib
+import logging
 import math
 
 import numpy as np
@@ -69,3 +71,23 @@ def assert_same_run(ref, fast, tol=TOL):
     np.testing.assert_array_equal(fast.mode, ref.mode)
     assert [(s.wheel, s.angle) for s in fast.sliding] == [(s.wheel, s.angle) for s in ref.sliding]
     assert fast.sliding_model == ref.sliding_model and fast.reset == ref.reset
+
+
+@contextlib.contextmanager
+def dask_local_client():
+    """A Dask client of two single-threaded worker processes on any free port, the cluster
+    closed after; skips the test without ``distributed``."""
+    import pytest
+
+    distributed = pytest.importorskip("distributed")
+    with (
+        distributed.LocalCluster(
+            n_workers=2,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=":0",  # any free port: never collide with a running Dask
+            silence_logs=logging.CRITICAL,
+        ) as cluster,
+        distributed.Client(cluster) as client,
+    ):
+        yield client

@@ -16,6 +16,8 @@ from omni_analysis.simulation.results import sample
 from omni_analysis.studies import design_maps
 from omni_analysis.studies.design_maps import MapEstimate, design_map, paper_design_maps
 
+from .helpers import dask_local_client
+
 P = RobotParameters.paper()
 CIRCLE = CircleReference(1.0, 0.2094, 0.3142)
 
@@ -141,18 +143,6 @@ def test_maps_refuse_what_they_cannot_run():
 
 @pytest.mark.slow
 def test_a_dask_cluster_runs_the_maps_with_the_same_numbers(ratio_column):
-    import logging
-
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",
-            silence_logs=logging.CRITICAL,
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
+    with dask_local_client() as client:
         on_dask = _ratio_column(executor=client.get_executor())
     assert np.array_equal(on_dask.errors, ratio_column.errors)

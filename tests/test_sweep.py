@@ -21,6 +21,8 @@ from omni_analysis.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, main
 from omni_analysis.studies.open_loop import open_loop_study
 from omni_analysis.sweep import expand_study, normalise_tasks, read_results, run_sweep
 
+from .helpers import dask_local_client
+
 P = RobotParameters.paper()
 STUDY = {"seed": 4, "defaults": {"case": 2, "t_final": 4.0}, "random": {"count": 6}}
 MEASURES = ["n_events", "n_switches", "sliding_time", "pose_error_max_x", "position_error_max"]
@@ -171,17 +173,7 @@ def test_a_process_pool_and_any_executor_give_the_serial_rows(serial):
 
 
 def test_a_dask_local_cluster_gives_the_serial_rows(serial):
-    distributed = pytest.importorskip("distributed")
-    with (
-        distributed.LocalCluster(
-            n_workers=2,
-            threads_per_worker=1,
-            processes=True,
-            dashboard_address=":0",  # any free port: never collide with a running Dask
-            silence_logs=logging.CRITICAL,
-        ) as cluster,
-        distributed.Client(cluster) as client,
-    ):
+    with dask_local_client() as client:
         df = run_sweep(expand_study(STUDY, P), executor=client.get_executor(), progress=False)
     np.testing.assert_array_equal(df[MEASURES].to_numpy(), serial[MEASURES].to_numpy())
 
@@ -340,7 +332,6 @@ def test_ctrl_c_on_a_dask_sweep_prints_one_line(tmp_path, monkeypatch, capsys):
     """Interrupted Dask sweeps printed 50-80 lines of tornado tracebacks in 2 of 4 tries: the
     client's connections, torn down, log errors with tracebacks as the client closes. The
     interrupted sweep now closes it with Dask's logs silenced: one line, exit 130."""
-    import logging
 
     import omni_analysis.cli as cli
 

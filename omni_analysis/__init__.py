@@ -98,10 +98,10 @@ _EXPORTS: dict[str, str] = {
     "validate": ".studies.validation",
     "Excitation": ".studies.experiment",
     "excitation": ".studies.experiment",
-    "Event": ".simulation.results",
-    "EventKind": ".simulation.results",
+    "Event": ".simulation.events",
+    "EventKind": ".simulation.events",
     "SimulationResult": ".simulation.results",
-    "SlidingInterval": ".simulation.results",
+    "SlidingInterval": ".simulation.events",
     "concatenate": ".simulation.results",
     "TrackingGains": ".control.tracking",
     "computed_torque": ".control.tracking",
@@ -237,13 +237,13 @@ if TYPE_CHECKING:  # the static view of the same names
     from .simulation.driver import simulate as simulate
     from .simulation.errors import SimulationError as SimulationError
     from .simulation.errors import ZenoError as ZenoError
+    from .simulation.events import Event as Event
+    from .simulation.events import EventKind as EventKind
+    from .simulation.events import SlidingInterval as SlidingInterval
     from .simulation.inputs import held_input as held_input
     from .simulation.options import Budgets as Budgets
     from .simulation.options import Tolerances as Tolerances
-    from .simulation.results import Event as Event
-    from .simulation.results import EventKind as EventKind
     from .simulation.results import SimulationResult as SimulationResult
-    from .simulation.results import SlidingInterval as SlidingInterval
     from .simulation.results import concatenate as concatenate
     from .simulation.stepper import StepOutput as StepOutput
     from .simulation.stepper import Stepper as Stepper

@@ -32,13 +32,13 @@ A Zeno guard raises :class:`ZenoError` when many events pile up in a tiny time w
 step budget raises :class:`SimulationError`, so a simulation never hangs.
 
 The package: :func:`simulate` (``driver``), :class:`Stepper` (``stepper``: the same run
-advanced one communication step at a time, for a co-simulation master), the result objects
-(``results``), the input signals (``inputs``) and the errors; the integrator, its right-hand
-sides and its discrete state are private modules. The integrator exists twice: interpreted
-(``_integrator``, ``_plant``, ``_hybrid``, ``_dop853``: the reference, runs everything) and
-compiled with numba (``_compiled``: open loop with built-in inputs, the same events and states
-within round-off); ``simulate(core=...)`` chooses, by default the compiled one where it
-applies.
+advanced one communication step at a time, for a co-simulation master), the result
+(``results``) and its events (``events``), the input signals (``inputs``) and the errors; the
+integrator, its right-hand sides and its discrete state are private modules. The integrator
+exists twice: interpreted (``_integrator``, ``_plant``, ``_hybrid``, ``_dop853``: the reference,
+runs everything) and compiled with numba (``_compiled``: open loop with built-in inputs, the
+same events and states within round-off); ``simulate(core=...)`` chooses, by default the
+compiled one where it applies.
 """
 
 from .driver import compiled_core_is_cached as compiled_core_is_cached
@@ -46,13 +46,13 @@ from .driver import simulate as simulate
 from .errors import CoreCompileWarning as CoreCompileWarning
 from .errors import SimulationError as SimulationError
 from .errors import ZenoError as ZenoError
+from .events import Event as Event
+from .events import EventKind as EventKind
+from .events import SlidingInterval as SlidingInterval
 from .inputs import held_input as held_input
 from .options import Budgets as Budgets
 from .options import Tolerances as Tolerances
-from .results import Event as Event
-from .results import EventKind as EventKind
 from .results import SimulationResult as SimulationResult
-from .results import SlidingInterval as SlidingInterval
 from .results import concatenate as concatenate
 from .stepper import StepOutput as StepOutput
 from .stepper import Stepper as Stepper

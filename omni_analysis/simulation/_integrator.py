@@ -14,10 +14,11 @@ from . import _dop853 as rk
 from ._hybrid import _EXIT_LO, _LO, _UP, _FixedModel, _Hybrid
 from ._plant import _impact, _Plant
 from .errors import SimulationError, ZenoError
+from .events import Event, EventKind
 from .inputs import InputSignal
 from .loop import FeedbackLaw, time_saturated
 from .options import Tolerances
-from .results import Event, EventKind, SimulationResult
+from .results import SimulationResult
 
 _SAMPLES = np.linspace(0.0, 1.0, 33)[1:]
 # After a switch the old step size is usually too long for the new transient: start the next

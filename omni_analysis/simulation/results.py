@@ -1,11 +1,11 @@
-"""Result objects of the hybrid simulator: events, sliding intervals, the simulation result."""
+"""The result of a simulation of the hybrid model, and joining results that continue one another
+(its events are in :mod:`.events`)."""
 
 from __future__ import annotations
 
 import itertools
 from collections.abc import Sequence
 from dataclasses import dataclass, field
-from enum import StrEnum
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -18,206 +18,24 @@ if TYPE_CHECKING:
 from ..model.dynamics import filippov_velocity_derivative, velocity_derivatives
 from ..model.parameters import RobotParameters
 from ..model.systems import input_names, output_names, state_names
+from .events import (
+    Event,
+    EventKind,
+    SlidingInterval,
+    event_columns,
+    join_events,
+    sliding_intervals,
+    switch_counts,
+)
 from .options import Tolerances
 
-__all__ = [
-    "ACCURACY_FACTOR",
-    "Event",
-    "EventKind",
-    "SimulationResult",
-    "SlidingInterval",
-    "concatenate",
-]
+__all__ = ["ACCURACY_FACTOR", "SimulationResult", "concatenate", "sample"]
 
 #: The simulator states its global error as at most this multiple of its tolerances,
 #: ``ACCURACY_FACTOR * (rtol * max|x_k| + atol)`` per state over a run (docs/model.md §11).
 #: Measured against runs at ``rtol=1e-13`` (tests/test_stated_accuracy.py): at most 38 times
 #: the tolerances over 30 s (a random 4-wheel design; the paper's cases at most 5).
 ACCURACY_FACTOR = 1000.0
-
-
-class EventKind(StrEnum):
-    """What happened at an event."""
-
-    SWITCH = "switch"
-    """A wheel crossed a switching angle into the next contact sector."""
-    SLIDE_START = "slide_start"
-    """A wheel reached an attractive switching angle and began to slide on it."""
-    SLIDE_END = "slide_end"
-    """A sliding wheel's equivalent radius reached ``D_in`` or ``D_out`` and it left."""
-
-
-@dataclass(frozen=True)
-class Event:
-    """One discrete event of the detailed model.
-
-    Attributes
-    ----------
-    time : float
-        Event time [s].
-    wheel : int
-        Wheel number, 1-based.
-    kind : str
-        ``"switch"``, ``"slide_start"`` or ``"slide_end"`` (:class:`EventKind` values).
-    angle : float
-        The switching angle ``phi_i`` is on [rad].
-    radius_before, radius_after : float
-        Contact radius of the wheel just before and after [m] (the equivalent radius ``L*``
-        on the sliding side).
-    mode_before, mode_after : int
-        Table I mode before and after (0 while any wheel slides).
-    """
-
-    time: float
-    wheel: int
-    kind: str
-    angle: float
-    radius_before: float
-    radius_after: float
-    mode_before: int
-    mode_after: int
-
-
-@dataclass(frozen=True)
-class SlidingInterval:
-    """A wheel held on a switching angle with its equivalent radius (docs/model.md §6).
-
-    Attributes
-    ----------
-    wheel : int
-        Wheel number, 1-based.
-    start, end : float
-        Start and end time [s] (``end`` is ``t_final`` if it was still sliding).
-    angle : float
-        The switching angle [rad].
-    """
-
-    wheel: int
-    start: float
-    end: float
-    angle: float
-
-    @property
-    def duration(self) -> float:
-        """Length of the interval [s]."""
-        return self.end - self.start
-
-
-#: the kinds in the order of the compiled core's kind codes (0, 1, 2)
-KIND_CODES = (EventKind.SWITCH.value, EventKind.SLIDE_START.value, EventKind.SLIDE_END.value)
-
-
-class EventTable(Sequence[Event]):
-    """The events of a compiled run as one array, :class:`Event` objects built on first use.
-
-    A tuple of events to every reader (length, indexing, iteration, equality); the counts
-    and intervals a sweep needs are read from the array without building an object per event.
-
-    Parameters
-    ----------
-    rows : ndarray, shape (K, 8)
-        ``time, wheel, kind code (KIND_CODES), angle, radius_before, radius_after,
-        mode_before, mode_after`` per event.
-    """
-
-    __slots__ = ("_events", "rows")
-
-    def __init__(self, rows: np.ndarray) -> None:
-        self.rows = np.array(rows, dtype=float).reshape(-1, 8)
-        self.rows.setflags(write=False)
-        self._events: tuple[Event, ...] | None = None
-
-    def _all(self) -> tuple[Event, ...]:
-        if self._events is None:
-            new, set_dict, out = object.__new__, object.__setattr__, []
-            for t, w, k, angle, r0, r1, m0, m1 in self.rows.tolist():
-                e = new(Event)
-                values = (t, int(w), KIND_CODES[int(k)], angle, r0, r1, int(m0), int(m1))
-                set_dict(e, "__dict__", dict(zip(_EVENT_FIELDS, values, strict=True)))
-                out.append(e)
-            self._events = tuple(out)
-        return self._events
-
-    def __len__(self) -> int:
-        return self.rows.shape[0]
-
-    def __getitem__(self, index: Any) -> Any:
-        return self._all()[index]
-
-    def __iter__(self) -> Any:
-        return iter(self._all())
-
-    def __eq__(self, other: object) -> bool:
-        if isinstance(other, EventTable):
-            return bool(np.array_equal(self.rows, other.rows))
-        return isinstance(other, tuple | list) and tuple(self._all()) == tuple(other)
-
-    __hash__ = None  # type: ignore[assignment]
-
-    def __repr__(self) -> str:
-        return f"EventTable({len(self)} events)"
-
-
-_EVENT_FIELDS = tuple(Event.__dataclass_fields__)
-
-
-def _event_columns(events: Sequence[Event]) -> np.ndarray:
-    """``(time, wheel, kind code, angle)`` per event, shape (K, 4), from either representation
-    (an :class:`EventTable`'s array as it is; a tuple's objects read once)."""
-    if isinstance(events, EventTable):
-        return events.rows[:, :4]
-    cols = [(e.time, e.wheel, KIND_CODES.index(e.kind), e.angle) for e in events]
-    return np.array(cols, dtype=float).reshape(-1, 4)
-
-
-def switch_counts(events: Sequence[Event], n_wheels: int) -> tuple[int, ...]:
-    """Number of ``"switch"`` events of each wheel, from either representation of events.
-
-    Parameters
-    ----------
-    events : sequence of Event or EventTable
-        The events.
-    n_wheels : int
-        Number of wheels N.
-
-    Returns
-    -------
-    tuple of int
-        One count per wheel.
-    """
-    cols = _event_columns(events)
-    wheels = cols[cols[:, 2] == 0, 1].astype(int) - 1
-    return tuple(int(c) for c in np.bincount(wheels, minlength=n_wheels))
-
-
-def sliding_intervals(events: Sequence[Event], t_final: float) -> tuple[SlidingInterval, ...]:
-    """The sliding intervals the events delimit, in order of their start.
-
-    Parameters
-    ----------
-    events : sequence of Event or EventTable
-        The events, in time order.
-    t_final : float
-        The end of a slide still going at the last event [s].
-
-    Returns
-    -------
-    tuple of SlidingInterval
-        The intervals.
-    """
-    cols = _event_columns(events)
-    picked = cols[cols[:, 2] != 0].tolist()  # the slide rows alone
-    open_: dict[int, tuple[float, float]] = {}
-    out: list[SlidingInterval] = []
-    for t, w, k, angle in picked:
-        wheel, kind = int(w), KIND_CODES[int(k)]
-        if kind == EventKind.SLIDE_START.value:
-            open_[wheel] = (t, angle)
-        elif kind == EventKind.SLIDE_END.value and wheel in open_:
-            start, at = open_.pop(wheel)
-            out.append(SlidingInterval(wheel, start, t, at))
-    out += [SlidingInterval(w, t, t_final, a) for w, (t, a) in open_.items()]
-    return tuple(sorted(out, key=lambda s: (s.start, s.wheel)))
 
 
 @dataclass(frozen=True, eq=False, repr=False)
@@ -408,7 +226,7 @@ class SimulationResult:
     @property
     def mode_change_times(self) -> np.ndarray:
         """Times at which the active subsystem changed [s] (any event)."""
-        return np.unique(_event_columns(self.events)[:, 0])
+        return np.unique(event_columns(self.events)[:, 0])
 
     @property
     def mode_segments(self) -> tuple[tuple[float, float, int], ...]:
@@ -719,22 +537,7 @@ def concatenate(results: Sequence[SimulationResult]) -> SimulationResult:
         raise ValueError("concatenate needs a non-empty sequence of SimulationResult")
     for a, b in itertools.pairwise(parts):
         _check_seam(a, b)
-    events: list[Event] = []
-    sliding_now: dict[int, float] = {}  # wheel -> angle of a slide not ended yet
-    for k, part in enumerate(parts):
-        for e in part.events:
-            if (
-                k > 0
-                and e.kind == EventKind.SLIDE_START.value
-                and e.time == part.t0
-                and sliding_now.get(e.wheel) == e.angle
-            ):
-                continue  # the restart re-detects a slide that goes on across the seam
-            events.append(e)
-            if e.kind == EventKind.SLIDE_START.value:
-                sliding_now[e.wheel] = e.angle
-            elif e.kind == EventKind.SLIDE_END.value:
-                sliding_now.pop(e.wheel, None)
+    events = join_events([(part.t0, part.events) for part in parts])
 
     def cat(name: str) -> np.ndarray:
         return np.concatenate([getattr(r, name) for r in parts], axis=-1)
@@ -763,7 +566,7 @@ def concatenate(results: Sequence[SimulationResult]) -> SimulationResult:
         inputs=cat("inputs"),
         contact_radius=cat("contact_radius"),
         mode=cat("mode"),
-        events=tuple(events),
+        events=events,
         params=first.params,
         model=first.model,
         reset=first.reset,

@@ -19,10 +19,7 @@ import numpy as np
 from ..model.parameters import RobotParameters
 from ._plant import _Plant
 from .driver import _initial_state, _resolve_model, _settings
-from .inputs import as_input_signal
-from .loop import FeedbackLaw
-from .options import Budgets, Tolerances
-from .results import (
+from .events import (
     KIND_CODES,
     Event,
     EventKind,
@@ -31,6 +28,9 @@ from .results import (
     sliding_intervals,
     switch_counts,
 )
+from .inputs import as_input_signal
+from .loop import FeedbackLaw
+from .options import Budgets, Tolerances
 
 __all__ = ["STEP_BUDGETS", "StepOutput", "Stepper"]
 

@@ -23,6 +23,7 @@ from .._integrator import (
 )
 from .._plant import _Plant
 from ..errors import SimulationError
+from ..events import EventTable
 from ..inputs import InputSignal
 from ..loop import (
     ControllerSamples,
@@ -31,7 +32,7 @@ from ..loop import (
     checked_feedback,
     time_saturated,
 )
-from ..results import EventTable, SimulationResult
+from ..results import SimulationResult
 from . import events as ev
 from . import remove_cache
 from .discrete import new_discrete_state, radii_at

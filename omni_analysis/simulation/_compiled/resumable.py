@@ -18,9 +18,9 @@ import numpy as np
 from .._hybrid import ModelSpec
 from .._integrator import _Settings
 from .._plant import _Plant
+from ..events import EventTable
 from ..inputs import InputSignal
 from ..loop import FeedbackLaw
-from ..results import EventTable
 from . import events as ev
 from .bridge import (
     _discrete_state,

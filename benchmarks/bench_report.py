@@ -89,13 +89,13 @@ def _measure(baseline: Path, repeats: int) -> dict[str, dict[str, float]]:
 _PHASES = """
 import json, tempfile, time
 t0 = time.perf_counter()
-import omni_analysis.cli as cli
+from omni_analysis.cli._common import warm_up
 import omni_analysis.reporting.safe_output as so
 from omni_analysis.model.parameters import RobotParameters
 from omni_analysis.reporting import write_reports
 phases = {"imports": time.perf_counter() - t0}
 t = time.perf_counter()
-cli._warm_up(RobotParameters.paper(), lambda msg: None)
+warm_up(RobotParameters.paper(), lambda msg: None)
 phases["loading the compiled core"] = time.perf_counter() - t
 stage, figures = so.ReportFolder.stage, [0.0]
 def timed_stage(self, rel, write):

@@ -9,7 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from omni_analysis.cli import REPORT_SECTIONS, main
+from omni_analysis.cli import main
+from omni_analysis.cli.report import REPORT_SECTIONS
 from omni_analysis.model.parameters import RobotParameters
 from omni_analysis.reporting import (
     MANIFEST,
@@ -180,7 +181,7 @@ def test_rerun_with_one_case_replaces_its_own_files_and_drops_stale_ones(paper_r
 
 
 def test_cli_voltage_limit_default_is_the_packages():
-    from omni_analysis.cli import U_MAX as CLI_U_MAX
+    from omni_analysis.cli.lmi import U_MAX as CLI_U_MAX
     from omni_analysis.model.parameters import U_MAX
 
     assert CLI_U_MAX == U_MAX
@@ -213,7 +214,7 @@ def test_figure_formats_are_named(tmp_path, capsys):
     assert exc.value.code == 2
     assert "expected distinct formats among png,svg; got 'png,pdf'" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
-    from omni_analysis.cli import FIGURE_FORMATS as CLI_FORMATS
+    from omni_analysis.cli.report import FIGURE_FORMATS as CLI_FORMATS
     from omni_analysis.reporting.sections import FIGURE_FORMATS
 
     assert CLI_FORMATS == FIGURE_FORMATS  # the CLI's copy of the names

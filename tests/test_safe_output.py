@@ -193,12 +193,12 @@ def test_unwritable_output_fails_before_computing_with_exit_3(tmp_path, monkeypa
         raise OSError(errno.EROFS, "Read-only file system")
 
     monkeypatch.setattr(tempfile, "mkdtemp", read_only)
-    import omni_analysis.cli as cli
+    import omni_analysis.cli.report as report_command
 
     def warm_up(*args):
         raise AssertionError("the simulator core must not be loaded (or compiled) first")
 
-    monkeypatch.setattr(cli, "_warm_up", warm_up)
+    monkeypatch.setattr(report_command, "warm_up", warm_up)
     assert main(["report", "--out", str(tmp_path / "rep")]) == EXIT_IO
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "Read-only file system" in err
@@ -297,35 +297,35 @@ def test_atomic_files_get_ordinary_permissions(tmp_path):
 def test_a_swallowed_signal_takes_effect_at_the_next_progress_line():
     # a signal landing in a ctypes callback (numba loading its cache) raises there, and the
     # callback swallows it: the CLI remembers it and raises at the next progress point
-    from omni_analysis import cli
+    from omni_analysis.cli import _common
 
-    say = cli._progress(quiet=True)
+    say = _common.progress(quiet=True)
     say("nothing pending")
-    cli._PENDING[:] = [signal.SIGINT]
+    _common.PENDING[:] = [signal.SIGINT]
     try:
         with pytest.raises(KeyboardInterrupt):
             say("after the callback")
-        cli._PENDING[:] = [signal.SIGTERM]
-        with pytest.raises(cli._Terminated):
+        _common.PENDING[:] = [signal.SIGTERM]
+        with pytest.raises(_common.Terminated):
             say("after the callback")
     finally:
-        cli._PENDING.clear()
+        _common.PENDING.clear()
 
 
 def test_a_signal_in_a_finalizer_is_delivered_again_not_raised_there():
     import sys
 
-    from omni_analysis import cli
+    from omni_analysis.cli._common import in_unraisable_context
 
     seen = []
 
     class Finalized:
         def __del__(self):
-            seen.append(cli._in_unraisable_context(sys._getframe()))
+            seen.append(in_unraisable_context(sys._getframe()))
 
     Finalized()  # collected at once: its __del__ runs here
     assert seen == [True]
-    assert cli._in_unraisable_context(sys._getframe()) is False
+    assert in_unraisable_context(sys._getframe()) is False
 
 
 def _forge_manifest(out, entries):

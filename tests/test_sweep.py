@@ -315,10 +315,10 @@ def test_a_worker_that_dies_fails_its_task_and_the_sweep_goes_on(monkeypatch):
 def test_an_unreachable_scheduler_is_a_usage_error_naming_it(tmp_path, monkeypatch, capsys):
     """It raised OSError after 30 s, and only after the core was loaded."""
     pytest.importorskip("distributed")
-    import omni_analysis.cli as cli
+    import omni_analysis.cli.sweep as sweep_command
 
-    monkeypatch.setattr(cli, "SCHEDULER_TIMEOUT_S", 1.0)
-    monkeypatch.setattr(cli, "_warm_up", lambda *a: pytest.fail("the core loaded first"))
+    monkeypatch.setattr(sweep_command, "SCHEDULER_TIMEOUT_S", 1.0)
+    monkeypatch.setattr(sweep_command, "warm_up", lambda *a: pytest.fail("the core loaded first"))
     study = tmp_path / "s.toml"
     study.write_text("[defaults]\ncase = 1\n")
     argv = ["sweep", str(study), "--out", str(tmp_path / "r.csv"), "--scheduler"]
@@ -333,7 +333,7 @@ def test_ctrl_c_on_a_dask_sweep_prints_one_line(tmp_path, monkeypatch, capsys):
     client's connections, torn down, log errors with tracebacks as the client closes. The
     interrupted sweep now closes it with Dask's logs silenced: one line, exit 130."""
 
-    import omni_analysis.cli as cli
+    import omni_analysis.cli.sweep as sweep_command
 
     class NoisyClient:  # closes as a real client does when its connections are torn down
         def get_executor(self):
@@ -349,8 +349,8 @@ def test_ctrl_c_on_a_dask_sweep_prints_one_line(tmp_path, monkeypatch, capsys):
     def interrupted(*args, **kwargs):
         raise KeyboardInterrupt
 
-    monkeypatch.setattr(cli, "_dask_client", lambda address: NoisyClient())
-    monkeypatch.setattr(cli, "_warm_up", lambda *a: None)
+    monkeypatch.setattr(sweep_command, "_dask_client", lambda address, error: NoisyClient())
+    monkeypatch.setattr(sweep_command, "warm_up", lambda *a: None)
     monkeypatch.setattr("omni_analysis.sweep.runner.run_sweep", interrupted)
     pytest.importorskip("distributed")  # its configuration sets its loggers' levels
     to_stderr = logging.StreamHandler(sys.stderr)  # as Python's last-resort handler prints

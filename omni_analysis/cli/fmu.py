@@ -12,6 +12,8 @@ import zipfile
 from pathlib import Path
 from typing import Any
 
+from ._common import EXIT_IO, EXIT_OK, EXIT_USAGE
+
 __all__ = ["add_arguments", "run"]
 
 EXAMPLES = """examples:
@@ -101,7 +103,7 @@ def run(args: argparse.Namespace, params: Any, error: Any) -> int:
             f"{target} exists and is not an FMU omni-analysis wrote; pass --force to replace "
             "it, or choose another --out"
         )
-        return 2
+        return EXIT_USAGE
     try:
         export_fmu(
             params,
@@ -114,10 +116,10 @@ def run(args: argparse.Namespace, params: Any, error: Any) -> int:
         )
     except (ValueError, ImportError, RuntimeError) as exc:
         error(str(exc))
-        return 2
+        return EXIT_USAGE
     except OSError as exc:
         error(f"I/O failure writing {target}: {exc}")
-        return 3
+        return EXIT_IO
     if not args.quiet:
         print(f"wrote {target}")
-    return 0
+    return EXIT_OK

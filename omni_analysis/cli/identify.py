@@ -14,6 +14,8 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from ._common import EXIT_FAILED, EXIT_IO, EXIT_OK, EXIT_USAGE
+
 __all__ = ["add_arguments", "run"]
 
 EXAMPLES = """examples:
@@ -144,13 +146,13 @@ def run(args: argparse.Namespace, params: Any, error: Any) -> int:
         held_out = read_log(args.validate, params) if args.validate else None
     except (ValueError, UnsafeOutputError) as exc:
         error(str(exc))
-        return 2
+        return EXIT_USAGE
     except (FileNotFoundError, IsADirectoryError) as exc:  # a wrong argument
         error(f"cannot read {exc.filename or args.log}: {exc.strerror or exc}")
-        return 2
+        return EXIT_USAGE
     except OSError as exc:  # the file is there and cannot be read
         error(f"cannot read {exc.filename or args.log}: {exc.strerror or exc}")
-        return 3
+        return EXIT_IO
     say = (lambda _m: None) if args.quiet else (lambda m: print(m, file=sys.stderr, flush=True))
     say(f"fitting {', '.join(args.fit)} and the encoder offsets to {args.log} ...")
     with warnings.catch_warnings():
@@ -172,10 +174,10 @@ def run(args: argparse.Namespace, params: Any, error: Any) -> int:
             say(f"wrote {target}")
     except UnsafeOutputError as exc:
         error(str(exc))
-        return 2
+        return EXIT_USAGE
     except OSError as exc:
         error(str(exc) if isinstance(exc, OutputWriteError) else f"I/O failure: {exc}")
-        return 3
+        return EXIT_IO
     if not args.quiet:
         for name in result.fit:
             lo, hi = result.intervals[name]
@@ -187,5 +189,5 @@ def run(args: argparse.Namespace, params: Any, error: Any) -> int:
     if not good:
         why = list(result.warnings) or [result.message]
         error("no parameter file written: " + "; ".join(why))
-        return 1
-    return 0
+        return EXIT_FAILED
+    return EXIT_OK

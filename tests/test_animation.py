@@ -151,3 +151,29 @@ def test_a_failure_while_writing_leaves_nothing(run, tmp_path, monkeypatch):
         oa.animate(run, tmp_path / "old.gif", t_max=2.0)
     assert [p.name for p in tmp_path.iterdir()] == ["old.gif"]
     assert (tmp_path / "old.gif").read_bytes() == b"GIF89a old" and calls[-1] == 5
+
+
+def test_the_average_models_ghost_shows_where_it_covers_the_body():
+    """At t = 0 both models start in one pose: the ghost's outline was hidden under the
+    detailed body (10 % of the ring orange); dashed over it, both show on the body's ring."""
+    short = oa.simulate(P, REF, 1.0)
+    average = oa.simulate(P, REF, 1.0, model="average")
+    renderer = animation.FrameRenderer(short, np.array([0.0]), 360, average=average)
+    frame = np.asarray(renderer.frame(0).convert("RGB"))
+    (centre,) = renderer.to_pixels(short.states[:2, :1].T)
+    scale = float(np.linalg.norm(renderer.to_pixels([[1.0, 0.0]]) - renderer.to_pixels([[0, 0]])))
+    radius = renderer.body_radius * scale
+
+    def share_of_ring(color):
+        angles = np.linspace(0.0, 2 * np.pi, 720, endpoint=False)
+        shown = 0
+        for a in angles:
+            ring = [
+                centre + (radius + dr) * np.array([np.cos(a), np.sin(a)])
+                for dr in (-1.5, -0.5, 0.5, 1.5)
+            ]
+            shown += any(tuple(frame[y, x]) == color for x, y in np.round(ring).astype(int))
+        return shown / len(angles)
+
+    assert share_of_ring(_rgb("#E69F00")) > 0.35  # the ghost (orange)
+    assert share_of_ring((90, 90, 90)) > 0.35  # the detailed body's outline (grey)

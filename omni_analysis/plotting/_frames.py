@@ -24,6 +24,8 @@ from ._style import RADIUS_COLORS
 __all__ = ["CLEAR", "FrameRenderer"]
 
 _BLUE, _ORANGE, _GREY = "#0072B2", "#E69F00", "#999999"
+#: the average model's ghost body is a dashed circle: a dash and a gap in every this many degrees
+_DASH_DEGREES = 30
 #: the palette index of "unchanged since the previous frame" (transparent in the GIF)
 CLEAR = 255
 
@@ -120,7 +122,9 @@ class FrameRenderer:
         if reference is not None:
             handles.append(Line2D([], [], color=_GREY, ls=":", lw=1.5, label="reference"))
         if self.ghost is not None:
-            handles.append(Line2D([], [], color=_ORANGE, lw=1.5, label="average model (ghost)"))
+            handles.append(
+                Line2D([], [], color=_ORANGE, ls="--", lw=1.5, label="average model (ghost)")
+            )
         fig.legend(
             handles=handles,
             loc="lower center",
@@ -239,10 +243,11 @@ class FrameRenderer:
             g = self.to_pixels(self.ghost[:2, : k + 1].T)
             if len(g) > 1:
                 d.line([tuple(q) for q in g], fill=_hex(_ORANGE), width=1)
-            self._body(d, self.ghost[:, k], scale, _hex(_ORANGE), fill=None)
         if len(trail) > 1:
             d.line([tuple(q) for q in trail], fill=_hex(_BLUE), width=2)
         self._body(d, self.pose[:3, k], scale, (90, 90, 90), fill=(255, 255, 255))
+        if self.ghost is not None:  # dashed, over the body: both show where they coincide
+            self._body(d, self.ghost[:, k], scale, _hex(_ORANGE), fill=None, dashed=True)
         self._wheels(d, k, scale)
         self._dials(d, k)
         mode = int(self.mode[k])
@@ -251,11 +256,22 @@ class FrameRenderer:
         return img
 
     def _body(
-        self, d: ImageDraw.ImageDraw, pose: np.ndarray, scale: float, color: Any, fill: Any
+        self,
+        d: ImageDraw.ImageDraw,
+        pose: np.ndarray,
+        scale: float,
+        color: Any,
+        fill: Any,
+        dashed: bool = False,
     ) -> None:
         (c,) = self.to_pixels(pose[None, :2])
         r = self.body_radius * scale
-        d.ellipse([c[0] - r, c[1] - r, c[0] + r, c[1] + r], outline=color, width=2, fill=fill)
+        box = [c[0] - r, c[1] - r, c[0] + r, c[1] + r]
+        if dashed:
+            for start in range(0, 360, _DASH_DEGREES):
+                d.arc(box, start, start + _DASH_DEGREES // 2, fill=color, width=2)
+        else:
+            d.ellipse(box, outline=color, width=2, fill=fill)
         tip = self.to_pixels(
             [
                 [

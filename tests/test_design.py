@@ -15,6 +15,7 @@ from omni_analysis.studies.design_radius import (
     RADIUS_TOLERANCE,
     constant_trajectory,
     kinematic_radius,
+    lever_arm_drift,
     minimise,
     position_error,
 )
@@ -110,6 +111,25 @@ def test_the_kinematic_radius_is_the_least_squares_fit_of_the_wheel_speeds():
     fitted = np.linalg.lstsq(omega.reshape(-1, 1), lhs.reshape(-1), rcond=None)[0][0]
     assert kinematic_radius(res, grid) == pytest.approx(fitted, abs=2e-4)
     assert abs(kinematic_radius(res, grid) - P.L_average) > 1e-3  # not the average by another name
+
+
+def test_the_lever_arm_drift_is_the_wheels_rolling_beyond_the_average_geometry():
+    """Independent check through the shaft angles the simulator integrates: from
+    ``R phi_i' = d_i . v + L_i omega``, the drift's integral equals
+    ``R (phi_i - phi_i(0)) - int d_i . v - L_a (theta - theta(0))``, here with a slide."""
+    grid = np.linspace(0.0, 14.0, 14001)  # Case 1: a wheel slides
+    res = simulate(P, paper_case(1), 14.0, wheel_angles=[0.1, 0.3, 0.5], timepts=grid)
+    assert res.sliding, "the run should include a slide"
+    x, t = res.states, res.time  # every event time among them: the kinks of d . v are nodes
+    rolled = np.column_stack([np.cos(P.psi), np.sin(P.psi)]) @ x[3:5]  # d_i . v, (N, T)
+    steps = 0.5 * (rolled[:, 1:] + rolled[:, :-1]) * np.diff(t)
+    along = np.concatenate([np.zeros((P.n_wheels, 1)), np.cumsum(steps, axis=1)], axis=1)
+    drift = P.R * (x[6:] - x[6:, :1]) - along - P.L_average * (x[2] - x[2, 0])
+    expected = np.abs(drift).max(axis=1)
+    assert lever_arm_drift(res) == pytest.approx(expected, rel=1e-4)
+    assert expected.min() > 1e-3  # the wheels did drift (not a comparison of zeros)
+    constant = simulate(P, paper_case(1), 14.0, model="constant:0.25")
+    assert np.abs(lever_arm_drift(constant)).max() < 1e-15  # the average geometry drifts not
 
 
 def test_minimise_keeps_the_grid_point_when_the_bracket_holds_nothing_lower():

@@ -15,6 +15,7 @@ from omni_analysis.simulation.errors import SimulationError
 from omni_analysis.simulation.results import sample
 from omni_analysis.studies import design_maps
 from omni_analysis.studies.design_maps import MapEstimate, design_map, paper_design_maps
+from omni_analysis.studies.design_radius import lever_arm_drift
 
 from .helpers import dask_local_client
 
@@ -47,6 +48,7 @@ def test_every_cell_runs_the_same_phases_scaled_by_its_own_contact_period():
             det = simulate(robot, u, 30.0, wheel_angles=phi, timepts=grid, core="python")
             expected = np.hypot(*(sample(det, grid)[:2] - avg[:2])).max()
             assert dmap.errors[j, 0, k] == pytest.approx(expected, rel=1e-6)
+            assert dmap.drift[j, 0, k] == pytest.approx(lever_arm_drift(det).max(), rel=1e-6)
     assert np.array_equal(dmap.phases, np.random.default_rng(5).uniform(0, 1, (2, 3)))
     assert dmap.median.value[0, 0] == pytest.approx(np.median(dmap.errors[0, 0]))
     assert dmap.failures == 0
@@ -146,3 +148,19 @@ def test_a_dask_cluster_runs_the_maps_with_the_same_numbers(ratio_column):
     with dask_local_client() as client:
         on_dask = _ratio_column(executor=client.get_executor())
     assert np.array_equal(on_dask.errors, ratio_column.errors)
+
+
+def test_the_drift_explains_the_ratio_columns_errors(ratio_column):
+    """The lever-arm drift is ``(L_i - L_a) omega`` integrated: it grows with ``D_out - D_in``
+    (here 167, 80 and 13 mm), and it ranks the cells as the error does."""
+    from scipy.stats import spearmanr
+
+    medians = np.median(ratio_column.drift[:, 0], axis=1)
+    assert np.all(np.diff(medians) < 0) and medians[-1] > 1e-3
+    explained = ratio_column.drift_explanation()
+    rho = spearmanr(ratio_column.median.value[:, 0], medians).statistic
+    assert explained["spearman_rho"] == pytest.approx(rho) == 1.0 and explained["cells"] == 3
+    assert explained["median"] == [[m] for m in medians.tolist()]
+    lo, mid, hi = explained["error_over_drift"]
+    ratios = ratio_column.median.value[:, 0] / medians
+    assert (lo, mid, hi) == pytest.approx((ratios.min(), np.median(ratios), ratios.max()))

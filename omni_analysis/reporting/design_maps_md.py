@@ -13,6 +13,7 @@ from .tables import markdown_table
 __all__ = [
     "TABLE_COLUMNS",
     "design_effect",
+    "drift_line",
     "map_lines",
     "ordered_pairs",
     "sensitivity_lines",
@@ -82,6 +83,33 @@ def _order_line(dmap: DesignMap) -> str:
     return "Order of the medians: " + "; ".join(parts) + "."
 
 
+def drift_line(dmap: DesignMap) -> str:
+    """What explains a map's errors: the rank correlation with the lever-arm drift.
+
+    Parameters
+    ----------
+    dmap : DesignMap
+        The map.
+
+    Returns
+    -------
+    str
+        One sentence (empty when the map has too few cells to rank).
+    """
+    d = dmap.drift_explanation()
+    if d["spearman_rho"] is None:
+        return ""
+    text = (
+        f"What explains it: the cells' median error ranks with their median lever-arm drift "
+        f"(Spearman ρ = {d['spearman_rho']:.2f} over {d['cells']} cells)"
+    )
+    if d["error_over_drift"] is not None:
+        lo, mid, hi = d["error_over_drift"]
+        text += f"; where the drift exceeds 1 mm the error is {lo:.1f} to {hi:.1f} times it "
+        text += f"(median {mid:.1f})"
+    return text + "."
+
+
 def map_lines(dmap: DesignMap, fig: str) -> list[str]:
     """One map's part: the figure, the order of its cells, the tables of cells.
 
@@ -109,6 +137,8 @@ def map_lines(dmap: DesignMap, fig: str) -> list[str]:
         f"{cells} 95th percentiles.",
         "",
     ]
+    if explained := drift_line(dmap):
+        lines += [explained, ""]
     if len(dmap.x) <= TABLE_COLUMNS:
         for est, what in ((dmap.median, "Median"), (dmap.p95, "95th percentile")):
             lines += [

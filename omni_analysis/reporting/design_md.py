@@ -186,6 +186,23 @@ def _effect_line(name: str, e: dict[str, Any]) -> str:
     )
 
 
+def _why_line(maps: tuple[DesignMap, ...]) -> str:
+    """The mechanism the maps show: the error follows the wheels' lever-arm drift."""
+    rhos = [d["spearman_rho"] for d in (m.drift_explanation() for m in maps)]
+    rhos = [r for r in rhos if r is not None]
+    if not rhos:
+        return ""
+    return (
+        "- **Why**: a wheel's kinematics differ from the average model's by (L_i − L_a) ω, so "
+        "the error grows where a wheel dwells on one radius while the robot rotates. The "
+        "integral of that difference, the lever-arm drift (`lever_arm_drift`), ranks the maps' "
+        f"cells as the error does (Spearman ρ from {min(rhos):.2f} to {max(rhos):.2f} over the "
+        f"{len(rhos)} maps). It is zero without rotation (the error, much smaller there, has "
+        "other causes), and each wheel's share of it is proportional to D_out − D_in for a "
+        "given sequence of sectors."
+    )
+
+
 def _answers(
     robot: RobotParameters,
     studies: list[WheelAngleStudy],
@@ -217,6 +234,8 @@ def _answers(
         lines.append(_effect_line("D_in/D_out", effects["D_in/D_out"]))
     if "switches per turn" in effects:
         lines.append(_effect_line("Switches per shaft turn", effects["switches per turn"]))
+    if why := _why_line(maps):
+        lines.append(why)
     for st in studies:
         p = st.robust["p95"]
         if p.error_ci95 is None or p.average_error_ci95 is None:

@@ -30,6 +30,7 @@ _EXPORTS = {
     "WheelAngleStudy": ".design",
     "design_map": ".design_maps",
     "paper_design_maps": ".design_maps",
+    "lever_arm_drift": ".design_radius",
     "wheel_angle_study": ".design",
     "Excitation": ".experiment",
     "excitation": ".experiment",
@@ -83,6 +84,7 @@ if TYPE_CHECKING:
     from .design_maps import MapEstimate as MapEstimate
     from .design_maps import design_map as design_map
     from .design_maps import paper_design_maps as paper_design_maps
+    from .design_radius import lever_arm_drift as lever_arm_drift
     from .error_bound import ErrorBoundStudy as ErrorBoundStudy
     from .error_bound import error_bound_study as error_bound_study
     from .experiment import Excitation as Excitation

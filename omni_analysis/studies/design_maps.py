@@ -32,7 +32,7 @@ from ..model.references import CircleReference, inverse_dynamics_input, paper_ca
 from ..simulation.driver import simulate
 from ..simulation.errors import SimulationError
 from ..simulation.results import sample
-from .design_radius import position_error
+from .design_radius import lever_arm_drift, position_error
 from .statistics import quantile_estimate
 
 __all__ = [
@@ -137,6 +137,9 @@ class DesignMap(Plottable):
         run failed.
     switches_per_s : ndarray, shape (len(y), len(x))
         Contact switches per second of the detailed model, mean over the draws.
+    drift : ndarray, shape (len(y), len(x), draws)
+        The largest lever-arm drift of the wheels per cell and draw [m]
+        (:func:`.design_radius.lever_arm_drift`): what explains the error's size.
     median, p95 : MapEstimate
         The median and the 95th percentile over the draws, with their 95 % intervals.
     failures : int
@@ -153,6 +156,7 @@ class DesignMap(Plottable):
     phases: np.ndarray
     errors: np.ndarray
     switches_per_s: np.ndarray
+    drift: np.ndarray
     median: MapEstimate
     p95: MapEstimate
     failures: int
@@ -180,7 +184,41 @@ class DesignMap(Plottable):
             "median": self.median.summary(),
             "p95": self.p95.summary(),
             "switches_per_s": _grid_list(self.switches_per_s),
+            "lever_arm_drift": self.drift_explanation(),
             "failures": self.failures,
+        }
+
+    def drift_explanation(self) -> dict[str, Any]:
+        """How well the lever-arm drift explains the error over the map's cells.
+
+        Returns
+        -------
+        dict
+            ``median``: the median drift per cell [m]; ``spearman_rho``: the rank correlation
+            of the cells' median error with their median drift (None with fewer than 3
+            cells); ``cells``: how many entered; ``error_over_drift``: the smallest, median
+            and largest ratio of the two medians over the cells where the drift exceeds
+            1 mm (a robot that hardly rotates errs by other terms).
+        """
+        from scipy.stats import spearmanr
+
+        grid = np.full(self.drift.shape[:2], np.nan)
+        for j, i in np.ndindex(*grid.shape):
+            finished = self.drift[j, i][np.isfinite(self.drift[j, i])]
+            grid[j, i] = np.median(finished) if finished.size else np.nan
+        error, drift = self.median.value.ravel(), grid.ravel()
+        use = np.isfinite(error) & np.isfinite(drift)
+        rho = None
+        if use.sum() >= 3 and np.ptp(error[use]) > 0 and np.ptp(drift[use]) > 0:
+            rho = float(spearmanr(error[use], drift[use]).statistic)
+        rotating = use & (drift > 1e-3)
+        ratio = error[rotating] / drift[rotating]
+        spread = [float(f(ratio)) for f in (np.min, np.median, np.max)] if ratio.size else None
+        return {
+            "median": _grid_list(grid),
+            "spearman_rho": rho,
+            "cells": int(use.sum()),
+            "error_over_drift": spread,
         }
 
 
@@ -198,20 +236,20 @@ def map_cells(
 
     Returns
     -------
-    list of (ndarray, ndarray)
-        Per cell: the average model's largest position error per draw [m] and the detailed
-        model's switches per second per draw (NaN where a run failed).
+    list of (ndarray, ndarray, ndarray)
+        Per cell: the average model's largest position error per draw [m], the detailed
+        model's switches per second per draw and its largest lever-arm drift per draw [m]
+        (NaN where a run failed).
     """
     grid = np.linspace(0.0, T_FINAL, round(T_FINAL / 0.01) + 1)
     out = []
     for params, ref in cells:
-        err = np.full(len(phases), np.nan)
-        rate = np.full(len(phases), np.nan)
+        err, rate, drift = (np.full(len(phases), np.nan) for _ in range(3))
         u = inverse_dynamics_input(params, ref)
         try:
             avg = sample(simulate(params, u, T_FINAL, model="average", timepts=grid), grid)[:2]
         except SimulationError:
-            out.append((err, rate))
+            out.append((err, rate, drift))
             continue
         for k, phase in enumerate(phases):
             try:
@@ -222,7 +260,8 @@ def map_cells(
                 continue
             err[k] = position_error(sample(det, grid)[:2], avg)
             rate[k] = sum(det.switch_counts) / T_FINAL
-        out.append((err, rate))
+            drift[k] = float(lever_arm_drift(det).max())
+        out.append((err, rate, drift))
     return out
 
 
@@ -319,7 +358,7 @@ def _design_maps(
     phases = np.random.default_rng(seed).uniform(0.0, 1.0, (draws, wheels.pop()))
     nan = np.full(draws, np.nan)
     found = map_chunked(
-        map_cells, cells, (phases,), executor=executor, workers=workers, lost=(nan, nan), size=1
+        map_cells, cells, (phases,), executor=executor, workers=workers, lost=(nan,) * 3, size=1
     )
     results = dict(zip(keys, found, strict=True))
     return [_assembled(m, spec, phases, results) for m, spec in enumerate(specs)]
@@ -331,9 +370,10 @@ def _assembled(
     shape = (len(spec.y), len(spec.x))
     errors = np.full((*shape, len(phases)), np.nan)
     rate = np.full(shape, np.nan)
+    drift = np.full_like(errors, np.nan)
     for j in range(shape[0]):
         for i in range(shape[1]):
-            errors[j, i], r = results[(m, j, i)]
+            errors[j, i], r, drift[j, i] = results[(m, j, i)]
             if np.isfinite(r).any():
                 rate[j, i] = float(np.nanmean(r))
     return DesignMap(
@@ -345,6 +385,7 @@ def _assembled(
         phases=phases,
         errors=errors,
         switches_per_s=rate,
+        drift=drift,
         median=_estimate(errors, 50),
         p95=_estimate(errors, 95),
         failures=int(np.isnan(errors).sum()),

@@ -7,8 +7,13 @@ here by a bounded 1-D optimisation (Brent's method, :func:`scipy.optimize.minimi
 to 0.1 mm inside the bracket a grid of radii gives (the error need not be unimodal over the
 whole of ``[D_in, D_out]``). The kinematic choice the paper cites for these wheels (an
 "optimal scale factor") is the constant radius that best matches the wheel speeds: with
-``R phi_i' = cos(psi_i) vx + sin(psi_i) vy + L_i omega`` (docs/model.md §1), the least-squares
+``R phi_i' = cos(psi_i) vx + sin(psi_i) vy + L_i omega`` (docs/model.md §2), the least-squares
 constant ``L`` over a run is the ``omega**2``-weighted mean of the radii the wheels had.
+
+Why the average model errs (:func:`lever_arm_drift`): the same kinematics differ from the
+average model's by ``(L_i - L_a) omega``. Where a wheel's radius alternates quickly this
+averages out; where a wheel dwells on one radius while the robot rotates (a wheel turning
+slowly, or few switches per turn) its integral grows, and the robot's position with it.
 """
 
 from __future__ import annotations
@@ -28,6 +33,7 @@ __all__ = [
     "RadiusChoice",
     "constant_trajectory",
     "kinematic_radius",
+    "lever_arm_drift",
     "minimise",
     "position_error",
     "rms_position_error",
@@ -204,6 +210,52 @@ def kinematic_radius(result: SimulationResult, grid: np.ndarray) -> float:
     if weight == 0.0:
         return float(result.params.L_average)
     return float(np.sum(radii * omega**2) / (radii.shape[0] * weight))
+
+
+def lever_arm_drift(result: SimulationResult) -> np.ndarray:
+    """How far each wheel's contact radius has rolled away from the average model's [m].
+
+    A wheel's kinematics ``R phi_i' = cos(psi_i) vx + sin(psi_i) vy + L_i omega``
+    (docs/model.md §2) differ from the average model's by ``(L_i - L_a) omega``; the drift of
+    wheel ``i`` is the largest ``|integral from t0 to t of (L_i - L_a) omega ds|`` over the
+    run: the rolling distance by which its radius, where it did not average out, departed from
+    the average geometry (``L*`` while it slides). It is zero for a robot that does not rotate,
+    which then errs by other terms. An explanation of the error's size, not a bound: over the
+    design report's maps, where the robot rotates, the error is about 1 to 4 times the largest
+    drift (the report measures it).
+
+    Parameters
+    ----------
+    result : SimulationResult
+        A run of any model. Exact where a radius holds between two output times (the angle
+        turned times the radius' offset); trapezoids on the output times while it slides.
+
+    Returns
+    -------
+    ndarray, shape (N,)
+        The drift of each wheel [m].
+
+    Examples
+    --------
+    A constant radius of ``D_out`` drifts by ``(D_out - L_a)`` times the angle turned:
+
+    >>> import numpy as np
+    >>> import omni_analysis as oa
+    >>> from omni_analysis.studies.design_radius import lever_arm_drift
+    >>> p = oa.RobotParameters.paper()
+    >>> res = oa.simulate(p, oa.paper_case(1), 10.0, model=f"constant:{p.D_out}")
+    >>> turned = np.abs(res.state("theta") - res.state("theta")[0]).max()
+    >>> bool(np.allclose(lever_arm_drift(res), (p.D_out - p.L_average) * turned))
+    True
+    """
+    offset = result.contact_radius - result.params.L_average
+    # exact where the radius holds (omega = theta'): the offset times the angle turned; where
+    # it changes between two output times (sliding, L* moves with the velocity) trapezoids
+    exact = offset[:, :-1] * np.diff(result.states[2])
+    rate = offset * result.states[5]
+    trapezoid = 0.5 * (rate[:, 1:] + rate[:, :-1]) * np.diff(result.time)
+    steps = np.where(offset[:, 1:] == offset[:, :-1], exact, trapezoid)
+    return np.abs(np.cumsum(steps, axis=1)).max(axis=1, initial=0.0)
 
 
 def minimise(

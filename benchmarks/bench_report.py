@@ -9,8 +9,8 @@ warm-up of each (numba's cache, Python's bytecode, matplotlib's font cache):
   compiled core: open loop, switching, perturbation, linear-model LMIs, the closed loop with
   the two computed-torque controllers), run from a worktree of it;
 - ``like-for-like``: today's report of the same sections (``--skip certificates,design``;
-  today's closed-loop section also runs the three LMI cascade controllers and their bounds,
-  so it does more than the baseline's);
+  they do more than the baseline's: the open-loop section draws the two animations, the
+  closed-loop section also runs the three LMI cascade controllers and their bounds);
 - ``full``: today's whole report (with the certificates of the nonlinear velocity dynamics
   and the design studies, which the baseline does not have).
 

@@ -207,7 +207,8 @@ def report() -> str:
         table,
         f"Medians of {data['repeats']} interleaved runs, one process each; baseline "
         f"{data['baseline']}. *like-for-like* leaves out the sections the baseline did not "
-        "have (`--skip certificates,design`).",
+        "have (`--skip certificates,design`); what it keeps does more than the baseline's (the "
+        "two animations, the closed loop's three LMI cascade controllers and their bounds).",
     )
 
 

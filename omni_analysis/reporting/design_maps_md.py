@@ -6,7 +6,7 @@ from typing import Any
 
 import numpy as np
 
-from ..studies.design_maps import WIDE_INTERVAL, DesignMap, MapEstimate
+from ..studies.design_maps import DRIFT_FLOOR, WIDE_INTERVAL, DesignMap, MapEstimate
 from ..studies.sensitivity import MAX_LEADING, SensitivityStudy
 from .tables import markdown_table
 
@@ -105,7 +105,8 @@ def drift_line(dmap: DesignMap) -> str:
     )
     if d["error_over_drift"] is not None:
         lo, mid, hi = d["error_over_drift"]
-        text += f"; where the drift exceeds 1 mm the error is {lo:.1f} to {hi:.1f} times it "
+        text += f"; where the drift exceeds {1e3 * DRIFT_FLOOR:g} mm the error is {lo:.1f} to "
+        text += f"{hi:.1f} times it "
         text += f"(median {mid:.1f})"
     return text + "."
 

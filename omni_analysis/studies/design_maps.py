@@ -36,6 +36,7 @@ from .design_radius import lever_arm_drift, position_error
 from .statistics import quantile_estimate
 
 __all__ = [
+    "DRIFT_FLOOR",
     "MAP_DRAWS",
     "WIDE_INTERVAL",
     "DesignMap",
@@ -50,6 +51,9 @@ T_FINAL = 30.0
 MAP_DRAWS = 24
 #: a cell is marked when its 95 % interval is wider than this share of its value
 WIDE_INTERVAL = 0.25
+#: the error is compared with the lever-arm drift where the drift exceeds this [m]: below it
+#: the robot hardly rotates and errs by other terms
+DRIFT_FLOOR = 1e-3
 
 Cell = Callable[[float, float], tuple[RobotParameters, CircleReference]]
 
@@ -198,7 +202,7 @@ class DesignMap(Plottable):
             of the cells' median error with their median drift (None with fewer than 3
             cells); ``cells``: how many entered; ``error_over_drift``: the smallest, median
             and largest ratio of the two medians over the cells where the drift exceeds
-            1 mm (a robot that hardly rotates errs by other terms).
+            :data:`DRIFT_FLOOR` (None if none does).
         """
         from scipy.stats import spearmanr
 
@@ -211,7 +215,7 @@ class DesignMap(Plottable):
         rho = None
         if use.sum() >= 3 and np.ptp(error[use]) > 0 and np.ptp(drift[use]) > 0:
             rho = float(spearmanr(error[use], drift[use]).statistic)
-        rotating = use & (drift > 1e-3)
+        rotating = use & (drift > DRIFT_FLOOR)
         ratio = error[rotating] / drift[rotating]
         spread = [float(f(ratio)) for f in (np.min, np.median, np.max)] if ratio.size else None
         return {

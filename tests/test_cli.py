@@ -69,8 +69,8 @@ def test_report_end_to_end(paper_report):
     assert sorted(json.loads((out / MANIFEST).read_text())["files"]) == sorted(report_files((1, 2)))
     for png in (out / "figures").glob("*.png"):
         assert png.stat().st_size > 10_000
-    # open loop and switching 17, closed loop 3 x 2, design studies 6, certificates 2
-    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 6 + 2
+    # open loop and switching 17, closed loop 3 x 2, design studies 7, certificates 2
+    assert len(list((out / "figures").glob("*.png"))) == 17 + 6 + 7 + 2
     for key in ("1", "2"):  # an animation per case, linked from the open-loop report
         gif = out / "figures" / f"case{key}_animation.gif"
         assert gif.read_bytes()[:6] == b"GIF89a" and 100_000 < gif.stat().st_size < 3_000_000
@@ -283,7 +283,7 @@ def test_an_interrupted_sweep_says_whether_anything_was_saved(tmp_path):
 def test_no_report_figure_has_a_legend_over_its_data(paper_report):
     from .conftest import REPORT_FIGURE_CHECKS
 
-    assert len(REPORT_FIGURE_CHECKS) == 17 + 6 + 6 + 2  # every figure of the report
+    assert len(REPORT_FIGURE_CHECKS) == 17 + 6 + 7 + 2  # every figure of the report
     assert [(what, found) for what, found in REPORT_FIGURE_CHECKS if found] == []
 
 
@@ -298,7 +298,7 @@ def test_report_captions_say_what_to_see(paper_report):
             if line.startswith("!["):
                 images += 1
                 assert lines[k + 1].startswith("*") and len(lines[k + 1]) > 40, (md.name, line)
-    assert images == 17 + 6 + 6 + 2 + 2  # the figures and the two animations
+    assert images == 17 + 6 + 7 + 2 + 2  # the figures and the two animations
 
 
 def test_the_certified_tracking_example_prints_the_reports_cascade_estimate(

@@ -162,7 +162,7 @@ def test_maps_and_report_render_and_are_strict_json(study):
     maps = paper_design_maps(P, 2, draws=2)
     sens = sensitivity_study(P, base_samples=8, max_samples=8)
     assert [m.median.value.shape for m in maps] == [(2, 2), (2, 2), (2, 2)]
-    figures = {"distribution": "d.png", "radius": "r.png", "sensitivity": "s.png"}
+    figures = {"distribution": "d.png", "radius": "r.png", "sensitivity": "s.png", "drift": "l.png"}
     text = design_report(
         P, [study], maps, sens, figures | {m.title: f"{i}.png" for i, m in enumerate(maps)}
     )
@@ -170,7 +170,7 @@ def test_maps_and_report_render_and_are_strict_json(study):
     for fig in (study.plot("distribution"), study.plot("radius"), maps[0].plot(), sens.plot()):
         assert readable(fig) == []
     assert maps[0].plot().axes[0].get_xlabel() == maps[0].x_name
-    assert "φ(0) = 0 is" in text and "s.png" in text
+    assert "φ(0) = 0 is" in text and "s.png" in text and "(l.png)" in text
     summary = strict_json(design_summary(P, [study], maps, sens))
     assert summary["wheel_angles"]["case 1"]["draws"] == 6
     assert summary["sensitivity"]["runs"] == 72

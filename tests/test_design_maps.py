@@ -164,3 +164,19 @@ def test_the_drift_explains_the_ratio_columns_errors(ratio_column):
     lo, mid, hi = explained["error_over_drift"]
     ratios = ratio_column.median.value[:, 0] / medians
     assert (lo, mid, hi) == pytest.approx((ratios.min(), np.median(ratios), ratios.max()))
+
+
+def test_the_drift_figure_shows_every_rotating_cell_against_its_drift(ratio_column):
+    from .figure_checks import readable
+
+    fig = ratio_column.plot("drift")
+    (a,) = fig.axes
+    assert readable(fig) == []
+    assert (a.get_xscale(), a.get_yscale()) == ("log", "log")
+    assert "[mm]" in a.get_xlabel() and "[mm]" in a.get_ylabel()
+    (points, *_), (equal,) = a.containers[0], a.get_lines()[-1:]
+    drift = np.median(ratio_column.drift[:, 0], axis=1) * 1e3
+    assert np.allclose(np.sort(points.get_xdata()), np.sort(drift))  # the three cells, in mm
+    assert np.allclose(points.get_ydata(), ratio_column.median.value[:, 0] * 1e3)
+    assert equal.get_label() == "error = drift"
+    assert "Spearman ρ = 1.00; 3 of 3 cells" in a.get_title(loc="left")

@@ -1,7 +1,7 @@
 """Figures of the design studies: ``study.plot("distribution" | "radius")`` of a
 :class:`WheelAngleStudy` (one panel per case; :func:`omni_analysis.plotting.stacked` puts
-cases one above the other), ``dmap.plot()`` of a :class:`DesignMap` and ``study.plot()`` of a
-:class:`SensitivityStudy`.
+cases one above the other), ``dmap.plot("map" | "drift")`` of a :class:`DesignMap` and
+``study.plot()`` of a :class:`SensitivityStudy`.
 """
 
 from __future__ import annotations
@@ -11,9 +11,10 @@ from collections.abc import Sequence
 import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter, LogLocator, NullFormatter
 
 from ..studies.design import WheelAngleStudy
-from ..studies.design_maps import WIDE_INTERVAL, DesignMap
+from ..studies.design_maps import DRIFT_FLOOR, WIDE_INTERVAL, DesignMap
 from ..studies.sensitivity import SensitivityStudy
 from ._registry import draws
 from ._style import axes_for, legend_below, new_figure
@@ -21,6 +22,7 @@ from ._style import axes_for, legend_below, new_figure
 __all__ = [
     "design_map_figure",
     "distribution_figure",
+    "drift_figure",
     "radius_choice_figure",
     "sensitivity_figure",
 ]
@@ -151,6 +153,53 @@ def design_map_figure(dmap: DesignMap, *, ax: Axes | Sequence[Axes] | None = Non
         a.set_ylabel(dmap.y_name)
     fig.colorbar(mesh, ax=panels, label="largest position error,\ndetailed − average [mm]")
     legend_below(fig, panels[:1], ncols=1)
+    return fig
+
+
+@draws(DesignMap, "drift")
+def drift_figure(dmap: DesignMap, *, ax: Axes | None = None) -> Figure:
+    """Each cell's median error against its median lever-arm drift, on log axes.
+
+    Parameters
+    ----------
+    dmap : DesignMap
+        The grid.
+    ax : Axes, optional
+        Where to draw.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
+        One point per cell whose drift exceeds the floor (``design_maps.DRIFT_FLOOR``), with
+        the median's 95 % interval; the line where the error equals the drift; the rank
+        correlation in the title.
+    """
+    title = "What explains the average model's error? The wheels' lever-arm drift"
+    fig, (a,) = axes_for(ax, 1, title, (6.0, 4.2))
+    explained = dmap.drift_explanation()
+    drift = np.array(explained["median"], dtype=float) * 1e3  # None -> NaN
+    m = dmap.median
+    shown = np.isfinite(m.value) & (drift > 1e3 * DRIFT_FLOOR)
+    error = m.value[shown] * 1e3
+    span = np.vstack([error - m.low[shown] * 1e3, m.high[shown] * 1e3 - error])
+    a.errorbar(
+        drift[shown], error, yerr=span, fmt="o", ms=4, capsize=2, label="a cell: median, 95 % CI"
+    )
+    if shown.any():
+        ends = np.array([drift[shown].min(), drift[shown].max()]) * np.array([0.8, 1.25])
+        a.plot(ends, ends, "--", color="0.4", lw=1.0, label="error = drift")
+    a.set_xscale("log")
+    a.set_yscale("log")
+    for axis in (a.xaxis, a.yaxis):  # ticked 1, 2, 5 per decade, as plain numbers
+        axis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+        axis.set_major_formatter(FuncFormatter(lambda v, _pos: f"{v:g}"))
+        axis.set_minor_formatter(NullFormatter())
+    a.set_xlabel("lever-arm drift, median over the draws [mm]")
+    a.set_ylabel("largest position error,\nmedian over the draws [mm]")
+    rho = explained["spearman_rho"]
+    ranked = "too few cells to rank" if rho is None else f"Spearman ρ = {rho:.2f}"
+    a.set_title(f"{dmap.title}: {ranked}; {int(shown.sum())} of {m.value.size} cells", loc="left")
+    legend_below(fig, [a], ncols=2)
     return fig
 
 

@@ -280,7 +280,7 @@ def _render(
 def _render_design(
     folder: ReportFolder, robot: RobotParameters, figure: Callable[..., str], r: Analyses
 ) -> None:
-    """``design.md`` and its six figures."""
+    """``design.md`` and its seven figures."""
     studies = r.wheel_angle_studies
     dg_figs = {
         "distribution": figure(
@@ -301,6 +301,13 @@ def _render_design(
     for tag, dmap in zip(DESIGN_FIGURES[2:5], r.design_maps, strict=True):
         dg_figs[dmap.title] = figure(design_figure(tag), plot, dmap)
     dg_figs["sensitivity"] = figure(design_figure("sensitivity"), plot, r.sensitivity)
+    dg_figs["drift"] = figure(
+        design_figure("drift"),
+        stacked,
+        r.design_maps,
+        "drift",
+        title="What explains the maps? The wheels' lever-arm drift",
+    )
     folder.write_text(
         "design.md",
         design_report(robot, r.wheel_angle_studies, r.design_maps, r.sensitivity, dg_figs),

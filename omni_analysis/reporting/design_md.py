@@ -11,7 +11,7 @@ import numpy as np
 from ..model.parameters import RobotParameters
 from ..model.references import paper_case
 from ..studies.design import WheelAngleStudy
-from ..studies.design_maps import DesignMap
+from ..studies.design_maps import DRIFT_FLOOR, DesignMap
 from ..studies.sensitivity import SensitivityStudy
 from .design_maps_md import design_effect, map_lines, sensitivity_lines
 from .tables import markdown_table
@@ -270,8 +270,8 @@ def design_report(
     sensitivity : SensitivityStudy
         The Sobol' indices.
     figures : dict
-        Relative paths: ``"distribution"``, ``"radius"``, ``"sensitivity"`` and one per map
-        title.
+        Relative paths: ``"distribution"``, ``"radius"``, ``"sensitivity"``, ``"drift"`` and
+        one per map title.
 
     Returns
     -------
@@ -304,9 +304,32 @@ def design_report(
     ]
     for dmap in maps:
         lines += map_lines(dmap, figures[dmap.title])
+    lines += _drift_section(maps, figures["drift"])
     lines += _wheel_angle_section(studies, summaries, figures)
     lines += _radius_section(studies, summaries, figures)
     return "\n".join(lines).rstrip() + "\n"
+
+
+def _drift_section(maps: tuple[DesignMap, ...], fig: str) -> list[str]:
+    """The maps' cells against their lever-arm drift: the mechanism behind the error."""
+    return [
+        "### What explains the maps: the lever-arm drift",
+        "",
+        f"![What explains the maps? The wheels' lever-arm drift]({fig})",
+        "",
+        "*Each cell of the three maps: its median error against its median lever-arm drift, "
+        "with the median's 95 % interval, on log axes; the dashed line is error = drift; cells "
+        f"whose drift is under {1e3 * DRIFT_FLOOR:g} mm (a robot that hardly rotates) left "
+        "out.*",
+        "",
+        "A wheel's kinematics, R φ̇_i = cos ψ_i v_x + sin ψ_i v_y + L_i ω, differ from the "
+        "average model's by (L_i − L_a) ω. Where a wheel's radius alternates quickly the "
+        "difference averages out; where the wheel dwells on one radius while the robot rotates "
+        "it does not. The lever-arm drift is its integral over the run, the largest over the "
+        "wheels (`lever_arm_drift`): the rolling distance by which the radii departed from the "
+        "average geometry. An explanation measured on these cells, not a bound.",
+        "",
+    ]
 
 
 def _wheel_angle_section(

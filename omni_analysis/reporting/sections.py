@@ -45,6 +45,7 @@ DESIGN_FIGURES = (
     "map_rotation_speed",
     "map_spt",
     "sensitivity",
+    "drift",
 )
 
 

@@ -196,10 +196,10 @@ def _why_line(maps: tuple[DesignMap, ...]) -> str:
         "- **Why**: a wheel's kinematics differ from the average model's by (L_i − L_a) ω, so "
         "the error grows where a wheel dwells on one radius while the robot rotates. The "
         "integral of that difference, the lever-arm drift (`lever_arm_drift`), ranks the maps' "
-        f"cells as the error does (Spearman ρ from {min(rhos):.2f} to {max(rhos):.2f} over the "
-        f"{len(rhos)} maps). It is zero without rotation (the error, much smaller there, has "
-        "other causes), and each wheel's share of it is proportional to D_out − D_in for a "
-        "given sequence of sectors."
+        f"cells much as the error does (Spearman ρ from {min(rhos):.2f} to {max(rhos):.2f} "
+        f"over the {len(rhos)} maps). It is zero without rotation (the error, much smaller "
+        "there, has other causes), and each wheel's share of it is proportional to "
+        "D_out − D_in for a given sequence of sectors."
     )
 
 

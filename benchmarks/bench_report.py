@@ -18,9 +18,9 @@ Pin it to one core (``taskset -c 1 python benchmarks/bench_report.py``): the chi
 the affinity. The baseline worktree is made (and removed) with ``git worktree`` unless
 ``--baseline-dir`` points to one.
 
-``--breakdown`` then times the phases of one like-for-like report in a fresh process:
-the imports, loading the compiled core, each analysis (between the progress messages) and
-drawing the figures.
+``--breakdown`` then times the phases of one like-for-like report in a fresh process, on one
+process (``jobs=1``): the imports, loading the compiled core, each analysis (between the
+progress messages), and of the writing, drawing the figures and the animations.
 
 Usage::
 
@@ -84,26 +84,30 @@ def _measure(baseline: Path, repeats: int) -> dict[str, dict[str, float]]:
     }
 
 
-# One like-for-like report in a fresh process, timed between its progress messages; the
-# figures' time is what staging them (drawing and writing each PNG) takes.
+# One like-for-like report in a fresh process on one process (jobs=1: every piece runs where
+# it is submitted), timed between its progress messages; the figures' and the animations' time
+# is what drawing them takes (the figures are drawn while the reports are written).
 _PHASES = """
 import json, tempfile, time
 t0 = time.perf_counter()
 from omni_analysis.cli._common import warm_up
-import omni_analysis.reporting.safe_output as so
+import omni_analysis.reporting.build as build
 from omni_analysis.model.parameters import RobotParameters
 from omni_analysis.reporting import write_reports
 phases = {"imports": time.perf_counter() - t0}
 t = time.perf_counter()
 warm_up(RobotParameters.paper(), lambda msg: None)
 phases["loading the compiled core"] = time.perf_counter() - t
-stage, figures = so.ReportFolder.stage, [0.0]
-def timed_stage(self, rel, write):
-    t = time.perf_counter()
-    out = stage(self, rel, write)
-    figures[0] += time.perf_counter() - t
-    return out
-so.ReportFolder.stage = timed_stage
+spent = {"figures": 0.0, "animations": 0.0}
+def timed(fn, key):
+    def run(*args, **kwargs):
+        t = time.perf_counter()
+        out = fn(*args, **kwargs)
+        spent[key] += time.perf_counter() - t
+        return out
+    return run
+build.render_figure = timed(build.render_figure, "figures")
+build.gif_bytes = timed(build.gif_bytes, "animations")
 last = [time.perf_counter(), "start"]
 def say(msg):
     now = time.perf_counter()
@@ -111,10 +115,11 @@ def say(msg):
     last[:] = [now, msg]
 with tempfile.TemporaryDirectory() as tmp:
     skip = ["certificates", "design"]
-    write_reports(tmp + "/r", RobotParameters.paper(), skip=skip, progress=say)
+    write_reports(RobotParameters.paper(), tmp + "/r", skip=skip, progress=say, jobs=1)
 phases[last[1]] = time.perf_counter() - last[0]
 phases.pop("start", None)
-phases["of which drawing and writing the figures"] = figures[0]
+phases["of which drawing the figures"] = spent["figures"]
+phases["of which drawing the animations"] = spent["animations"]
 phases["total"] = time.perf_counter() - t0
 print(json.dumps(phases))
 """

@@ -18,6 +18,7 @@ import pytest
 
 from omni_analysis import RobotParameters
 from omni_analysis.cli import EXIT_FAILED, EXIT_OK, EXIT_USAGE, main
+from omni_analysis.studies.design_radius import lever_arm_drift
 from omni_analysis.studies.open_loop import open_loop_study
 from omni_analysis.sweep import expand_study, normalise_tasks, read_results, run_sweep
 
@@ -92,6 +93,9 @@ def test_each_row_is_the_open_loop_study_of_its_task(serial):
     assert row["pose_error_max_x"] == pytest.approx(st.pose_error_max[0], rel=1e-12)
     assert row["sliding_time"] == pytest.approx(sum(s.duration for s in st.detailed.sliding))
     assert row["switches_1"] + row["switches_2"] + row["switches_3"] == row["n_switches"]
+    drift = lever_arm_drift(st.detailed)
+    assert [row[f"lever_arm_drift_{i}"] for i in (1, 2, 3)] == pytest.approx(drift, rel=1e-9)
+    assert row["lever_arm_drift_max"] == pytest.approx(drift.max(), rel=1e-9) and drift.max() > 0
 
 
 def test_a_failing_task_is_recorded_and_the_sweep_goes_on():

@@ -30,6 +30,7 @@ from ..model.references import inverse_dynamics_input
 from ..simulation import Budgets
 from ..simulation.driver import simulate
 from ..studies.closed_loop import pose_error
+from ..studies.design_radius import lever_arm_drift
 from ..studies.open_loop import average_run, open_loop_study
 from .store import read_results, results_lock, write_results
 from .tasks import BUILT_IN_CONTROLLERS, controller_factory, normalise_tasks, reference_of
@@ -82,6 +83,10 @@ def _open_loop(task: Mapping[str, Any], robot: RobotParameters) -> dict[str, Any
     _vector(row, "final_pose_error", st.final_pose_error, _AXES)
     _vector(row, "velocity_ripple_rms", st.velocity_ripple_rms, _VEL)
     row["position_error_max"] = float(np.hypot(*st.pose_error_max[:2]))
+    drift = lever_arm_drift(det)
+    for i, d in enumerate(drift):
+        row[f"lever_arm_drift_{i + 1}"] = float(d)
+    row["lever_arm_drift_max"] = float(drift.max())
     return row
 
 
@@ -174,7 +179,9 @@ def run_task(task: Mapping[str, Any], base: Mapping[str, Any]) -> dict[str, Any]
         ``elapsed_s``, the task's own settings (flattened) and the measures: event, switch
         and sliding counts, sliding time, pose-error max/RMS/final (detailed minus average in
         open loop, robot minus reference in closed loop), velocity ripple or voltage ripple
-        and saturated time. In closed loop also ``offset`` (the initial offset [m]) and
+        and saturated time. In open loop also ``lever_arm_drift_1`` ... ``_N`` and
+        ``lever_arm_drift_max`` [m] (:func:`~omni_analysis.studies.lever_arm_drift`, what
+        explains the error's size). In closed loop also ``offset`` (the initial offset [m]) and
         ``position_error_max_second_half`` (the largest position error over the second half
         of the run [m], after the transient; ``position_error_max`` includes the offset). A
         reference and list-valued parameters are stored as JSON text.

@@ -1,8 +1,9 @@
 """Command line: ``omni-analysis report`` (the reports, :mod:`.report`), ``lmi`` (a CI check,
 :mod:`.lmi`), ``sweep`` (studies, :mod:`.sweep`), ``identify`` (parameters from a log,
 :mod:`.identify`) and ``fmu`` (the robot as an FMU, :mod:`.fmu`). Each sub-command's module has
-``add_arguments(sub, common, epilog)`` and ``run(args, params, error)``; what they share
-(exit codes, signals, progress) is in :mod:`._common`.
+its help texts (``HELP``, ``DESCRIPTION``, ``EXAMPLES``), ``add_arguments(parser)`` and
+``run(args, params, error)``; what they share (exit codes, signals, progress) is in
+:mod:`._common`.
 
 Exit codes (also in ``--help``):
 
@@ -54,7 +55,7 @@ __all__ = [
     "main",
 ]
 
-#: the sub-commands, each a module with ``add_arguments`` and ``run``
+#: the sub-commands, each a module with its help texts, ``add_arguments`` and ``run``
 COMMANDS = {"report": report, "sweep": sweep, "lmi": lmi, "identify": identify, "fmu": fmu}
 
 
@@ -90,8 +91,17 @@ def _parser() -> argparse.ArgumentParser:
         action="store_true",
         help="replace output files that omni-analysis did not write",
     )
-    for command in COMMANDS.values():
-        command.add_arguments(sub, common, EPILOG)
+    for name, command in COMMANDS.items():
+        command.add_arguments(
+            sub.add_parser(
+                name,
+                parents=[common],
+                help=command.HELP,
+                description=command.DESCRIPTION,
+                epilog=command.EXAMPLES + "\n" + EPILOG,
+                formatter_class=argparse.RawDescriptionHelpFormatter,
+            )
+        )
     return parser
 
 

@@ -14,7 +14,7 @@ from typing import Any
 
 from ._common import EXIT_IO, EXIT_OK, EXIT_USAGE
 
-__all__ = ["add_arguments", "run"]
+__all__ = ["DESCRIPTION", "EXAMPLES", "HELP", "add_arguments", "run"]
 
 EXAMPLES = """examples:
   omni-analysis fmu --out robot.fmu
@@ -24,36 +24,33 @@ EXAMPLES = """examples:
 """
 
 
-def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> None:
-    """The ``fmu`` sub-command's arguments.
+#: the sub-command's line in ``omni-analysis --help``
+HELP = "write the robot as an FMI 2.0 co-simulation FMU (Simulink, OpenModelica, FMPy)"
+#: the first paragraph of ``omni-analysis fmu --help``
+DESCRIPTION = (
+    "Write an FMI 2.0 co-simulation FMU of the detailed switched robot: inputs "
+    "u1..uN [V] held over each step, outputs the state, radii, mode and sliding flags."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``fmu`` sub-command's own arguments (:mod:`omni_analysis.cli` makes its parser
+    from :data:`HELP`, :data:`DESCRIPTION` and :data:`EXAMPLES`, with the shared options).
 
     Parameters
     ----------
-    sub : argparse subparsers
-        Where to add it.
-    common : argparse.ArgumentParser
-        The shared options (``--params``, ``--quiet``, ``--force``).
-    epilog : str
-        The exit codes' text.
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
 
     Returns
     -------
     None
     """
-    fmu = sub.add_parser(
-        "fmu",
-        parents=[common],
-        help="write the robot as an FMI 2.0 co-simulation FMU (Simulink, OpenModelica, FMPy)",
-        description="Write an FMI 2.0 co-simulation FMU of the detailed switched robot: inputs "
-        "u1..uN [V] held over each step, outputs the state, radii, mode and sliding flags.",
-        epilog=EXAMPLES + "\n" + epilog,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    fmu.add_argument("--out", required=True, help="the FMU file to write (.fmu)")
-    fmu.add_argument("--saturation", type=float, default=None, help="voltage limit [V]")
-    fmu.add_argument("--reset", choices=("continuous", "impact"), default="continuous")
-    fmu.add_argument("--sliding", choices=("equivalent", "filippov"), default="equivalent")
-    fmu.add_argument(
+    parser.add_argument("--out", required=True, help="the FMU file to write (.fmu)")
+    parser.add_argument("--saturation", type=float, default=None, help="voltage limit [V]")
+    parser.add_argument("--reset", choices=("continuous", "impact"), default="continuous")
+    parser.add_argument("--sliding", choices=("equivalent", "filippov"), default="equivalent")
+    parser.add_argument(
         "--initial-state",
         type=float,
         nargs="+",
@@ -61,7 +58,7 @@ def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> Non
         metavar="X",
         help="x y theta vx vy omega phi1..phiN at the start (default: rest at the origin)",
     )
-    fmu.add_argument(
+    parser.add_argument(
         "--no-guard",
         action="store_true",
         help="no checking binary (needs no C compiler; bad use then gets fmi2Discard or "

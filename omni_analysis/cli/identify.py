@@ -16,7 +16,7 @@ from typing import Any
 
 from ._common import EXIT_FAILED, EXIT_IO, EXIT_OK, EXIT_USAGE
 
-__all__ = ["add_arguments", "run"]
+__all__ = ["DESCRIPTION", "EXAMPLES", "HELP", "add_arguments", "run"]
 
 EXAMPLES = """examples:
   omni-analysis identify run1.csv --params base.toml --out fitted.toml
@@ -52,48 +52,49 @@ def _counts(text: str) -> int:
     return value
 
 
-def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> None:
-    """The ``identify`` sub-command's arguments.
+#: the sub-command's line in ``omni-analysis --help``
+HELP = "fit a robot's parameters and encoder offsets to a logged run"
+#: the first paragraph of ``omni-analysis identify --help``
+DESCRIPTION = (
+    "Fit the switched model to a log (t, u1.., phi1.., optional x, y, theta); "
+    "--params is the first guess."
+)
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``identify`` sub-command's own arguments (:mod:`omni_analysis.cli` makes its parser
+    from :data:`HELP`, :data:`DESCRIPTION` and :data:`EXAMPLES`, with the shared options).
 
     Parameters
     ----------
-    sub : argparse subparsers
-        Where to add it.
-    common : argparse.ArgumentParser
-        The shared options (``--params`` is the first guess, ``--quiet``, ``--force``).
-    epilog : str
-        The exit codes' text.
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
 
     Returns
     -------
     None
     """
-    idf = sub.add_parser(
-        "identify",
-        parents=[common],
-        help="fit a robot's parameters and encoder offsets to a logged run",
-        description="Fit the switched model to a log (t, u1.., phi1.., optional x, y, theta); "
-        "--params is the first guess.",
-        epilog=EXAMPLES + "\n" + epilog,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    idf.add_argument("log", help="the log, CSV or Parquet (docs/guide/identification.md)")
-    idf.add_argument(
+    parser.add_argument("log", help="the log, CSV or Parquet (docs/guide/identification.md)")
+    parser.add_argument(
         "--fit",
         type=_field_list,
         default=("m", "Iv", "b0", "D_in", "D_out"),
         help="fields to fit, comma-separated (default m,Iv,b0,D_in,D_out)",
     )
-    idf.add_argument("--out", required=True, help="the fitted parameter file to write (TOML)")
-    idf.add_argument("--report", default=None, metavar="DIR", help="write identification.md here")
-    idf.add_argument("--validate", default=None, metavar="LOG2", help="a held-out log to predict")
-    idf.add_argument(
+    parser.add_argument("--out", required=True, help="the fitted parameter file to write (TOML)")
+    parser.add_argument(
+        "--report", default=None, metavar="DIR", help="write identification.md here"
+    )
+    parser.add_argument(
+        "--validate", default=None, metavar="LOG2", help="a held-out log to predict"
+    )
+    parser.add_argument(
         "--encoder-counts",
         type=_counts,
         default=None,
         help="encoder counts per shaft turn (default: read from the log's smallest step)",
     )
-    idf.add_argument("--no-pose", action="store_true", help="fit the encoders only")
+    parser.add_argument("--no-pose", action="store_true", help="fit the encoders only")
 
 
 def _check_target(path: Path, force: bool) -> None:

@@ -10,7 +10,7 @@ from typing import Any
 
 from ._common import EXIT_FAILED, EXIT_IO, EXIT_OK, EXIT_USAGE, number
 
-__all__ = ["U_MAX", "add_arguments", "run"]
+__all__ = ["DESCRIPTION", "EXAMPLES", "HELP", "U_MAX", "add_arguments", "run"]
 
 EXAMPLES = """examples:
   omni-analysis lmi --json stability.json
@@ -32,45 +32,43 @@ def _rate(text: str) -> float:
     return number(text, least=0.0, most=1e9, strict=False, unit="1/s")
 
 
-def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> None:
-    """The ``lmi`` sub-command's arguments.
+#: the sub-command's line in ``omni-analysis --help``
+HELP = (
+    "LMI certificates (linear models, and contraction of every mode on a velocity "
+    "box); exit 0 only when every check passes"
+)
+#: the first paragraph of ``omni-analysis lmi --help`` (None: none)
+DESCRIPTION = None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``lmi`` sub-command's own arguments (:mod:`omni_analysis.cli` makes its parser
+    from :data:`HELP`, :data:`DESCRIPTION` and :data:`EXAMPLES`, with the shared options).
 
     Parameters
     ----------
-    sub : argparse subparsers
-        Where to add it.
-    common : argparse.ArgumentParser
-        The shared options (``--params``, ``--quiet``, ``--force``).
-    epilog : str
-        The exit codes' text.
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
 
     Returns
     -------
     None
     """
-    lmi = sub.add_parser(
-        "lmi",
-        parents=[common],
-        help="LMI certificates (linear models, and contraction of every mode on a velocity "
-        "box); exit 0 only when every check passes",
-        epilog=EXAMPLES + "\n" + epilog,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    lmi.add_argument("--json", default=None, help="write the results as JSON to this file")
-    lmi.add_argument(
+    parser.add_argument("--json", default=None, help="write the results as JSON to this file")
+    parser.add_argument(
         "--solver",
         default="CLARABEL",
         choices=["CLARABEL", "SCS"],
         help="the conic solver of the LMIs (default CLARABEL; SCS goes through cvxpy)",
     )
-    lmi.add_argument(
+    parser.add_argument(
         "--min-decay-rate",
         type=_rate,
         default=0.0,
         metavar="ALPHA",
         help="smallest acceptable certified decay rate [1/s] (default 0: any)",
     )
-    lmi.add_argument(
+    parser.add_argument(
         "--u-max",
         type=_voltage,
         default=U_MAX,

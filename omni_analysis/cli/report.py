@@ -8,7 +8,15 @@ from typing import Any
 
 from ._common import EXIT_FAILED, EXIT_IO, EXIT_OK, EXIT_USAGE, jobs, number, progress, warm_up
 
-__all__ = ["FIGURE_FORMATS", "REPORT_SECTIONS", "add_arguments", "run"]
+__all__ = [
+    "DESCRIPTION",
+    "EXAMPLES",
+    "FIGURE_FORMATS",
+    "HELP",
+    "REPORT_SECTIONS",
+    "add_arguments",
+    "run",
+]
 
 EXAMPLES = """examples:
   omni-analysis report --out reports
@@ -52,31 +60,27 @@ def _format_list(text: str) -> list[str]:
     return names
 
 
-def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> None:
-    """The ``report`` sub-command's arguments.
+#: the sub-command's line in ``omni-analysis --help``
+HELP = "write the Markdown/PNG/JSON reports for a robot"
+#: the first paragraph of ``omni-analysis report --help`` (None: none)
+DESCRIPTION = None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``report`` sub-command's own arguments (:mod:`omni_analysis.cli` makes its parser
+    from :data:`HELP`, :data:`DESCRIPTION` and :data:`EXAMPLES`, with the shared options).
 
     Parameters
     ----------
-    sub : argparse subparsers
-        Where to add it.
-    common : argparse.ArgumentParser
-        The shared options (``--params``, ``--quiet``, ``--force``).
-    epilog : str
-        The exit codes' text.
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
 
     Returns
     -------
     None
     """
-    rep = sub.add_parser(
-        "report",
-        parents=[common],
-        help="write the Markdown/PNG/JSON reports for a robot",
-        epilog=EXAMPLES + "\n" + epilog,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    rep.add_argument("--out", default="reports", help="output folder (default: reports/)")
-    rep.add_argument(
+    parser.add_argument("--out", default="reports", help="output folder (default: reports/)")
+    parser.add_argument(
         "--cases",
         type=int,
         nargs="+",
@@ -84,7 +88,7 @@ def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> Non
         choices=[1, 2],
         help="the paper's open-loop cases to run (default: 1 2)",
     )
-    rep.add_argument(
+    parser.add_argument(
         "--wheel-angles",
         type=_angle,
         nargs="+",
@@ -92,14 +96,14 @@ def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> Non
         metavar="PHI",
         help="initial wheel shaft angles [rad], one per wheel (default: zeros)",
     )
-    rep.add_argument(
+    parser.add_argument(
         "--design-full",
         action="store_true",
         help="design studies at full size: 1000 wheel-angle draws per case, 12 x 12 maps of "
         "100 draws per cell, Sobol' indices from N = 1024 (default: 64 draws, 5 x 5 maps of "
         "24 draws, N from 128, within the report's minute on 2 cores)",
     )
-    rep.add_argument(
+    parser.add_argument(
         "--jobs",
         type=jobs,
         default=None,
@@ -107,7 +111,7 @@ def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> Non
         help="processes for the independent analyses and the figures (default: every core; "
         "the files are the same for any N)",
     )
-    rep.add_argument(
+    parser.add_argument(
         "--skip",
         type=_section_list,
         default=[],
@@ -116,7 +120,7 @@ def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> Non
         + ", ".join(REPORT_SECTIONS)
         + " (the model, open-loop, switching and perturbation reports are always written)",
     )
-    rep.add_argument(
+    parser.add_argument(
         "--format",
         type=_format_list,
         default=["png"],

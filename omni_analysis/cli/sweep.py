@@ -11,7 +11,7 @@ from typing import Any
 
 from ._common import EXIT_FAILED, EXIT_IO, EXIT_OK, EXIT_USAGE, MAX_JOBS, progress, warm_up
 
-__all__ = ["SCHEDULER_TIMEOUT_S", "add_arguments", "run"]
+__all__ = ["DESCRIPTION", "EXAMPLES", "HELP", "SCHEDULER_TIMEOUT_S", "add_arguments", "run"]
 
 EXAMPLES = """examples:
   omni-analysis sweep examples/study.toml --workers 2 --out results.csv
@@ -49,40 +49,36 @@ def _quiet_dask_logs() -> None:
     logging.disable(logging.CRITICAL)
 
 
-def add_arguments(sub: Any, common: argparse.ArgumentParser, epilog: str) -> None:
-    """The ``sweep`` sub-command's arguments.
+#: the sub-command's line in ``omni-analysis --help``
+HELP = "run a study of many simulations (TOML) into a CSV or Parquet table"
+#: the first paragraph of ``omni-analysis sweep --help`` (None: none)
+DESCRIPTION = None
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    """The ``sweep`` sub-command's own arguments (:mod:`omni_analysis.cli` makes its parser
+    from :data:`HELP`, :data:`DESCRIPTION` and :data:`EXAMPLES`, with the shared options).
 
     Parameters
     ----------
-    sub : argparse subparsers
-        Where to add it.
-    common : argparse.ArgumentParser
-        The shared options (``--params``, ``--quiet``, ``--force``).
-    epilog : str
-        The exit codes' text.
+    parser : argparse.ArgumentParser
+        The sub-command's parser.
 
     Returns
     -------
     None
     """
-    swp = sub.add_parser(
-        "sweep",
-        parents=[common],
-        help="run a study of many simulations (TOML) into a CSV or Parquet table",
-        epilog=EXAMPLES + "\n" + epilog,
-        formatter_class=argparse.RawDescriptionHelpFormatter,
-    )
-    swp.add_argument("study", help="study file (TOML: defaults, grid, random wheel angles)")
-    swp.add_argument("--out", required=True, help="results file, .csv or .parquet (resumable)")
-    where = swp.add_mutually_exclusive_group()
+    parser.add_argument("study", help="study file (TOML: defaults, grid, random wheel angles)")
+    parser.add_argument("--out", required=True, help="results file, .csv or .parquet (resumable)")
+    where = parser.add_mutually_exclusive_group()
     where.add_argument("--workers", type=int, default=None, help="local worker processes")
     where.add_argument(
         "--scheduler", default=None, help="Dask scheduler address, e.g. tcp://host:8786"
     )
-    swp.add_argument(
+    parser.add_argument(
         "--retry-failed", action="store_true", help="run again the tasks that failed before"
     )
-    swp.add_argument(
+    parser.add_argument(
         "--checkpoint",
         type=float,
         default=10.0,

@@ -32,7 +32,9 @@ from ..model.references import inverse_dynamics_input, paper_case
 from ..simulation.driver import simulate
 from ..simulation.results import sample
 from .design_radius import (
+    COMPARISON_TIME,
     RadiusChoice,
+    comparison_grid,
     constant_trajectory,
     kinematic_radius,
     minimise,
@@ -43,13 +45,8 @@ from .statistics import draws_for_precision, quantile_estimate, worst_estimate
 
 __all__ = ["WheelAngleStudy", "distribution_summary", "wheel_angle_study"]
 
-T_FINAL = 30.0
 #: the velocity errors each draw records, in this order
 VELOCITY_ERRORS = ("vx", "vy", "omega", "speed")
-
-
-def _grid(t_final: float) -> np.ndarray:
-    return np.linspace(0.0, t_final, round(t_final / 0.01) + 1)
 
 
 def _percentile_rank(values: np.ndarray, x: float) -> float:
@@ -261,9 +258,9 @@ def wheel_angle_study(
     if isinstance(n_radii, bool) or not isinstance(n_radii, int) or not 2 <= n_radii <= 1001:
         raise ValueError(f"n_radii must be an integer from 2 to 1001; got {n_radii!r}")
     ref = paper_case(case)
-    grid = _grid(T_FINAL)
+    grid = comparison_grid()
     u = inverse_dynamics_input(robot, ref)
-    avg = sample(simulate(robot, u, T_FINAL, model="average", timepts=grid), grid)[:6]
+    avg = sample(simulate(robot, u, COMPARISON_TIME, model="average", timepts=grid), grid)[:6]
     radii = np.linspace(robot.D_in, robot.D_out, n_radii)
     track = _Tracks(robot, u, grid)
     const = [track(float(L)) for L in radii]
@@ -332,7 +329,7 @@ def _measure(
     robot: RobotParameters, u: Any, grid: np.ndarray, phi: np.ndarray, avg: np.ndarray
 ) -> dict[str, Any]:
     """One draw: the detailed run's path, the average's errors, sliding, switches."""
-    det = simulate(robot, u, T_FINAL, wheel_angles=phi, timepts=grid)
+    det = simulate(robot, u, COMPARISON_TIME, wheel_angles=phi, timepts=grid)
     x = sample(det, grid)[:6]
     e = np.abs(x - avg)
     return {

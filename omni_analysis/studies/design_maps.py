@@ -32,25 +32,35 @@ from ..model.references import CircleReference, inverse_dynamics_input, paper_ca
 from ..simulation.driver import simulate
 from ..simulation.errors import SimulationError
 from ..simulation.results import sample
-from .design_radius import lever_arm_drift, position_error
+from .design_radius import COMPARISON_TIME, comparison_grid, lever_arm_drift, position_error
 from .statistics import quantile_estimate
 
 __all__ = [
     "DRIFT_FLOOR",
     "MAP_DRAWS",
+    "RATIO_RANGE",
+    "ROTATION_FACTORS",
+    "SPEED_FACTORS",
     "WIDE_INTERVAL",
     "DesignMap",
     "MapEstimate",
+    "case_circle",
     "design_map",
     "map_cells",
     "paper_design_maps",
+    "with_ratio",
 ]
 
-T_FINAL = 30.0
 #: initial wheel-angle draws per cell of a map, by default
 MAP_DRAWS = 24
 #: a cell is marked when its 95 % interval is wider than this share of its value
 WIDE_INTERVAL = 0.25
+#: the range of D_in / D_out the maps and the sensitivity study cover (at the mean radius)
+RATIO_RANGE = (0.5, 0.95)
+#: their speeds along the circle: this range times Case 1's
+SPEED_FACTORS = (0.25, 2.0)
+#: their rotation rates: this range times Case 1's
+ROTATION_FACTORS = (0.0, 2.0)
 #: the error is compared with the lever-arm drift where the drift exceeds this [m]: below it
 #: the robot hardly rotates and errs by other terms
 DRIFT_FLOOR = 1e-3
@@ -245,25 +255,31 @@ def map_cells(
         model's switches per second per draw and its largest lever-arm drift per draw [m]
         (NaN where a run failed).
     """
-    grid = np.linspace(0.0, T_FINAL, round(T_FINAL / 0.01) + 1)
+    grid = comparison_grid()
     out = []
     for params, ref in cells:
         err, rate, drift = (np.full(len(phases), np.nan) for _ in range(3))
         u = inverse_dynamics_input(params, ref)
         try:
-            avg = sample(simulate(params, u, T_FINAL, model="average", timepts=grid), grid)[:2]
+            avg = sample(simulate(params, u, COMPARISON_TIME, model="average", timepts=grid), grid)[
+                :2
+            ]
         except SimulationError:
             out.append((err, rate, drift))
             continue
         for k, phase in enumerate(phases):
             try:
                 det = simulate(
-                    params, u, T_FINAL, wheel_angles=phase * 2 * params.sector_width, timepts=grid
+                    params,
+                    u,
+                    COMPARISON_TIME,
+                    wheel_angles=phase * 2 * params.sector_width,
+                    timepts=grid,
                 )
             except SimulationError:
                 continue
             err[k] = position_error(sample(det, grid)[:2], avg)
-            rate[k] = sum(det.switch_counts) / T_FINAL
+            rate[k] = sum(det.switch_counts) / COMPARISON_TIME
             drift[k] = float(lever_arm_drift(det).max())
         out.append((err, rate, drift))
     return out
@@ -407,22 +423,58 @@ def _estimate(errors: np.ndarray, q: float) -> MapEstimate:
     return MapEstimate("median" if q == 50 else "p95", value, low, high)
 
 
-def _with_ratio(robot: RobotParameters, ratio: float) -> RobotParameters:
-    """``D_in/D_out = ratio`` at the same mean radius."""
-    La = robot.L_average
-    return robot.replace(D_in=2.0 * La * ratio / (1.0 + ratio), D_out=2.0 * La / (1.0 + ratio))
+def with_ratio(robot: RobotParameters, ratio: float, mean: float | None = None) -> RobotParameters:
+    """The robot with ``D_in / D_out = ratio`` and ``(D_in + D_out) / 2 = mean``.
+
+    Parameters
+    ----------
+    robot : RobotParameters
+        The robot.
+    ratio : float
+        ``D_in / D_out``, in ``(0, 1)``.
+    mean : float, optional
+        The mean radius [m] (default: the robot's, ``L_average``).
+
+    Returns
+    -------
+    RobotParameters
+        The robot with its two radii replaced.
+
+    Examples
+    --------
+    >>> from omni_analysis.studies.design_maps import with_ratio
+    >>> r = with_ratio(RobotParameters.paper(), 0.5)
+    >>> round(r.D_in / r.D_out, 12), r.L_average == RobotParameters.paper().L_average
+    (0.5, True)
+    """
+    mean = robot.L_average if mean is None else mean
+    return robot.replace(D_in=2.0 * mean * ratio / (1.0 + ratio), D_out=2.0 * mean / (1.0 + ratio))
 
 
-def _circle(speed: float, beta: float) -> CircleReference:
+def case_circle(speed: float, beta: float) -> CircleReference:
+    """Case 1's circle driven at another speed and rotation rate (the design studies' runs).
+
+    Parameters
+    ----------
+    speed : float
+        Speed along the circle [m/s].
+    beta : float
+        Rotation rate of the heading [rad/s].
+
+    Returns
+    -------
+    CircleReference
+        The circle of Case 1's radius.
+    """
     base = paper_case(1)
     return CircleReference(base.radius, speed / base.radius, beta, name="circle")
 
 
 def _paper_specs(robot: RobotParameters, size: int) -> list[_MapSpec]:
     base = paper_case(1)
-    ratios = np.linspace(0.5, 0.95, size)
-    speeds = np.linspace(0.25, 2.0, size) * base.radius * base.alpha
-    betas = np.linspace(0.0, 2.0, size) * base.beta
+    ratios = np.linspace(*RATIO_RANGE, size)
+    speeds = np.linspace(*SPEED_FACTORS, size) * base.radius * base.alpha
+    betas = np.linspace(*ROTATION_FACTORS, size) * base.beta
     spts = np.unique(np.round(np.linspace(2, 16, size)).astype(int) * 2).astype(float)
     case_speed = base.radius * base.alpha
     return [
@@ -432,7 +484,7 @@ def _paper_specs(robot: RobotParameters, size: int) -> list[_MapSpec]:
             speeds,
             "D_in / D_out [-]",
             ratios,
-            lambda v, r: (_with_ratio(robot, r), _circle(v, base.beta)),
+            lambda v, r: (with_ratio(robot, r), case_circle(v, base.beta)),
         ),
         _MapSpec(
             "rotation rate against speed",
@@ -440,7 +492,7 @@ def _paper_specs(robot: RobotParameters, size: int) -> list[_MapSpec]:
             speeds,
             "rotation rate beta [rad/s]",
             betas,
-            lambda v, b: (robot, _circle(v, b)),
+            lambda v, b: (robot, case_circle(v, b)),
         ),
         _MapSpec(
             "switches per shaft turn against D_in/D_out",
@@ -449,8 +501,8 @@ def _paper_specs(robot: RobotParameters, size: int) -> list[_MapSpec]:
             "switches per shaft turn [-]",
             spts,
             lambda r, s: (
-                _with_ratio(robot, r).replace(switches_per_turn=int(s)),
-                _circle(case_speed, base.beta),
+                with_ratio(robot, r).replace(switches_per_turn=int(s)),
+                case_circle(case_speed, base.beta),
             ),
         ),
     ]

@@ -29,8 +29,10 @@ from ..simulation.driver import simulate
 from ..simulation.results import SimulationResult, sample
 
 __all__ = [
+    "COMPARISON_TIME",
     "RADIUS_TOLERANCE",
     "RadiusChoice",
+    "comparison_grid",
     "constant_trajectory",
     "kinematic_radius",
     "lever_arm_drift",
@@ -41,6 +43,26 @@ __all__ = [
 
 #: The optimum's tolerance [m] (0.1 mm).
 RADIUS_TOLERANCE = 1e-4
+#: How long every design study runs the models it compares [s].
+COMPARISON_TIME = 30.0
+#: The comparison's output step [s].
+COMPARISON_STEP = 0.01
+
+
+def comparison_grid(t_final: float = COMPARISON_TIME) -> np.ndarray:
+    """The output times on which the design studies compare two models [s].
+
+    Parameters
+    ----------
+    t_final : float
+        The run's length [s].
+
+    Returns
+    -------
+    ndarray
+        ``0, 0.01, ..., t_final``.
+    """
+    return np.linspace(0.0, t_final, round(t_final / COMPARISON_STEP) + 1)
 
 
 @dataclass(frozen=True)
@@ -85,6 +107,14 @@ class RadiusChoice:
     def gain(self) -> float:
         """``1 - error / average_error``: the share of the average's error the radius removes."""
         return 1.0 - self.error / self.average_error if self.average_error else 0.0
+
+    @property
+    def gain_resolved(self) -> bool | None:
+        """Whether the gain stands out of the Monte-Carlo noise: the 95 % interval at
+        ``radius`` lies wholly below the one at the average radius (None without intervals)."""
+        if self.error_ci95 is None or self.average_error_ci95 is None:
+            return None
+        return bool(self.error_ci95[1] < self.average_error_ci95[0])
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready numbers.
@@ -228,7 +258,8 @@ def lever_arm_drift(result: SimulationResult) -> np.ndarray:
     ----------
     result : SimulationResult
         A run of any model. Exact where a radius holds between two output times (the angle
-        turned times the radius' offset); trapezoids on the output times while it slides.
+        turned times the radius' offset); trapezoids on the output times where it changes
+        between them (a switch between two output times, or sliding).
 
     Returns
     -------

@@ -34,11 +34,18 @@ from .._parallel import map_chunked
 from .._plotting import Plottable
 from .._repr import short_repr
 from ..model.parameters import RobotParameters
-from ..model.references import CircleReference, inverse_dynamics_input, paper_case
+from ..model.references import inverse_dynamics_input, paper_case
 from ..simulation.driver import simulate
 from ..simulation.errors import SimulationError
 from ..simulation.results import sample
-from .design_radius import position_error
+from .design_maps import (
+    RATIO_RANGE,
+    ROTATION_FACTORS,
+    SPEED_FACTORS,
+    case_circle,
+    with_ratio,
+)
+from .design_radius import COMPARISON_TIME, comparison_grid, position_error
 
 __all__ = [
     "GROUPS",
@@ -49,7 +56,6 @@ __all__ = [
     "sensitivity_study",
 ]
 
-T_FINAL = 30.0
 #: the groups of variables, in the order of the indices
 GROUPS = (
     "D_in/D_out",
@@ -88,10 +94,16 @@ def design_space(robot: RobotParameters) -> list[tuple[str, str, float, float, s
     base = paper_case(1)
     speed = base.radius * base.alpha
     space = [
-        ("D_in/D_out", "D_in/D_out", 0.5, 0.95, "-"),
+        ("D_in/D_out", "D_in/D_out", *RATIO_RANGE, "-"),
         ("mean radius", "mean radius", 0.8 * robot.L_average, 1.2 * robot.L_average, "m"),
-        ("speed", "speed", 0.25 * speed, 2.0 * speed, "m/s"),
-        ("rotation rate", "rotation rate", 0.0, 2.0 * base.beta, "rad/s"),
+        ("speed", "speed", SPEED_FACTORS[0] * speed, SPEED_FACTORS[1] * speed, "m/s"),
+        (
+            "rotation rate",
+            "rotation rate",
+            ROTATION_FACTORS[0] * base.beta,
+            ROTATION_FACTORS[1] * base.beta,
+            "rad/s",
+        ),
         ("m", "mass and inertia", 0.75 * robot.m, 1.25 * robot.m, "kg"),
         ("Iv", "mass and inertia", 0.75 * robot.Iv, 1.25 * robot.Iv, "kg m^2"),
         ("switches per turn", "switches per turn", 0.0, 1.0, "share"),
@@ -119,21 +131,15 @@ def error_at(robot: RobotParameters, point: np.ndarray) -> float:
         The error over 30 s on a 10 ms grid; NaN when a run failed (a budget or Zeno guard).
     """
     ratio, mean, speed, beta, m, iv, spt = (float(v) for v in point[:7])
-    params = robot.replace(
-        D_in=2.0 * mean * ratio / (1.0 + ratio),
-        D_out=2.0 * mean / (1.0 + ratio),
-        m=m,
-        Iv=iv,
-        switches_per_turn=2 * (2 + min(14, int(spt * 15))),
+    params = with_ratio(robot, ratio, mean).replace(
+        m=m, Iv=iv, switches_per_turn=2 * (2 + min(14, int(spt * 15)))
     )
-    base = paper_case(1)
-    ref = CircleReference(base.radius, speed / base.radius, beta, name="circle")
-    u = inverse_dynamics_input(params, ref)
-    grid = np.linspace(0.0, T_FINAL, round(T_FINAL / 0.01) + 1)
+    u = inverse_dynamics_input(params, case_circle(speed, beta))
+    grid = comparison_grid()
     phi = np.asarray(point[7:], float) * 2.0 * params.sector_width
     try:
-        avg = simulate(params, u, T_FINAL, model="average", timepts=grid)
-        det = simulate(params, u, T_FINAL, wheel_angles=phi, timepts=grid)
+        avg = simulate(params, u, COMPARISON_TIME, model="average", timepts=grid)
+        det = simulate(params, u, COMPARISON_TIME, wheel_angles=phi, timepts=grid)
     except SimulationError:
         return float("nan")
     return position_error(sample(det, grid)[:2], sample(avg, grid)[:2])

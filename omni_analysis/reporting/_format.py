@@ -6,7 +6,15 @@ from collections.abc import Sequence
 
 import numpy as np
 
-__all__ = ["ROUND_OFF_FLOOR", "format_small", "format_vector", "verdict"]
+__all__ = [
+    "ROUND_OFF_FLOOR",
+    "format_interval",
+    "format_mm",
+    "format_mm_interval",
+    "format_small",
+    "format_vector",
+    "verdict",
+]
 
 
 def format_vector(v: np.ndarray | Sequence[float], fmt: str = "{:.3g}") -> str:
@@ -67,3 +75,52 @@ def verdict(ok: bool) -> str:
         The verdict's words.
     """
     return "holds" if ok else "does not hold"
+
+
+def format_mm(x: float) -> str:
+    """A length in metres as millimetres with one decimal (``0.1652`` -> ``"165.2"``).
+
+    Parameters
+    ----------
+    x : float
+        The length [m].
+
+    Returns
+    -------
+    str
+        The number of millimetres.
+    """
+    return f"{1e3 * x:.1f}"
+
+
+def format_mm_interval(low: float, high: float) -> str:
+    """An interval in metres as ``"[low–high]"`` in millimetres.
+
+    Parameters
+    ----------
+    low, high : float
+        Its ends [m].
+
+    Returns
+    -------
+    str
+        The interval's text.
+    """
+    return f"[{format_mm(low)}–{format_mm(high)}]"
+
+
+def format_interval(value: float, half: float) -> str:
+    """``value [value - half, value + half]`` with two decimals (a Sobol' index and its
+    interval's half-width).
+
+    Parameters
+    ----------
+    value, half : float
+        The value and the half-width of its interval.
+
+    Returns
+    -------
+    str
+        The value and its interval.
+    """
+    return f"{value:.2f} [{value - half:.2f}, {value + half:.2f}]"

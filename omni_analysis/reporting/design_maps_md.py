@@ -7,7 +7,9 @@ from typing import Any
 import numpy as np
 
 from ..studies.design_maps import DRIFT_FLOOR, WIDE_INTERVAL, DesignMap, MapEstimate
+from ..studies.design_radius import COMPARISON_TIME
 from ..studies.sensitivity import MAX_LEADING, SensitivityStudy
+from ._format import format_interval, format_mm, format_mm_interval
 from .tables import markdown_table
 
 __all__ = [
@@ -23,15 +25,11 @@ __all__ = [
 TABLE_COLUMNS = 8
 
 
-def _mm(x: float) -> str:
-    return f"{1e3 * x:.1f}"
-
-
 def _cell(est: MapEstimate, j: int, i: int) -> str:
     if not np.isfinite(est.value[j, i]):
         return "failed"
     mark = " ◦" if est.wide()[j, i] else ""
-    return f"{_mm(est.value[j, i])} [{_mm(est.low[j, i])}–{_mm(est.high[j, i])}]{mark}"
+    return f"{format_mm(est.value[j, i])} {format_mm_interval(est.low[j, i], est.high[j, i])}{mark}"
 
 
 def _axis_value(v: float) -> str:
@@ -189,10 +187,6 @@ def design_effect(dmap: DesignMap, column: int) -> dict[str, Any]:
     }
 
 
-def _ix(v: float, half: float) -> str:
-    return f"{v:.2f} [{v - half:.2f}, {v + half:.2f}]"
-
-
 def sensitivity_lines(study: SensitivityStudy, fig: str) -> list[str]:
     """The Sobol' part: the table of indices, the sums, what leads and how sure.
 
@@ -220,10 +214,10 @@ def sensitivity_lines(study: SensitivityStudy, fig: str) -> list[str]:
     rows = [
         [
             study.groups[k],
-            _ix(log.total[k], log.total_ci[k]),
-            _ix(log.first[k], log.first_ci[k]),
-            _ix(raw.total[k], raw.total_ci[k]),
-            _ix(raw.first[k], raw.first_ci[k]),
+            format_interval(log.total[k], log.total_ci[k]),
+            format_interval(log.first[k], log.first_ci[k]),
+            format_interval(raw.total[k], raw.total_ci[k]),
+            format_interval(raw.first[k], raw.first_ci[k]),
         ]
         for k in order
     ]
@@ -233,7 +227,8 @@ def sensitivity_lines(study: SensitivityStudy, fig: str) -> list[str]:
     )
     lines = [
         f"Sobol' indices (SALib: Saltelli's sample on a scrambled Sobol' sequence, N = "
-        f"{study.base_samples}, {study.runs} runs of 30 s; bootstrap 95 % intervals) of the "
+        f"{study.base_samples}, {study.runs} runs of {COMPARISON_TIME:g} s; bootstrap 95 % "
+        "intervals) of the "
         "average model's largest position error over a design space sampled uniformly: "
         f"{ranges}; switches per shaft turn an even number from 4 to 32; each initial wheel "
         "angle uniform on one period of the contact law. The first-order index is the share "
@@ -260,7 +255,7 @@ def sensitivity_lines(study: SensitivityStudy, fig: str) -> list[str]:
         )
         lines.append(
             f"- {ix.output}: {lead}; the total indices sum to "
-            f"{_ix(ix.total_sum, ix.total_sum_ci)} and the first-order ones to "
+            f"{format_interval(ix.total_sum, ix.total_sum_ci)} and the first-order ones to "
             f"{ix.first_sum:.2f} (a sum of totals above 1, and of first orders below 1, is "
             "the variance shared by interactions)."
         )

@@ -11,20 +11,18 @@ import numpy as np
 from ..model.parameters import RobotParameters
 from ..model.references import paper_case
 from ..studies.design import WheelAngleStudy
-from ..studies.design_maps import DRIFT_FLOOR, DesignMap
+from ..studies.design_maps import DRIFT_FLOOR, SPEED_FACTORS, DesignMap
+from ..studies.design_radius import COMPARISON_STEP, COMPARISON_TIME
 from ..studies.sensitivity import SensitivityStudy
+from ._format import format_interval, format_mm, format_mm_interval
 from .design_maps_md import design_effect, map_lines, sensitivity_lines
 from .tables import markdown_table
 
 __all__ = ["design_report", "design_summary"]
 
 
-def _mm(x: float) -> str:
-    return f"{1e3 * x:.1f}"
-
-
 def _ci(values: list[float]) -> str:
-    return f"[{_mm(values[0])}–{_mm(values[1])}]"
+    return format_mm_interval(values[0], values[1])
 
 
 def _wheel_angle_rows(summaries: list[dict[str, Any]]) -> list[str]:
@@ -45,10 +43,10 @@ def _wheel_angle_rows(summaries: list[dict[str, Any]]) -> list[str]:
             [
                 s["name"],
                 s["draws"],
-                f"{_mm(e['median'])} {_ci(e['median_ci95'])}",
-                f"{_mm(e['p95'])} {_ci(e['p95_ci95'])}",
-                f"{_mm(e['max'])} (p{e['max_exceeds_percentile']:.1f})",
-                f"{_mm(p0['position_error'])} ({p0['position_error_rank']:.0f})",
+                f"{format_mm(e['median'])} {_ci(e['median_ci95'])}",
+                f"{format_mm(e['p95'])} {_ci(e['p95_ci95'])}",
+                f"{format_mm(e['max'])} (p{e['max_exceeds_percentile']:.1f})",
+                f"{format_mm(p0['position_error'])} ({p0['position_error_rank']:.0f})",
                 f"{sl['median']:.2f} / {sl['p95']:.2f} / {p0['sliding_time']:.2f}",
                 f"{sw['median']:.0f} ({sw['min']:.0f}–{sw['max']:.0f})",
             ]
@@ -74,17 +72,18 @@ def _radius_rows(summaries: list[dict[str, Any]]) -> list[str]:
             [
                 s["name"],
                 "φ(0) = 0: largest error (RMS)",
-                f"{_mm(zero['radius'])}",
-                f"{_mm(zero['average_error'])} → {_mm(zero['error'])} "
-                f"({_mm(zero['average_rms_error'])} → {_mm(zero['rms_error'])})",
+                f"{format_mm(zero['radius'])}",
+                f"{format_mm(zero['average_error'])} → {format_mm(zero['error'])} "
+                f"({format_mm(zero['average_rms_error'])} → {format_mm(zero['rms_error'])})",
                 f"{100 * zero['gain']:.0f} %",
-                _mm(zero["kinematic_radius"]),
-                _mm(zero["kinematic_error"]),
+                format_mm(zero["kinematic_radius"]),
+                format_mm(zero["kinematic_error"]),
             ],
             [
                 "",
                 "each draw: median best L [95 % CI] (range)",
-                f"{_mm(b['median'])} {_ci(b['median_ci95'])} ({_mm(b['min'])}–{_mm(b['max'])})",
+                f"{format_mm(b['median'])} {_ci(b['median_ci95'])} "
+                f"({format_mm(b['min'])}–{format_mm(b['max'])})",
                 "",
                 f"{100 * b['error_reduction_median']:.0f} % (median)",
                 "",
@@ -93,21 +92,21 @@ def _radius_rows(summaries: list[dict[str, Any]]) -> list[str]:
             [
                 "",
                 "95th pct over the draws [95 % CI]",
-                _mm(p["radius"]),
-                f"{_mm(p['average_error'])} {_ci(p['average_error_ci95'])} → "
-                f"{_mm(p['error'])} {_ci(p['error_ci95'])}",
+                format_mm(p["radius"]),
+                f"{format_mm(p['average_error'])} {_ci(p['average_error_ci95'])} → "
+                f"{format_mm(p['error'])} {_ci(p['error_ci95'])}",
                 f"{100 * p['gain']:.0f} %",
-                _mm(p["kinematic_radius"]),
-                _mm(p["kinematic_error"]),
+                format_mm(p["kinematic_radius"]),
+                format_mm(p["kinematic_error"]),
             ],
             [
                 "",
                 "worst over the draws",
-                _mm(w["radius"]),
-                f"{_mm(w['average_error'])} → {_mm(w['error'])}",
+                format_mm(w["radius"]),
+                f"{format_mm(w['average_error'])} → {format_mm(w['error'])}",
                 f"{100 * w['gain']:.0f} %",
-                _mm(w["kinematic_radius"]),
-                _mm(w["kinematic_error"]),
+                format_mm(w["kinematic_radius"]),
+                format_mm(w["kinematic_error"]),
             ],
         ]
     return markdown_table(header, rows, "llrlrrr")
@@ -117,11 +116,10 @@ def _radius_verdicts(studies: list[WheelAngleStudy]) -> list[str]:
     lines = []
     for st in studies:
         p = st.robust["p95"]
-        if p.error_ci95 is not None and p.average_error_ci95 is not None:
-            resolved = p.error_ci95[1] < p.average_error_ci95[0]
+        if (resolved := p.gain_resolved) is not None:
             lines.append(
-                f"- {st.name}: the robust radius {_mm(p.radius)} mm lowers the 95th percentile "
-                f"from {_mm(p.average_error)} to {_mm(p.error)} mm; "
+                f"- {st.name}: the robust radius {format_mm(p.radius)} mm lowers the 95th "
+                f"percentile from {format_mm(p.average_error)} to {format_mm(p.error)} mm; "
                 + (
                     "the two intervals do not overlap: the gain is resolved."
                     if resolved
@@ -133,15 +131,15 @@ def _radius_verdicts(studies: list[WheelAngleStudy]) -> list[str]:
         z = st.paper_choice
         agree = abs(z.kinematic_radius - z.radius) <= 1e-3
         lines.append(
-            f"- {st.name}: the best radius for φ(0) = 0 is {_mm(z.radius)} mm "
-            f"({_mm(z.radius - st.average_radius)} mm from L_a), the kinematic one "
-            f"{_mm(z.kinematic_radius)} mm: the dynamic and the kinematic choice "
+            f"- {st.name}: the best radius for φ(0) = 0 is {format_mm(z.radius)} mm "
+            f"({format_mm(z.radius - st.average_radius)} mm from L_a), the kinematic one "
+            f"{format_mm(z.kinematic_radius)} mm: the dynamic and the kinematic choice "
             + (
                 "agree (within 1 mm)."
                 if agree
-                else f"disagree by {_mm(abs(z.kinematic_radius - z.radius))} mm, and the "
-                f"kinematic radius gives {_mm(z.kinematic_error)} mm of error against "
-                f"{_mm(z.average_error)} mm at L_a."
+                else f"disagree by {format_mm(abs(z.kinematic_radius - z.radius))} mm, and the "
+                f"kinematic radius gives {format_mm(z.kinematic_error)} mm of error against "
+                f"{format_mm(z.average_error)} mm at L_a."
             )
         )
     return lines
@@ -181,8 +179,8 @@ def _effect_line(name: str, e: dict[str, Any]) -> str:
     )
     return (
         f"- **{name}** from {e['from']:.3g} to {e['to']:.3g} (at {_at(e['at_name'], e['at'])}) "
-        f"{verb} the median error from {_mm(m0)} {_ci(e['median_from_ci95'])} to {_mm(m1)} "
-        f"{_ci(e['median_to_ci95'])} mm ({max(m0, m1) / min(m0, m1):.1f}x; {sure})."
+        f"{verb} the median error from {format_mm(m0)} {_ci(e['median_from_ci95'])} to "
+        f"{format_mm(m1)} {_ci(e['median_to_ci95'])} mm ({max(m0, m1) / min(m0, m1):.1f}x; {sure})."
     )
 
 
@@ -213,9 +211,7 @@ def _answers(
     ix = sensitivity.log_error
     order = np.argsort(-ix.total)
     drivers = ", ".join(
-        f"{sensitivity.groups[k]} {ix.total[k]:.2f} [{ix.total[k] - ix.total_ci[k]:.2f}, "
-        f"{ix.total[k] + ix.total_ci[k]:.2f}]"
-        for k in order
+        f"{sensitivity.groups[k]} {format_interval(ix.total[k], ix.total_ci[k])}" for k in order
     )
     lead = (
         f"led by {' and '.join(ix.leading)} (resolved)"
@@ -238,13 +234,13 @@ def _answers(
         lines.append(why)
     for st in studies:
         p = st.robust["p95"]
-        if p.error_ci95 is None or p.average_error_ci95 is None:
+        if (resolved := p.gain_resolved) is None:
             continue
-        resolved = p.error_ci95[1] < p.average_error_ci95[0]
         lines.append(
-            f"- **A constant radius other than L_a** ({st.name}): {_mm(p.radius)} mm lowers the "
-            f"95th percentile from {_mm(p.average_error)} {_ci(p.average_error_ci95)} to "
-            f"{_mm(p.error)} {_ci(p.error_ci95)} mm ({100 * p.gain:.0f} %; "
+            f"- **A constant radius other than L_a** ({st.name}): {format_mm(p.radius)} mm "
+            f"lowers the 95th percentile from {format_mm(p.average_error)} "
+            f"{_ci(p.average_error_ci95)} to "
+            f"{format_mm(p.error)} {_ci(p.error_ci95)} mm ({100 * p.gain:.0f} %; "
             + ("resolved)." if resolved else "the intervals overlap: not resolved).")
         )
     return [*lines, ""]
@@ -279,14 +275,16 @@ def design_report(
         Markdown.
     """
     summaries = [st.summary() for st in studies]  # each bootstraps its intervals: once
+    case_speed = paper_case(1).radius * paper_case(1).alpha
     lines = [
         "# Design studies",
         "",
         "The paper's closing question: how do the trajectory and the design influence the "
         "average model's error? Each number below compares the detailed (switched) model with "
         "a constant-radius model, both driven by the paper's open-loop input (the average "
-        "model's inverse dynamics) for 30 s: the largest distance between their positions, on "
-        "a 10 ms grid. Every Monte-Carlo figure carries its 95 % interval (bootstrap "
+        f"model's inverse dynamics) for {COMPARISON_TIME:g} s: the largest distance between "
+        f"their positions, on a {1e3 * COMPARISON_STEP:g} ms grid. Every Monte-Carlo figure "
+        "carries its 95 % interval (bootstrap "
         "percentile) and its number of draws.",
         "",
         *_answers(robot, studies, maps, sensitivity),
@@ -296,7 +294,8 @@ def design_report(
         "## Maps of the design",
         "",
         "Circles of 1 m as in the paper's cases; the speed axis scales Case 1's speed "
-        "(0.209 m/s) from 0.25 to 2 times. Every cell is a Monte-Carlo over the initial wheel "
+        f"({case_speed:.3g} m/s) from {SPEED_FACTORS[0]:g} to {SPEED_FACTORS[1]:g} times. Every "
+        "cell is a Monte-Carlo over the initial wheel "
         "angles with the same draws in every cell (common random numbers: the phases of the "
         "contact law are shared, scaled by each cell's period), so neighbouring cells differ "
         "by the design, not by the draws.",
@@ -368,8 +367,9 @@ def _wheel_angle_section(
         e = s["position_error"]
         lines.append(
             f"- {st.name}: φ(0) = 0 is {verdict} — {rank:.0f} % of the draws have a smaller "
-            f"error; the median draw's error is {_mm(e['median'])} {_ci(e['median_ci95'])} mm "
-            f"against {_mm(st.paper['position_error'])} mm at φ(0) = 0."
+            f"error; the median draw's error is {format_mm(e['median'])} "
+            f"{_ci(e['median_ci95'])} mm against {format_mm(st.paper['position_error'])} mm "
+            "at φ(0) = 0."
         )
     return [*lines, ""]
 
